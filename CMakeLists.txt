@@ -1,0 +1,34 @@
+cmake_minimum_required(VERSION 3.22)
+# C is enabled because Debian's VTK (pulled in by PCL in later modules) references MPI::MPI_C.
+project(GraspStudio VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+include(cmake/GraspWarnings.cmake)
+
+# --- Debian packages (installed by setup.sh) ---
+set(OpenGL_GL_PREFERENCE GLVND)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+find_package(glfw3 3.3 REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(assimp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(third_party)
+add_subdirectory(engine)
+add_subdirectory(studio)
+add_subdirectory(bench)
+
+enable_testing()
+add_subdirectory(tests)

@@ -1,0 +1,36 @@
+# The engine: everything the studio does, with no window code. Layered so that only grasp_render
+# (and what builds on it) touches OpenGL; tests/check_engine_includes.cmake guards that.
+
+# Core engine: recordings, geometry, projects, hand-pose features. No GL, no GUI.
+add_library(grasp_engine STATIC
+  core/json_fields.cpp
+  rgbd/recording.cpp
+  rgbd/organized_cloud.cpp
+  geometry/triangle_mesh.cpp
+  project/project.cpp
+)
+add_library(grasp::engine ALIAS grasp_engine)
+target_include_directories(grasp_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(grasp_engine PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs
+                                          nlohmann_json::nlohmann_json
+                                   PRIVATE assimp::assimp)
+grasp_set_warnings(grasp_engine)
+
+# Renderer: OpenGL 3.3 core into framebuffers it owns; EGL and GLFW contexts.
+add_library(grasp_render STATIC
+  render/gl_context.cpp
+  render/camera.cpp
+  render/framebuffer.cpp
+  render/renderer.cpp
+)
+add_library(grasp::render ALIAS grasp_render)
+target_link_libraries(grasp_render PUBLIC grasp_engine PRIVATE OpenGL::OpenGL OpenGL::EGL glfw)
+grasp_set_warnings(grasp_render)
+
+# Synthetic scenes rendered with grasp_render.
+add_library(grasp_synth STATIC
+  synth/tabletop_demo.cpp
+)
+add_library(grasp::synth ALIAS grasp_synth)
+target_link_libraries(grasp_synth PUBLIC grasp_engine grasp_render)
+grasp_set_warnings(grasp_synth)

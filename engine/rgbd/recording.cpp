@@ -1,0 +1,238 @@
+#include "rgbd/recording.h"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <system_error>
+
+#include <unistd.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/errors.h"
+#include "core/json_fields.h"
+
+namespace fs = std::filesystem;
+
+namespace grasp::rgbd {
+namespace {
+
+std::string frameFileName(int index) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "%06d.png", index);
+    return name;
+}
+
+// Parses "NNNNNN.png" into its index; -1 for any other name.
+int frameIndexOf(const std::string& name) {
+    if (name.size() != 10 || name.substr(6) != ".png") return -1;
+    int index = 0;
+    for (int i = 0; i < 6; ++i) {
+        if (name[i] < '0' || name[i] > '9') return -1;
+        index = index * 10 + (name[i] - '0');
+    }
+    return index;
+}
+
+std::string typeName(const cv::Mat& m) {
+    std::ostringstream s;
+    const int depth = m.depth();
+    const char* d = depth == CV_8U ? "8-bit" : depth == CV_16U ? "16-bit" : depth == CV_32F ? "float" : "other";
+    s << d << " with " << m.channels() << " channel" << (m.channels() == 1 ? "" : "s");
+    return s.str();
+}
+
+cv::Mat readPng(const fs::path& file, int expected_type, const PinholeIntrinsics& K) {
+    if (!fs::exists(file)) throw InputError(file.string() + ": frame image is missing");
+    cv::Mat img = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
+    if (img.empty()) throw InputError(file.string() + ": unreadable PNG");
+    if (img.cols != K.width || img.rows != K.height) {
+        std::ostringstream msg;
+        msg << file.string() << ": image is " << img.cols << "x" << img.rows << ", recording.json says "
+            << K.width << "x" << K.height;
+        throw InputError(msg.str());
+    }
+    if (img.type() != expected_type) {
+        const char* want = expected_type == CV_16UC1 ? "16-bit single-channel depth (millimetres)"
+                                                     : "8-bit 3-channel colour";
+        throw InputError(file.string() + ": image is " + typeName(img) + ", expected " + want);
+    }
+    return img;
+}
+
+void checkFrameImage(const cv::Mat& img, int expected_type, const PinholeIntrinsics& K,
+                     const std::string& what, int index) {
+    if (img.cols != K.width || img.rows != K.height || img.type() != expected_type) {
+        std::ostringstream msg;
+        msg << "frame " << index << ": " << what << " image must be " << K.width << "x" << K.height
+            << (expected_type == CV_16UC1 ? " 16-bit single-channel" : " 8-bit 3-channel") << ", got "
+            << img.cols << "x" << img.rows << " " << typeName(img);
+        throw InputError(msg.str());
+    }
+}
+
+}  // namespace
+
+fs::path framePath(const fs::path& recording, const std::string& kind, int index) {
+    return recording / kind / frameFileName(index);
+}
+
+RecordingInfo readRecordingInfo(const fs::path& recording) {
+    const fs::path file = recording / "recording.json";
+    if (!fs::is_directory(recording)) throw InputError(recording.string() + ": not a recording folder");
+    const nlohmann::json doc = readJsonFile(file);
+    const JsonReader r(doc, file.string());
+    r.expectFormat(kRecordingFormat, kRecordingVersion);
+
+    RecordingInfo info;
+    info.frame_count = r.integer("frame_count");
+    if (info.frame_count < 1) r.fail("frame_count", "must be at least 1");
+    info.fps = r.number("fps");
+    if (info.fps <= 0) r.fail("fps", "must be positive");
+    const JsonReader k = r.child("intrinsics");
+    info.intrinsics.width = k.integer("width");
+    info.intrinsics.height = k.integer("height");
+    if (info.intrinsics.width < 1 || info.intrinsics.height < 1) k.fail("width", "and height must be positive");
+    info.intrinsics.fx = k.number("fx");
+    info.intrinsics.fy = k.number("fy");
+    if (info.intrinsics.fx <= 0 || info.intrinsics.fy <= 0) k.fail("fx", "and fy must be positive");
+    info.intrinsics.cx = k.number("cx");
+    info.intrinsics.cy = k.number("cy");
+    info.depth_unit_m = r.number("depth_unit_m");
+    if (std::abs(info.depth_unit_m - kDepthUnitM) > 1e-12) {
+        std::ostringstream msg;
+        msg << "is " << info.depth_unit_m << ", but depth PNGs of this format are millimetres ("
+            << kDepthUnitM << ")";
+        r.fail("depth_unit_m", msg.str());
+    }
+    info.X_WC = r.pose("X_WC");
+    info.source = r.has("source") ? r.string("source") : "unknown";
+    return info;
+}
+
+RecordingReader::RecordingReader(fs::path recording)
+    : path_(std::move(recording)), info_(readRecordingInfo(path_)) {}
+
+RgbdFrame RecordingReader::readFrame(int index) const {
+    if (index < 0 || index >= info_.frame_count) {
+        throw InputError(path_.string() + ": frame " + std::to_string(index) + " is outside 0.." +
+                         std::to_string(info_.frame_count - 1));
+    }
+    RgbdFrame f;
+    f.index = index;
+    f.color = readPng(framePath(path_, "color", index), CV_8UC3, info_.intrinsics);
+    f.depth_mm = readPng(framePath(path_, "depth", index), CV_16UC1, info_.intrinsics);
+    return f;
+}
+
+RecordingInfo validateRecording(const fs::path& recording, const ProgressFn& progress) {
+    const RecordingReader reader(recording);
+    const int n = reader.frameCount();
+    for (const char* kind : {"color", "depth"}) {
+        const fs::path dir = recording / kind;
+        if (!fs::is_directory(dir)) throw InputError(dir.string() + ": folder is missing");
+        std::set<int> present;
+        for (const auto& entry : fs::directory_iterator(dir)) {
+            const std::string name = entry.path().filename().string();
+            const int index = frameIndexOf(name);
+            if (index < 0) throw InputError(entry.path().string() + ": unexpected file (frames are NNNNNN.png)");
+            if (index >= n) {
+                throw InputError(entry.path().string() + ": extra frame; recording.json says frame_count " +
+                                 std::to_string(n));
+            }
+            present.insert(index);
+        }
+        for (int i = 0; i < n; ++i) {
+            if (!present.count(i)) throw InputError(framePath(recording, kind, i).string() + ": frame image is missing");
+        }
+    }
+    for (int i = 0; i < n; ++i) {
+        reader.readFrame(i);
+        if (progress && !progress(i + 1, n)) break;
+    }
+    return reader.info();
+}
+
+RecordingWriter::RecordingWriter(fs::path target, RecordingInfo info)
+    : target_(std::move(target)), info_(std::move(info)) {
+    if (target_.filename().empty()) target_ = target_.parent_path();
+    const fs::path parent = target_.has_parent_path() ? target_.parent_path() : fs::path(".");
+    std::error_code ec;
+    fs::create_directories(parent, ec);
+    temp_ = parent / ("." + target_.filename().string() + ".partial-" + std::to_string(::getpid()));
+    fs::remove_all(temp_, ec);
+    if (!fs::create_directories(temp_ / "color", ec) || !fs::create_directories(temp_ / "depth", ec)) {
+        throw InputError(temp_.string() + ": cannot create the recording's temporary folder (" +
+                         ec.message() + ")");
+    }
+}
+
+RecordingWriter::~RecordingWriter() {
+    if (!committed_) {
+        std::error_code ec;
+        fs::remove_all(temp_, ec);
+    }
+}
+
+void RecordingWriter::writeFrame(const RgbdFrame& frame) {
+    if (frame.index != frames_written_) {
+        throw InputError("frame " + std::to_string(frame.index) + ": frames must be written in order; expected " +
+                         std::to_string(frames_written_));
+    }
+    checkFrameImage(frame.color, CV_8UC3, info_.intrinsics, "colour", frame.index);
+    checkFrameImage(frame.depth_mm, CV_16UC1, info_.intrinsics, "depth", frame.index);
+    const std::vector<int> png = {cv::IMWRITE_PNG_COMPRESSION, 3};
+    for (const auto& [kind, img] : {std::pair<const char*, const cv::Mat&>{"color", frame.color},
+                                    std::pair<const char*, const cv::Mat&>{"depth", frame.depth_mm}}) {
+        const fs::path file = framePath(temp_, kind, frame.index);
+        if (!cv::imwrite(file.string(), img, png)) throw InputError(file.string() + ": cannot write PNG");
+    }
+    ++frames_written_;
+}
+
+void RecordingWriter::writeSideFile(const std::string& name, const std::string& contents) {
+    std::ofstream out(temp_ / name, std::ios::binary | std::ios::trunc);
+    out << contents;
+    if (!out) throw InputError((temp_ / name).string() + ": cannot write file");
+}
+
+fs::path RecordingWriter::commit() {
+    if (committed_) return target_;
+    if (frames_written_ < 1) throw InputError(target_.string() + ": a recording needs at least one frame");
+    const Eigen::Quaterniond q(info_.X_WC.linear());
+    const auto& K = info_.intrinsics;
+    nlohmann::json doc = {
+        {"format", kRecordingFormat},
+        {"version", kRecordingVersion},
+        {"frame_count", frames_written_},
+        {"fps", info_.fps},
+        {"intrinsics", {{"width", K.width}, {"height", K.height}, {"fx", K.fx}, {"fy", K.fy}, {"cx", K.cx}, {"cy", K.cy}}},
+        {"depth_unit_m", kDepthUnitM},
+        {"X_WC", poseToJson(info_.X_WC)},
+        {"source", info_.source},
+    };
+    writeJsonFileAtomic(temp_ / "recording.json", doc);
+
+    // Swap into place: the old recording (if any) is moved aside first and removed only after the
+    // new one has its name, so at every instant one whole recording sits under the target name or
+    // beside it.
+    std::error_code ec;
+    fs::path old;
+    if (fs::exists(target_)) {
+        old = target_.parent_path() / ("." + target_.filename().string() + ".old-" + std::to_string(::getpid()));
+        fs::remove_all(old, ec);
+        fs::rename(target_, old, ec);
+        if (ec) throw InputError(target_.string() + ": cannot move the existing recording aside (" + ec.message() + ")");
+    }
+    fs::rename(temp_, target_, ec);
+    if (ec) {
+        if (!old.empty()) fs::rename(old, target_);
+        throw InputError(target_.string() + ": cannot move the new recording into place (" + ec.message() + ")");
+    }
+    if (!old.empty()) fs::remove_all(old, ec);
+    committed_ = true;
+    return target_;
+}
+
+}  // namespace grasp::rgbd

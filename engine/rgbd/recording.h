@@ -1,0 +1,101 @@
+// The recording folder format of interfaces.md: recording.json, color/NNNNNN.png (8-bit colour),
+// depth/NNNNNN.png (16-bit millimetres, 0 = no reading), and truth.json for synthetic ones.
+// Frames are read and written one at a time; a recording is never held in memory whole.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "rgbd/pinhole.h"
+
+namespace grasp::rgbd {
+
+inline constexpr const char* kRecordingFormat = "grasp-studio-recording";
+inline constexpr int kRecordingVersion = 1;
+/// The only depth unit the format stores: millimetres.
+inline constexpr double kDepthUnitM = 0.001;
+
+/// What recording.json says about a recording.
+struct RecordingInfo {
+    int frame_count = 0;
+    double fps = 30.0;
+    PinholeIntrinsics intrinsics;
+    double depth_unit_m = kDepthUnitM;
+    Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  ///< camera optical frame C in W
+    std::string source = "unknown";  ///< e.g. "virtual-kinect", "kinect", "import:<file>"
+};
+
+/// One registered RGB-D frame.
+struct RgbdFrame {
+    int index = 0;
+    cv::Mat color;     ///< CV_8UC3, BGR order in memory (PNG on disk is RGB)
+    cv::Mat depth_mm;  ///< CV_16UC1, millimetres, 0 = no reading
+};
+
+/// Path of frame `index`'s image in `kind` ("color" or "depth").
+std::filesystem::path framePath(const std::filesystem::path& recording, const std::string& kind,
+                                int index);
+
+/// Reads recording.json and checks every field. Throws InputError naming the file and field.
+RecordingInfo readRecordingInfo(const std::filesystem::path& recording);
+
+/// Opens a recording and reads its frames on demand, checking each as it is read.
+class RecordingReader {
+public:
+    /// Throws InputError when recording.json is missing or wrong.
+    explicit RecordingReader(std::filesystem::path recording);
+
+    const RecordingInfo& info() const { return info_; }
+    const std::filesystem::path& path() const { return path_; }
+    int frameCount() const { return info_.frame_count; }
+
+    /// Loads frame `index` from disk. Throws InputError naming the file when a PNG is missing,
+    /// unreadable, of the wrong size or bit depth.
+    RgbdFrame readFrame(int index) const;
+
+private:
+    std::filesystem::path path_;
+    RecordingInfo info_;
+};
+
+/// Progress of a long operation: (done, total). Returning false asks to stop early.
+using ProgressFn = std::function<bool(int done, int total)>;
+
+/// Checks a whole recording, one frame at a time: recording.json, that color/ and depth/ hold exactly
+/// frames 0..count-1 and nothing else, and each frame's images. Throws InputError at the first fault.
+RecordingInfo validateRecording(const std::filesystem::path& recording, const ProgressFn& progress = {});
+
+/// Writes a recording atomically: frames go to a hidden temporary folder beside the target, and only
+/// commit() moves it under the real name (replacing an older recording there only then). A writer
+/// destroyed without commit() removes its temporary folder, so a failed write leaves nothing behind.
+class RecordingWriter {
+public:
+    /// `info.frame_count` is ignored; it is counted from writeFrame() calls.
+    RecordingWriter(std::filesystem::path target, RecordingInfo info);
+    ~RecordingWriter();
+    RecordingWriter(const RecordingWriter&) = delete;
+    RecordingWriter& operator=(const RecordingWriter&) = delete;
+
+    /// Appends the next frame (its index must be framesWritten()). Throws InputError on a wrong size
+    /// or pixel type.
+    void writeFrame(const RgbdFrame& frame);
+    /// Writes an extra JSON file into the recording (e.g. truth.json) before commit.
+    void writeSideFile(const std::string& name, const std::string& contents);
+    int framesWritten() const { return frames_written_; }
+    /// Writes recording.json and moves the recording into place. Returns the final path.
+    std::filesystem::path commit();
+
+private:
+    std::filesystem::path target_;
+    std::filesystem::path temp_;
+    RecordingInfo info_;
+    int frames_written_ = 0;
+    bool committed_ = false;
+};
+
+}  // namespace grasp::rgbd

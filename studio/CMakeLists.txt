@@ -1,0 +1,24 @@
+# The studio: panels over the document model, the window, and the headless runner.
+add_library(grasp_studio_ui STATIC
+  app/document.cpp
+  view/scene_view.cpp
+  panels/viewport_panel.cpp
+  panels/timeline_panel.cpp
+  panels/info_panel.cpp
+  panels/log_panel.cpp
+  studio_ui.cpp
+  imgui_setup.cpp
+  window_app.cpp
+  headless/headless_studio.cpp
+  headless/headless_script.cpp
+)
+add_library(grasp::studio_ui ALIAS grasp_studio_ui)
+target_include_directories(grasp_studio_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(grasp_studio_ui PUBLIC grasp_engine grasp_render third_party::imgui OpenGL::OpenGL glfw)
+grasp_set_warnings(grasp_studio_ui)
+
+add_executable(grasp-studio cli/main.cpp)
+target_link_libraries(grasp-studio PRIVATE grasp_studio_ui grasp_synth CLI11::CLI11)
+grasp_set_warnings(grasp-studio)
+# The README's commands and the tests use build/grasp-studio.
+set_target_properties(grasp-studio PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

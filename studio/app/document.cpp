@@ -1,0 +1,95 @@
+#include "app/document.h"
+
+#include <algorithm>
+
+#include "core/errors.h"
+
+namespace fs = std::filesystem;
+
+namespace grasp::studio {
+
+void Document::openProject(const fs::path& dir) {
+    project::Project p = project::Project::load(dir);
+    log.info("opened project '" + p.name + "' (" + std::to_string(p.recordings.size()) + " recordings)");
+    project_ = std::move(p);
+    recording_.reset();
+    recording_name_.clear();
+    frame_.reset();
+    frame_index_ = -1;
+    ++frame_revision_;
+    for (const auto& entry : project_->recordings) {
+        if (fs::exists(entry.path / "recording.json")) {
+            openRecording(entry.name);
+            return;
+        }
+    }
+    if (!project_->recordings.empty())
+        log.warning("none of the project's recordings exists yet; run: grasp-studio prepare " + project_->dir.string());
+}
+
+void Document::openRecording(const std::string& name_or_path) {
+    fs::path path = name_or_path;
+    std::string name = fs::path(name_or_path).filename().string();
+    if (project_) {
+        if (const auto* entry = project_->find(name_or_path)) {
+            path = entry->path;
+            name = entry->name;
+        }
+    }
+    auto reader = std::make_unique<rgbd::RecordingReader>(path);
+    recording_ = std::move(reader);
+    recording_name_ = name;
+    playing_ = false;
+    frame_index_ = -1;
+    log.info("opened recording '" + name + "': " + std::to_string(recording_->frameCount()) + " frames, source " +
+             recording_->info().source);
+    goToFrame(0);
+    frameCamera();
+}
+
+void Document::goToFrame(int index) {
+    if (!recording_) return;
+    index = std::clamp(index, 0, recording_->frameCount() - 1);
+    if (index == frame_index_ && frame_) return;
+    rgbd::RgbdFrame f = recording_->readFrame(index);
+    const auto& info = recording_->info();
+    cloud_W_ = rgbd::depthToCloudW(f.depth_mm, info.intrinsics, info.depth_unit_m, info.X_WC);
+    frame_ = std::move(f);
+    frame_index_ = index;
+    ++frame_revision_;
+}
+
+void Document::setPlaying(bool playing) {
+    playing_ = playing && recording_ != nullptr;
+    play_clock_s_ = 0.0;
+}
+
+void Document::advancePlayback(double dt_s) {
+    if (!playing_ || !recording_) return;
+    play_clock_s_ += dt_s;
+    const double period = 1.0 / recording_->info().fps;
+    int steps = 0;
+    while (play_clock_s_ >= period) {
+        play_clock_s_ -= period;
+        ++steps;
+    }
+    if (steps == 0) return;
+    if (frame_index_ + steps >= recording_->frameCount()) {
+        goToFrame(recording_->frameCount() - 1);
+        playing_ = false;  // stop at the end rather than loop: the operator reviews the final grasp
+        return;
+    }
+    goToFrame(frame_index_ + steps);
+}
+
+void Document::frameCamera() {
+    // Aim at the work area's centre, seen from behind and beside the robot's right shoulder.
+    const project::WorkArea area = project_ ? project_->work_area : project::WorkArea{};
+    camera.target_W = 0.5 * (area.min_W + area.max_W);
+    camera.target_W.z() = area.min_W.z() + 0.1;
+    camera.distance_m = 1.6;
+    camera.yaw_deg = 205.0;
+    camera.pitch_deg = 38.0;
+}
+
+}  // namespace grasp::studio

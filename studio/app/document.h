@@ -1,0 +1,64 @@
+// The document model every panel works on: the open project, the open recording, the current frame
+// and its cloud, the review camera and the log. Panels hold only their own display state.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "app/log_buffer.h"
+#include "project/project.h"
+#include "render/camera.h"
+#include "rgbd/organized_cloud.h"
+#include "rgbd/recording.h"
+
+namespace grasp::studio {
+
+class Document {
+public:
+    /// Opens DIR/project.json and, if it lists any, its first recording that exists.
+    /// Throws InputError naming the file and field.
+    void openProject(const std::filesystem::path& dir);
+    /// Opens a recording by its name in the open project, or by path. Throws InputError.
+    void openRecording(const std::string& name_or_path);
+    /// Loads frame `index`, clamped to the recording. Throws InputError when the frame is bad.
+    void goToFrame(int index);
+    void step(int delta) { goToFrame(frame_index_ + delta); }
+    /// Advances playback by `dt_s` seconds at the recording's frame rate.
+    void advancePlayback(double dt_s);
+    void setPlaying(bool playing);
+
+    const std::optional<project::Project>& project() const { return project_; }
+    const rgbd::RecordingReader* recording() const { return recording_.get(); }
+    const std::string& recordingName() const { return recording_name_; }
+    int frameIndex() const { return frame_index_; }
+    int frameCount() const { return recording_ ? recording_->frameCount() : 0; }
+    bool playing() const { return playing_; }
+    /// The current frame (colour, depth) and its cloud in W; empty before a recording is open.
+    const std::optional<rgbd::RgbdFrame>& frame() const { return frame_; }
+    const rgbd::OrganizedCloud& cloudW() const { return cloud_W_; }
+    /// Changes whenever the current frame's data changes, so views know when to re-upload.
+    std::uint64_t frameRevision() const { return frame_revision_; }
+
+    render::OrbitCamera camera;
+    /// The panel the next frame focuses ("3d", "timeline", "info", "log"); cleared once done.
+    std::string focus_request;
+    LogBuffer log;
+
+private:
+    void frameCamera();
+
+    std::optional<project::Project> project_;
+    std::unique_ptr<rgbd::RecordingReader> recording_;
+    std::string recording_name_;
+    int frame_index_ = -1;
+    std::optional<rgbd::RgbdFrame> frame_;
+    rgbd::OrganizedCloud cloud_W_;
+    std::uint64_t frame_revision_ = 0;
+    bool playing_ = false;
+    double play_clock_s_ = 0.0;
+};
+
+}  // namespace grasp::studio

@@ -1,0 +1,105 @@
+#include "headless/headless_script.h"
+
+#include <algorithm>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/errors.h"
+#include "core/json_fields.h"
+#include "headless/headless_studio.h"
+#include "studio_ui.h"
+
+namespace fs = std::filesystem;
+
+namespace grasp::studio {
+namespace {
+
+// Frames run after every action so the layout and the 3D view have settled before a screenshot.
+constexpr int kSettleFrames = 3;
+
+void savePng(const cv::Mat& image, const fs::path& path) {
+    if (path.has_parent_path()) fs::create_directories(path.parent_path());
+    if (!cv::imwrite(path.string(), image)) throw InputError(path.string() + ": cannot write screenshot");
+}
+
+}  // namespace
+
+ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) {
+    const nlohmann::json doc = readJsonFile(script);
+    const std::string file = script.string();
+    const JsonReader r(doc, file);
+    r.expectFormat(kScriptFormat, kScriptVersion);
+    HeadlessOptions options;
+    if (r.has("window")) {
+        const JsonReader w = r.child("window");
+        options.width = w.integer("width");
+        options.height = w.integer("height");
+        if (options.width < 64 || options.height < 64 || options.width > 8192 || options.height > 8192)
+            w.fail("width", "and height must be within 64..8192 pixels");
+    }
+    if (r.has("frame_time_s")) {
+        options.frame_time_s = r.number("frame_time_s");
+        if (options.frame_time_s <= 0) r.fail("frame_time_s", "must be positive");
+    }
+    const auto& actions = r.field("actions");
+    if (!actions.is_array()) r.fail("actions", "must be an array");
+
+    const fs::path base = fs::absolute(script).parent_path();
+    HeadlessStudio studio(options);
+    Document& d = studio.document();
+    d.log.info(studio.glDescription());
+    studio.renderFrames(kSettleFrames);
+
+    ScriptResult result;
+    for (size_t i = 0; i < actions.size(); ++i) {
+        const JsonReader a(actions[i], file, "actions[" + std::to_string(i) + "]");
+        const std::string what = a.string("do");
+        try {
+            if (what == "open_project") {
+                d.openProject(base / a.string("path"));
+            } else if (what == "open_recording") {
+                if (a.has("name")) d.openRecording(a.string("name"));
+                else d.openRecording((base / a.string("path")).string());
+            } else if (what == "go_to_frame") {
+                d.goToFrame(a.integer("frame"));
+            } else if (what == "set_orbit_camera") {
+                if (a.has("target")) d.camera.target_W = a.vector3("target");
+                if (a.has("distance")) d.camera.distance_m = a.number("distance");
+                if (a.has("yaw_deg")) d.camera.yaw_deg = a.number("yaw_deg");
+                if (a.has("pitch_deg")) d.camera.pitch_deg = a.number("pitch_deg");
+                if (a.has("fov_y_deg")) d.camera.fov_y_deg = a.number("fov_y_deg");
+            } else if (what == "select_panel") {
+                const std::string id = a.string("panel");
+                const auto ids = studio.ui().panelIds();
+                if (std::find(ids.begin(), ids.end(), id) == ids.end())
+                    a.fail("panel", "'" + id + "' is not a panel (3d, info, timeline, log)");
+                d.focus_request = id;
+            } else if (what == "press_key") {
+                studio.pressKey(a.string("key"));
+            } else if (what == "wait_frames") {
+                const int n = a.integer("frames");
+                if (n < 0 || n > 100000) a.fail("frames", "must be within 0..100000");
+                studio.renderFrames(n);
+            } else if (what == "screenshot") {
+                const std::string region = a.has("region") ? a.string("region") : "window";
+                if (region != "window" && region != "3d_view") a.fail("region", "must be \"window\" or \"3d_view\"");
+                studio.renderFrames(kSettleFrames);
+                const fs::path path = out_dir / a.string("path");
+                savePng(region == "window" ? studio.screenshotWindow() : studio.screenshotView(), path);
+                result.screenshots.push_back(path);
+                continue;
+            } else {
+                a.fail("do", "'" + what + "' is not an action (open_project, open_recording, go_to_frame, "
+                             "set_orbit_camera, select_panel, press_key, wait_frames, screenshot)");
+            }
+        } catch (const InputError& e) {
+            const std::string msg = e.what();
+            if (msg.rfind(file, 0) == 0) throw;  // already names the script
+            throw InputError(file + ": actions[" + std::to_string(i) + "] (" + what + "): " + msg);
+        }
+        studio.renderFrames(kSettleFrames);
+    }
+    return result;
+}
+
+}  // namespace grasp::studio

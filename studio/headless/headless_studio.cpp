@@ -1,0 +1,72 @@
+#include "headless/headless_studio.h"
+
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+
+#include "core/errors.h"
+#include "imgui_setup.h"
+#include "render/framebuffer.h"
+#include "render/gl.h"
+#include "render/gl_context.h"
+#include "studio_ui.h"
+
+namespace grasp::studio {
+
+HeadlessStudio::HeadlessStudio(const HeadlessOptions& options)
+    : options_(options), context_(render::createGlContext("egl")) {
+    window_fb_ = std::make_unique<render::Framebuffer>(options_.width, options_.height, false);
+    createImGuiContext();
+    ImGuiIO& io = ImGui::GetIO();
+    io.DisplaySize = ImVec2(static_cast<float>(options_.width), static_cast<float>(options_.height));
+    io.DisplayFramebufferScale = ImVec2(1, 1);
+    io.DeltaTime = static_cast<float>(options_.frame_time_s);
+    // No platform backend: map ImGui's named keys onto themselves so pressKey can set them.
+    for (int k = 0; k < ImGuiKey_COUNT; ++k) io.KeyMap[k] = k;
+    ImGui_ImplOpenGL3_Init("#version 330");
+    doc_.log.setEcho(false);
+    ui_ = std::make_unique<StudioUi>(doc_);
+}
+
+HeadlessStudio::~HeadlessStudio() {
+    ui_.reset();
+    ImGui_ImplOpenGL3_Shutdown();
+    destroyImGuiContext();
+    window_fb_.reset();
+}
+
+std::string HeadlessStudio::glDescription() const { return context_->describe(); }
+
+void HeadlessStudio::renderFrames(int n) {
+    ImGuiIO& io = ImGui::GetIO();
+    for (int i = 0; i < n; ++i) {
+        io.DeltaTime = static_cast<float>(options_.frame_time_s);
+        ImGui_ImplOpenGL3_NewFrame();
+        ImGui::NewFrame();
+        ui_->drawFrame();
+        ImGui::Render();
+        window_fb_->clear(0.08f, 0.08f, 0.09f);
+        ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+        glFinish();
+    }
+}
+
+void HeadlessStudio::pressKey(const std::string& key) {
+    ImGuiKey k;
+    if (key == "space") k = ImGuiKey_Space;
+    else if (key == "left") k = ImGuiKey_LeftArrow;
+    else if (key == "right") k = ImGuiKey_RightArrow;
+    else if (key == "home") k = ImGuiKey_Home;
+    else if (key == "end") k = ImGuiKey_End;
+    else throw InputError("unknown key '" + key + "' (known: space, left, right, home, end)");
+    ImGuiIO& io = ImGui::GetIO();
+    io.KeysDown[k] = true;
+    renderFrames(1);
+    io.KeysDown[k] = false;
+    renderFrames(1);
+}
+
+cv::Mat HeadlessStudio::screenshotWindow() const { return window_fb_->readColor(); }
+
+cv::Mat HeadlessStudio::screenshotView() const { return ui_->sceneView().renderer().readColor(); }
+
+}  // namespace grasp::studio

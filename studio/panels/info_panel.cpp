@@ -1,0 +1,74 @@
+#include "panels/info_panel.h"
+
+#include <algorithm>
+#include <filesystem>
+
+#include <imgui.h>
+
+#include "app/document.h"
+#include "core/errors.h"
+
+namespace grasp::studio {
+namespace {
+
+void frameFacts(const Document& doc) {
+    const auto& frame = *doc.frame();
+    int valid = 0;
+    std::uint16_t lo = 0xffff, hi = 0;
+    for (int v = 0; v < frame.depth_mm.rows; ++v) {
+        const auto* row = frame.depth_mm.ptr<std::uint16_t>(v);
+        for (int u = 0; u < frame.depth_mm.cols; ++u) {
+            if (!row[u]) continue;
+            ++valid;
+            lo = std::min(lo, row[u]);
+            hi = std::max(hi, row[u]);
+        }
+    }
+    const double total = double(frame.depth_mm.rows) * frame.depth_mm.cols;
+    ImGui::Text("Frame %d", frame.index);
+    ImGui::Text("depth readings  %.1f %%", 100.0 * valid / total);
+    if (valid) ImGui::Text("depth range     %.3f .. %.3f m", lo / 1000.0, hi / 1000.0);
+}
+
+}  // namespace
+
+void InfoPanel::drawContents(Document& doc) {
+    if (doc.project()) {
+        const auto& p = *doc.project();
+        ImGui::Text("Project  %s", p.name.c_str());
+        for (const auto& entry : p.recordings) {
+            const bool exists = std::filesystem::exists(entry.path / "recording.json");
+            const bool open = entry.name == doc.recordingName();
+            if (!exists) ImGui::BeginDisabled();
+            if (ImGui::Selectable(entry.name.c_str(), open) && !open) {
+                try {
+                    doc.openRecording(entry.name);
+                } catch (const InputError& e) {
+                    doc.log.error(e.what());
+                }
+            }
+            if (!exists) ImGui::EndDisabled();
+        }
+        ImGui::Separator();
+    }
+    const auto* rec = doc.recording();
+    if (!rec) {
+        ImGui::TextDisabled("No recording open.");
+        return;
+    }
+    const auto& info = rec->info();
+    ImGui::Text("Recording  %s", doc.recordingName().c_str());
+    ImGui::Text("source     %s", info.source.c_str());
+    ImGui::Text("frames     %d at %.1f fps", info.frame_count, info.fps);
+    ImGui::Text("image      %d x %d", info.intrinsics.width, info.intrinsics.height);
+    ImGui::Text("fx, fy     %.1f, %.1f", info.intrinsics.fx, info.intrinsics.fy);
+    ImGui::Text("cx, cy     %.1f, %.1f", info.intrinsics.cx, info.intrinsics.cy);
+    const Eigen::Vector3d p = info.X_WC.translation();
+    ImGui::Text("p_WC       %.3f, %.3f, %.3f m", p.x(), p.y(), p.z());
+    const Eigen::Vector3d z = info.X_WC.linear().col(2);
+    ImGui::Text("z_C in W   %.3f, %.3f, %.3f", z.x(), z.y(), z.z());
+    ImGui::Separator();
+    if (doc.frame()) frameFacts(doc);
+}
+
+}  // namespace grasp::studio

@@ -1,0 +1,87 @@
+#include "studio_ui.h"
+
+#include <imgui.h>
+
+#include "core/errors.h"
+#include "panels/info_panel.h"
+#include "panels/log_panel.h"
+#include "panels/timeline_panel.h"
+#include "panels/viewport_panel.h"
+
+namespace grasp::studio {
+namespace {
+// The fixed layout (ImGui 1.86 has no docking): the 3D view fills the top left, the recording facts
+// sit to its right, the timeline and the log run along the bottom.
+constexpr float kSideWidth = 330.0f;
+constexpr float kTimelineHeight = 64.0f;
+constexpr float kLogHeight = 150.0f;
+}  // namespace
+
+StudioUi::StudioUi(Document& doc) : doc_(doc), scene_view_(std::make_unique<SceneView>()) {
+    panels_.push_back(std::make_unique<ViewportPanel>(*scene_view_));
+    panels_.push_back(std::make_unique<InfoPanel>());
+    panels_.push_back(std::make_unique<TimelinePanel>());
+    panels_.push_back(std::make_unique<LogPanel>());
+}
+
+std::vector<std::string> StudioUi::panelIds() const {
+    std::vector<std::string> ids;
+    for (const auto& p : panels_) ids.push_back(p->id());
+    return ids;
+}
+
+PanelRect StudioUi::layoutOf(const std::string& id) const {
+    const ImVec2 d = ImGui::GetIO().DisplaySize;
+    const float top_h = d.y - kTimelineHeight - kLogHeight;
+    if (id == "3d") return {0, 0, d.x - kSideWidth, top_h};
+    if (id == "info") return {d.x - kSideWidth, 0, kSideWidth, top_h};
+    if (id == "timeline") return {0, top_h, d.x, kTimelineHeight};
+    if (id == "log") return {0, top_h + kTimelineHeight, d.x, kLogHeight};
+    return {};
+}
+
+void StudioUi::handleShortcuts() {
+    const ImGuiIO& io = ImGui::GetIO();
+    if (io.WantTextInput) return;
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space), false)) doc_.setPlaying(!doc_.playing());
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow))) doc_.step(-1);
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_RightArrow))) doc_.step(+1);
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Home), false)) doc_.goToFrame(0);
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_End), false)) doc_.goToFrame(doc_.frameCount() - 1);
+}
+
+void StudioUi::drawFrame() {
+    try {
+        handleShortcuts();
+        doc_.advancePlayback(ImGui::GetIO().DeltaTime);
+    } catch (const InputError& e) {
+        doc_.setPlaying(false);
+        doc_.log.error(e.what());
+    }
+    const ImGuiWindowFlags flags = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+                                   ImGuiWindowFlags_NoSavedSettings;
+    for (auto& panel : panels_) {
+        const PanelRect r = layoutOf(panel->id());
+        ImGui::SetNextWindowPos(ImVec2(r.x, r.y));
+        ImGui::SetNextWindowSize(ImVec2(r.w, r.h));
+        if (doc_.focus_request == panel->id()) {
+            ImGui::SetNextWindowFocus();
+            doc_.focus_request.clear();
+        }
+        const bool is_view = panel->id() == "3d";
+        if (is_view) ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(2, 2));
+        const std::string title = panel->title() + "###" + panel->id();
+        if (ImGui::Begin(title.c_str(), nullptr, flags | (is_view ? ImGuiWindowFlags_NoScrollbar : 0))) {
+            try {
+                panel->drawContents(doc_);
+            } catch (const InputError& e) {
+                doc_.setPlaying(false);
+                doc_.log.error(e.what());
+            }
+        }
+        ImGui::End();
+        if (is_view) ImGui::PopStyleVar();
+    }
+}
+
+}  // namespace grasp::studio

@@ -1,0 +1,38 @@
+// Draws the document's 3D scene (the frame's coloured cloud in W, the ground grid, W's and the
+// camera's triads, the work area) with the engine's renderer. The 3D panel shows its framebuffer;
+// headless screenshots of the 3D view read the same framebuffer back.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+
+#include "app/document.h"
+#include "render/renderer.h"
+
+namespace grasp::studio {
+
+struct SceneViewOptions {
+    float point_size_px = 2.0f;
+    bool show_grid = true;
+    bool show_work_area = true;
+    bool show_frames = true;  ///< W's origin and the camera's pose as triads
+};
+
+class SceneView {
+public:
+    /// Needs a current GL context.
+    SceneView();
+    /// Renders the scene at width x height pixels through the document's orbit camera.
+    void render(const Document& doc, int width, int height);
+    const render::Renderer& renderer() const { return *renderer_; }
+    SceneViewOptions options;
+
+private:
+    void uploadFrame(const Document& doc);
+
+    std::unique_ptr<render::Renderer> renderer_;
+    std::unique_ptr<render::GpuPointCloud> cloud_;
+    std::uint64_t uploaded_revision_ = ~std::uint64_t{0};
+};
+
+}  // namespace grasp::studio
