@@ -8,6 +8,7 @@ add_library(grasp_engine STATIC
   rgbd/organized_cloud.cpp
   geometry/triangle_mesh.cpp
   project/project.cpp
+  handpose/hlac.cpp
 )
 add_library(grasp::engine ALIAS grasp_engine)
 target_include_directories(grasp_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

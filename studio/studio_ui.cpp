@@ -13,7 +13,7 @@ namespace {
 // The fixed layout (ImGui 1.86 has no docking): the 3D view fills the top left, the recording facts
 // sit to its right, the timeline and the log run along the bottom.
 constexpr float kSideWidth = 330.0f;
-constexpr float kTimelineHeight = 64.0f;
+constexpr float kTimelineHeight = 78.0f;
 constexpr float kLogHeight = 150.0f;
 }  // namespace
 

@@ -1,1 +1,54 @@
-# filled in below
+# Tests, labelled by tier: engine (no GL), render and studio (EGL; they skip with the reason only
+# where no EGL device exists), lint.
+set(GRASP_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "the shared real data")
+
+add_library(grasp_test_support STATIC support/golden_image.cpp)
+target_include_directories(grasp_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(grasp_test_support PUBLIC opencv_core opencv_imgproc opencv_imgcodecs GTest::gtest)
+target_compile_definitions(grasp_test_support PUBLIC
+  GRASP_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden"
+  GRASP_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-output"
+  GRASP_SHARED_DATA_DIR="${GRASP_SHARED_DATA_DIR}"
+  GRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  GRASP_STUDIO_EXE="$<TARGET_FILE:grasp-studio>")
+
+include(GoogleTest)
+function(grasp_test name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE grasp_test_support GTest::gtest_main)
+  grasp_set_warnings(${name})
+  add_dependencies(${name} grasp-studio)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label}
+    ENVIRONMENT_MODIFICATION "DISPLAY=unset:;WAYLAND_DISPLAY=unset:"
+    DISCOVERY_TIMEOUT 60)
+endfunction()
+
+grasp_test(test_engine engine
+  engine/rgbd/test_recording.cpp
+  engine/rgbd/test_organized_cloud.cpp
+  engine/geometry/test_triangle_mesh.cpp
+  engine/project/test_project.cpp
+  engine/handpose/test_hlac.cpp)
+target_link_libraries(test_engine PRIVATE grasp_engine assimp::assimp)
+
+grasp_test(test_render render
+  render/test_renderer.cpp
+  render/test_gl_context.cpp)
+target_link_libraries(test_render PRIVATE grasp_render)
+
+grasp_test(test_studio studio
+  studio/test_headless_studio.cpp
+  studio/test_cli.cpp)
+target_link_libraries(test_studio PRIVATE grasp_studio_ui grasp_synth)
+
+# The engine include guard runs at build time (the build fails on a violation) and as tests,
+# one of which proves the check catches a violation.
+add_custom_target(check_engine_includes ALL
+  COMMAND ${CMAKE_COMMAND} -DENGINE_DIR=${PROJECT_SOURCE_DIR}/engine -P ${CMAKE_CURRENT_SOURCE_DIR}/check_engine_includes.cmake
+  COMMENT "Checking engine/ for GUI and GL includes")
+add_test(NAME lint.engine_has_no_gui_includes
+  COMMAND ${CMAKE_COMMAND} -DENGINE_DIR=${PROJECT_SOURCE_DIR}/engine -P ${CMAKE_CURRENT_SOURCE_DIR}/check_engine_includes.cmake)
+add_test(NAME lint.check_catches_an_imgui_include
+  COMMAND ${CMAKE_COMMAND} -DENGINE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/lint_fixtures/engine -P ${CMAKE_CURRENT_SOURCE_DIR}/check_engine_includes.cmake)
+set_tests_properties(lint.check_catches_an_imgui_include PROPERTIES WILL_FAIL TRUE)
+set_tests_properties(lint.engine_has_no_gui_includes lint.check_catches_an_imgui_include PROPERTIES LABELS lint)

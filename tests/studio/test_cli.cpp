@@ -1,0 +1,50 @@
+// The command line: help for the program and each subcommand, usage errors exit 2.
+#include <array>
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+namespace {
+
+struct CliResult {
+    int exit_code;
+    std::string output;
+};
+
+CliResult runCli(const std::string& args) {
+    const std::string cmd = std::string(GRASP_STUDIO_EXE) + " " + args + " 2>&1";
+    FILE* pipe = popen(cmd.c_str(), "r");
+    std::string out;
+    std::array<char, 512> buf;
+    while (fgets(buf.data(), buf.size(), pipe)) out += buf.data();
+    return {WEXITSTATUS(pclose(pipe)), out};
+}
+
+}  // namespace
+
+TEST(Cli, HelpDescribesEverySubcommand) {
+    const CliResult top = runCli("--help");
+    EXPECT_EQ(top.exit_code, 0);
+    for (const char* sub : {"headless", "validate", "prepare", "--project"})
+        EXPECT_NE(top.output.find(sub), std::string::npos) << sub << " missing from:\n" << top.output;
+    const CliResult headless = runCli("headless --help");
+    EXPECT_EQ(headless.exit_code, 0);
+    EXPECT_NE(headless.output.find("--script"), std::string::npos);
+    EXPECT_NE(headless.output.find("--out"), std::string::npos);
+    EXPECT_NE(runCli("validate --help").output.find("REC"), std::string::npos);
+    EXPECT_NE(runCli("prepare --help").output.find("--force"), std::string::npos);
+}
+
+TEST(Cli, UsageErrorsExitTwo) {
+    EXPECT_EQ(runCli("headless").exit_code, 2) << "missing --script";
+    EXPECT_EQ(runCli("no-such-command").exit_code, 2);
+    EXPECT_EQ(runCli("validate").exit_code, 2);
+}
+
+TEST(Cli, WindowWithoutDisplaySaysWhatWorks) {
+    const CliResult r = runCli("--project " GRASP_SOURCE_DIR "/projects/demo");
+    // Under CI there is no display: the window cannot open, and the message says EGL would.
+    if (getenv("DISPLAY")) GTEST_SKIP() << "a display is present";
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.output.find("available: egl"), std::string::npos) << r.output;
+}

@@ -1,0 +1,178 @@
+// The headless studio: golden screenshots of the whole window and of the 3D view, the timeline's
+// keyboard shortcuts, and scripted sessions.
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/errors.h"
+#include "headless/headless_script.h"
+#include "headless/headless_studio.h"
+#include "studio_ui.h"
+#include "support/golden_image.h"
+#include "support/temp_dir.h"
+#include "synth/tabletop_demo.h"
+
+namespace fs = std::filesystem;
+using namespace grasp;
+using namespace grasp::studio;
+
+namespace {
+
+// One headless studio for the suite: EGL and ImGui set up once, with the demo recording rendered
+// into a temporary folder named "tabletop" (the name the info panel shows).
+class HeadlessStudioTest : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        try {
+            studio_ = new HeadlessStudio(HeadlessOptions{960, 600, 1.0 / 30.0});
+        } catch (const UnavailableError& e) {
+            skip_reason_ = e.what();
+            return;
+        }
+        tmp_ = new test::TempDir("grasp-headless");
+        synth::renderTabletopDemo(*tmp_ / "tabletop");
+    }
+    static void TearDownTestSuite() {
+        delete studio_;
+        delete tmp_;
+        studio_ = nullptr;
+        tmp_ = nullptr;
+    }
+    void SetUp() override {
+        if (!studio_) GTEST_SKIP() << "no EGL device here: " << skip_reason_;
+        studio_->document().openRecording((*tmp_ / "tabletop").string());
+        studio_->renderFrames(3);
+    }
+    static HeadlessStudio* studio_;
+    static test::TempDir* tmp_;
+    static std::string skip_reason_;
+};
+HeadlessStudio* HeadlessStudioTest::studio_ = nullptr;
+test::TempDir* HeadlessStudioTest::tmp_ = nullptr;
+std::string HeadlessStudioTest::skip_reason_;
+
+}  // namespace
+
+TEST_F(HeadlessStudioTest, WindowAndViewMatchTheirGoldens) {
+    Document& doc = studio_->document();
+    doc.goToFrame(20);
+    doc.camera.target_W = Eigen::Vector3d(0.45, 0.0, -0.08);
+    doc.camera.distance_m = 1.2;
+    doc.camera.yaw_deg = 215.0;
+    doc.camera.pitch_deg = 40.0;
+    studio_->renderFrames(3);
+
+    const cv::Mat window = studio_->screenshotWindow();
+    ASSERT_EQ(window.cols, 960);
+    ASSERT_EQ(window.rows, 600);
+    const auto window_result = test::compareWithGolden(window, "studio", "window_tabletop_frame20");
+    EXPECT_TRUE(window_result.passed) << window_result.report;
+
+    const cv::Mat view = studio_->screenshotView();
+    const PanelRect r = studio_->ui().layoutOf("3d");
+    EXPECT_NEAR(view.cols, r.w, 8);  // the view fills its panel, less the padding
+    const auto view_result = test::compareWithGolden(view, "studio", "view_tabletop_frame20");
+    EXPECT_TRUE(view_result.passed) << view_result.report;
+}
+
+TEST_F(HeadlessStudioTest, TimelineKeys) {
+    Document& doc = studio_->document();
+    ASSERT_EQ(doc.frameIndex(), 0);
+    studio_->pressKey("right");
+    studio_->pressKey("right");
+    EXPECT_EQ(doc.frameIndex(), 2);
+    studio_->pressKey("left");
+    EXPECT_EQ(doc.frameIndex(), 1);
+    studio_->pressKey("end");
+    EXPECT_EQ(doc.frameIndex(), doc.frameCount() - 1);
+    studio_->pressKey("right");
+    EXPECT_EQ(doc.frameIndex(), doc.frameCount() - 1) << "stepping past the end stays on the last frame";
+    studio_->pressKey("home");
+    EXPECT_EQ(doc.frameIndex(), 0);
+    EXPECT_THROW(studio_->pressKey("f13"), InputError);
+}
+
+TEST_F(HeadlessStudioTest, SpacePlaysAtTheRecordingsFrameRate) {
+    Document& doc = studio_->document();
+    studio_->pressKey("space");  // two UI frames of 1/30 s each: the press and the release
+    ASSERT_TRUE(doc.playing());
+    const int start = doc.frameIndex();
+    studio_->renderFrames(10);  // 10 more frames of 1/30 s at 30 fps
+    EXPECT_EQ(doc.frameIndex() - start, 10);
+    studio_->pressKey("space");
+    EXPECT_FALSE(doc.playing());
+    const int paused_at = doc.frameIndex();
+    studio_->renderFrames(5);
+    EXPECT_EQ(doc.frameIndex(), paused_at);
+    // Playing to the end stops there.
+    studio_->pressKey("space");
+    studio_->renderFrames(100);
+    EXPECT_FALSE(doc.playing());
+    EXPECT_EQ(doc.frameIndex(), doc.frameCount() - 1);
+}
+
+TEST_F(HeadlessStudioTest, ABadFrameIsLoggedNotFatal) {
+    test::TempDir tmp;
+    fs::copy(*tmp_ / "tabletop", tmp / "broken", fs::copy_options::recursive);
+    std::ofstream(tmp / "broken" / "depth" / "000003.png", std::ios::trunc) << "garbage";
+    Document& doc = studio_->document();
+    doc.openRecording((tmp / "broken").string());
+    studio_->pressKey("right");
+    studio_->pressKey("right");
+    studio_->pressKey("right");  // frame 3 is unreadable
+    EXPECT_EQ(doc.frameIndex(), 2);
+    ASSERT_FALSE(doc.log.lines().empty());
+    EXPECT_EQ(doc.log.lines().back().level, LogLevel::Error);
+    EXPECT_NE(doc.log.lines().back().text.find("000003.png: unreadable PNG"), std::string::npos);
+}
+
+TEST(HeadlessScript, WritesTheScreenshotsItAsksFor) {
+    test::TempDir tmp;
+    {
+        // A context only to render the recording the script opens.
+        HeadlessStudio studio(HeadlessOptions{320, 240, 0.05});
+        synth::renderTabletopDemo(tmp / "rec", synth::TabletopDemoOptions{8, 30.0, 2});
+    }
+    std::ofstream(tmp / "script.json") << R"({
+      "format": "grasp-studio-script", "version": 1,
+      "window": {"width": 640, "height": 400},
+      "actions": [
+        {"do": "open_recording", "path": "rec"},
+        {"do": "go_to_frame", "frame": 7},
+        {"do": "select_panel", "panel": "log"},
+        {"do": "set_orbit_camera", "distance": 1.0, "yaw_deg": 180, "pitch_deg": 60},
+        {"do": "screenshot", "path": "shots/window.png"},
+        {"do": "screenshot", "path": "shots/view.png", "region": "3d_view"}
+      ]})";
+    const auto result = runHeadlessScript(tmp / "script.json", tmp / "out");
+    ASSERT_EQ(result.screenshots.size(), 2u);
+    const cv::Mat window = cv::imread((tmp / "out/shots/window.png").string());
+    const cv::Mat view = cv::imread((tmp / "out/shots/view.png").string());
+    EXPECT_EQ(window.cols, 640);
+    EXPECT_EQ(window.rows, 400);
+    EXPECT_LT(view.cols, 640);
+    EXPECT_GT(view.cols, 200);
+}
+
+TEST(HeadlessScript, BadActionsNameTheirIndexAndField) {
+    test::TempDir tmp;
+    std::ofstream(tmp / "script.json") << R"({"format": "grasp-studio-script", "version": 1,
+      "actions": [{"do": "wait_frames", "frames": 1}, {"do": "fly_to_moon"}]})";
+    try {
+        runHeadlessScript(tmp / "script.json", tmp / "out");
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("field 'actions[1].do' 'fly_to_moon' is not an action"), std::string::npos)
+            << e.what();
+    }
+    std::ofstream(tmp / "script2.json") << R"({"format": "grasp-studio-script", "version": 1,
+      "actions": [{"do": "open_recording", "path": "nowhere"}]})";
+    try {
+        runHeadlessScript(tmp / "script2.json", tmp / "out");
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("actions[0] (open_recording)"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("not a recording folder"), std::string::npos) << e.what();
+    }
+}
