@@ -17,7 +17,12 @@ target_include_directories(grasp_studio_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(grasp_studio_ui PUBLIC grasp_engine grasp_render third_party::imgui OpenGL::OpenGL glfw)
 grasp_set_warnings(grasp_studio_ui)
 
-add_executable(grasp-studio cli/main.cpp)
+add_executable(grasp-studio
+  cli/main.cpp
+  cli/headless_command.cpp
+  cli/recording_commands.cpp
+)
+target_include_directories(grasp-studio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(grasp-studio PRIVATE grasp_studio_ui grasp_synth CLI11::CLI11)
 grasp_set_warnings(grasp-studio)
 # The README's commands and the tests use build/grasp-studio.

@@ -1,0 +1,30 @@
+// The subcommands of grasp-studio, one family per file. Each add* function registers its
+// subcommands on the app and returns a runner that main() calls when one of them was chosen.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "rgbd/recording.h"
+
+namespace grasp::cli {
+
+/// Returns the exit code (interfaces.md: 0 ok, 1 bad input, 2 usage, 3 no result). Engine
+/// exceptions propagate to main(), which prints them and exits 1.
+using Runner = std::function<int()>;
+
+/// A registered family: `chosen()` says whether one of its subcommands was on the command line.
+struct CommandFamily {
+    std::function<bool()> chosen;
+    Runner run;
+};
+
+CommandFamily addRecordingCommands(CLI::App& app);  // validate, prepare
+CommandFamily addHeadlessCommand(CLI::App& app);    // headless
+
+/// Prints "label: done/total" on one line of stderr, rewritten in place.
+rgbd::ProgressFn progressLine(const std::string& label);
+
+}  // namespace grasp::cli
