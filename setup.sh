@@ -13,7 +13,7 @@ PACKAGES=(
   cmake make g++ pkg-config
   libimgui-dev libstb-dev libglfw3-dev
   libegl-dev libegl1-mesa-dev libgl-dev libgl1-mesa-dri
-  libopencv-dev libeigen3-dev libassimp-dev
+  libopencv-dev libopencv-contrib-dev libeigen3-dev libassimp-dev
   libsqlite3-dev sqlite3
   libgtest-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev

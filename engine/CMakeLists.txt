@@ -9,6 +9,11 @@ add_library(grasp_engine STATIC
   geometry/triangle_mesh.cpp
   project/project.cpp
   handpose/hlac.cpp
+  grasp/grasp_types.cpp
+  grasp/table_one.cpp
+  handpose/feature_set.cpp
+  handpose/nn_index.cpp
+  handpose/recogniser.cpp
 )
 add_library(grasp::engine ALIAS grasp_engine)
 target_include_directories(grasp_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -31,7 +36,28 @@ grasp_set_warnings(grasp_render)
 # Synthetic scenes rendered with grasp_render.
 add_library(grasp_synth STATIC
   synth/tabletop_demo.cpp
+  synth/primitives.cpp
+  synth/objects.cpp
+  synth/hand_model.cpp
+  synth/kinect_model.cpp
+  synth/noise_rng.cpp
+  synth/demonstration.cpp
+  synth/contact_sheet.cpp
 )
 add_library(grasp::synth ALIAS grasp_synth)
-target_link_libraries(grasp_synth PUBLIC grasp_engine grasp_render)
+target_link_libraries(grasp_synth PUBLIC grasp_engine grasp_render opencv_aruco)
+target_compile_definitions(grasp_synth PRIVATE GRASP_SOURCE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 grasp_set_warnings(grasp_synth)
+
+# The hand-pose database (SQLite): samples, features, label history, import/export, evaluation.
+find_package(SQLite3 REQUIRED)
+add_library(grasp_db STATIC
+  db/sqlite.cpp
+  db/database.cpp
+  db/csv.cpp
+  db/import_export.cpp
+  db/evaluation.cpp
+)
+add_library(grasp::db ALIAS grasp_db)
+target_link_libraries(grasp_db PUBLIC grasp_engine PRIVATE SQLite::SQLite3)
+grasp_set_warnings(grasp_db)

@@ -21,9 +21,12 @@ add_executable(grasp-studio
   cli/main.cpp
   cli/headless_command.cpp
   cli/recording_commands.cpp
+  cli/synth_commands.cpp
+  cli/db_commands.cpp
+  cli/hlac_command.cpp
 )
 target_include_directories(grasp-studio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(grasp-studio PRIVATE grasp_studio_ui grasp_synth CLI11::CLI11)
+target_link_libraries(grasp-studio PRIVATE grasp_studio_ui grasp_synth grasp_db CLI11::CLI11)
 grasp_set_warnings(grasp-studio)
 # The README's commands and the tests use build/grasp-studio.
 set_target_properties(grasp-studio PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -31,6 +31,18 @@ grasp_test(test_engine engine
   engine/handpose/test_hlac.cpp)
 target_link_libraries(test_engine PRIVATE grasp_engine assimp::assimp)
 
+# The hand-pose database and recogniser (no GL): engine/db, the recogniser, and the db/hlac CLI.
+# Some tests fork child processes (SIGKILL, two writers); the stes-gestures ones skip without data.
+find_package(SQLite3 REQUIRED)
+grasp_test(test_db engine
+  engine/handpose/test_nn_index.cpp
+  engine/handpose/test_recogniser.cpp
+  engine/db/test_database.cpp
+  engine/db/test_db_processes.cpp
+  engine/db/test_db_eval.cpp
+  cli/test_db_cli.cpp)
+target_link_libraries(test_db PRIVATE grasp_db SQLite::SQLite3)
+
 grasp_test(test_render render
   render/test_renderer.cpp
   render/test_gl_context.cpp)

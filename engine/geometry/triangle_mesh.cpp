@@ -37,6 +37,7 @@ void TriangleMesh::append(const TriangleMesh& other) {
     const auto offset = static_cast<std::uint32_t>(vertices.size());
     const bool had_normals = normals.size() == vertices.size() && !vertices.empty();
     const bool had_colors = colors.size() == vertices.size() && !vertices.empty();
+    const bool had_uvs = uvs.size() == vertices.size() && !vertices.empty();
     const bool first = vertices.empty();
     vertices.insert(vertices.end(), other.vertices.begin(), other.vertices.end());
     // Keep per-vertex attributes aligned: pad with defaults where one side lacks them.
@@ -53,6 +54,13 @@ void TriangleMesh::append(const TriangleMesh& other) {
             colors.insert(colors.end(), other.colors.begin(), other.colors.end());
         else
             colors.resize(vertices.size(), Eigen::Vector3f::Ones());
+    }
+    if (had_uvs || !other.uvs.empty()) {
+        uvs.resize(offset, Eigen::Vector2f::Zero());
+        if (other.uvs.size() == other.vertices.size())
+            uvs.insert(uvs.end(), other.uvs.begin(), other.uvs.end());
+        else
+            uvs.resize(vertices.size(), Eigen::Vector2f::Zero());
     }
     for (const auto& t : other.triangles) triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
 }

@@ -16,6 +16,7 @@ struct TriangleMesh {
     std::vector<Eigen::Vector3f> vertices;  ///< metres, in the mesh's own frame M
     std::vector<Eigen::Vector3f> normals;   ///< unit, one per vertex (may be empty: flat shading)
     std::vector<Eigen::Vector3f> colors;    ///< linear RGB in [0, 1], one per vertex (may be empty)
+    std::vector<Eigen::Vector2f> uvs;       ///< texture coordinates, u right and v down the image (may be empty)
     std::vector<std::array<std::uint32_t, 3>> triangles;
 
     bool empty() const { return triangles.empty(); }

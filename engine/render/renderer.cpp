@@ -42,10 +42,12 @@ constexpr const char* kMeshVs = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec3 a_color;
+layout(location = 3) in vec2 a_uv;
 uniform mat4 u_view;
 uniform mat4 u_proj;
 uniform mat4 u_model;
 out vec3 v_color;
+out vec2 v_uv;
 out vec3 v_normal_eye;
 out vec3 v_pos_eye;
 out float v_depth;
@@ -55,28 +57,34 @@ void main() {
     v_normal_eye = mat3(u_view * u_model) * a_normal;
     v_depth = -eye.z;
     v_color = a_color;
+    v_uv = a_uv;
     gl_Position = u_proj * eye;
 })";
 
 // Headlight Lambert shading, two-sided so open meshes read well from behind.
 constexpr const char* kMeshFs = R"(#version 330 core
 in vec3 v_color;
+in vec2 v_uv;
 in vec3 v_normal_eye;
 in vec3 v_pos_eye;
 in float v_depth;
 uniform vec3 u_tint;
 uniform int u_lit;
+uniform int u_has_texture;
+uniform int u_flat;
+uniform sampler2D u_texture;
 layout(location = 0) out vec4 o_color;
 layout(location = 1) out float o_depth;
 void main() {
     vec3 base = v_color * u_tint;
+    if (u_has_texture != 0) base *= texture(u_texture, v_uv).rgb;
     float shade = 1.0;
     if (u_lit != 0) {
         vec3 n = normalize(v_normal_eye);
         vec3 to_eye = normalize(-v_pos_eye);
         shade = 0.3 + 0.7 * abs(dot(n, to_eye));
     }
-    o_color = vec4(base * shade, 1.0);
+    o_color = u_flat != 0 ? vec4(u_tint, 1.0) : vec4(base * shade, 1.0);
     o_depth = v_depth;
 })";
 
@@ -162,16 +170,32 @@ void GpuPointCloud::upload(const std::vector<Eigen::Vector3f>& points_W, const s
                  GL_DYNAMIC_DRAW);
 }
 
-GpuMesh::GpuMesh(const geometry::TriangleMesh& mesh) {
+GpuMesh::GpuMesh(const geometry::TriangleMesh& mesh, const cv::Mat& texture_bgr) {
+    constexpr int kFloats = 11;  // position, normal, colour, uv
     std::vector<float> interleaved;
-    interleaved.reserve(mesh.vertices.size() * 9);
+    interleaved.reserve(mesh.vertices.size() * kFloats);
     const bool has_normals = mesh.normals.size() == mesh.vertices.size();
     const bool has_colors = mesh.colors.size() == mesh.vertices.size();
+    const bool has_uvs = mesh.uvs.size() == mesh.vertices.size();
     for (size_t i = 0; i < mesh.vertices.size(); ++i) {
         const Eigen::Vector3f n = has_normals ? mesh.normals[i] : Eigen::Vector3f::UnitZ();
         const Eigen::Vector3f c = has_colors ? mesh.colors[i] : Eigen::Vector3f::Constant(0.8f);
+        const Eigen::Vector2f uv = has_uvs ? mesh.uvs[i] : Eigen::Vector2f::Zero();
         interleaved.insert(interleaved.end(), {mesh.vertices[i].x(), mesh.vertices[i].y(), mesh.vertices[i].z(),
-                                               n.x(), n.y(), n.z(), c.x(), c.y(), c.z()});
+                                               n.x(), n.y(), n.z(), c.x(), c.y(), c.z(), uv.x(), uv.y()});
+    }
+    if (!texture_bgr.empty()) {
+        if (texture_bgr.type() != CV_8UC3) throw std::invalid_argument("mesh textures must be 8-bit BGR");
+        const cv::Mat tex = texture_bgr.isContinuous() ? texture_bgr : texture_bgr.clone();
+        glGenTextures(1, &texture_);
+        glBindTexture(GL_TEXTURE_2D, texture_);
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, tex.cols, tex.rows, 0, GL_BGR, GL_UNSIGNED_BYTE, tex.data);
+        glGenerateMipmap(GL_TEXTURE_2D);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     }
     index_count_ = static_cast<int>(mesh.triangles.size() * 3);
     glGenVertexArrays(1, &vao_);
@@ -184,14 +208,16 @@ GpuMesh::GpuMesh(const geometry::TriangleMesh& mesh) {
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo_);
     glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.triangles.size() * 3 * sizeof(std::uint32_t)),
                  mesh.triangles.data(), GL_STATIC_DRAW);
-    for (int a = 0; a < 3; ++a) {
+    for (int a = 0; a < 4; ++a) {
         glEnableVertexAttribArray(a);
-        glVertexAttribPointer(a, 3, GL_FLOAT, GL_FALSE, 9 * sizeof(float), reinterpret_cast<void*>(a * 3 * sizeof(float)));
+        glVertexAttribPointer(a, a < 3 ? 3 : 2, GL_FLOAT, GL_FALSE, kFloats * sizeof(float),
+                              reinterpret_cast<void*>(a * 3 * sizeof(float)));
     }
     glBindVertexArray(0);
 }
 
 GpuMesh::~GpuMesh() {
+    if (texture_) glDeleteTextures(1, &texture_);
     glDeleteBuffers(1, &ebo_);
     glDeleteBuffers(1, &vbo_);
     glDeleteVertexArrays(1, &vao_);
@@ -253,6 +279,24 @@ void Renderer::drawMesh(const GpuMesh& mesh, const Eigen::Isometry3d& X_WM, cons
     useCommon(programs_->mesh, X_WM.matrix().cast<float>());
     glUniform3f(glGetUniformLocation(programs_->mesh, "u_tint"), tint.x(), tint.y(), tint.z());
     glUniform1i(glGetUniformLocation(programs_->mesh, "u_lit"), lit ? 1 : 0);
+    glUniform1i(glGetUniformLocation(programs_->mesh, "u_has_texture"), mesh.texture() ? 1 : 0);
+    glUniform1i(glGetUniformLocation(programs_->mesh, "u_flat"), 0);
+    if (mesh.texture()) {
+        glActiveTexture(GL_TEXTURE0);
+        glBindTexture(GL_TEXTURE_2D, mesh.texture());
+        glUniform1i(glGetUniformLocation(programs_->mesh, "u_texture"), 0);
+    }
+    glBindVertexArray(mesh.vao());
+    glDrawElements(GL_TRIANGLES, mesh.indexCount(), GL_UNSIGNED_INT, nullptr);
+    glBindVertexArray(0);
+}
+
+void Renderer::drawMeshFlat(const GpuMesh& mesh, const Eigen::Isometry3d& X_WM, const Eigen::Vector3f& color) {
+    useCommon(programs_->mesh, X_WM.matrix().cast<float>());
+    glUniform3f(glGetUniformLocation(programs_->mesh, "u_tint"), color.x(), color.y(), color.z());
+    glUniform1i(glGetUniformLocation(programs_->mesh, "u_lit"), 0);
+    glUniform1i(glGetUniformLocation(programs_->mesh, "u_has_texture"), 0);
+    glUniform1i(glGetUniformLocation(programs_->mesh, "u_flat"), 1);
     glBindVertexArray(mesh.vao());
     glDrawElements(GL_TRIANGLES, mesh.indexCount(), GL_UNSIGNED_INT, nullptr);
     glBindVertexArray(0);

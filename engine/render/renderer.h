@@ -32,18 +32,20 @@ private:
     int count_ = 0;
 };
 
-/// A triangle mesh uploaded to the GPU.
+/// A triangle mesh uploaded to the GPU, optionally with a texture (8-bit BGR, row 0 at the top,
+/// sampled at the mesh's uvs and multiplied with its vertex colours).
 class GpuMesh {
 public:
-    explicit GpuMesh(const geometry::TriangleMesh& mesh);
+    explicit GpuMesh(const geometry::TriangleMesh& mesh, const cv::Mat& texture_bgr = cv::Mat());
     ~GpuMesh();
     GpuMesh(const GpuMesh&) = delete;
     GpuMesh& operator=(const GpuMesh&) = delete;
     unsigned vao() const { return vao_; }
     int indexCount() const { return index_count_; }
+    unsigned texture() const { return texture_; }
 
 private:
-    unsigned vao_ = 0, vbo_ = 0, ebo_ = 0;
+    unsigned vao_ = 0, vbo_ = 0, ebo_ = 0, texture_ = 0;
     int index_count_ = 0;
 };
 
@@ -69,6 +71,8 @@ public:
     /// `lit`: Lambert shading from a light at the camera; otherwise flat vertex colour.
     void drawMesh(const GpuMesh& mesh, const Eigen::Isometry3d& X_WM,
                   const Eigen::Vector3f& tint = Eigen::Vector3f::Ones(), bool lit = true);
+    /// Draws the mesh in exactly `color` (no shading, no texture, no vertex colours): for label passes.
+    void drawMeshFlat(const GpuMesh& mesh, const Eigen::Isometry3d& X_WM, const Eigen::Vector3f& color);
     /// Segments: vertices taken in pairs.
     void drawLines(const std::vector<LineVertex>& segments);
     void drawPolyline(const std::vector<Eigen::Vector3f>& points_W, const Eigen::Vector3f& color);

@@ -166,9 +166,17 @@ RecordingWriter::RecordingWriter(fs::path target, RecordingInfo info)
         throw InputError(temp_.string() + ": cannot create the recording's temporary folder (" +
                          ec.message() + ")");
     }
+    encoder_ = std::thread([this] { encodeLoop(); });
 }
 
 RecordingWriter::~RecordingWriter() {
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        stopping_ = true;
+        if (!committed_) queue_.clear();  // abandoned: nothing more to encode
+    }
+    changed_.notify_all();
+    if (encoder_.joinable()) encoder_.join();
     if (!committed_) {
         std::error_code ec;
         fs::remove_all(temp_, ec);
@@ -182,13 +190,51 @@ void RecordingWriter::writeFrame(const RgbdFrame& frame) {
     }
     checkFrameImage(frame.color, CV_8UC3, info_.intrinsics, "colour", frame.index);
     checkFrameImage(frame.depth_mm, CV_16UC1, info_.intrinsics, "depth", frame.index);
-    const std::vector<int> png = {cv::IMWRITE_PNG_COMPRESSION, 3};
-    for (const auto& [kind, img] : {std::pair<const char*, const cv::Mat&>{"color", frame.color},
-                                    std::pair<const char*, const cv::Mat&>{"depth", frame.depth_mm}}) {
-        const fs::path file = framePath(temp_, kind, frame.index);
-        if (!cv::imwrite(file.string(), img, png)) throw InputError(file.string() + ": cannot write PNG");
-    }
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (error_) std::rethrow_exception(error_);
+    changed_.wait(lock, [&] { return queue_.size() < 3 || error_; });  // bounds the memory in flight
+    if (error_) std::rethrow_exception(error_);
+    RgbdFrame copy;
+    copy.index = frame.index;
+    copy.color = frame.color.clone();
+    copy.depth_mm = frame.depth_mm.clone();
+    queue_.push_back(std::move(copy));
     ++frames_written_;
+    lock.unlock();
+    changed_.notify_all();
+}
+
+void RecordingWriter::encodeLoop() {
+    // Level 1: noisy colour barely compresses further, and higher levels cost several times the time.
+    const std::vector<int> png = {cv::IMWRITE_PNG_COMPRESSION, 1};
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+        changed_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+        if (queue_.empty()) return;  // stopping with nothing left
+        RgbdFrame frame = std::move(queue_.front());
+        queue_.pop_front();
+        busy_ = true;
+        lock.unlock();
+        std::exception_ptr failure;
+        for (const auto& [kind, img] : {std::pair<const char*, const cv::Mat&>{"color", frame.color},
+                                        std::pair<const char*, const cv::Mat&>{"depth", frame.depth_mm}}) {
+            const fs::path file = framePath(temp_, kind, frame.index);
+            if (!cv::imwrite(file.string(), img, png)) {
+                failure = std::make_exception_ptr(InputError(file.string() + ": cannot write PNG"));
+                break;
+            }
+        }
+        lock.lock();
+        busy_ = false;
+        if (failure && !error_) error_ = failure;
+        changed_.notify_all();
+    }
+}
+
+void RecordingWriter::drain() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [&] { return (queue_.empty() && !busy_) || error_; });
+    if (error_) std::rethrow_exception(error_);
 }
 
 void RecordingWriter::writeSideFile(const std::string& name, const std::string& contents) {
@@ -199,6 +245,7 @@ void RecordingWriter::writeSideFile(const std::string& name, const std::string& 
 
 fs::path RecordingWriter::commit() {
     if (committed_) return target_;
+    drain();
     if (frames_written_ < 1) throw InputError(target_.string() + ": a recording needs at least one frame");
     const Eigen::Quaterniond q(info_.X_WC.linear());
     const auto& K = info_.intrinsics;

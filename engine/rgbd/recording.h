@@ -3,10 +3,15 @@
 // Frames are read and written one at a time; a recording is never held in memory whole.
 #pragma once
 
+#include <condition_variable>
+#include <deque>
+#include <exception>
 #include <filesystem>
 #include <functional>
+#include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
@@ -73,6 +78,8 @@ RecordingInfo validateRecording(const std::filesystem::path& recording, const Pr
 /// Writes a recording atomically: frames go to a hidden temporary folder beside the target, and only
 /// commit() moves it under the real name (replacing an older recording there only then). A writer
 /// destroyed without commit() removes its temporary folder, so a failed write leaves nothing behind.
+/// PNG encoding runs on one background thread (at most a few frames queued), so a producer that
+/// renders frames overlaps with the encoding; an encoding error is rethrown by the next call.
 class RecordingWriter {
 public:
     /// `info.frame_count` is ignored; it is counted from writeFrame() calls.
@@ -91,11 +98,22 @@ public:
     std::filesystem::path commit();
 
 private:
+    void encodeLoop();
+    void drain();  // waits for the queue to empty; rethrows an encoding error
+
     std::filesystem::path target_;
     std::filesystem::path temp_;
     RecordingInfo info_;
     int frames_written_ = 0;
     bool committed_ = false;
+
+    std::mutex mutex_;
+    std::condition_variable changed_;
+    std::deque<RgbdFrame> queue_;
+    bool stopping_ = false;
+    bool busy_ = false;
+    std::exception_ptr error_;
+    std::thread encoder_;
 };
 
 }  // namespace grasp::rgbd

@@ -23,6 +23,9 @@ struct CommandFamily {
 
 CommandFamily addRecordingCommands(CLI::App& app);  // validate, prepare
 CommandFamily addHeadlessCommand(CLI::App& app);    // headless
+CommandFamily addSynthCommands(CLI::App& app);      // synth, assets, contact-sheet
+CommandFamily addDbCommands(CLI::App& app);         // db init|import|list|label|remove|restore|undo|redo|export|eval|...
+CommandFamily addHlacCommand(CLI::App& app);        // hlac
 
 /// Prints "label: done/total" on one line of stderr, rewritten in place.
 rgbd::ProgressFn progressLine(const std::string& label);

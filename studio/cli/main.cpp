@@ -24,6 +24,9 @@ int main(int argc, char** argv) {
     const std::vector<cli::CommandFamily> families = {
         cli::addHeadlessCommand(app),
         cli::addRecordingCommands(app),
+        cli::addSynthCommands(app),
+        cli::addDbCommands(app),
+        cli::addHlacCommand(app),
     };
     app.require_subcommand(0, 1);
     try {

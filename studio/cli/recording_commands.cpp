@@ -6,6 +6,7 @@
 #include "core/json_fields.h"
 #include "project/project.h"
 #include "render/gl_context.h"
+#include "synth/demonstration.h"
 #include "synth/tabletop_demo.h"
 
 namespace fs = std::filesystem;
@@ -33,12 +34,20 @@ int runPrepare(const fs::path& project_dir, bool force) {
         const JsonReader g(entry.generator, (project.dir / "project.json").string(),
                            "recordings." + entry.name + ".generator");
         const std::string kind = g.string("kind");
-        if (kind != "tabletop-demo") g.fail("kind", "'" + kind + "' is not a known generator (tabletop-demo)");
-        synth::TabletopDemoOptions options;
-        if (g.has("frames")) options.frames = g.integer("frames");
-        if (options.frames < 2 || options.frames > 10000) g.fail("frames", "must be within 2..10000");
-        if (!context) context = render::createGlContext("egl");
-        synth::renderTabletopDemo(entry.path, options, progressLine("rendering " + entry.name));
+        if (kind == "tabletop-demo") {
+            synth::TabletopDemoOptions options;
+            if (g.has("frames")) options.frames = g.integer("frames");
+            if (options.frames < 2 || options.frames > 10000) g.fail("frames", "must be within 2..10000");
+            if (!context) context = render::createGlContext("egl");
+            synth::renderTabletopDemo(entry.path, options, progressLine("rendering " + entry.name));
+        } else if (kind == "virtual-kinect") {
+            const synth::DemoOptions options = synth::demoOptionsFromJson(
+                entry.generator, (project.dir / "project.json").string(), "recordings." + entry.name + ".generator");
+            if (!context) context = render::createGlContext("egl");
+            synth::generateDemonstration(options, entry.path, progressLine("rendering " + entry.name));
+        } else {
+            g.fail("kind", "'" + kind + "' is not a known generator (virtual-kinect, tabletop-demo)");
+        }
         ++made;
     }
     std::printf("%s: %d recording(s) generated, %zu listed\n", project.name.c_str(), made, project.recordings.size());

@@ -1,0 +1,88 @@
+// Synthetic demonstrations: the virtual Kinect on HIRO's head watches a hand reach for one of the
+// paper's objects and grasp it. Frames 0..k show the object alone; then the hand enters, moves along
+// its type's approach group with a minimum-jerk profile, a little curvature and tremor, pre-shapes
+// during the approach, closes on the grasp region and rests there. truth.json is computed from the
+// rendered scene, not restated from the inputs.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+
+#include "rgbd/recording.h"
+#include "synth/hand_model.h"
+#include "synth/kinect_model.h"
+#include "synth/objects.h"
+
+namespace grasp::synth {
+
+/// The scene around the object, in W (metres).
+struct TableScene {
+    double table_top_z = -0.12;                    ///< table top height in W
+    Eigen::Vector3d table_center{0.55, 0.0, 0.0};  ///< x, y of the slab's centre
+    Eigen::Vector3d table_size{0.90, 1.30, 0.04};
+    Eigen::Vector3f table_color{0.80f, 0.64f, 0.45f};  ///< light wood, the hard case for skin rules
+    Eigen::Vector3f background{0.50f, 0.52f, 0.55f};
+};
+
+struct DemoOptions {
+    std::string object = "mug";
+    int human_type = 4;
+    std::uint64_t seed = 1;
+    /// The object's pose on the table: x, y (metres, W) and yaw (degrees about z_W).
+    Eigen::Vector3d object_pose{0.36, 0.0, 0.0};
+    int frames = 90;
+    double fps = 30.0;
+    int object_only_frames = 10;  ///< frames 0..k-1 show no hand
+    double variation = 1.0;       ///< 0 = the nominal hand and path, 1 = the full variation
+    bool noise = true;            ///< Kinect depth and colour noise
+    bool left_hand = false;
+    bool with_hand = true;        ///< false: the object alone on the table (a scene for reproduction)
+    HeadCamera camera;
+    TableScene scene;
+};
+
+/// Renders the demonstration into the recording folder `out` (written atomically, with truth.json)
+/// and returns the truth. Without a hand, truth.json holds the object, its pose and its marker only. Needs a current GL context. Throws InputError for an unknown object, a
+/// type the paper did not demonstrate on it, or a bad option.
+nlohmann::json generateDemonstration(const DemoOptions& options, const std::filesystem::path& out,
+                                     const rgbd::ProgressFn& progress = {});
+
+/// The posed hand of a demonstration's final grasp (for tests and contact sheets): placed at the
+/// object's grasp region, fingers closed on its surface. Also returns the worst interpenetration
+/// (metres, > 0 means inside the object).
+struct FinalGrasp {
+    HandShape shape;
+    HandPose pre_shape;
+    HandPose final_pose;
+    double max_interpenetration_m = 0.0;
+};
+FinalGrasp planFinalGrasp(const ObjectModel& object, const Eigen::Isometry3d& X_WO, int human_type,
+                          const HandShape& shape, std::uint64_t seed, double variation);
+
+/// The orientation of the hand for a human type (palm facing the approach direction, fingers up
+/// for the x and y groups and forward for z, turned by +-90 degrees about the palm normal for
+/// rotations 1 and 2), as R_WH.
+Eigen::Matrix3d handOrientation(int human_type);
+
+/// The pre-grasp hand shape of a human type (joint angles, before any jitter).
+HandPose preGraspAngles(int human_type);
+
+/// The nominal forearm direction (wrist to elbow, unit, W) for a human type: the operator stands
+/// beside the robot on its right (-y) and a little in front.
+Eigen::Vector3d forearmDirection(int human_type);
+
+/// The object pose of a demonstration: X_WO = translation(x, y, table top) * Rz(yaw).
+Eigen::Isometry3d objectPoseW(const Eigen::Vector3d& pose_xy_yaw_deg, const TableScene& scene);
+
+/// Reads DemoOptions from a JSON object (fields: object, grasp, seed, object_pose [x, y, yaw_deg],
+/// frames, variation, noise, left_hand, with_hand); errors name `file` and `where`.
+DemoOptions demoOptionsFromJson(const nlohmann::json& j, const std::string& file, const std::string& where);
+
+/// Where object meshes are loaded from: $GRASP_ASSETS/objects, else the source tree's assets/objects.
+std::filesystem::path objectAssetsDir();
+
+}  // namespace grasp::synth
