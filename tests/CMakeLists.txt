@@ -48,6 +48,10 @@ grasp_test(test_render render
   render/test_gl_context.cpp)
 target_link_libraries(test_render PRIVATE grasp_render)
 
+grasp_test(test_synth render
+  synth/test_virtual_kinect.cpp)
+target_link_libraries(test_synth PRIVATE grasp_synth opencv_aruco opencv_calib3d)
+
 grasp_test(test_studio studio
   studio/test_headless_studio.cpp
   studio/test_cli.cpp)

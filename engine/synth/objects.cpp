@@ -32,7 +32,7 @@ ObjectModel makeBox() {
     m.name = "box";
     const Vector3d size(0.105, 0.075, 0.100);
     m.parts.push_back({std::make_shared<BoxSolid>(Vector3d(0, 0, size.z() / 2), size), {0.20f, 0.38f, 0.72f}});
-    m.marker = {1, 0.045, markerOnTop(0.0, 0.0, size.z())};
+    m.marker = {1, 0.055, markerOnTop(0.0, 0.0, size.z())};
     for (int t : {7, 8, 9}) m.regions.push_back({t, Vector3d(0, 0, size.z())});
     return m;
 }
@@ -55,12 +55,12 @@ ObjectModel makeBottle() {
     ObjectModel m;
     m.name = "bottle";
     const double tray = 0.004;
-    m.parts.push_back({std::make_shared<BoxSolid>(Vector3d(-0.035, 0, tray / 2), Vector3d(0.17, 0.10, tray)), kTrayWhite, true});
+    m.parts.push_back({std::make_shared<BoxSolid>(Vector3d(-0.040, 0, tray / 2), Vector3d(0.18, 0.10, tray)), kTrayWhite, true});
     const std::vector<Vector2d> profile = {
         {0.0, 0.0}, {0.033, 0.0}, {0.035, 0.003}, {0.035, 0.150}, {0.030, 0.170}, {0.016, 0.190},
         {0.014, 0.200}, {0.016, 0.201}, {0.016, 0.220}, {0.0, 0.220}};
     m.parts.push_back({std::make_shared<LatheSolid>(profile, Vector3d(0, 0, tray)), {0.45f, 0.75f, 0.62f}});
-    m.marker = {3, 0.045, markerOnTop(-0.082, 0.0, tray)};
+    m.marker = {3, 0.06, markerOnTop(-0.085, 0.0, tray)};
     m.regions.push_back({1, Vector3d(-0.035, 0, 0.10)});
     m.regions.push_back({4, Vector3d(0, -0.035, 0.10)});
     return m;
@@ -82,7 +82,7 @@ ObjectModel makeMug() {
                      0, 1, 0;  // handle frame: x = -y_O, y = z_O, z = x_O
     X_OH.translation() = Vector3d(0, -0.040, tray + 0.050);
     m.parts.push_back({std::make_shared<TorusArcSolid>(X_OH, 0.028, 0.0065, -1.35, 1.35), green});
-    m.marker = {4, 0.045, markerOnTop(-0.105, 0.0, tray)};
+    m.marker = {4, 0.06, markerOnTop(-0.100, 0.0, tray)};
     m.regions.push_back({4, Vector3d(0, -0.068, tray + 0.050)});
     return m;
 }
@@ -109,7 +109,7 @@ ObjectModel makeKettle() {
     m.parts.push_back({std::make_shared<CapsuleSolid>(Vector3d(0.070, 0, tray + 0.045), Vector3d(0.145, 0, tray + 0.115),
                                                       0.018, 0.008),
                        steel});
-    m.marker = {5, 0.045, markerOnTop(-0.16, 0.0, tray)};
+    m.marker = {5, 0.06, markerOnTop(-0.16, 0.0, tray)};
     m.regions.push_back({7, Vector3d(0, 0, tray + 0.125 + 0.075)});
     return m;
 }

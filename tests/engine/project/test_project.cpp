@@ -12,10 +12,14 @@ TEST(Project, TheDemoProjectLoads) {
     const project::Project p = project::Project::load(GRASP_SOURCE_DIR "/projects/demo");
     EXPECT_EQ(p.name, "demo");
     ASSERT_FALSE(p.recordings.empty());
-    const auto* tabletop = p.find("tabletop");
-    ASSERT_NE(tabletop, nullptr);
-    EXPECT_TRUE(tabletop->path.is_absolute());
-    EXPECT_EQ(tabletop->generator.value("kind", ""), "tabletop-demo");
+    // The paper's eleven cases and each object moved for reproduction.
+    EXPECT_EQ(p.recordings.size(), 16u);
+    const auto* mug = p.find("mug_4");
+    ASSERT_NE(mug, nullptr);
+    EXPECT_TRUE(mug->path.is_absolute());
+    EXPECT_EQ(mug->generator.value("kind", ""), "virtual-kinect");
+    EXPECT_EQ(mug->generator.value("grasp", 0), 4);
+    ASSERT_NE(p.find("kettle_moved"), nullptr);
     EXPECT_LT(p.work_area.min_W.x(), p.work_area.max_W.x());
 }
 
