@@ -9,6 +9,7 @@
 #include "headless/headless_studio.h"
 #include "rgbd/organized_cloud.h"
 #include "rgbd/recording.h"
+#include "synth/demonstration.h"
 #include "synth/tabletop_demo.h"
 
 namespace fs = std::filesystem;
@@ -87,6 +88,20 @@ void BM_HeadlessStudioFrame_1280x800_Stepping(benchmark::State& state) {
     }
 }
 BENCHMARK(BM_HeadlessStudioFrame_1280x800_Stepping)->Unit(benchmark::kMillisecond);
+
+// A 150-frame virtual Kinect demonstration (mug, type 4, noise on), rendered and written to disk.
+void BM_SynthDemonstration_150Frames(benchmark::State& state) {
+    DemoFixture::get();  // its EGL context is current
+    const fs::path out = fs::temp_directory_path() / ("grasp-bench-synth-" + std::to_string(std::random_device{}()));
+    synth::DemoOptions options;
+    options.object = "mug";
+    options.human_type = 4;
+    options.frames = 150;
+    for (auto _ : state) synth::generateDemonstration(options, out);
+    std::error_code ec;
+    fs::remove_all(out, ec);
+}
+BENCHMARK(BM_SynthDemonstration_150Frames)->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace
 

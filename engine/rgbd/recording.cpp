@@ -205,8 +205,11 @@ void RecordingWriter::writeFrame(const RgbdFrame& frame) {
 }
 
 void RecordingWriter::encodeLoop() {
-    // Level 1: noisy colour barely compresses further, and higher levels cost several times the time.
-    const std::vector<int> png = {cv::IMWRITE_PNG_COMPRESSION, 1};
+    // Fast settings: sensor-noisy colour barely compresses beyond Huffman coding, and run-length
+    // coding keeps depth (flat regions, 0 for no reading) small; the default settings cost several
+    // times the time for a few per cent of size.
+    const std::vector<int> color_png = {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY};
+    const std::vector<int> depth_png = {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE};
     std::unique_lock<std::mutex> lock(mutex_);
     for (;;) {
         changed_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
@@ -219,7 +222,7 @@ void RecordingWriter::encodeLoop() {
         for (const auto& [kind, img] : {std::pair<const char*, const cv::Mat&>{"color", frame.color},
                                         std::pair<const char*, const cv::Mat&>{"depth", frame.depth_mm}}) {
             const fs::path file = framePath(temp_, kind, frame.index);
-            if (!cv::imwrite(file.string(), img, png)) {
+            if (!cv::imwrite(file.string(), img, std::string(kind) == "color" ? color_png : depth_png)) {
                 failure = std::make_exception_ptr(InputError(file.string() + ": cannot write PNG"));
                 break;
             }

@@ -236,59 +236,6 @@ FinalGrasp planFinalGrasp(const ObjectModel& object, const Eigen::Isometry3d& X_
     return out;
 }
 
-namespace {
-
-// The object alone on the table: a scene the grasp is carried to for reproduction.
-nlohmann::json renderObjectScene(const DemoOptions& o, const ObjectModel& object, const fs::path& out,
-                                 const rgbd::ProgressFn& progress) {
-    rgbd::RecordingInfo info;
-    info.fps = o.fps;
-    info.intrinsics = rgbd::PinholeIntrinsics::kinectV1();
-    info.X_WC = o.camera.X_WC();
-    info.source = "virtual-kinect";
-    render::CameraView view;
-    view.intrinsics = info.intrinsics;
-    view.X_WC = info.X_WC;
-    render::Renderer renderer(info.intrinsics.width, info.intrinsics.height);
-    Eigen::Isometry3d X_WTable = Eigen::Isometry3d::Identity();
-    X_WTable.translation() = Vector3d(o.scene.table_center.x(), o.scene.table_center.y(),
-                                      o.scene.table_top_z - 0.5 * o.scene.table_size.z());
-    geometry::TriangleMesh table_mesh = geometry::makeBox(o.scene.table_size.cast<float>());
-    table_mesh.colors.assign(table_mesh.vertices.size(), o.scene.table_color);
-    const render::GpuMesh table_gpu(table_mesh);
-    const render::GpuMesh object_gpu(geometry::loadMesh(objectAssetsDir() / (o.object + ".ply")));
-    const render::GpuMesh marker_gpu(markerQuad(object.marker), markerTexture(object.marker));
-    const Eigen::Isometry3d X_WO = objectPoseW(o.object_pose, o.scene);
-    KinectNoiseOptions noise;
-    noise.depth_noise = noise.color_noise = o.noise;
-    NoiseRng sensor_rng(o.seed * 7919 + 17);
-    rgbd::RecordingWriter writer(out, info);
-    for (int i = 0; i < o.frames; ++i) {
-        renderer.begin(view, o.scene.background);
-        renderer.drawMesh(table_gpu, X_WTable);
-        renderer.drawMesh(object_gpu, X_WO);
-        renderer.drawMesh(marker_gpu, X_WO);
-        renderer.finish();
-        rgbd::RgbdFrame frame;
-        frame.index = i;
-        frame.color = renderer.readColor();
-        kinectColor(frame.color, 1.0, noise, sensor_rng);
-        frame.depth_mm = kinectDepth(renderer.readDepth(), info.intrinsics, noise, sensor_rng);
-        writer.writeFrame(frame);
-        if (progress && !progress(i + 1, o.frames)) return {};
-    }
-    nlohmann::json truth = {
-        {"format", "grasp-studio-truth"}, {"version", 1}, {"object", o.object}, {"X_WO", poseToJson(X_WO)},
-        {"marker", {{"dictionary", "DICT_4X4_50"}, {"id", object.marker.id}, {"size_m", object.marker.size_m},
-                    {"X_OM", poseToJson(object.marker.X_OM)}}},
-        {"seed", o.seed}, {"noise", o.noise}, {"hand", nullptr}};
-    writer.writeSideFile("truth.json", truth.dump(2) + "\n");
-    writer.commit();
-    return truth;
-}
-
-}  // namespace
-
 DemoOptions demoOptionsFromJson(const nlohmann::json& j, const std::string& file, const std::string& where) {
     const JsonReader r(j, file, where);
     DemoOptions o;
@@ -310,131 +257,169 @@ DemoOptions demoOptionsFromJson(const nlohmann::json& j, const std::string& file
     return o;
 }
 
-nlohmann::json generateDemonstration(const DemoOptions& o_in, const fs::path& out, const rgbd::ProgressFn& progress) {
-    DemoOptions o = o_in;
-    if (!o.with_hand) o.object_only_frames = o.frames;
-    const ObjectModel object = makeObject(o.object);
-    if (!o.with_hand && (o.frames < 1 || o.frames > 100000)) throw InputError("--frames must be at least 1");
-    if (!o.with_hand) return renderObjectScene(o, object, out, progress);
-    grasping::checkHumanType(o.human_type);
-    if (o.frames < o.object_only_frames + 30 || o.frames > 100000)
+// Everything a demonstration needs between frames: the plan, the renderer and its meshes, the
+// sensor's noise state, the writer, and the truth gathered so far.
+struct DemonstrationJob::State {
+    DemoOptions o;
+    ObjectModel object;
+    HandShape shape;
+    FinalGrasp grasp;
+    Eigen::Isometry3d X_WO;
+    ApproachGroup group = ApproachGroup::X;
+    Vector3d start_W, end_W, bow_dir;
+    double bow = 0.0, tremor_m = 0.0;
+    int approach_frames = 0, closing_frames = 0;
+    std::vector<Vector3d> shake;
+    HandPose relaxed;
+
+    rgbd::RecordingInfo info;
+    render::CameraView view;
+    std::unique_ptr<render::Renderer> renderer;
+    Eigen::Isometry3d X_WTable = Eigen::Isometry3d::Identity();
+    std::unique_ptr<render::GpuMesh> table_gpu, object_gpu, marker_gpu;
+    KinectNoiseOptions noise;
+    double lighting_gain = 1.0;
+    std::unique_ptr<NoiseRng> sensor_rng;
+    std::unique_ptr<rgbd::RecordingWriter> writer;
+
+    int next_frame = 0;
+    nlohmann::json centroids = nlohmann::json::array();
+    int approach_end = -1;
+    cv::Mat final_clean_depth;
+    double final_distance = 1e9;
+
+    // The hand's pose in frame i, or none before it enters.
+    std::optional<HandPose> handPose(int i) const {
+        const int k = o.object_only_frames;
+        if (!o.with_hand || i < k) return std::nullopt;
+        const int t = i - k;
+        if (t < approach_frames) {
+            const double s = minimumJerk(double(t) / (approach_frames - 1));
+            const double fade = 1.0 - double(t) / (approach_frames - 1);  // tremor settles on arrival
+            HandPose p = blendAngles(relaxed, grasp.pre_shape, minimumJerk(s / 0.7));  // pre-shaped by 70 %
+            p.X_WH.translation() = start_W + s * (end_W - start_W) + bow * std::sin(M_PI * s) * bow_dir +
+                                   tremor_m * fade * shake[i];
+            return p;
+        }
+        if (t < approach_frames + closing_frames) {
+            const double c = minimumJerk(double(t - approach_frames + 1) / closing_frames);
+            return blendAngles(grasp.pre_shape, grasp.final_pose, c);
+        }
+        return grasp.final_pose;
+    }
+};
+
+DemonstrationJob::DemonstrationJob(const DemoOptions& options, const fs::path& out) : s_(std::make_unique<State>()) {
+    State& st = *s_;
+    st.o = options;
+    DemoOptions& o = st.o;
+    st.object = makeObject(o.object);
+    if (o.fps <= 0.0) throw InputError("fps must be positive");
+    if (o.variation < 0.0 || o.variation > 1.0) throw InputError("variation must be within 0..1");
+    if (!o.with_hand) {
+        if (o.frames < 1 || o.frames > 100000) throw InputError("--frames must be within 1..100000");
+        o.object_only_frames = o.frames;
+    } else if (o.frames < o.object_only_frames + 30 || o.frames > 100000) {
         throw InputError("--frames must be at least " + std::to_string(o.object_only_frames + 30) + " (got " +
                          std::to_string(o.frames) + ")");
-    if (o.variation < 0.0 || o.variation > 1.0) throw InputError("variation must be within 0..1");
-    if (o.fps <= 0.0) throw InputError("fps must be positive");
+    }
+    st.X_WO = objectPoseW(o.object_pose, o.scene);
 
     std::mt19937_64 rng(o.seed);
     std::uniform_real_distribution<double> uniform(0.0, 1.0), sym(-1.0, 1.0);
-    HandShape shape;
-    shape.left = o.left_hand;
-    shape.scale = 1.0 + 0.15 * o.variation * sym(rng);
-    shape.skin = o.variation > 0 ? skinTone(uniform(rng)) : skinTone(0.3);
-    const Eigen::Isometry3d X_WO = objectPoseW(o.object_pose, o.scene);
-    const FinalGrasp grasp = planFinalGrasp(object, X_WO, o.human_type, shape, o.seed, o.variation);
-    const grasping::ApproachGroup group = grasping::approachGroup(o.human_type);
-    const Vector3d a = grasping::approachDirectionW(group);
-
-    // The path: from D before the final wrist position, bowed sideways a little, with tremor.
-    const Vector3d end_W = grasp.pre_shape.X_WH.translation();
-    const double distance = group == ApproachGroup::Z ? 0.17 : 0.28;
-    const Vector3d start_W = end_W - distance * a;
-    const Vector3d bow_dir = group == ApproachGroup::Z ? Vector3d(-1, 0, 0) : Vector3d(0, 0, 1);
-    const double bow = (0.01 + 0.02 * uniform(rng)) * (o.variation > 0 ? 1.0 : 0.5);
-    const double tremor_m = 0.0015 * std::max(0.3, o.variation);
-    const int k = o.object_only_frames;
-    const int moving = o.frames - k;
-    const int approach_frames = std::max(10, static_cast<int>(0.5 * moving));
-    const int closing_frames = std::max(4, static_cast<int>(0.15 * moving));
-    const std::vector<Vector3d> shake = tremor(o.frames, rng);
-    const HandPose relaxed = relaxedAngles(grasp.pre_shape);
+    if (o.with_hand) {
+        grasping::checkHumanType(o.human_type);
+        st.shape.left = o.left_hand;
+        st.shape.scale = 1.0 + 0.15 * o.variation * sym(rng);
+        st.shape.skin = o.variation > 0 ? skinTone(uniform(rng)) : skinTone(0.3);
+        st.grasp = planFinalGrasp(st.object, st.X_WO, o.human_type, st.shape, o.seed, o.variation);
+        st.group = grasping::approachGroup(o.human_type);
+        const Vector3d a = grasping::approachDirectionW(st.group);
+        // The path: from D before the final wrist position, bowed sideways a little, with tremor.
+        st.end_W = st.grasp.pre_shape.X_WH.translation();
+        st.start_W = st.end_W - (st.group == ApproachGroup::Z ? 0.17 : 0.28) * a;
+        st.bow_dir = st.group == ApproachGroup::Z ? Vector3d(-1, 0, 0) : Vector3d(0, 0, 1);
+        st.bow = (0.01 + 0.02 * uniform(rng)) * (o.variation > 0 ? 1.0 : 0.5);
+        st.tremor_m = 0.0015 * std::max(0.3, o.variation);
+        const int moving = o.frames - o.object_only_frames;
+        st.approach_frames = std::max(10, static_cast<int>(0.5 * moving));
+        st.closing_frames = std::max(4, static_cast<int>(0.15 * moving));
+        st.shake = tremor(o.frames, rng);
+        st.relaxed = relaxedAngles(st.grasp.pre_shape);
+    }
 
     // The renderer, the Kinect and the scene's fixed parts.
-    rgbd::RecordingInfo info;
-    info.fps = o.fps;
-    info.intrinsics = rgbd::PinholeIntrinsics::kinectV1();
-    info.X_WC = o.camera.X_WC();
-    info.source = "virtual-kinect";
-    render::CameraView view;
-    view.intrinsics = info.intrinsics;
-    view.X_WC = info.X_WC;
-    view.near_m = 0.05;
-    view.far_m = 10.0;
-    render::Renderer renderer(info.intrinsics.width, info.intrinsics.height);
-    Eigen::Isometry3d X_WTable = Eigen::Isometry3d::Identity();
-    X_WTable.translation() = Vector3d(o.scene.table_center.x(), o.scene.table_center.y(),
-                                      o.scene.table_top_z - 0.5 * o.scene.table_size.z());
+    st.info.fps = o.fps;
+    st.info.intrinsics = rgbd::PinholeIntrinsics::kinectV1();
+    st.info.X_WC = o.camera.X_WC();
+    st.info.source = "virtual-kinect";
+    st.view.intrinsics = st.info.intrinsics;
+    st.view.X_WC = st.info.X_WC;
+    st.view.near_m = 0.05;
+    st.view.far_m = 10.0;
+    st.renderer = std::make_unique<render::Renderer>(st.info.intrinsics.width, st.info.intrinsics.height);
+    st.X_WTable.translation() = Vector3d(o.scene.table_center.x(), o.scene.table_center.y(),
+                                         o.scene.table_top_z - 0.5 * o.scene.table_size.z());
     geometry::TriangleMesh table_mesh = geometry::makeBox(o.scene.table_size.cast<float>());
     table_mesh.colors.assign(table_mesh.vertices.size(), o.scene.table_color);
-    const render::GpuMesh table_gpu(table_mesh);
-    const fs::path mesh_file = objectAssetsDir() / (o.object + ".ply");
-    const render::GpuMesh object_gpu(geometry::loadMesh(mesh_file));  // like any user mesh, through assimp
-    const render::GpuMesh marker_gpu(markerQuad(object.marker), markerTexture(object.marker));
-    KinectNoiseOptions noise;
-    noise.depth_noise = noise.color_noise = o.noise;
-    const double lighting_gain = o.noise ? 0.92 + 0.16 * uniform(rng) : 1.0;
-    NoiseRng sensor_rng(o.seed * 7919 + 17);
+    st.table_gpu = std::make_unique<render::GpuMesh>(table_mesh);
+    // The object is loaded like any user mesh, through assimp.
+    st.object_gpu = std::make_unique<render::GpuMesh>(geometry::loadMesh(objectAssetsDir() / (o.object + ".ply")));
+    st.marker_gpu = std::make_unique<render::GpuMesh>(markerQuad(st.object.marker), markerTexture(st.object.marker));
+    st.noise.depth_noise = st.noise.color_noise = o.noise;
+    st.lighting_gain = o.noise && o.with_hand ? 0.92 + 0.16 * uniform(rng) : 1.0;
+    st.sensor_rng = std::make_unique<NoiseRng>(o.seed * 7919 + 17);
+    st.writer = std::make_unique<rgbd::RecordingWriter>(out, st.info);
+}
 
-    nlohmann::json centroids = nlohmann::json::array();
-    int approach_end = -1;
-    rgbd::RecordingWriter writer(out, info);
-    cv::Mat final_clean_depth;
-    PosedHand final_hand(shape, grasp.final_pose);
-    double worst_distance_at_rest = 1e9;
-    for (int i = 0; i < o.frames; ++i) {
-        std::optional<HandPose> pose;
-        if (i >= k) {
-            HandPose p = grasp.pre_shape;
-            const int t = i - k;
-            if (t < approach_frames) {
-                const double s = minimumJerk(double(t) / (approach_frames - 1));
-                const Vector3d along = start_W + s * (end_W - start_W);
-                const double fade = 1.0 - double(t) / (approach_frames - 1);  // tremor settles on arrival
-                p = blendAngles(relaxed, grasp.pre_shape, minimumJerk(s / 0.7));  // pre-shaped by 70 %
-                p.X_WH.translation() = along + bow * std::sin(M_PI * s) * bow_dir + tremor_m * fade * shake[i];
-            } else if (t < approach_frames + closing_frames) {
-                const double c = minimumJerk(double(t - approach_frames + 1) / closing_frames);
-                p = blendAngles(grasp.pre_shape, grasp.final_pose, c);
-            } else {
-                p = grasp.final_pose;
-            }
-            pose = p;
-        }
-        std::optional<PosedHand> hand;
-        std::unique_ptr<render::GpuMesh> skin_gpu, sleeve_gpu;
-        if (pose) {
-            hand.emplace(shape, *pose);
-            geometry::TriangleMesh skin = hand->skinMesh(), sleeve = hand->sleeveMesh();
-            skin.colors.assign(skin.vertices.size(), shape.skin);
-            sleeve.colors.assign(sleeve.vertices.size(), shape.sleeve);
-            skin_gpu = std::make_unique<render::GpuMesh>(skin);
-            sleeve_gpu = std::make_unique<render::GpuMesh>(sleeve);
-        }
-        // Colour and ideal depth.
-        renderer.begin(view, o.scene.background);
-        renderer.drawMesh(table_gpu, X_WTable);
-        renderer.drawMesh(object_gpu, X_WO);
-        renderer.drawMesh(marker_gpu, X_WO);
-        if (hand) {
-            renderer.drawMesh(*skin_gpu, Eigen::Isometry3d::Identity());
-            renderer.drawMesh(*sleeve_gpu, Eigen::Isometry3d::Identity());
-        }
-        renderer.finish();
-        rgbd::RgbdFrame frame;
-        frame.index = i;
-        frame.color = renderer.readColor();
-        const cv::Mat clean_depth = renderer.readDepth();
+DemonstrationJob::~DemonstrationJob() = default;
+
+int DemonstrationJob::frameCount() const { return s_->o.frames; }
+int DemonstrationJob::framesDone() const { return s_->next_frame; }
+bool DemonstrationJob::done() const { return s_->next_frame >= s_->o.frames; }
+
+void DemonstrationJob::step() {
+    State& st = *s_;
+    if (done()) return;
+    const int i = st.next_frame;
+    const std::optional<HandPose> pose = st.handPose(i);
+    std::optional<PosedHand> hand;
+    std::unique_ptr<render::GpuMesh> skin_gpu, sleeve_gpu;
+    if (pose) {
+        hand.emplace(st.shape, *pose);
+        geometry::TriangleMesh skin = hand->skinMesh(), sleeve = hand->sleeveMesh();
+        skin.colors.assign(skin.vertices.size(), st.shape.skin);
+        sleeve.colors.assign(sleeve.vertices.size(), st.shape.sleeve);
+        skin_gpu = std::make_unique<render::GpuMesh>(skin);
+        sleeve_gpu = std::make_unique<render::GpuMesh>(sleeve);
+    }
+    render::Renderer& r = *st.renderer;
+    const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
+    // Colour and ideal depth.
+    r.begin(st.view, st.o.scene.background);
+    r.drawMesh(*st.table_gpu, st.X_WTable);
+    r.drawMesh(*st.object_gpu, st.X_WO);
+    r.drawMesh(*st.marker_gpu, st.X_WO);
+    if (hand) {
+        r.drawMesh(*skin_gpu, I);
+        r.drawMesh(*sleeve_gpu, I);
+    }
+    r.finish();
+    rgbd::RgbdFrame frame;
+    frame.index = i;
+    frame.color = r.readColor();
+    const cv::Mat clean_depth = r.readDepth();
+
+    if (hand) {
         // Labels: which surface each pixel sees.
-        renderer.begin(view, {0, 0, 0});
-        renderer.drawMeshFlat(table_gpu, X_WTable, labelColor(kTable));
-        renderer.drawMeshFlat(object_gpu, X_WO, labelColor(kObject));
-        renderer.drawMeshFlat(marker_gpu, X_WO, labelColor(kObject));
-        if (hand) {
-            renderer.drawMeshFlat(*skin_gpu, Eigen::Isometry3d::Identity(), labelColor(kSkin));
-            renderer.drawMeshFlat(*sleeve_gpu, Eigen::Isometry3d::Identity(), labelColor(kSleeve));
-        }
-        renderer.finish();
-        const cv::Mat labels = labelImage(renderer.readColor());
-
+        r.begin(st.view, {0, 0, 0});
+        r.drawMeshFlat(*st.table_gpu, st.X_WTable, labelColor(kTable));
+        r.drawMeshFlat(*st.object_gpu, st.X_WO, labelColor(kObject));
+        r.drawMeshFlat(*st.marker_gpu, st.X_WO, labelColor(kObject));
+        r.drawMeshFlat(*skin_gpu, I, labelColor(kSkin));
+        r.drawMeshFlat(*sleeve_gpu, I, labelColor(kSleeve));
+        r.finish();
+        const cv::Mat labels = labelImage(r.readColor());
         // Truth: the centroid of the visible skin surface, in W.
         Vector3d sum = Vector3d::Zero();
         int count = 0;
@@ -442,84 +427,103 @@ nlohmann::json generateDemonstration(const DemoOptions& o_in, const fs::path& ou
             for (int u = 0; u < labels.cols; ++u) {
                 const float z = clean_depth.at<float>(v, u);
                 if (labels.at<std::uint8_t>(v, u) != kSkin || z <= 0) continue;
-                sum += info.X_WC * info.intrinsics.backProject(u, v, z);
+                sum += st.info.X_WC * st.info.intrinsics.backProject(u, v, z);
                 ++count;
             }
         if (count >= 20) {
             const Vector3d c = sum / count;
-            centroids.push_back({i, c.x(), c.y(), c.z()});
+            st.centroids.push_back({i, c.x(), c.y(), c.z()});
         }
-        // Truth: the approach ends at the first frame the hand comes within 2 cm of the object.
-        if (hand && approach_end < 0) {
-            const double distance_m = -penetration(*hand, object, X_WO.inverse(), -2, false);
-            if (distance_m < 0.02) approach_end = i;
+        // Truth: the approach ends at the first frame the hand comes within 2 cm of the item.
+        const double distance_m = -penetration(*hand, st.object, st.X_WO.inverse(), -2, false);
+        if (st.approach_end < 0 && distance_m < 0.02) st.approach_end = i;
+        if (i == st.o.frames - 1) {
+            st.final_clean_depth = clean_depth.clone();
+            st.final_distance = distance_m;
         }
-        if (i == o.frames - 1) {
-            final_clean_depth = clean_depth.clone();
-            worst_distance_at_rest = -penetration(*hand, object, X_WO.inverse());
-        }
-
-        kinectColor(frame.color, lighting_gain, noise, sensor_rng);
-        frame.depth_mm = kinectDepth(clean_depth, info.intrinsics, noise, sensor_rng);
-        writer.writeFrame(frame);
-        if (progress && !progress(i + 1, o.frames)) return {};  // the writer removes its partial folder
     }
+    kinectColor(frame.color, st.lighting_gain, st.noise, *st.sensor_rng);
+    frame.depth_mm = kinectDepth(clean_depth, st.info.intrinsics, st.noise, *st.sensor_rng);
+    st.writer->writeFrame(frame);
+    ++st.next_frame;
+}
 
-    // Truth: the surface of the item (not its marker board) the hand hides from the camera in the
-    // final grasp.
-    renderer.begin(view, {0, 0, 0});
-    renderer.drawMesh(render::GpuMesh(object.mesh(1.0, false)), X_WO);
-    renderer.finish();
-    const cv::Mat object_depth = renderer.readDepth();
-    grasping::Extremes extremes{Vector3d::Constant(1e9), Vector3d::Constant(-1e9)};
-    int occluded = 0;
-    for (int v = 0; v < object_depth.rows; ++v)
-        for (int u = 0; u < object_depth.cols; ++u) {
-            const float zo = object_depth.at<float>(v, u), zs = final_clean_depth.at<float>(v, u);
-            if (zo <= 0 || zs <= 0 || zs > zo - 0.003f) continue;
-            const Vector3d p = info.X_WC * info.intrinsics.backProject(u, v, zo);
-            extremes.min = extremes.min.cwiseMin(p);
-            extremes.max = extremes.max.cwiseMax(p);
-            ++occluded;
-        }
-    if (occluded == 0) throw InputError(o.object + " type " + std::to_string(o.human_type) +
-                                        ": the hand hides no part of the object from the camera in its final grasp");
-    const int robot_type = grasping::robotType(o.human_type);
-    const grasping::TableOneResult table = grasping::tableOne(robot_type, extremes);
-    // The approach direction as the hand moved: the chord of its wrist path over the approach.
-    const Vector3d direction = (end_W - start_W).normalized();
-
+nlohmann::json DemonstrationJob::finish() {
+    State& st = *s_;
+    while (!done()) step();
+    const DemoOptions& o = st.o;
+    const ObjectModel& object = st.object;
     nlohmann::json truth = {
         {"format", "grasp-studio-truth"},
         {"version", 1},
         {"object", o.object},
-        {"X_WO", poseToJson(X_WO)},
-        {"human_type", o.human_type},
-        {"robot_type", robot_type},
-        {"approach_group", grasping::groupName(group)},
-        {"approach_direction_W", vec(direction)},
-        {"approach_end_frame", approach_end},
-        {"hand_centroids_W", centroids},
-        {"contact_points_W", {vec(table.c1), vec(table.c2)}},
-        {"target_position_W", vec(table.target)},
-        {"grasp_width_m", table.width_m},
-        {"occluded_object_points", occluded},
-        {"occluded_extremes_W", {{"min", vec(extremes.min)}, {"max", vec(extremes.max)}}},
-        {"final_hand_object_distance_m", worst_distance_at_rest},
-        {"max_interpenetration_m", grasp.max_interpenetration_m},
+        {"X_WO", poseToJson(st.X_WO)},
         {"marker", {{"dictionary", "DICT_4X4_50"}, {"id", object.marker.id}, {"size_m", object.marker.size_m},
                     {"X_OM", poseToJson(object.marker.X_OM)}}},
-        {"hand", {{"scale", shape.scale}, {"left", shape.left},
-                  {"skin_rgb", {shape.skin.x(), shape.skin.y(), shape.skin.z()}}}},
-        {"object_only_frames", k},
-        {"final_grasp_frames", {k + approach_frames + closing_frames, o.frames - 1}},
         {"seed", o.seed},
         {"noise", o.noise},
         {"variation", o.variation},
+        {"object_only_frames", o.object_only_frames},
     };
-    writer.writeSideFile("truth.json", truth.dump(2) + "\n");
-    writer.commit();
+    if (o.with_hand) {
+        // Truth: the surface of the item (not its marker board) the hand hides from the camera in
+        // the final grasp.
+        render::Renderer& r = *st.renderer;
+        r.begin(st.view, {0, 0, 0});
+        r.drawMesh(render::GpuMesh(object.mesh(1.0, false)), st.X_WO);
+        r.finish();
+        const cv::Mat object_depth = r.readDepth();
+        grasping::Extremes extremes{Vector3d::Constant(1e9), Vector3d::Constant(-1e9)};
+        int occluded = 0;
+        for (int v = 0; v < object_depth.rows; ++v)
+            for (int u = 0; u < object_depth.cols; ++u) {
+                const float zo = object_depth.at<float>(v, u), zs = st.final_clean_depth.at<float>(v, u);
+                if (zo <= 0 || zs <= 0 || zs > zo - 0.003f) continue;
+                const Vector3d p = st.info.X_WC * st.info.intrinsics.backProject(u, v, zo);
+                extremes.min = extremes.min.cwiseMin(p);
+                extremes.max = extremes.max.cwiseMax(p);
+                ++occluded;
+            }
+        if (occluded == 0)
+            throw InputError(o.object + " type " + std::to_string(o.human_type) +
+                             ": the hand hides no part of the object from the camera in its final grasp");
+        const int robot_type = grasping::robotType(o.human_type);
+        const grasping::TableOneResult table = grasping::tableOne(robot_type, extremes);
+        const int k = o.object_only_frames;
+        truth.update({
+            {"human_type", o.human_type},
+            {"robot_type", robot_type},
+            {"approach_group", grasping::groupName(st.group)},
+            // The approach direction as the hand moved: the chord of its wrist path.
+            {"approach_direction_W", vec((st.end_W - st.start_W).normalized())},
+            {"approach_end_frame", st.approach_end},
+            {"hand_centroids_W", st.centroids},
+            {"contact_points_W", {vec(table.c1), vec(table.c2)}},
+            {"target_position_W", vec(table.target)},
+            {"grasp_width_m", table.width_m},
+            {"occluded_object_points", occluded},
+            {"occluded_extremes_W", {{"min", vec(extremes.min)}, {"max", vec(extremes.max)}}},
+            {"final_hand_object_distance_m", st.final_distance},
+            {"max_interpenetration_m", st.grasp.max_interpenetration_m},
+            {"hand", {{"scale", st.shape.scale}, {"left", st.shape.left},
+                      {"skin_rgb", {st.shape.skin.x(), st.shape.skin.y(), st.shape.skin.z()}}}},
+            {"final_grasp_frames", {k + st.approach_frames + st.closing_frames, o.frames - 1}},
+        });
+    } else {
+        truth["hand"] = nullptr;
+    }
+    st.writer->writeSideFile("truth.json", truth.dump(2) + "\n");
+    st.writer->commit();
     return truth;
+}
+
+nlohmann::json generateDemonstration(const DemoOptions& options, const fs::path& out, const rgbd::ProgressFn& progress) {
+    DemonstrationJob job(options, out);
+    while (!job.done()) {
+        job.step();
+        if (progress && !progress(job.framesDone(), job.frameCount())) return {};  // the writer removes its partial folder
+    }
+    return job.finish();
 }
 
 }  // namespace grasp::synth

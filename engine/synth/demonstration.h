@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 
 #include <Eigen/Geometry>
@@ -43,6 +44,31 @@ struct DemoOptions {
     bool with_hand = true;        ///< false: the object alone on the table (a scene for reproduction)
     HeadCamera camera;
     TableScene scene;
+};
+
+/// A demonstration rendered one frame at a time, so that a window can show its progress between
+/// frames. Needs a current GL context for its whole life. The recording appears under `out` only
+/// once finish() has run; a job destroyed before that leaves nothing behind.
+class DemonstrationJob {
+public:
+    /// Plans the grasp and sets up the scene. Throws InputError for an unknown object, a type the
+    /// paper did not demonstrate on it, or a bad option.
+    DemonstrationJob(const DemoOptions& options, const std::filesystem::path& out);
+    ~DemonstrationJob();
+    DemonstrationJob(const DemonstrationJob&) = delete;
+    DemonstrationJob& operator=(const DemonstrationJob&) = delete;
+
+    int frameCount() const;
+    int framesDone() const;
+    bool done() const;
+    /// Renders, adds noise to and queues the next frame.
+    void step();
+    /// Renders what is left, computes the truth, writes truth.json and commits the recording.
+    nlohmann::json finish();
+
+private:
+    struct State;
+    std::unique_ptr<State> s_;
 };
 
 /// Renders the demonstration into the recording folder `out` (written atomically, with truth.json)

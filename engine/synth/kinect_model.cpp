@@ -77,8 +77,15 @@ cv::Mat kinectDepth(const cv::Mat& depth_m, const rgbd::PinholeIntrinsics& K, co
             }
         }
     }
-    // Points in C for normals (central differences of the ideal surface).
-    auto point = [&](int u, int v) { return K.backProject(u, v, z_at(u, v)); };
+    // Points in C for normals (central differences of the ideal surface), from per-column and
+    // per-row ray factors so each costs two multiplications.
+    std::vector<float> ray_x(w), ray_y(h);
+    for (int u = 0; u < w; ++u) ray_x[u] = static_cast<float>((u - K.cx) / K.fx);
+    for (int v = 0; v < h; ++v) ray_y[v] = static_cast<float>((v - K.cy) / K.fy);
+    auto point = [&](int u, int v) {
+        const float z = z_at(u, v);
+        return Eigen::Vector3f(ray_x[u] * z, ray_y[v] * z, z);
+    };
     const double cos_limit = std::cos(o.grazing_limit_deg * M_PI / 180.0);
     for (int v = 1; v < h - 1; ++v) {
         for (int u = 1; u < w - 1; ++u) {
@@ -91,9 +98,9 @@ cv::Mat kinectDepth(const cv::Mat& depth_m, const rgbd::PinholeIntrinsics& K, co
                 std::abs(zu - z) > jump || std::abs(zd - z) > jump)
                 continue;
             if (shadow.at<std::uint8_t>(v, u)) continue;
-            const Eigen::Vector3d p = K.backProject(u, v, z);
-            const Eigen::Vector3d n = (point(u + 1, v) - point(u - 1, v)).cross(point(u, v + 1) - point(u, v - 1));
-            const double cos_theta = std::abs(n.normalized().dot(p.normalized()));
+            const Eigen::Vector3f p = point(u, v);
+            const Eigen::Vector3f n = (point(u + 1, v) - point(u - 1, v)).cross(point(u, v + 1) - point(u, v - 1));
+            const double cos_theta = std::abs(n.dot(p)) / std::max(1e-12f, n.norm() * p.norm());
             if (cos_theta < cos_limit) continue;  // grazing: the pattern is too stretched to match
             // The grazing term of the noise model matters only past about 30 degrees.
             const double theta = cos_theta > 0.87 ? 0.0 : std::acos(cos_theta);
@@ -108,7 +115,7 @@ cv::Mat kinectDepth(const cv::Mat& depth_m, const rgbd::PinholeIntrinsics& K, co
             const double k = std::round(1.0 / (q * zs));
             zs = 1.0 / (q * k);
             if (zs < o.min_range_m || zs > o.max_range_m) continue;
-            out.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(std::lround(zs * 1000.0));
+            out.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(zs * 1000.0 + 0.5);
         }
     }
     return out;
