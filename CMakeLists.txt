@@ -24,6 +24,10 @@ find_package(CLI11 REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
+# PCL (perception's PCD files, its tests' reference fits, the bench's lab pipeline). Debian's VTK,
+# pulled in by PCL's config, needs MPI's C target first.
+find_package(MPI COMPONENTS C)
+find_package(PCL 1.12 REQUIRED COMPONENTS common io sample_consensus segmentation octree kdtree filters)
 
 add_subdirectory(third_party)
 add_subdirectory(engine)

@@ -61,3 +61,18 @@ add_library(grasp_db STATIC
 add_library(grasp::db ALIAS grasp_db)
 target_link_libraries(grasp_db PUBLIC grasp_engine PRIVATE SQLite::SQLite3)
 grasp_set_warnings(grasp_db)
+
+# Perception (paper III.B, III.D): table and object from the reference frame, the hand per frame,
+# stages and contact candidates. PCL only for reading and writing PCD files, inside pcd_io.cpp.
+add_library(grasp_perception STATIC
+  perception/plane.cpp
+  perception/skin.cpp
+  perception/segmentation.cpp
+  perception/scene_model.cpp
+  perception/observer.cpp
+  perception/pcd_io.cpp
+)
+add_library(grasp::perception ALIAS grasp_perception)
+target_link_libraries(grasp_perception PUBLIC grasp_engine PRIVATE pcl_io pcl_common)
+target_include_directories(grasp_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+grasp_set_warnings(grasp_perception)

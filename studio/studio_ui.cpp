@@ -3,6 +3,7 @@
 #include <imgui.h>
 
 #include "core/errors.h"
+#include "panels/generate_panel.h"
 #include "panels/info_panel.h"
 #include "panels/log_panel.h"
 #include "panels/timeline_panel.h"
@@ -15,11 +16,13 @@ namespace {
 constexpr float kSideWidth = 330.0f;
 constexpr float kTimelineHeight = 78.0f;
 constexpr float kLogHeight = 150.0f;
+constexpr float kGenerateHeight = 170.0f;
 }  // namespace
 
 StudioUi::StudioUi(Document& doc) : doc_(doc), scene_view_(std::make_unique<SceneView>()) {
     panels_.push_back(std::make_unique<ViewportPanel>(*scene_view_));
     panels_.push_back(std::make_unique<InfoPanel>());
+    panels_.push_back(std::make_unique<GeneratePanel>());
     panels_.push_back(std::make_unique<TimelinePanel>());
     panels_.push_back(std::make_unique<LogPanel>());
 }
@@ -34,7 +37,8 @@ PanelRect StudioUi::layoutOf(const std::string& id) const {
     const ImVec2 d = ImGui::GetIO().DisplaySize;
     const float top_h = d.y - kTimelineHeight - kLogHeight;
     if (id == "3d") return {0, 0, d.x - kSideWidth, top_h};
-    if (id == "info") return {d.x - kSideWidth, 0, kSideWidth, top_h};
+    if (id == "info") return {d.x - kSideWidth, 0, kSideWidth, top_h - kGenerateHeight};
+    if (id == "generate") return {d.x - kSideWidth, top_h - kGenerateHeight, kSideWidth, kGenerateHeight};
     if (id == "timeline") return {0, top_h, d.x, kTimelineHeight};
     if (id == "log") return {0, top_h + kTimelineHeight, d.x, kLogHeight};
     return {};
@@ -54,6 +58,7 @@ void StudioUi::drawFrame() {
     try {
         handleShortcuts();
         doc_.advancePlayback(ImGui::GetIO().DeltaTime);
+        doc_.stepGeneration();  // one rendered frame per UI frame keeps the window responsive
     } catch (const InputError& e) {
         doc_.setPlaying(false);
         doc_.log.error(e.what());

@@ -43,6 +43,18 @@ grasp_test(test_db engine
   cli/test_db_cli.cpp)
 target_link_libraries(test_db PRIVATE grasp_db SQLite::SQLite3)
 
+# Perception (engine/perception): analytic scenes, the skin rule, bad input and the real PCL clouds
+# against PCL's own RANSAC (no GL; the real-data tests skip without ../shared/data).
+grasp_test(test_perception engine
+  engine/perception/test_perception.cpp)
+target_link_libraries(test_perception PRIVATE grasp_perception pcl_segmentation pcl_sample_consensus pcl_common)
+target_include_directories(test_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+
+# Observation on synthetic demonstrations rendered with EGL, against their truth.json.
+grasp_test(test_observe render
+  perception/test_observe_synth.cpp)
+target_link_libraries(test_observe PRIVATE grasp_perception grasp_synth)
+
 grasp_test(test_render render
   render/test_renderer.cpp
   render/test_gl_context.cpp)

@@ -14,6 +14,7 @@ Project Project::load(const fs::path& dir_or_file) {
     r.expectFormat(kProjectFormat, kProjectVersion);
 
     Project p;
+    p.document = doc;
     p.dir = fs::absolute(file).parent_path().lexically_normal();
     p.name = r.string("name");
     const auto& recordings = r.field("recordings");
@@ -39,6 +40,18 @@ Project Project::load(const fs::path& dir_or_file) {
         }
     }
     return p;
+}
+
+void Project::addRecording(const std::string& name, const std::string& relative_path, const nlohmann::json& generator) {
+    if (name.empty()) throw InputError("a recording needs a name");
+    if (find(name)) throw InputError((dir / "project.json").string() + ": a recording named '" + name + "' exists already");
+    nlohmann::json updated = document;
+    nlohmann::json entry = {{"name", name}, {"path", relative_path}};
+    if (!generator.is_null()) entry["generator"] = generator;
+    updated["recordings"].push_back(entry);
+    writeJsonFileAtomic(dir / "project.json", updated);
+    document = std::move(updated);
+    recordings.push_back({name, (dir / relative_path).lexically_normal(), generator});
 }
 
 const RecordingEntry* Project::find(const std::string& name) const {

@@ -40,6 +40,12 @@ struct Project {
     static Project load(const std::filesystem::path& dir_or_file);
     /// The entry named `name`, or nullptr.
     const RecordingEntry* find(const std::string& name) const;
+    /// Adds a recording (path relative to the project folder) and rewrites project.json atomically,
+    /// keeping every field this build does not know. Throws InputError when the name is taken or
+    /// the file cannot be written; the project is unchanged then.
+    void addRecording(const std::string& name, const std::string& relative_path, const nlohmann::json& generator);
+
+    nlohmann::json document;  ///< project.json as read, so rewriting it loses nothing
 };
 
 }  // namespace grasp::project

@@ -3,10 +3,14 @@
 #include <algorithm>
 
 #include "core/errors.h"
+#include "synth/demonstration.h"
 
 namespace fs = std::filesystem;
 
 namespace grasp::studio {
+
+Document::Document() = default;
+Document::~Document() = default;
 
 void Document::openProject(const fs::path& dir) {
     project::Project p = project::Project::load(dir);
@@ -90,6 +94,52 @@ void Document::frameCamera() {
     camera.distance_m = 1.6;
     camera.yaw_deg = 205.0;
     camera.pitch_deg = 38.0;
+}
+
+}  // namespace grasp::studio
+
+namespace grasp::studio {
+
+void Document::startGeneration(const std::string& name, const nlohmann::json& generator) {
+    if (!project_) throw InputError("open a project first: demonstrations are generated into it");
+    if (generation_) throw InputError("a demonstration is being generated already");
+    std::string free_name = name;
+    for (int n = 2; project_->find(free_name) || fs::exists(project_->dir / "recordings" / free_name); ++n)
+        free_name = name + "_" + std::to_string(n);
+    const synth::DemoOptions options =
+        synth::demoOptionsFromJson(generator, (project_->dir / "project.json").string(), "generator");
+    generation_ = std::make_unique<synth::DemonstrationJob>(options, project_->dir / "recordings" / free_name);
+    generation_name_ = free_name;
+    generation_spec_ = generator;
+    log.info("generating '" + free_name + "': " + generator.dump());
+}
+
+void Document::stepGeneration() {
+    if (!generation_) return;
+    try {
+        generation_->step();
+        if (!generation_->done()) return;
+        const nlohmann::json truth = generation_->finish();
+        generation_.reset();
+        project_->addRecording(generation_name_, "recordings/" + generation_name_, generation_spec_);
+        log.info("generated '" + generation_name_ + "': approach ends at frame " +
+                 std::to_string(truth.value("approach_end_frame", -1)));
+        openRecording(generation_name_);
+    } catch (const InputError& e) {
+        generation_.reset();
+        log.error(std::string("generating '") + generation_name_ + "' failed: " + e.what());
+    }
+}
+
+void Document::cancelGeneration() {
+    if (!generation_) return;
+    generation_.reset();  // the job's writer removes its partial folder
+    log.warning("generation of '" + generation_name_ + "' cancelled");
+}
+
+std::pair<int, int> Document::generationProgress() const {
+    if (!generation_) return {0, 0};
+    return {generation_->framesDone(), generation_->frameCount()};
 }
 
 }  // namespace grasp::studio

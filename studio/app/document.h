@@ -8,11 +8,17 @@
 #include <optional>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "app/log_buffer.h"
 #include "project/project.h"
 #include "render/camera.h"
 #include "rgbd/organized_cloud.h"
 #include "rgbd/recording.h"
+
+namespace grasp::synth {
+class DemonstrationJob;
+}
 
 namespace grasp::studio {
 
@@ -42,6 +48,20 @@ public:
     /// Changes whenever the current frame's data changes, so views know when to re-upload.
     std::uint64_t frameRevision() const { return frame_revision_; }
 
+    /// Starts rendering a virtual Kinect demonstration (`generator` as in project.json) into the
+    /// open project under a free name based on `name`. Throws InputError for bad options.
+    void startGeneration(const std::string& name, const nlohmann::json& generator);
+    /// Renders the next frame of a running generation; when it is done, adds the recording to the
+    /// project and opens it. Errors end the generation and go to the log.
+    void stepGeneration();
+    void cancelGeneration();
+    bool generating() const { return generation_ != nullptr; }
+    std::pair<int, int> generationProgress() const;
+    const std::string& generationName() const { return generation_name_; }
+
+    Document();
+    ~Document();
+
     render::OrbitCamera camera;
     /// The panel the next frame focuses ("3d", "timeline", "info", "log"); cleared once done.
     std::string focus_request;
@@ -59,6 +79,10 @@ private:
     std::uint64_t frame_revision_ = 0;
     bool playing_ = false;
     double play_clock_s_ = 0.0;
+
+    std::unique_ptr<synth::DemonstrationJob> generation_;
+    std::string generation_name_;
+    nlohmann::json generation_spec_;
 };
 
 }  // namespace grasp::studio

@@ -26,6 +26,7 @@ CommandFamily addHeadlessCommand(CLI::App& app);    // headless
 CommandFamily addSynthCommands(CLI::App& app);      // synth, assets, contact-sheet
 CommandFamily addDbCommands(CLI::App& app);         // db init|import|list|label|remove|restore|undo|redo|export|eval|...
 CommandFamily addHlacCommand(CLI::App& app);        // hlac
+CommandFamily addObserveCommands(CLI::App& app);    // observe, segment
 
 /// Prints "label: done/total" on one line of stderr, rewritten in place.
 rgbd::ProgressFn progressLine(const std::string& label);

@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
         cli::addSynthCommands(app),
         cli::addDbCommands(app),
         cli::addHlacCommand(app),
+        cli::addObserveCommands(app),
     };
     app.require_subcommand(0, 1);
     try {

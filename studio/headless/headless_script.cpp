@@ -71,9 +71,18 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
             } else if (what == "select_panel") {
                 const std::string id = a.string("panel");
                 const auto ids = studio.ui().panelIds();
-                if (std::find(ids.begin(), ids.end(), id) == ids.end())
-                    a.fail("panel", "'" + id + "' is not a panel (3d, info, timeline, log)");
+                if (std::find(ids.begin(), ids.end(), id) == ids.end()) {
+                    std::string known;
+                    for (const auto& k : ids) known += (known.empty() ? "" : ", ") + k;
+                    a.fail("panel", "'" + id + "' is not a panel (" + known + ")");
+                }
                 d.focus_request = id;
+            } else if (what == "generate") {
+                // As the Generate panel does: render a demonstration into the open project, frame
+                // by frame (wait_until_done: false leaves it running, e.g. to screenshot progress).
+                d.startGeneration(a.string("name"), a.field("generator"));
+                const bool wait = !a.has("wait_until_done") || a.field("wait_until_done").get<bool>();
+                while (wait && d.generating()) studio.renderFrames(1);
             } else if (what == "press_key") {
                 studio.pressKey(a.string("key"));
             } else if (what == "wait_frames") {
@@ -90,7 +99,7 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                 continue;
             } else {
                 a.fail("do", "'" + what + "' is not an action (open_project, open_recording, go_to_frame, "
-                             "set_orbit_camera, select_panel, press_key, wait_frames, screenshot)");
+                             "set_orbit_camera, select_panel, press_key, wait_frames, generate, screenshot)");
             }
         } catch (const InputError& e) {
             const std::string msg = e.what();

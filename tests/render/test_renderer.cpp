@@ -11,29 +11,15 @@
 #include "geometry/triangle_mesh.h"
 #include "render/gl_context.h"
 #include "render/renderer.h"
+#include "support/egl_fixture.h"
 
 using namespace grasp;
 using namespace grasp::render;
 
 namespace {
 
-class RendererTest : public ::testing::Test {
+class RendererTest : public test::EglTest {
 protected:
-    static void SetUpTestSuite() {
-        try {
-            context_ = createGlContext("egl").release();
-        } catch (const UnavailableError& e) {
-            skip_reason_ = e.what();
-        }
-    }
-    static void TearDownTestSuite() {
-        delete context_;
-        context_ = nullptr;
-    }
-    void SetUp() override {
-        if (!context_) GTEST_SKIP() << "no EGL device here: " << skip_reason_;
-        context_->makeCurrent();
-    }
     static CameraView kinectView() {
         CameraView view;
         view.intrinsics = rgbd::PinholeIntrinsics::kinectV1();
@@ -42,11 +28,7 @@ protected:
         view.X_WC.translation() = Eigen::Vector3d(0.2, -0.1, 0.8);
         return view;
     }
-    static GlContext* context_;
-    static std::string skip_reason_;
 };
-GlContext* RendererTest::context_ = nullptr;
-std::string RendererTest::skip_reason_;
 
 // The pose in W of a frame F given in the camera frame: X_WF = X_WC * X_CF.
 Eigen::Isometry3d inCamera(const CameraView& view, const Eigen::Vector3d& p_CF,

@@ -4,23 +4,10 @@
 
 #include <gtest/gtest.h>
 
-namespace {
+#include "support/cli_runner.h"
 
-struct CliResult {
-    int exit_code;
-    std::string output;
-};
-
-CliResult runCli(const std::string& args) {
-    const std::string cmd = std::string(GRASP_STUDIO_EXE) + " " + args + " 2>&1";
-    FILE* pipe = popen(cmd.c_str(), "r");
-    std::string out;
-    std::array<char, 512> buf;
-    while (fgets(buf.data(), buf.size(), pipe)) out += buf.data();
-    return {WEXITSTATUS(pclose(pipe)), out};
-}
-
-}  // namespace
+using grasp::test::CliResult;
+using grasp::test::runCli;
 
 TEST(Cli, HelpDescribesEverySubcommand) {
     const CliResult top = runCli("--help");

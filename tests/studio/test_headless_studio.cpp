@@ -2,12 +2,15 @@
 // keyboard shortcuts, and scripted sessions.
 #include <fstream>
 
+#include <nlohmann/json.hpp>
+
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/errors.h"
 #include "headless/headless_script.h"
 #include "headless/headless_studio.h"
+#include "project/project.h"
 #include "studio_ui.h"
 #include "support/golden_image.h"
 #include "support/temp_dir.h"
@@ -175,4 +178,40 @@ TEST(HeadlessScript, BadActionsNameTheirIndexAndField) {
         EXPECT_NE(std::string(e.what()).find("actions[0] (open_recording)"), std::string::npos) << e.what();
         EXPECT_NE(std::string(e.what()).find("not a recording folder"), std::string::npos) << e.what();
     }
+}
+
+TEST(GeneratePanel, RendersADemonstrationIntoTheProjectAndOpensIt) {
+    test::TempDir tmp;
+    std::ofstream(tmp / "project.json") << R"({"format": "grasp-studio-project", "version": 1, "name": "gen",
+        "custom_field": "kept", "recordings": []})";
+    HeadlessStudio studio(HeadlessOptions{640, 400, 0.05});
+    Document& doc = studio.document();
+    doc.openProject(tmp.path());
+    const nlohmann::json generator = {{"kind", "virtual-kinect"}, {"object", "bottle"}, {"grasp", 1}, {"seed", 3},
+                                      {"frames", 40}, {"noise", false}};
+    doc.startGeneration("bottle_1", generator);
+    ASSERT_TRUE(doc.generating());
+    studio.renderFrames(5);  // one rendered demonstration frame per UI frame
+    EXPECT_EQ(doc.generationProgress(), std::make_pair(5, 40));
+    EXPECT_FALSE(fs::exists(tmp / "recordings" / "bottle_1")) << "a recording appears only once it is whole";
+    int guard = 0;
+    while (doc.generating() && guard++ < 100) studio.renderFrames(1);
+    ASSERT_FALSE(doc.generating());
+    EXPECT_EQ(doc.recordingName(), "bottle_1");
+    EXPECT_EQ(doc.frameCount(), 40);
+    EXPECT_TRUE(fs::exists(tmp / "recordings" / "bottle_1" / "truth.json"));
+    // project.json lists it, and keeps what it held before.
+    const project::Project reloaded = project::Project::load(tmp.path());
+    ASSERT_NE(reloaded.find("bottle_1"), nullptr);
+    EXPECT_EQ(reloaded.document.value("custom_field", ""), "kept");
+    // A second one with the same name gets a free one; cancelling leaves nothing behind.
+    doc.startGeneration("bottle_1", generator);
+    EXPECT_EQ(doc.generationName(), "bottle_1_2");
+    studio.renderFrames(2);
+    doc.cancelGeneration();
+    studio.renderFrames(2);
+    EXPECT_FALSE(fs::exists(tmp / "recordings" / "bottle_1_2"));
+    EXPECT_EQ(project::Project::load(tmp.path()).recordings.size(), 1u);
+    // A type the paper does not demonstrate on the object is refused with a message.
+    EXPECT_THROW(doc.startGeneration("x", {{"kind", "virtual-kinect"}, {"object", "bottle"}, {"grasp", 7}}), InputError);
 }

@@ -19,6 +19,7 @@
 #include "render/gl_context.h"
 #include "rgbd/organized_cloud.h"
 #include "rgbd/recording.h"
+#include "support/egl_fixture.h"
 #include "support/golden_image.h"
 #include "support/temp_dir.h"
 #include "synth/demonstration.h"
@@ -29,28 +30,7 @@ using namespace grasp::synth;
 
 namespace {
 
-class VirtualKinect : public ::testing::Test {
-protected:
-    static void SetUpTestSuite() {
-        try {
-            context_ = render::createGlContext("egl").release();
-        } catch (const UnavailableError& e) {
-            skip_reason_ = e.what();
-        }
-    }
-    static void TearDownTestSuite() {
-        delete context_;
-        context_ = nullptr;
-    }
-    void SetUp() override {
-        if (!context_) GTEST_SKIP() << "no EGL device here: " << skip_reason_;
-        context_->makeCurrent();
-    }
-    static render::GlContext* context_;
-    static std::string skip_reason_;
-};
-render::GlContext* VirtualKinect::context_ = nullptr;
-std::string VirtualKinect::skip_reason_;
+class VirtualKinect : public test::EglTest {};
 
 nlohmann::json readTruth(const fs::path& rec) { return readJsonFile(rec / "truth.json"); }
 

@@ -12,6 +12,7 @@
 
 #include "core/errors.h"
 #include "rgbd/recording.h"
+#include "support/cli_runner.h"
 #include "support/temp_dir.h"
 
 namespace fs = std::filesystem;
@@ -59,21 +60,6 @@ fs::path writeSmallRecording(const fs::path& target, int frames, std::vector<Rgb
 
 bool sameBytes(const cv::Mat& a, const cv::Mat& b) {
     return a.type() == b.type() && a.size() == b.size() && std::equal(a.datastart, a.dataend, b.datastart);
-}
-
-struct CliResult {
-    int exit_code;
-    std::string output;
-};
-
-CliResult runCli(const std::string& args) {
-    const std::string cmd = std::string(GRASP_STUDIO_EXE) + " " + args + " 2>&1";
-    FILE* pipe = popen(cmd.c_str(), "r");
-    std::string out;
-    std::array<char, 512> buf;
-    while (fgets(buf.data(), buf.size(), pipe)) out += buf.data();
-    const int status = pclose(pipe);
-    return {WEXITSTATUS(status), out};
 }
 
 void editJson(const fs::path& file, const std::function<void(nlohmann::json&)>& edit) {
@@ -167,7 +153,7 @@ TEST_P(RecordingFault, IsReportedByLibraryAndCli) {
         EXPECT_NE(std::string(e.what()).find(fault.message), std::string::npos)
             << "message: " << e.what() << "\nexpected to contain: " << fault.message;
     }
-    const CliResult cli = runCli("validate " + rec.string());
+    const test::CliResult cli = test::runCli("validate " + rec.string());
     EXPECT_EQ(cli.exit_code, 1) << cli.output;
     EXPECT_NE(cli.output.find(fault.message), std::string::npos) << cli.output;
 }
@@ -221,7 +207,7 @@ TEST(Recording, ReaderRejectsFrameOutsideRange) {
 }
 
 TEST(Recording, NotAFolder) {
-    const CliResult cli = runCli("validate /nonexistent/recording");
+    const test::CliResult cli = test::runCli("validate /nonexistent/recording");
     EXPECT_EQ(cli.exit_code, 1);
     EXPECT_NE(cli.output.find("/nonexistent/recording: not a recording folder"), std::string::npos) << cli.output;
 }

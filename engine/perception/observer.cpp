@@ -1,0 +1,390 @@
+#include "perception/observer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+
+#include <Eigen/Eigenvalues>
+#include <nanoflann.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/errors.h"
+#include "grasp/grasp_types.h"
+
+namespace grasp::perception {
+namespace {
+
+struct PointsAdaptor {
+    const std::vector<Eigen::Vector3f>* points;
+    size_t kdtree_get_point_count() const { return points->size(); }
+    float kdtree_get_pt(size_t i, size_t dim) const { return (*points)[i][static_cast<int>(dim)]; }
+    template <class Box>
+    bool kdtree_get_bbox(Box&) const { return false; }
+};
+using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointsAdaptor>, PointsAdaptor, 3>;
+
+// Distance from p to an axis-aligned box (0 inside).
+float boxDistance(const Eigen::Vector3f& p, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
+    return (lo - p).cwiseMax(p - hi).cwiseMax(0.0f).norm();
+}
+
+}  // namespace
+
+struct FrameObserver::Impl {
+    PointsAdaptor adaptor;
+    std::unique_ptr<KdTree> tree;
+    Eigen::Vector3f object_lo, object_hi;
+    std::vector<float> ray_x, ray_y;   // (u - cx) / fx, (v - cy) / fy
+    std::vector<int> cand_pixel;       // this frame's candidate pixels and their points in W
+    std::vector<Eigen::Vector3f> cand_W;
+    cv::Mat labels, stats, centroids;
+    cv::Rect object_roi;               // the reference object's pixels' bounding box, with a margin
+    cv::Mat front_roi, near_roi;
+};
+
+FrameObserver::FrameObserver(const SceneModel& scene, const ObserveOptions& options)
+    : scene_(scene), options_(options), impl_(std::make_unique<Impl>()) {
+    Impl& m = *impl_;
+    m.adaptor.points = &scene_.object_points_W;
+    m.tree = std::make_unique<KdTree>(3, m.adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+    m.tree->buildIndex();
+    m.object_lo = scene_.object_min_W.cast<float>();
+    m.object_hi = scene_.object_max_W.cast<float>();
+    const auto& K = scene_.info.intrinsics;
+    m.ray_x.resize(K.width);
+    m.ray_y.resize(K.height);
+    for (int u = 0; u < K.width; ++u) m.ray_x[u] = static_cast<float>((u - K.cx) / K.fx);
+    for (int v = 0; v < K.height; ++v) m.ray_y[v] = static_cast<float>((v - K.cy) / K.fy);
+    int u0 = K.width, v0 = K.height, u1 = -1, v1 = -1;
+    for (int p : scene_.object_pixels) {
+        const int u = p % K.width, v = p / K.width;
+        u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
+    }
+    const int pad = options_.hidden_near_px + 1;
+    m.object_roi = cv::Rect(cv::Point(u0 - pad, v0 - pad), cv::Point(u1 + pad + 1, v1 + pad + 1)) &
+                   cv::Rect(0, 0, K.width, K.height);
+    mask_ = cv::Mat::zeros(K.height, K.width, CV_8UC1);
+}
+
+FrameObserver::~FrameObserver() = default;
+
+HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector<std::uint8_t>* hidden) {
+    Impl& m = *impl_;
+    const auto& info = scene_.info;
+    const auto& K = info.intrinsics;
+    const std::string where = "frame " + std::to_string(frame.index);
+    if (frame.depth_mm.type() != CV_16UC1 || frame.depth_mm.cols != K.width || frame.depth_mm.rows != K.height)
+        throw InputError(where + ": depth must be 16-bit, " + std::to_string(K.width) + "x" + std::to_string(K.height));
+    if (frame.color.type() != CV_8UC3 || frame.color.size() != frame.depth_mm.size())
+        throw InputError(where + ": colour must be 8-bit BGR of the depth's size");
+
+    HandObservation h;
+    h.frame = frame.index;
+    const Eigen::Matrix3f R = info.X_WC.linear().cast<float>();
+    const Eigen::Vector3f t = info.X_WC.translation().cast<float>();
+    const Eigen::Vector3f lo = options_.scene.work_area.min_W.cast<float>(),
+                          hi = options_.scene.work_area.max_W.cast<float>();
+    const Eigen::Vector3f n = scene_.table_W.normal.cast<float>();
+    const float d0 = static_cast<float>(scene_.table_W.offset) - static_cast<float>(options_.hand_min_height_m);
+    const float unit = static_cast<float>(info.depth_unit_m);
+
+    // Candidates: in front of the reference (or new where it had no reading), skin, in the work
+    // area, above the table.
+    m.cand_pixel.clear();
+    m.cand_W.clear();
+    mask_.setTo(0);
+    int u_min = K.width, v_min = K.height, u_max = -1, v_max = -1;
+    for (int v = 0; v < K.height; ++v) {
+        const auto* depth = frame.depth_mm.ptr<std::uint16_t>(v);
+        const auto* limit = scene_.front_limit_mm.ptr<std::uint16_t>(v);
+        const auto* color = frame.color.ptr<cv::Vec3b>(v);
+        auto* mask = mask_.ptr<std::uint8_t>(v);
+        for (int u = 0; u < K.width; ++u) {
+            const std::uint16_t d = depth[u];
+            if (!d || (limit[u] && d >= limit[u])) continue;
+            if (!options_.scene.skin(color[u][0], color[u][1], color[u][2])) continue;
+            const float z = unit * d;
+            const Eigen::Vector3f p = R * Eigen::Vector3f(m.ray_x[u] * z, m.ray_y[v] * z, z) + t;
+            if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
+            if (n.dot(p) + d0 < 0) continue;
+            mask[u] = 255;
+            m.cand_pixel.push_back(v * K.width + u);
+            m.cand_W.push_back(p);
+            u_min = std::min(u_min, u), u_max = std::max(u_max, u), v_min = std::min(v_min, v), v_max = std::max(v_max, v);
+        }
+    }
+
+    if (!m.cand_pixel.empty()) {
+        // Connected blobs (8-connected) in the candidates' bounding box.
+        const cv::Rect roi(u_min, v_min, u_max - u_min + 1, v_max - v_min + 1);
+        const int count = cv::connectedComponentsWithStats(mask_(roi), m.labels, m.stats, m.centroids, 8, CV_32S);
+        std::vector<Eigen::Vector3d> sum(count, Eigen::Vector3d::Zero());
+        std::vector<int> members(count, 0);
+        for (size_t i = 0; i < m.cand_pixel.size(); ++i) {
+            const int u = m.cand_pixel[i] % K.width - roi.x, v = m.cand_pixel[i] / K.width - roi.y;
+            const int l = m.labels.at<int>(v, u);
+            sum[l] += m.cand_W[i].cast<double>();
+            ++members[l];
+        }
+        int largest = 0;
+        for (int l = 1; l < count; ++l)
+            if (members[l] > members[largest] || largest == 0) largest = l;
+        std::vector<std::uint8_t> keep(count, 0);
+        if (largest > 0 && members[largest] >= options_.min_blob_pixels) {
+            const Eigen::Vector3d c = sum[largest] / members[largest];
+            for (int l = 1; l < count; ++l)
+                keep[l] = members[l] >= options_.min_blob_pixels && (sum[l] / members[l] - c).norm() <= options_.blob_join_m;
+        }
+        // Keep the chosen blobs' points; clear the rest from the mask.
+        size_t w = 0;
+        for (size_t i = 0; i < m.cand_pixel.size(); ++i) {
+            const int u = m.cand_pixel[i] % K.width - roi.x, v = m.cand_pixel[i] / K.width - roi.y;
+            if (keep[m.labels.at<int>(v, u)]) {
+                m.cand_pixel[w] = m.cand_pixel[i];
+                m.cand_W[w++] = m.cand_W[i];
+            } else {
+                mask_.data[m.cand_pixel[i]] = 0;
+            }
+        }
+        m.cand_pixel.resize(w);
+        m.cand_W.resize(w);
+
+        // Hand/forearm separation: a skin region longer than a hand is cut at hand length from its
+        // end nearest the object.
+        if (w >= 2) {
+            Eigen::Vector3f mean = Eigen::Vector3f::Zero();
+            for (const auto& p : m.cand_W) mean += p;
+            mean /= static_cast<float>(w);
+            Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
+            for (const auto& p : m.cand_W) cov += (p - mean) * (p - mean).transpose();
+            const Eigen::Vector3f axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f>(cov).eigenvectors().col(2);
+            float s_min = 1e9f, s_max = -1e9f;
+            for (const auto& p : m.cand_W) s_min = std::min(s_min, axis.dot(p - mean)), s_max = std::max(s_max, axis.dot(p - mean));
+            const float L = static_cast<float>(options_.max_hand_length_m);
+            if (s_max - s_min > L) {
+                const Eigen::Vector3f oc = 0.5f * (m.object_lo + m.object_hi);
+                const bool from_max = axis.dot(oc - mean) > 0;  // the end nearer the object
+                size_t k = 0;
+                for (size_t i = 0; i < w; ++i) {
+                    const float s = axis.dot(m.cand_W[i] - mean);
+                    if (from_max ? s >= s_max - L : s <= s_min + L) {
+                        m.cand_pixel[k] = m.cand_pixel[i];
+                        m.cand_W[k++] = m.cand_W[i];
+                    } else {
+                        mask_.data[m.cand_pixel[i]] = 0;
+                    }
+                }
+                m.cand_pixel.resize(k);
+                m.cand_W.resize(k);
+            }
+        }
+    }
+
+    h.pixels = static_cast<int>(m.cand_W.size());
+    if (h.pixels >= options_.min_hand_pixels) {
+        h.seen = true;
+        Eigen::Vector3d c = Eigen::Vector3d::Zero();
+        for (const auto& p : m.cand_W) c += p.cast<double>();
+        h.centroid_W = c / h.pixels;
+        // Closest distance to the object: skip points whose distance to the object's box already
+        // exceeds the best found; at most max_distance_queries points, evenly strided.
+        const size_t stride = std::max<size_t>(1, m.cand_W.size() / std::max(1, options_.max_distance_queries));
+        float best_sq = std::numeric_limits<float>::infinity();
+        for (size_t i = 0; i < m.cand_W.size(); i += stride) {
+            const float bd = boxDistance(m.cand_W[i], m.object_lo, m.object_hi);
+            if (bd * bd >= best_sq) continue;
+            unsigned int index = 0;
+            float dist_sq = 0;
+            m.tree->knnSearch(m.cand_W[i].data(), 1, &index, &dist_sq);
+            best_sq = std::min(best_sq, dist_sq);
+        }
+        h.object_distance_m = std::sqrt(static_cast<double>(best_sq));
+    } else {
+        mask_.setTo(0);
+        m.cand_W.clear();
+        m.cand_pixel.clear();
+    }
+
+    if (hidden) {
+        // Hidden reference object points: something now in front of them, or a missing reading
+        // right next to something in front (the shadow band at an occluding edge).
+        const cv::Rect& r = m.object_roi;
+        m.front_roi.create(r.size(), CV_8UC1);
+        for (int v = 0; v < r.height; ++v) {
+            const auto* depth = frame.depth_mm.ptr<std::uint16_t>(v + r.y) + r.x;
+            const auto* limit = scene_.front_limit_mm.ptr<std::uint16_t>(v + r.y) + r.x;
+            auto* f = m.front_roi.ptr<std::uint8_t>(v);
+            for (int u = 0; u < r.width; ++u) f[u] = depth[u] && limit[u] && depth[u] < limit[u] ? 255 : 0;
+        }
+        const int k = 2 * options_.hidden_near_px + 1;
+        cv::dilate(m.front_roi, m.near_roi, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
+        hidden->resize(scene_.object_pixels.size());
+        for (size_t i = 0; i < scene_.object_pixels.size(); ++i) {
+            const int p = scene_.object_pixels[i];
+            const int u = p % K.width - r.x, v = p / K.width - r.y;
+            const bool missing = frame.depth_mm.at<std::uint16_t>(v + r.y, u + r.x) == 0;
+            (*hidden)[i] = m.front_roi.at<std::uint8_t>(v, u) || (missing && m.near_roi.at<std::uint8_t>(v, u));
+        }
+    }
+    return h;
+}
+
+std::string statusName(ObservationStatus s) {
+    switch (s) {
+        case ObservationStatus::Ok: return "ok";
+        case ObservationStatus::NoHandSeen: return "no hand seen";
+        case ObservationStatus::NeverReached: return "hand never reached the object";
+        case ObservationStatus::NeverStill: return "hand never came to rest at the object";
+    }
+    return "?";
+}
+
+Observation observeRecording(const std::filesystem::path& recording, const ObserveOptions& options,
+                             const rgbd::ProgressFn& progress) {
+    const rgbd::RecordingReader reader(recording);
+    checkRecordingGeometry(reader.info(), recording.string());
+    const int reference = options.reference_frame ? *options.reference_frame : chooseReferenceFrame(reader, options.scene);
+    const SceneModel scene = buildSceneModel(reader, reference, options.scene);
+    FrameObserver observer(scene, options);
+
+    Observation o;
+    o.recording = recording.string();
+    o.frame_count = reader.frameCount();
+    o.reference_frame = reference;
+    o.table_W = scene.table_W;
+    o.object_min_W = scene.object_min_W;
+    o.object_max_W = scene.object_max_W;
+    o.object_points = static_cast<int>(scene.object_points_W.size());
+
+    // The final grasp stage: the longest run of still frames after the approach end; candidates are
+    // judged over its last contact_window frames.
+    const double fps = reader.info().fps > 0 ? reader.info().fps : 30.0;
+    std::deque<std::vector<std::uint8_t>> window;
+    int run_begin = -1, run_length = 0, best_length = 0;
+    std::vector<int> best_counts;
+    int best_window = 0;
+    auto closeRun = [&](int last_frame) {
+        if (run_length >= options.still_frames && run_length > best_length) {
+            best_length = run_length;
+            o.final_begin = run_begin;
+            o.final_end = last_frame;
+            best_counts.assign(scene.object_pixels.size(), 0);
+            for (const auto& w : window)
+                for (size_t i = 0; i < w.size(); ++i) best_counts[i] += w[i];
+            best_window = static_cast<int>(window.size());
+        }
+        run_length = 0;
+        run_begin = -1;
+        window.clear();
+    };
+
+    std::vector<std::uint8_t> hidden;
+    const HandObservation* previous = nullptr;
+    for (int i = 0; i < reader.frameCount(); ++i) {
+        const rgbd::RgbdFrame frame = reader.readFrame(i);
+        const bool after_approach = o.approach_end_frame >= 0;
+        HandObservation h = observer.observe(frame, after_approach ? &hidden : nullptr);
+        if (h.seen) {
+            if (o.approach_end_frame < 0 && h.object_distance_m < options.contact_distance_m) o.approach_end_frame = i;
+            bool still = false;
+            if (after_approach && previous && previous->frame == i - 1)
+                still = (h.centroid_W - previous->centroid_W).norm() * fps < options.still_speed_mps;
+            if (still) {
+                if (run_length == 0) run_begin = i - 1;
+                ++run_length;
+                window.push_back(hidden);
+                if (static_cast<int>(window.size()) > options.contact_window) window.pop_front();
+            } else if (run_length > 0) {
+                closeRun(i - 1);
+            }
+            o.track.push_back(h);
+            previous = &o.track.back();
+        } else {
+            if (run_length > 0) closeRun(i - 1);
+            previous = nullptr;
+        }
+        if (progress && !progress(i + 1, reader.frameCount())) break;
+    }
+    if (run_length > 0) closeRun(reader.frameCount() - 1);
+
+    if (o.track.empty()) {
+        o.status = ObservationStatus::NoHandSeen;
+        o.message = recording.string() + ": no hand seen in " + std::to_string(o.frame_count) + " frames";
+        return o;
+    }
+    // The approach group from the track's chord up to the approach end (or its end).
+    {
+        const Eigen::Vector3d a = o.track.front().centroid_W;
+        Eigen::Vector3d b = o.track.back().centroid_W;
+        for (const auto& h : o.track)
+            if (h.frame == o.approach_end_frame) b = h.centroid_W;
+        const Eigen::Vector3d chord = b - a;
+        if (chord.norm() > 0.02) {
+            int axis = 0;
+            chord.cwiseAbs().maxCoeff(&axis);
+            o.approach_group = grasping::groupName(static_cast<grasping::ApproachGroup>(axis));
+        }
+    }
+    if (o.approach_end_frame < 0) {
+        double closest = std::numeric_limits<double>::infinity();
+        for (const auto& h : o.track) closest = std::min(closest, h.object_distance_m);
+        o.status = ObservationStatus::NeverReached;
+        o.message = recording.string() + ": hand never reached the object (closest " +
+                    std::to_string(static_cast<int>(std::lround(closest * 1000))) + " mm, threshold " +
+                    std::to_string(static_cast<int>(std::lround(options.contact_distance_m * 1000))) + " mm)";
+        return o;
+    }
+    if (o.final_begin < 0) {
+        o.status = ObservationStatus::NeverStill;
+        o.message = recording.string() + ": hand never came to rest at the object after frame " +
+                    std::to_string(o.approach_end_frame);
+        return o;
+    }
+    const int need = std::max(1, static_cast<int>(std::ceil(options.contact_stable_fraction * best_window)));
+    o.contact_min_W = Eigen::Vector3d::Constant(1e30);
+    o.contact_max_W = Eigen::Vector3d::Constant(-1e30);
+    for (size_t i = 0; i < best_counts.size(); ++i) {
+        if (best_counts[i] < need) continue;
+        ++o.contact_count;
+        o.contact_min_W = o.contact_min_W.cwiseMin(scene.object_points_W[i].cast<double>());
+        o.contact_max_W = o.contact_max_W.cwiseMax(scene.object_points_W[i].cast<double>());
+    }
+    if (o.contact_count == 0) o.contact_min_W = o.contact_max_W = Eigen::Vector3d::Zero();
+    return o;
+}
+
+nlohmann::json observationToJson(const Observation& o) {
+    auto vec = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
+    nlohmann::json track = nlohmann::json::array(), distance = nlohmann::json::array();
+    for (const auto& h : o.track) {
+        track.push_back({h.frame, h.centroid_W.x(), h.centroid_W.y(), h.centroid_W.z()});
+        distance.push_back({h.frame, std::isfinite(h.object_distance_m) ? nlohmann::json(h.object_distance_m) : nlohmann::json()});
+    }
+    nlohmann::json j = {
+        {"format", "grasp-studio-observation"},
+        {"version", 1},
+        {"status", statusName(o.status)},
+        {"recording", o.recording},
+        {"frame_count", o.frame_count},
+        {"reference_frame", o.reference_frame},
+        {"approach_end_frame", o.approach_end_frame >= 0 ? nlohmann::json(o.approach_end_frame) : nlohmann::json()},
+        {"final_grasp_frames", o.final_begin >= 0 ? nlohmann::json({o.final_begin, o.final_end}) : nlohmann::json()},
+        {"hand_track_W", track},
+        {"hand_object_distance_m", distance},
+        {"approach_group", o.approach_group.empty() ? nlohmann::json() : nlohmann::json(o.approach_group)},
+        {"roi", nullptr},
+        {"hlac", nullptr},
+        {"recognition", nullptr},
+        {"contact_candidates", o.contact_count > 0
+                                   ? nlohmann::json({{"count", o.contact_count}, {"min_W", vec(o.contact_min_W)},
+                                                     {"max_W", vec(o.contact_max_W)}})
+                                   : nlohmann::json({{"count", 0}, {"min_W", nullptr}, {"max_W", nullptr}})},
+        {"table_plane_W", {{"normal", vec(o.table_W.normal)}, {"offset", o.table_W.offset}}},
+        {"object_W", {{"points", o.object_points}, {"min_W", vec(o.object_min_W)}, {"max_W", vec(o.object_max_W)}}},
+        {"X_WO", nullptr},
+    };
+    if (o.status != ObservationStatus::Ok) j["message"] = o.message;
+    return j;
+}
+
+}  // namespace grasp::perception

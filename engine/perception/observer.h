@@ -1,0 +1,106 @@
+// Observation of a demonstration (paper III.B and III.D): the hand in every frame (what differs
+// from the reference and is skin), its centroid track in W, the end of the approach stage, the final
+// grasp stage and the contact candidates.
+#pragma once
+
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "perception/scene_model.h"
+
+namespace grasp::perception {
+
+struct ObserveOptions {
+    SceneModelOptions scene;
+    std::optional<int> reference_frame;  ///< unset: chooseReferenceFrame
+    double hand_min_height_m = 0.012;    ///< hand points lie at least this high above the table
+    int min_blob_pixels = 40;            ///< smaller skin blobs are rejected
+    int min_hand_pixels = 150;           ///< fewer hand pixels in all: no hand in this frame
+    double blob_join_m = 0.15;           ///< blobs whose centroid is this close to the largest one's join it
+    /// Hand/forearm separation: when the skin region is longer than this along its main axis (a bare
+    /// forearm), only the part within this length of its end nearest the object is kept. Metres.
+    double max_hand_length_m = 0.24;
+    double contact_distance_m = 0.02;    ///< the approach ends when hand and object come this close
+    double still_speed_mps = 0.06;       ///< the centroid moving slower than this is "still"
+    int still_frames = 4;                ///< the final grasp stage is at least this many still frames
+    int contact_window = 8;              ///< candidates are judged over the stage's last frames
+    double contact_stable_fraction = 0.75;  ///< hidden in at least this fraction of them
+    int hidden_near_px = 4;              ///< a missing reading this close to something in front counts as hidden
+    int max_distance_queries = 3000;     ///< hand points sent to the kd-tree per frame, at most
+};
+
+/// One frame's hand.
+struct HandObservation {
+    int frame = 0;
+    bool seen = false;
+    int pixels = 0;  ///< hand pixels kept
+    Eigen::Vector3d centroid_W = Eigen::Vector3d::Zero();
+    double object_distance_m = std::numeric_limits<double>::infinity();  ///< closest hand-object distance
+};
+
+/// The per-frame detector over a scene model; the kd-tree on the object points is built once here.
+class FrameObserver {
+public:
+    FrameObserver(const SceneModel& scene, const ObserveOptions& options);
+    ~FrameObserver();
+    FrameObserver(const FrameObserver&) = delete;
+    FrameObserver& operator=(const FrameObserver&) = delete;
+
+    /// Finds the hand in `frame`. With `hidden`, also marks each reference object point (in
+    /// scene.object_pixels order) that is hidden now (1) or not (0). Throws InputError when the
+    /// frame's images are not of the recording's size and type.
+    HandObservation observe(const rgbd::RgbdFrame& frame, std::vector<std::uint8_t>* hidden = nullptr);
+    /// The hand mask of the last observe() call (CV_8UC1, 255 = hand).
+    const cv::Mat& handMask() const { return mask_; }
+
+private:
+    struct Impl;
+    const SceneModel& scene_;
+    ObserveOptions options_;
+    std::unique_ptr<Impl> impl_;
+    cv::Mat mask_;
+};
+
+enum class ObservationStatus {
+    Ok,
+    NoHandSeen,    ///< no frame shows a hand
+    NeverReached,  ///< the hand never came within contact_distance_m of the object
+    NeverStill,    ///< it reached the object but never rested there
+};
+
+struct Observation {
+    ObservationStatus status = ObservationStatus::Ok;
+    std::string message;  ///< the one line that says why there is no result
+    std::string recording;
+    int frame_count = 0;
+    int reference_frame = 0;
+    int approach_end_frame = -1;
+    int final_begin = -1, final_end = -1;  ///< the final grasp stage, frames (inclusive)
+    std::vector<HandObservation> track;    ///< frames with a hand, in order
+    std::string approach_group;            ///< "x", "y" or "z" from the track's chord; "" when unknown
+    int contact_count = 0;
+    Eigen::Vector3d contact_min_W = Eigen::Vector3d::Zero(), contact_max_W = Eigen::Vector3d::Zero();
+    Plane table_W;
+    Eigen::Vector3d object_min_W = Eigen::Vector3d::Zero(), object_max_W = Eigen::Vector3d::Zero();
+    int object_points = 0;
+};
+
+/// Observes a whole recording, one frame at a time. Throws InputError for bad input (unreadable
+/// frames, no reference frame, no table or object); an expected "no result" is in `status`.
+Observation observeRecording(const std::filesystem::path& recording, const ObserveOptions& options = {},
+                             const rgbd::ProgressFn& progress = {});
+
+/// observation.json (interfaces.md); recognition, roi and hlac stay null until the hand-pose step.
+nlohmann::json observationToJson(const Observation& observation);
+
+/// "no hand seen", "hand never reached the object", ... ("ok" for Ok).
+std::string statusName(ObservationStatus status);
+
+}  // namespace grasp::perception

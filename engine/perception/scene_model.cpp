@@ -1,0 +1,163 @@
+#include "perception/scene_model.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/errors.h"
+#include "perception/kinect_noise.h"
+#include "rgbd/organized_cloud.h"
+
+namespace grasp::perception {
+namespace {
+
+SegmentOptions sceneSegmentOptions(const rgbd::RecordingInfo& info, const SceneModelOptions& o) {
+    SegmentOptions s = o.segment;
+    s.crop_min = o.work_area.min_W;
+    s.crop_max = o.work_area.max_W;
+    s.viewpoint = info.X_WC.translation();
+    s.plane.axis = Eigen::Vector3d::UnitZ();
+    return s;
+}
+
+// Fraction of pixels valid in both frames whose depth differs by more than the noise threshold.
+double changedFraction(const cv::Mat& a, const cv::Mat& b) {
+    int both = 0, changed = 0;
+    for (int v = 0; v < a.rows; ++v) {
+        const auto* pa = a.ptr<std::uint16_t>(v);
+        const auto* pb = b.ptr<std::uint16_t>(v);
+        for (int u = 0; u < a.cols; ++u) {
+            if (!pa[u] || !pb[u]) continue;
+            ++both;
+            const double z = 0.001 * pa[u];
+            changed += std::abs(int(pa[u]) - int(pb[u])) > 1000.0 * depthChangeThreshold(z);
+        }
+    }
+    return both ? double(changed) / both : 1.0;
+}
+
+int skinPixelsInWorkArea(const rgbd::RgbdFrame& f, const rgbd::RecordingInfo& info, const SceneModelOptions& o) {
+    const auto& K = info.intrinsics;
+    int count = 0;
+    for (int v = 0; v < f.depth_mm.rows; ++v) {
+        const auto* d = f.depth_mm.ptr<std::uint16_t>(v);
+        const auto* c = f.color.ptr<cv::Vec3b>(v);
+        for (int u = 0; u < f.depth_mm.cols; ++u) {
+            if (!d[u] || !o.skin(c[u][0], c[u][1], c[u][2])) continue;
+            const Eigen::Vector3d p = info.X_WC * K.backProject(u, v, info.depth_unit_m * d[u]);
+            if ((p.array() >= o.work_area.min_W.array()).all() && (p.array() <= o.work_area.max_W.array()).all())
+                ++count;
+        }
+    }
+    return count;
+}
+
+}  // namespace
+
+void checkRecordingGeometry(const rgbd::RecordingInfo& info, const std::string& where) {
+    if (!info.X_WC.matrix().allFinite()) throw InputError(where + ": X_WC is not finite");
+    const auto& K = info.intrinsics;
+    if (!(K.fx > 0 && K.fy > 0 && std::isfinite(K.cx) && std::isfinite(K.cy)))
+        throw InputError(where + ": intrinsics must have positive, finite focal lengths");
+}
+
+int chooseReferenceFrame(const rgbd::RecordingReader& reader, const SceneModelOptions& o) {
+    const std::string where = reader.path().string();
+    const int limit = std::min(reader.frameCount(), o.search_frames);
+    const int need = std::max(1, std::min(o.reference_frames, reader.frameCount()));
+    int run_start = -1, run = 0;
+    cv::Mat previous;
+    for (int i = 0; i < limit; ++i) {
+        const rgbd::RgbdFrame f = reader.readFrame(i);
+        const bool quiet = skinPixelsInWorkArea(f, reader.info(), o) <= o.max_skin_pixels;
+        const bool stable = previous.empty() || changedFraction(previous, f.depth_mm) <= o.max_changed_fraction;
+        if (quiet && (stable || run == 0)) {
+            if (run == 0) run_start = i;
+            ++run;
+        } else {
+            run = quiet ? 1 : 0;
+            run_start = quiet ? i : -1;
+        }
+        if (run >= need) return run_start;
+        previous = f.depth_mm;
+    }
+    throw InputError(where + ": no reference frame: no " + std::to_string(need) +
+                     " consecutive stable frames without a hand in the work area among the first " +
+                     std::to_string(limit) + " (name one with --reference)");
+}
+
+SceneModel buildSceneModel(const rgbd::RecordingReader& reader, int reference_frame, const SceneModelOptions& o) {
+    const std::string where = reader.path().string();
+    if (reference_frame < 0 || reference_frame >= reader.frameCount())
+        throw InputError(where + ": reference frame " + std::to_string(reference_frame) + " is outside 0.." +
+                         std::to_string(reader.frameCount() - 1));
+    std::vector<rgbd::RgbdFrame> frames;
+    const int end = std::min(reader.frameCount(), reference_frame + std::max(1, o.reference_frames));
+    for (int i = reference_frame; i < end; ++i) frames.push_back(reader.readFrame(i));
+    return buildSceneModel(frames, reader.info(), o, where);
+}
+
+SceneModel buildSceneModel(const std::vector<rgbd::RgbdFrame>& frames, const rgbd::RecordingInfo& info,
+                           const SceneModelOptions& o, const std::string& where_recording) {
+    if (frames.empty()) throw InputError(where_recording + ": no reference frame given");
+    checkRecordingGeometry(info, where_recording);
+    const std::string where = where_recording + ", reference frame " + std::to_string(frames.front().index);
+    const auto& K = info.intrinsics;
+    for (const auto& f : frames)
+        if (f.depth_mm.type() != CV_16UC1 || f.depth_mm.cols != K.width || f.depth_mm.rows != K.height)
+            throw InputError(where_recording + ", frame " + std::to_string(f.index) +
+                             ": depth must be 16-bit, of the intrinsics' size");
+    SceneModel m;
+    m.info = info;
+    m.reference_frame = frames.front().index;
+    m.reference_frame_count = static_cast<int>(frames.size());
+
+    // Per-pixel median of the valid readings (none when fewer than half are valid).
+    m.reference_depth_mm = cv::Mat::zeros(K.height, K.width, CV_16UC1);
+    std::vector<std::uint16_t> values;
+    int any_valid = 0;
+    for (int v = 0; v < K.height; ++v)
+        for (int u = 0; u < K.width; ++u) {
+            values.clear();
+            for (const auto& f : frames)
+                if (const auto d = f.depth_mm.at<std::uint16_t>(v, u)) values.push_back(d);
+            if (values.empty() || 2 * values.size() < frames.size()) continue;
+            std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+            m.reference_depth_mm.at<std::uint16_t>(v, u) = values[values.size() / 2];
+            ++any_valid;
+        }
+    if (any_valid == 0) throw InputError(where + ": the depth image holds no valid reading");
+
+    // The noise-aware limit of "in front of the reference" (the median of n frames is less noisy).
+    m.front_limit_mm = cv::Mat::zeros(K.height, K.width, CV_16UC1);
+    for (int v = 0; v < K.height; ++v)
+        for (int u = 0; u < K.width; ++u) {
+            const auto d = m.reference_depth_mm.at<std::uint16_t>(v, u);
+            if (!d) continue;
+            const double z = info.depth_unit_m * d;
+            const double thr = depthChangeThreshold(z, o.change_k_sigma, o.change_margin_m);
+            m.front_limit_mm.at<std::uint16_t>(v, u) =
+                static_cast<std::uint16_t>(std::max(1.0, std::floor((z - thr) / info.depth_unit_m)));
+        }
+
+    const rgbd::OrganizedCloud cloud_W = rgbd::depthToCloudW(m.reference_depth_mm, K, info.depth_unit_m, info.X_WC);
+    const SceneSegmentation seg = segmentScene(cloud_W.points, sceneSegmentOptions(info, o), where);
+    m.table_W = seg.plane;
+    m.table_inliers = seg.plane_inliers;
+    m.work_area_points = seg.cropped_points;
+    m.objects = seg.objects;
+    if (m.objects.empty())
+        throw InputError(where + ": no object stands on the table inside the work area (" +
+                         std::to_string(seg.plane_inliers) + " table points found)");
+    m.object_min_W = Eigen::Vector3d::Constant(1e30);
+    m.object_max_W = Eigen::Vector3d::Constant(-1e30);
+    for (size_t i = 0; i < seg.labels.size(); ++i) {
+        if (seg.labels[i] <= kLabelTable) continue;
+        m.object_pixels.push_back(static_cast<int>(i));
+        m.object_points_W.push_back(cloud_W.points[i]);
+        m.object_min_W = m.object_min_W.cwiseMin(cloud_W.points[i].cast<double>());
+        m.object_max_W = m.object_max_W.cwiseMax(cloud_W.points[i].cast<double>());
+    }
+    return m;
+}
+
+}  // namespace grasp::perception

@@ -1,0 +1,66 @@
+// The scene model of a recording: its reference frame (object only, no hand), the table plane and
+// the object standing on it, in W, plus what the per-frame hand detector compares against.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "perception/segmentation.h"
+#include "perception/skin.h"
+#include "project/project.h"
+#include "rgbd/recording.h"
+
+namespace grasp::perception {
+
+struct SceneModelOptions {
+    project::WorkArea work_area;  ///< W; the project's setting (project.h gives the default)
+    /// The table fit and object clusters; the crop, the viewpoint and the plane's axis (z_W) are set
+    /// from the work area and the camera pose.
+    SegmentOptions segment;
+    int reference_frames = 5;       ///< the reference depth is the per-pixel median of this many frames
+    int search_frames = 60;         ///< the automatic choice looks at most this far into the recording
+    double max_changed_fraction = 0.003;  ///< a stable frame changes at most this fraction of pixels
+    int max_skin_pixels = 60;       ///< a frame with more skin pixels in the work area shows a hand
+    SkinRule skin;
+    double change_k_sigma = 3.0;    ///< depthChangeThreshold's k (kinect_noise.h)
+    double change_margin_m = 0.002; ///< depthChangeThreshold's margin
+};
+
+struct SceneModel {
+    rgbd::RecordingInfo info;
+    int reference_frame = 0;     ///< the first of the frames the reference was made of
+    int reference_frame_count = 0;
+    cv::Mat reference_depth_mm;  ///< CV_16UC1 median depth, 0 = no reading
+    /// CV_16UC1: a reading below this value (mm) is in front of the reference; 0 where the reference
+    /// has no reading (any reading there is new).
+    cv::Mat front_limit_mm;
+    Plane table_W;               ///< normal up (towards the camera)
+    int table_inliers = 0;
+    int work_area_points = 0;
+    std::vector<ObjectCluster> objects;      ///< in W, largest first
+    std::vector<int> object_pixels;          ///< v * width + u of every object point in the reference
+    std::vector<Eigen::Vector3f> object_points_W;  ///< same order
+    Eigen::Vector3d object_min_W = Eigen::Vector3d::Zero(), object_max_W = Eigen::Vector3d::Zero();
+};
+
+/// The first frame that starts `reference_frames` consecutive stable frames with no skin in the
+/// work area. Throws InputError naming the recording when there is none within search_frames.
+int chooseReferenceFrame(const rgbd::RecordingReader& reader, const SceneModelOptions& options);
+
+/// Builds the model from frames reference_frame .. reference_frame + reference_frames - 1 (fewer at
+/// the end of the recording). Throws InputError naming the recording and frame when the frame is out
+/// of range, the depth holds no reading inside the work area, no table plane or no object is found.
+SceneModel buildSceneModel(const rgbd::RecordingReader& reader, int reference_frame, const SceneModelOptions& options);
+
+/// The same from frames in memory (`where` names them in errors).
+SceneModel buildSceneModel(const std::vector<rgbd::RgbdFrame>& frames, const rgbd::RecordingInfo& info,
+                           const SceneModelOptions& options, const std::string& where);
+
+/// Checks that a recording's geometry is usable (finite pose, positive focal lengths); throws
+/// InputError naming `where`.
+void checkRecordingGeometry(const rgbd::RecordingInfo& info, const std::string& where);
+
+}  // namespace grasp::perception

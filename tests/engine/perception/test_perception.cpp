@@ -1,0 +1,365 @@
+// engine/perception without GL: analytic planes and scenes, the skin rule against the virtual
+// Kinect's skin tones and its light-wood table, bad input, and the real PCL clouds against PCL's own
+// RANSAC (skipped, saying so, when ../shared/data is absent).
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <pcl/ModelCoefficients.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include "core/errors.h"
+#include "perception/kinect_noise.h"
+#include "perception/observer.h"
+#include "perception/pcd_io.h"
+#include "perception/plane.h"
+#include "perception/scene_model.h"
+#include "perception/segmentation.h"
+#include "perception/skin.h"
+#include "support/golden_image.h"
+#include "support/temp_dir.h"
+
+namespace fs = std::filesystem;
+using namespace grasp;
+using namespace grasp::perception;
+
+namespace {
+
+fs::path pclDir() { return fs::path(test::sharedDataDir()) / "pcl"; }
+
+cv::Vec3b bgr8(float r, float g, float b, float gain) {
+    auto q = [&](float x) { return static_cast<std::uint8_t>(std::clamp(std::lround(x * gain * 255.0f), 0L, 255L)); };
+    return {q(b), q(g), q(r)};
+}
+
+// The reference plane of PCL's SACSegmentation (plane model, RANSAC, 1 cm), as in PCL's tutorial.
+Plane pclReferencePlane(const PcdCloud& c) {
+    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+    for (const auto& p : c.points)
+        if (std::isfinite(p.z())) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+    pcl::SACSegmentation<pcl::PointXYZ> seg;
+    seg.setOptimizeCoefficients(true);
+    seg.setModelType(pcl::SACMODEL_PLANE);
+    seg.setMethodType(pcl::SAC_RANSAC);
+    seg.setDistanceThreshold(0.01);
+    seg.setMaxIterations(1000);
+    seg.setInputCloud(cloud);
+    pcl::PointIndices inliers;
+    pcl::ModelCoefficients coefficients;
+    seg.segment(inliers, coefficients);
+    const auto& v = coefficients.values;
+    Plane p{Eigen::Vector3d(v[0], v[1], v[2]), v[3]};
+    const double n = p.normal.norm();
+    p.normal /= n;
+    p.offset /= n;
+    return p.orientedTowards(Eigen::Vector3d::Zero());
+}
+
+// A flat synthetic scene: a table z_W = -0.12 and a box on it, seen from the virtual Kinect's pose.
+rgbd::RecordingInfo headCameraInfo() {
+    rgbd::RecordingInfo info;
+    info.X_WC.translation() = Eigen::Vector3d(0.178, 0.0, 0.553);
+    info.X_WC.linear() = Eigen::Quaterniond(-0.13034657, 0.69498904, -0.69498904, 0.13034657).normalized().toRotationMatrix();
+    info.frame_count = 1;
+    return info;
+}
+
+// Ray-casts a table top (z = -0.12) and an axis-aligned box standing on it into a depth image.
+rgbd::RgbdFrame renderFlatScene(const rgbd::RecordingInfo& info, const Eigen::Vector3d& box_min,
+                                const Eigen::Vector3d& box_max, int index = 0) {
+    rgbd::RgbdFrame f;
+    f.index = index;
+    f.depth_mm = cv::Mat::zeros(480, 640, CV_16UC1);
+    f.color = cv::Mat(480, 640, CV_8UC3, cv::Scalar(115, 163, 204));  // light wood
+    const Eigen::Vector3d o = info.X_WC.translation();
+    for (int v = 0; v < 480; ++v)
+        for (int u = 0; u < 640; ++u) {
+            const Eigen::Vector3d ray_C = info.intrinsics.backProject(u, v, 1.0);
+            const Eigen::Vector3d d = info.X_WC.linear() * ray_C;
+            double best = 1e9;
+            // Box (slab method).
+            double t0 = 0, t1 = 1e9;
+            bool hit = true;
+            for (int k = 0; k < 3 && hit; ++k) {
+                const double a = (box_min[k] - o[k]) / d[k], b = (box_max[k] - o[k]) / d[k];
+                t0 = std::max(t0, std::min(a, b));
+                t1 = std::min(t1, std::max(a, b));
+                hit = t0 <= t1;
+            }
+            if (hit) best = t0;
+            const double tt = (-0.12 - o.z()) / d.z();
+            if (tt > 0 && tt < best) {
+                const Eigen::Vector3d p = o + tt * d;
+                if (p.x() > 0.1 && p.x() < 1.0 && std::abs(p.y()) < 0.65) best = tt;
+            }
+            if (best < 1e8) f.depth_mm.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(std::lround(best * 1000.0));
+        }
+    return f;
+}
+
+}  // namespace
+
+TEST(KinectNoise, PublishedFigures) {
+    EXPECT_NEAR(kinectSigmaZ(0.5), 0.0012 + 0.0019 * 0.01, 1e-12);
+    EXPECT_NEAR(kinectSigmaZ(1.0), 0.0012 + 0.0019 * 0.36, 1e-12);  // about 1.9 mm at 1 m
+    EXPECT_NEAR(kinectDepthStep(1.0), 2.85e-3, 1e-12);
+    EXPECT_GT(depthChangeThreshold(1.0), depthChangeThreshold(0.5));
+}
+
+TEST(PlaneFit, RecoversAnalyticPlaneDespiteOutliers) {
+    std::mt19937 rng(3);
+    std::normal_distribution<float> noise(0.0f, 0.002f);
+    std::uniform_real_distribution<float> uni(-0.5f, 0.5f);
+    const Eigen::Vector3d n = Eigen::Vector3d(0.1, -0.8, -0.6).normalized();
+    const double d = 0.55;
+    const Eigen::Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+    std::vector<Eigen::Vector3f> pts;
+    for (int i = 0; i < 6000; ++i)
+        pts.push_back((-d * n + uni(rng) * e1 + uni(rng) * e2 + noise(rng) * n).cast<float>());
+    for (int i = 0; i < 4000; ++i) pts.emplace_back(uni(rng), uni(rng), 1.0f + uni(rng));  // 40 % outliers
+    const auto fit = fitPlane(pts);
+    ASSERT_TRUE(fit);
+    const Plane p = fit->plane.normal.dot(n) < 0 ? Plane{-fit->plane.normal, -fit->plane.offset} : fit->plane;
+    EXPECT_LT(planeAngleDeg(p, {n, d}), 0.3);
+    EXPECT_NEAR(p.offset, d, 0.002);
+    EXPECT_GE(fit->inliers, 5800);
+    EXPECT_FALSE(fitPlane({}));
+}
+
+TEST(Skin, RuleHoldsAcrossSkinTonesAndRejectsLightWoodAndTheSleeve) {
+    // The virtual Kinect's skin tones, from very light to very dark, and its table and sleeve
+    // colours (engine/synth), under lighting from dim to bright.
+    const float tones[][3] = {{0.96f, 0.80f, 0.69f}, {0.90f, 0.71f, 0.59f}, {0.80f, 0.58f, 0.45f},
+                              {0.67f, 0.48f, 0.35f}, {0.50f, 0.34f, 0.24f}, {0.34f, 0.22f, 0.16f}};
+    const SkinRule rule;
+    for (float gain : {0.55f, 0.75f, 0.9f, 1.0f}) {
+        for (const auto& t : tones) {
+            const cv::Vec3b c = bgr8(t[0], t[1], t[2], gain);
+            EXPECT_TRUE(rule(c[0], c[1], c[2])) << "tone " << t[0] << "," << t[1] << "," << t[2] << " gain " << gain;
+        }
+        const cv::Vec3b wood = bgr8(0.80f, 0.64f, 0.45f, gain), sleeve = bgr8(0.13f, 0.16f, 0.30f, gain),
+                        grey = bgr8(0.50f, 0.52f, 0.55f, gain);
+        EXPECT_FALSE(rule(wood[0], wood[1], wood[2])) << "light wood at gain " << gain;
+        EXPECT_FALSE(rule(sleeve[0], sleeve[1], sleeve[2]));
+        EXPECT_FALSE(rule(grey[0], grey[1], grey[2]));
+    }
+}
+
+TEST(Skin, LearnedModelSeparatesItsSamplesAndRoundTripsThroughJson) {
+    cv::Mat img(20, 20, CV_8UC3, cv::Scalar(115, 163, 204)), mask = cv::Mat::zeros(20, 20, CV_8UC1);
+    img(cv::Rect(0, 0, 10, 20)).setTo(cv::Scalar(115, 148, 204));
+    mask(cv::Rect(0, 0, 10, 20)).setTo(255);
+    SkinColourModel m;
+    EXPECT_FALSE(m.trained());
+    m.addSamples(img, mask);
+    EXPECT_TRUE(m.isSkin(115, 148, 204));
+    EXPECT_FALSE(m.isSkin(115, 163, 204));
+    const SkinColourModel back = SkinColourModel::fromJson(m.toJson(), "skin.json");
+    EXPECT_NEAR(back.skinProbability(115, 148, 204), m.skinProbability(115, 148, 204), 1e-12);
+    nlohmann::json bad = m.toJson();
+    bad["threshold"] = 2.0;
+    EXPECT_THROW(SkinColourModel::fromJson(bad, "skin.json"), InputError);
+    EXPECT_THROW(m.addSamples(img, cv::Mat::zeros(3, 3, CV_8UC1)), InputError);
+}
+
+TEST(Segmentation, TableAndOneBoxOnIt) {
+    const rgbd::RecordingInfo info = headCameraInfo();
+    const rgbd::RgbdFrame f = renderFlatScene(info, {0.32, -0.04, -0.12}, {0.40, 0.04, -0.02});
+    SceneModelOptions o;
+    const SceneModel m = buildSceneModel({f}, info, o, "flat");
+    EXPECT_LT(std::acos(std::min(1.0, m.table_W.normal.z())) * 180 / M_PI, 0.5);
+    EXPECT_NEAR(-m.table_W.offset, -0.12, 0.002);
+    ASSERT_EQ(m.objects.size(), 1u);
+    EXPECT_NEAR(m.object_max_W.z(), -0.02, 0.005);
+    EXPECT_NEAR(m.object_min_W.x(), 0.32, 0.01);
+    EXPECT_NEAR(m.object_min_W.y(), -0.04, 0.01);
+    EXPECT_NEAR(m.object_max_W.y(), 0.04, 0.01);
+}
+
+TEST(Segmentation, BadInputGivesClearErrors) {
+    const rgbd::RecordingInfo info = headCameraInfo();
+    SceneModelOptions o;
+    rgbd::RgbdFrame f = renderFlatScene(info, {0.32, -0.04, -0.12}, {0.40, 0.04, -0.02});
+    // All-invalid depth.
+    rgbd::RgbdFrame empty = f;
+    empty.depth_mm = cv::Mat::zeros(480, 640, CV_16UC1);
+    try {
+        buildSceneModel({empty}, info, o, "rec");
+        FAIL() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("no valid reading"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("reference frame 0"), std::string::npos) << e.what();
+    }
+    // No reference frame at all.
+    EXPECT_THROW(buildSceneModel({}, info, o, "rec"), InputError);
+    // An empty work area (a box where nothing is).
+    SceneModelOptions far = o;
+    far.work_area.min_W = {2.0, 2.0, 2.0};
+    far.work_area.max_W = {2.5, 2.5, 2.5};
+    try {
+        buildSceneModel({f}, info, far, "rec");
+        FAIL() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("work area"), std::string::npos) << e.what();
+    }
+    // A table and nothing on it.
+    const rgbd::RgbdFrame bare = renderFlatScene(info, {5, 5, 5}, {5.1, 5.1, 5.1});
+    try {
+        buildSceneModel({bare}, info, o, "rec");
+        FAIL() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("no object"), std::string::npos) << e.what();
+    }
+    // A camera pose with NaN, a wrong depth type.
+    rgbd::RecordingInfo nan = info;
+    nan.X_WC.translation().x() = std::nan("");
+    EXPECT_THROW(buildSceneModel({f}, nan, o, "rec"), InputError);
+    rgbd::RgbdFrame wrong = f;
+    wrong.depth_mm.convertTo(wrong.depth_mm, CV_32F);
+    EXPECT_THROW(buildSceneModel({wrong}, info, o, "rec"), InputError);
+    // NaN points in a cloud are skipped; a cloud of NaN only is an error.
+    std::vector<Eigen::Vector3f> nans(1000, Eigen::Vector3f::Constant(std::nanf("")));
+    EXPECT_THROW(segmentScene(nans, {}, "cloud"), InputError);
+}
+
+TEST(Observer, FlatSceneWithAnOccluderInFrontGivesNoSkinHandButHiddenPoints) {
+    const rgbd::RecordingInfo info = headCameraInfo();
+    const rgbd::RgbdFrame ref = renderFlatScene(info, {0.32, -0.04, -0.12}, {0.40, 0.04, -0.02});
+    ObserveOptions o;
+    const SceneModel m = buildSceneModel({ref}, info, o.scene, "flat");
+    FrameObserver obs(m, o);
+    std::vector<std::uint8_t> hidden;
+    EXPECT_FALSE(obs.observe(ref, &hidden).seen);
+    EXPECT_EQ(std::count(hidden.begin(), hidden.end(), 1), 0);
+    // A skin-coloured slab 5 cm above the box: a hand, close to the object, hiding part of it.
+    rgbd::RgbdFrame f = renderFlatScene(info, {0.30, -0.02, 0.03}, {0.36, 0.02, 0.05}, 1);
+    const rgbd::RgbdFrame ref_again = renderFlatScene(info, {0.32, -0.04, -0.12}, {0.40, 0.04, -0.02}, 1);
+    for (int v = 0; v < 480; ++v)
+        for (int u = 0; u < 640; ++u) {
+            const auto a = f.depth_mm.at<std::uint16_t>(v, u), b = ref_again.depth_mm.at<std::uint16_t>(v, u);
+            if (a && b && a + 20 < b) f.color.at<cv::Vec3b>(v, u) = cv::Vec3b(115, 148, 204);  // skin
+            else f.depth_mm.at<std::uint16_t>(v, u) = b, f.color.at<cv::Vec3b>(v, u) = ref_again.color.at<cv::Vec3b>(v, u);
+        }
+    const HandObservation h = obs.observe(f, &hidden);
+    ASSERT_TRUE(h.seen);
+    EXPECT_NEAR(h.centroid_W.x(), 0.33, 0.01);
+    EXPECT_NEAR(h.centroid_W.y(), 0.0, 0.005);
+    EXPECT_NEAR(h.centroid_W.z(), 0.045, 0.008);  // mostly the slab's top, as the camera sees it from above
+    EXPECT_NEAR(h.object_distance_m, 0.054, 0.01);  // slab's front bottom edge to the box's top front edge
+    EXPECT_GT(std::count(hidden.begin(), hidden.end(), 1), 100);
+}
+
+TEST(RealClouds, PlaneAgreesWithPclRansacAndTheMugIsOneObject) {
+    const fs::path file = pclDir() / "table_scene_mug_stereo_textured.pcd";
+    if (!fs::exists(file)) GTEST_SKIP() << "real data absent: " << file;
+    const PcdCloud c = readPcd(file);
+    ASSERT_TRUE(c.organized());
+    const SceneSegmentation s = segmentScene(c.points, {}, file.string());
+    const Plane ref = pclReferencePlane(c);
+    EXPECT_LT(planeAngleDeg(s.plane, ref), 2.0);
+    EXPECT_LT(std::abs(s.plane.offset - ref.offset), 0.01);
+    ASSERT_GE(s.objects.size(), 1u);
+    // The mug: one cluster, mug-sized (about 8-12 cm across, 8-12 cm high), far larger than any other.
+    const ObjectCluster& mug = s.objects.front();
+    EXPECT_GT(mug.height_m, 0.06);
+    EXPECT_LT(mug.height_m, 0.16);
+    EXPECT_LT((mug.max - mug.min).maxCoeff(), 0.2);
+    for (size_t i = 1; i < s.objects.size(); ++i) EXPECT_LT(s.objects[i].points, mug.points / 10);
+}
+
+TEST(RealClouds, EveryOrganisedSceneAgreesWithPclAndHasAlmostNoSkin) {
+    std::vector<fs::path> files = {pclDir() / "table_scene_mug_stereo_textured.pcd",
+                                   pclDir() / "milk_cartoon_all_small_clorox.pcd"};
+    if (!fs::exists(files[0])) GTEST_SKIP() << "real data absent: " << pclDir();
+    for (const auto& e : fs::directory_iterator(pclDir() / "grabber_seq"))
+        if (e.path().extension() == ".pcd") files.push_back(e.path());
+    const SkinRule rule;
+    for (const auto& file : files) {
+        const PcdCloud c = readPcd(file);
+        const SceneSegmentation s = segmentScene(c.points, {}, file.string());
+        const Plane ref = pclReferencePlane(c);
+        EXPECT_LT(planeAngleDeg(s.plane, ref), 2.0) << file;
+        EXPECT_LT(std::abs(s.plane.offset - ref.offset), 0.01) << file;
+        int finite = 0, skin = 0;
+        for (size_t i = 0; i < c.points.size(); ++i)
+            if (std::isfinite(c.points[i].z())) ++finite, skin += rule(c.bgr[i][0], c.bgr[i][1], c.bgr[i][2]);
+        EXPECT_LT(double(skin) / finite, 0.02) << file;
+    }
+}
+
+namespace {
+
+// A PCD organised cloud in C as a Kinect frame (f = 525, c = (320, 240) per PCL's grabber files).
+rgbd::RgbdFrame frameFromCloud(const PcdCloud& c, int index) {
+    rgbd::RgbdFrame f;
+    f.index = index;
+    f.depth_mm = cv::Mat::zeros(c.height, c.width, CV_16UC1);
+    f.color = cv::Mat::zeros(c.height, c.width, CV_8UC3);
+    for (int v = 0; v < c.height; ++v)
+        for (int u = 0; u < c.width; ++u) {
+            const auto& p = c.points[size_t(v) * c.width + u];
+            f.color.at<cv::Vec3b>(v, u) = c.bgr[size_t(v) * c.width + u];
+            if (std::isfinite(p.z())) f.depth_mm.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(std::lround(p.z() * 1000));
+        }
+    return f;
+}
+
+}  // namespace
+
+TEST(RealClouds, MovingCameraFramesShowNoHand) {
+    const fs::path dir = pclDir() / "grabber_seq";
+    if (!fs::exists(dir)) GTEST_SKIP() << "real data absent: " << dir;
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(dir))
+        if (e.path().extension() == ".pcd") files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    ASSERT_EQ(files.size(), 3u);
+    const PcdCloud c0 = readPcd(files[0]);
+    // W: the floor plane found in the first frame is z_W = 0, z up; the work area is everything
+    // up to 1 m above it within 3 m.
+    const SceneSegmentation s = segmentScene(c0.points, {}, files[0].string());
+    const Eigen::Vector3d z = s.plane.normal, x = z.unitOrthogonal(), y = z.cross(x);
+    Eigen::Matrix3d R_WC;
+    R_WC.row(0) = x.transpose();
+    R_WC.row(1) = y.transpose();
+    R_WC.row(2) = z.transpose();
+    rgbd::RecordingInfo info;
+    info.intrinsics.cx = 320;
+    info.intrinsics.cy = 240;
+    info.X_WC.linear() = R_WC;
+    info.X_WC.translation() = Eigen::Vector3d(0, 0, s.plane.offset);  // the camera's height above the floor
+    ObserveOptions o;
+    o.scene.work_area.min_W = {-3, -3, -0.05};
+    o.scene.work_area.max_W = {3, 3, 1.0};
+    const SceneModel m = buildSceneModel({frameFromCloud(c0, 0)}, info, o.scene, files[0].string());
+    EXPECT_LT(std::acos(std::min(1.0, m.table_W.normal.z())) * 180 / M_PI, 1.0);
+    FrameObserver obs(m, o);
+    for (int i = 0; i < 3; ++i) {
+        const HandObservation h = obs.observe(frameFromCloud(readPcd(files[i]), i));
+        EXPECT_FALSE(h.seen) << files[i] << ": " << h.pixels << " hand pixels";
+    }
+}
+
+TEST(PcdIo, LabelCloudRoundTripsAndMissingFilesAreNamed) {
+    test::TempDir dir("pcd");
+    PcdCloud c;
+    c.width = 2;
+    c.height = 2;
+    c.points = {{0, 0, 1}, {1, 0, 1}, {0, 1, 1}, Eigen::Vector3f::Constant(std::nanf(""))};
+    c.bgr.assign(4, cv::Vec3b(0, 0, 0));
+    writeLabelPcd(dir.path() / "l.pcd", c, {0, 1, 2, 0});
+    const PcdCloud back = readPcd(dir.path() / "l.pcd");
+    EXPECT_EQ(back.width, 2);
+    EXPECT_EQ(back.height, 2);
+    EXPECT_FALSE(std::isfinite(back.points[3].z()));
+    try {
+        readPcd(dir.path() / "missing.pcd");
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("missing.pcd"), std::string::npos);
+    }
+}

@@ -1,0 +1,167 @@
+// Observation on synthetic demonstrations rendered by the virtual Kinect (EGL), against their
+// truth.json: the approach end within +-2 frames, the hand track within 1 cm RMS, the contact
+// candidates' box containing the true contact points within 1 cm; and the "no result" cases.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "core/errors.h"
+#include "core/json_fields.h"
+#include "perception/observer.h"
+#include "rgbd/recording.h"
+#include "support/egl_fixture.h"
+#include "support/temp_dir.h"
+#include "synth/demonstration.h"
+
+namespace fs = std::filesystem;
+using namespace grasp;
+using namespace grasp::perception;
+
+namespace {
+
+class ObserveSynthetic : public test::EglTest {};
+
+struct Figures {
+    int approach_error = 0;
+    double track_rms_m = 0;
+    double contact_outside_m = 0;  // how far the worst true contact point lies outside the box
+    int matched = 0;
+};
+
+double outside(const Eigen::Vector3d& p, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+    return (lo - p).cwiseMax(p - hi).cwiseMax(0.0).norm();
+}
+
+Figures compare(const Observation& o, const nlohmann::json& truth) {
+    Figures f;
+    f.approach_error = o.approach_end_frame - truth.at("approach_end_frame").get<int>();
+    std::map<int, Eigen::Vector3d> centroids;
+    for (const auto& c : truth.at("hand_centroids_W"))
+        centroids[c[0].get<int>()] = {c[1].get<double>(), c[2].get<double>(), c[3].get<double>()};
+    double sum = 0;
+    for (const auto& h : o.track) {
+        const auto it = centroids.find(h.frame);
+        if (it == centroids.end()) continue;
+        sum += (h.centroid_W - it->second).squaredNorm();
+        ++f.matched;
+    }
+    f.track_rms_m = f.matched ? std::sqrt(sum / f.matched) : 1e9;
+    for (const auto& c : truth.at("contact_points_W")) {
+        const Eigen::Vector3d p(c[0].get<double>(), c[1].get<double>(), c[2].get<double>());
+        f.contact_outside_m = std::max(f.contact_outside_m, outside(p, o.contact_min_W, o.contact_max_W));
+    }
+    return f;
+}
+
+}  // namespace
+
+TEST_F(ObserveSynthetic, DemonstrationsAgreeWithTheirTruth) {
+    struct Case {
+        const char* object;
+        int type;
+        std::uint64_t seed;
+        Eigen::Vector3d pose;
+    };
+    const Case cases[] = {
+        {"mug", 4, 11, {0.36, 0.0, 0.0}},
+        {"box", 7, 12, {0.40, 0.06, 25.0}},
+        {"bottle", 1, 13, {0.34, -0.05, 0.0}},
+        {"dish", 5, 14, {0.38, 0.03, -20.0}},
+    };
+    for (const Case& c : cases) {
+        test::TempDir dir("observe");
+        synth::DemoOptions d;
+        d.object = c.object;
+        d.human_type = c.type;
+        d.seed = c.seed;
+        d.object_pose = c.pose;
+        d.frames = 75;
+        const nlohmann::json truth = synth::generateDemonstration(d, dir.path() / "rec");
+        const Observation o = observeRecording(dir.path() / "rec");
+        const std::string name = std::string(c.object) + " type " + std::to_string(c.type) + " seed " + std::to_string(c.seed);
+        ASSERT_EQ(o.status, ObservationStatus::Ok) << name << ": " << o.message;
+        const Figures f = compare(o, truth);
+        std::printf("%s: approach end %d (truth %d), track RMS %.4f m over %d frames, contacts outside box by %.4f m, "
+                    "%d candidates\n",
+                    name.c_str(), o.approach_end_frame, truth["approach_end_frame"].get<int>(), f.track_rms_m,
+                    f.matched, f.contact_outside_m, o.contact_count);
+        EXPECT_LE(std::abs(f.approach_error), 2) << name;
+        EXPECT_LE(f.track_rms_m, 0.01) << name;
+        EXPECT_GE(f.matched, static_cast<int>(truth["hand_centroids_W"].size()) * 8 / 10) << name;
+        EXPECT_LE(f.contact_outside_m, 0.01) << name;
+        EXPECT_EQ(o.approach_group, truth["approach_group"].get<std::string>()) << name;
+        EXPECT_LT(o.reference_frame, truth["object_only_frames"].get<int>()) << name;
+        // observation.json carries the interfaces.md fields.
+        const nlohmann::json j = observationToJson(o);
+        for (const char* key : {"recording", "reference_frame", "approach_end_frame", "hand_track_W", "approach_group",
+                                "roi", "hlac", "recognition", "contact_candidates", "X_WO", "format", "version"})
+            EXPECT_TRUE(j.contains(key)) << key;
+    }
+}
+
+TEST_F(ObserveSynthetic, NoHandAndNeverReachedAreResultsNotErrors) {
+    test::TempDir dir("observe");
+    synth::DemoOptions d;
+    d.with_hand = false;
+    d.frames = 12;
+    synth::generateDemonstration(d, dir.path() / "empty");
+    const Observation none = observeRecording(dir.path() / "empty");
+    EXPECT_EQ(none.status, ObservationStatus::NoHandSeen);
+    EXPECT_NE(none.message.find("no hand seen"), std::string::npos) << none.message;
+
+    // A demonstration cut off well before the hand arrives.
+    d.with_hand = true;
+    d.frames = 60;
+    const nlohmann::json truth = synth::generateDemonstration(d, dir.path() / "full");
+    const int keep = truth["approach_end_frame"].get<int>() - 10;
+    {
+        const rgbd::RecordingReader full(dir.path() / "full");
+        rgbd::RecordingWriter w(dir.path() / "cut", full.info());
+        for (int i = 0; i < keep; ++i) w.writeFrame(full.readFrame(i));
+        w.commit();
+    }
+    const Observation cut = observeRecording(dir.path() / "cut");
+    EXPECT_EQ(cut.status, ObservationStatus::NeverReached) << cut.message;
+    EXPECT_NE(cut.message.find("never reached"), std::string::npos) << cut.message;
+    EXPECT_FALSE(cut.track.empty());
+
+    // The CLI: exit 3 with the line on stderr.
+    const std::string cmd = std::string(GRASP_STUDIO_EXE) + " observe " + (dir.path() / "cut").string() + " 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    std::string out;
+    char buf[512];
+    while (fgets(buf, sizeof buf, p)) out += buf;
+    const int rc = pclose(p);
+    EXPECT_EQ(WEXITSTATUS(rc), 3) << out;
+    EXPECT_NE(out.find("hand never reached the object"), std::string::npos) << out;
+
+    // A reference frame that does not exist is bad input, named.
+    ObserveOptions o;
+    o.reference_frame = 500;
+    try {
+        observeRecording(dir.path() / "cut", o);
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("reference frame 500"), std::string::npos) << e.what();
+    }
+}
+
+TEST_F(ObserveSynthetic, AHandFromTheFirstFrameLeavesNoReferenceFrame) {
+    test::TempDir dir("observe");
+    synth::DemoOptions d;
+    d.object_only_frames = 0;
+    d.frames = 30;
+    synth::generateDemonstration(d, dir.path() / "rec");
+    ObserveOptions o;
+    o.scene.search_frames = 8;
+    try {
+        observeRecording(dir.path() / "rec", o);
+        FAIL() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("no reference frame"), std::string::npos) << e.what();
+    }
+}
