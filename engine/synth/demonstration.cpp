@@ -56,6 +56,7 @@ HandPose closedAngles(const HandPose& from) {
         f.pip = 1.55;
         f.dip = 0.95;
     }
+    closed.thumb.cmc_abduction = 0.05;  // the thumb swings in to oppose the fingers
     closed.thumb.cmc_flexion = 0.95;
     closed.thumb.mcp = 0.75;
     closed.thumb.ip = 0.95;
@@ -121,9 +122,9 @@ nlohmann::json vec(const Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 Eigen::Vector3d forearmDirection(int human_type) {
     const ApproachGroup group = grasping::approachGroup(human_type);
-    // From above, the forearm rises almost straight up (leaning a little to the operator's side):
-    // seen from the head camera it then hides the far side of the object, not its width.
-    if (group == ApproachGroup::Z) return Vector3d(0.1, -0.25, 1.0).normalized();
+    // From above, the forearm goes out to the operator's side and a little up, so that it does not
+    // come between the head camera and the hand.
+    if (group == ApproachGroup::Z) return Vector3d(0.0, -0.9, 0.45).normalized();
     return (-grasping::approachDirectionW(group) + Vector3d(0.25, -0.8, 0.35)).normalized();
 }
 
@@ -286,6 +287,7 @@ struct DemonstrationJob::State {
     nlohmann::json centroids = nlohmann::json::array();
     int approach_end = -1;
     cv::Mat final_clean_depth;
+    cv::Mat final_labels;
     double final_distance = 1e9;
 
     // The hand's pose in frame i, or none before it enters.
@@ -439,6 +441,7 @@ void DemonstrationJob::step() {
         if (st.approach_end < 0 && distance_m < 0.02) st.approach_end = i;
         if (i == st.o.frames - 1) {
             st.final_clean_depth = clean_depth.clone();
+            st.final_labels = labels;
             st.final_distance = distance_m;
         }
     }
@@ -467,7 +470,7 @@ nlohmann::json DemonstrationJob::finish() {
     };
     if (o.with_hand) {
         // Truth: the surface of the item (not its marker board) the hand hides from the camera in
-        // the final grasp.
+        // the final grasp. Only the hand counts: where the sleeve hides the object, nothing touches it.
         render::Renderer& r = *st.renderer;
         r.begin(st.view, {0, 0, 0});
         r.drawMesh(render::GpuMesh(object.mesh(1.0, false)), st.X_WO);
@@ -478,7 +481,7 @@ nlohmann::json DemonstrationJob::finish() {
         for (int v = 0; v < object_depth.rows; ++v)
             for (int u = 0; u < object_depth.cols; ++u) {
                 const float zo = object_depth.at<float>(v, u), zs = st.final_clean_depth.at<float>(v, u);
-                if (zo <= 0 || zs <= 0 || zs > zo - 0.003f) continue;
+                if (zo <= 0 || zs <= 0 || zs > zo - 0.003f || st.final_labels.at<std::uint8_t>(v, u) != kSkin) continue;
                 const Vector3d p = st.info.X_WC * st.info.intrinsics.backProject(u, v, zo);
                 extremes.min = extremes.min.cwiseMin(p);
                 extremes.max = extremes.max.cwiseMax(p);
