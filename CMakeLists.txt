@@ -28,6 +28,9 @@ find_package(Threads REQUIRED)
 # pulled in by PCL's config, needs MPI's C target first.
 find_package(MPI COMPONENTS C)
 find_package(PCL 1.12 REQUIRED COMPONENTS common io sample_consensus segmentation octree kdtree filters)
+# HIRO's model (engine/robot): the URDF through urdfdom, kinematic chains in KDL.
+find_package(urdfdom REQUIRED)
+find_package(orocos_kdl REQUIRED)
 
 add_subdirectory(third_party)
 add_subdirectory(engine)

@@ -17,6 +17,8 @@ PACKAGES=(
   libsqlite3-dev sqlite3
   libgtest-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev
+  libpcl-dev libnanoflann-dev
+  liburdfdom-dev liborocos-kdl-dev
 )
 
 missing=()

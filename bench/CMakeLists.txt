@@ -1,6 +1,12 @@
 # build/grasp-bench: speed and memory figures (Google Benchmark), never timed tests.
 add_executable(grasp-bench grasp_bench.cpp bench_hlac.cpp bench_db.cpp)
 target_link_libraries(grasp-bench PRIVATE grasp_studio_ui grasp_synth grasp_db benchmark::benchmark)
+# bench_perception.cpp: per-frame observation against a naive PCL pipeline on the demo's mug_4 frames.
+target_sources(grasp-bench PRIVATE bench_perception.cpp)
+target_link_libraries(grasp-bench PRIVATE grasp_perception pcl_common pcl_filters pcl_segmentation pcl_sample_consensus
+                                          pcl_octree pcl_kdtree pcl_search)
+target_include_directories(grasp-bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+set_source_files_properties(bench_perception.cpp PROPERTIES COMPILE_DEFINITIONS GRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # bench_db.cpp draws its vectors from the real silhouettes when they are there.
 set_source_files_properties(bench_db.cpp PROPERTIES COMPILE_DEFINITIONS
   GRASP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

@@ -11,9 +11,11 @@ add_library(grasp_engine STATIC
   handpose/hlac.cpp
   grasp/grasp_types.cpp
   grasp/table_one.cpp
+  grasp/mapping.cpp
   handpose/feature_set.cpp
   handpose/nn_index.cpp
   handpose/recogniser.cpp
+  handpose/hand_roi.cpp
 )
 add_library(grasp::engine ALIAS grasp_engine)
 target_include_directories(grasp_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -76,3 +78,23 @@ add_library(grasp::perception ALIAS grasp_perception)
 target_link_libraries(grasp_perception PUBLIC grasp_engine PRIVATE pcl_io pcl_common)
 target_include_directories(grasp_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 grasp_set_warnings(grasp_perception)
+
+# Pipelines that compose the modules above (seeding the database from the virtual Kinect, ...).
+add_library(grasp_pipeline STATIC
+  pipeline/seed_database.cpp
+)
+add_library(grasp::pipeline ALIAS grasp_pipeline)
+target_link_libraries(grasp_pipeline PUBLIC grasp_engine grasp_synth grasp_perception grasp_db)
+grasp_set_warnings(grasp_pipeline)
+
+# HIRO (engine/robot): our URDF through urdfdom into KDL chains, FK, IK with reasons, the gripper.
+add_library(grasp_robot STATIC
+  robot/hiro_model.cpp
+  robot/gripper.cpp
+  robot/ik.cpp
+)
+add_library(grasp::robot ALIAS grasp_robot)
+target_link_libraries(grasp_robot PUBLIC grasp_engine PRIVATE urdfdom::urdfdom_model ${orocos_kdl_LIBRARIES})
+target_include_directories(grasp_robot SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
+target_compile_definitions(grasp_robot PRIVATE GRASP_SOURCE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+grasp_set_warnings(grasp_robot)

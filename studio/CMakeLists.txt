@@ -26,9 +26,10 @@ add_executable(grasp-studio
   cli/db_commands.cpp
   cli/hlac_command.cpp
   cli/observe_commands.cpp
+  cli/grasp_commands.cpp
 )
 target_include_directories(grasp-studio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(grasp-studio PRIVATE grasp_studio_ui grasp_synth grasp_db grasp_perception CLI11::CLI11)
+target_link_libraries(grasp-studio PRIVATE grasp_studio_ui grasp_synth grasp_db grasp_perception grasp_pipeline CLI11::CLI11)
 grasp_set_warnings(grasp-studio)
 # The README's commands and the tests use build/grasp-studio.
 set_target_properties(grasp-studio PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

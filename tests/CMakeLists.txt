@@ -28,7 +28,8 @@ grasp_test(test_engine engine
   engine/rgbd/test_organized_cloud.cpp
   engine/geometry/test_triangle_mesh.cpp
   engine/project/test_project.cpp
-  engine/handpose/test_hlac.cpp)
+  engine/handpose/test_hlac.cpp
+  engine/handpose/test_hand_roi.cpp)
 target_link_libraries(test_engine PRIVATE grasp_engine assimp::assimp)
 
 # The hand-pose database and recogniser (no GL): engine/db, the recogniser, and the db/hlac CLI.
@@ -55,14 +56,28 @@ grasp_test(test_observe render
   perception/test_observe_synth.cpp)
 target_link_libraries(test_observe PRIVATE grasp_perception grasp_synth)
 
+# HIRO's model, IK and the gripper (engine/robot), and mapping (engine/grasp) against the fact sheet
+# and analytic cases (no GL).
+grasp_test(test_robot engine
+  engine/robot/test_hiro_model.cpp
+  engine/grasp/test_mapping.cpp)
+target_link_libraries(test_robot PRIVATE grasp_robot grasp_engine)
+
+# Mapping on the paper's eleven cases against their synthetic truth (the demo recordings, or a few
+# rendered with EGL when they are absent).
+grasp_test(test_mapping_demo render
+  engine/grasp/test_mapping_demo.cpp)
+target_link_libraries(test_mapping_demo PRIVATE grasp_engine grasp_synth)
+
 grasp_test(test_render render
   render/test_renderer.cpp
   render/test_gl_context.cpp)
 target_link_libraries(test_render PRIVATE grasp_render)
 
 grasp_test(test_synth render
-  synth/test_virtual_kinect.cpp)
-target_link_libraries(test_synth PRIVATE grasp_synth opencv_aruco opencv_calib3d)
+  synth/test_virtual_kinect.cpp
+  pipeline/test_seed_database.cpp)
+target_link_libraries(test_synth PRIVATE grasp_synth grasp_pipeline opencv_aruco opencv_calib3d)
 
 grasp_test(test_studio studio
   studio/test_headless_studio.cpp

@@ -23,7 +23,8 @@ struct SceneModelOptions {
     int reference_frames = 5;       ///< the reference depth is the per-pixel median of this many frames
     int search_frames = 60;         ///< the automatic choice looks at most this far into the recording
     double max_changed_fraction = 0.003;  ///< a stable frame changes at most this fraction of pixels
-    int max_skin_pixels = 60;       ///< a frame with more skin pixels in the work area shows a hand
+    int max_skin_pixels = 2000;     ///< a frame with more skin pixels in the work area shows a hand
+                                    ///< (wood and a reddish object let a thousand through; a hand at 0.7 m is 3-5 thousand)
     SkinRule skin;
     double change_k_sigma = 3.0;    ///< depthChangeThreshold's k (kinect_noise.h)
     double change_margin_m = 0.002; ///< depthChangeThreshold's margin

@@ -28,7 +28,9 @@ struct SegmentOptions {
     Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();
     double object_min_height_m = 0.012;  ///< points at least this high above the plane may be objects
     double object_max_height_m = 0.45;   ///< a cluster reaching higher is no object on the table (a wall)
-    double support_gap_m = 0.03;         ///< an object's lowest point is at most this high (it stands)
+    /// An object's lowest point is at most this high (it stands on the table). Generous because the
+    /// Kinect loses the grazing lower part of faces seen from above (a box seen from HIRO's head).
+    double support_gap_m = 0.07;
     double cluster_cell_m = 0.01;        ///< clusters connect through occupied cells of this size
     int min_object_points = 150;         ///< smaller clusters are noise
 };

@@ -13,17 +13,22 @@
 namespace grasp::perception {
 
 /// The default rule, in HSV (hue in degrees, saturation and value in 0..1, on the 8-bit colour as
-/// stored). Skin tones from very light to very dark share a narrow band of hue (orange-red, about
-/// 15-25 degrees) at moderate saturation, while their lightness varies a lot, so the rule bounds hue
-/// and saturation tightly and value only loosely. Light wood sits at a yellower hue (about 30-40
-/// degrees); a plain RGB rule (R > G > B, R > 95, ...) marks most of it as skin, this rule does not.
+/// stored). Skin tones from very light to very dark share a narrow band of hue (orange-red) at
+/// moderate saturation, while their lightness varies a lot, so the rule bounds hue and saturation and
+/// value only loosely. Measured on the virtual Kinect's eleven demo recordings (docs/observation.md):
+/// hand pixels peak at 19-25 degrees (the lightest tone at 23-25), the light-wood table at 29-34 with
+/// 0.3 % of it below 27. A plain RGB rule (R > G > B, R > 95, ...) marks most of the wood as skin.
 struct SkinRule {
-    double hue_min_deg = 4.0;
-    double hue_max_deg = 28.0;
+    double hue_min_deg = 1.0;
+    double hue_max_deg = 27.0;
     double saturation_min = 0.18;
     double saturation_max = 0.72;
-    double value_min = 0.12;  ///< darker pixels have no reliable hue
+    double value_min = 0.08;  ///< darker pixels have no reliable hue
     double value_max = 1.0;
+    /// Chroma, max - min of R, G, B (8-bit): dim, greyish surfaces (a brown carpet in shade) have the
+    /// hue of skin but little colour; skin, even dark skin in shade, keeps more (measured: 89 % of the
+    /// darker demo hands' pixels are at 32 or more, 1.3 % of the carpet scene's points).
+    double chroma_min = 32.0;
 
     bool operator()(std::uint8_t b, std::uint8_t g, std::uint8_t r) const;
 };

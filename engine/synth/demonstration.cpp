@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <stdexcept>
 
 #include "core/errors.h"
 #include "core/json_fields.h"
@@ -371,21 +372,14 @@ DemonstrationJob::DemonstrationJob(const DemoOptions& options, const fs::path& o
     st.noise.depth_noise = st.noise.color_noise = o.noise;
     st.lighting_gain = o.noise && o.with_hand ? 0.92 + 0.16 * uniform(rng) : 1.0;
     st.sensor_rng = std::make_unique<NoiseRng>(o.seed * 7919 + 17);
-    st.writer = std::make_unique<rgbd::RecordingWriter>(out, st.info);
+    if (!out.empty()) st.writer = std::make_unique<rgbd::RecordingWriter>(out, st.info);
 }
 
 DemonstrationJob::~DemonstrationJob() = default;
 
-int DemonstrationJob::frameCount() const { return s_->o.frames; }
-int DemonstrationJob::framesDone() const { return s_->next_frame; }
-bool DemonstrationJob::done() const { return s_->next_frame >= s_->o.frames; }
-
-void DemonstrationJob::step() {
-    State& st = *s_;
-    if (done()) return;
-    const int i = st.next_frame;
+void renderFrameImages(DemonstrationJob::State& st, int i, std::optional<PosedHand>& hand, cv::Mat& color,
+                       cv::Mat& clean_depth, cv::Mat& labels) {
     const std::optional<HandPose> pose = st.handPose(i);
-    std::optional<PosedHand> hand;
     std::unique_ptr<render::GpuMesh> skin_gpu, sleeve_gpu;
     if (pose) {
         hand.emplace(st.shape, *pose);
@@ -407,35 +401,86 @@ void DemonstrationJob::step() {
         r.drawMesh(*sleeve_gpu, I);
     }
     r.finish();
+    color = r.readColor();
+    clean_depth = r.readDepth();
+    if (!hand) return;
+    // Labels: which surface each pixel sees.
+    r.begin(st.view, {0, 0, 0});
+    r.drawMeshFlat(*st.table_gpu, st.X_WTable, labelColor(kTable));
+    r.drawMeshFlat(*st.object_gpu, st.X_WO, labelColor(kObject));
+    r.drawMeshFlat(*st.marker_gpu, st.X_WO, labelColor(kObject));
+    r.drawMeshFlat(*skin_gpu, I, labelColor(kSkin));
+    r.drawMeshFlat(*sleeve_gpu, I, labelColor(kSleeve));
+    r.finish();
+    labels = labelImage(r.readColor());
+}
+
+// The centroid of the visible skin surface in W, or nothing when under 20 pixels show skin.
+std::optional<Vector3d> skinCentroidW(const DemonstrationJob::State& st, const cv::Mat& labels, const cv::Mat& clean_depth);
+
+HandView DemonstrationJob::handView(int frames_before_approach_end) {
+    State& st = *s_;
+    if (!st.o.with_hand) throw InputError("a scene without a hand has no hand view");
+    // The approach end from the hand's exact distance to the item, frame by frame, without rendering.
+    int end = -1;
+    for (int i = st.o.object_only_frames; i < st.o.frames && end < 0; ++i) {
+        const PosedHand hand(st.shape, *st.handPose(i));
+        if (-penetration(hand, st.object, st.X_WO.inverse(), -2, false) < 0.02) end = i;
+    }
+    if (end < 0) throw InputError("the hand never comes within 2 cm of the " + st.o.object);
+    HandView view;
+    view.approach_end_frame = end;
+    view.frame = std::max(st.o.object_only_frames, end - frames_before_approach_end);
+    view.intrinsics = st.info.intrinsics;
+    view.X_WC = st.info.X_WC;
+    std::optional<PosedHand> hand;
+    cv::Mat clean_depth, labels;
+    renderFrameImages(st, view.frame, hand, view.color, clean_depth, labels);
+    view.skin_truth = labels == kSkin;
+    const auto centroid = skinCentroidW(st, labels, clean_depth);
+    if (!centroid) throw InputError("the hand is not in view at frame " + std::to_string(view.frame));
+    view.hand_centroid_W = *centroid;
+    kinectColor(view.color, st.lighting_gain, st.noise, *st.sensor_rng);
+    view.depth_mm = kinectDepth(clean_depth, st.info.intrinsics, st.noise, *st.sensor_rng);
+    return view;
+}
+
+std::optional<Vector3d> skinCentroidW(const DemonstrationJob::State& st, const cv::Mat& labels, const cv::Mat& clean_depth) {
+    Vector3d sum = Vector3d::Zero();
+    int count = 0;
+    for (int v = 0; v < labels.rows; ++v)
+        for (int u = 0; u < labels.cols; ++u) {
+            const float z = clean_depth.at<float>(v, u);
+            if (labels.at<std::uint8_t>(v, u) != kSkin || z <= 0) continue;
+            sum += st.info.X_WC * st.info.intrinsics.backProject(u, v, z);
+            ++count;
+        }
+    if (count < 20) return std::nullopt;
+    return Vector3d(sum / count);
+}
+
+int DemonstrationJob::frameCount() const { return s_->o.frames; }
+int DemonstrationJob::framesDone() const { return s_->next_frame; }
+bool DemonstrationJob::done() const { return s_->next_frame >= s_->o.frames; }
+
+// Renders frame i's colour (ideal), ideal depth and, when the hand is in view, the label image.
+void renderFrameImages(DemonstrationJob::State& st, int i, std::optional<PosedHand>& hand, cv::Mat& color,
+                       cv::Mat& clean_depth, cv::Mat& labels);
+
+void DemonstrationJob::step() {
+    State& st = *s_;
+    if (done()) return;
+    if (!st.writer) throw std::logic_error("this demonstration job renders views only");
+    const int i = st.next_frame;
+    std::optional<PosedHand> hand;
     rgbd::RgbdFrame frame;
     frame.index = i;
-    frame.color = r.readColor();
-    const cv::Mat clean_depth = r.readDepth();
+    cv::Mat clean_depth, labels;
+    renderFrameImages(st, i, hand, frame.color, clean_depth, labels);
 
     if (hand) {
-        // Labels: which surface each pixel sees.
-        r.begin(st.view, {0, 0, 0});
-        r.drawMeshFlat(*st.table_gpu, st.X_WTable, labelColor(kTable));
-        r.drawMeshFlat(*st.object_gpu, st.X_WO, labelColor(kObject));
-        r.drawMeshFlat(*st.marker_gpu, st.X_WO, labelColor(kObject));
-        r.drawMeshFlat(*skin_gpu, I, labelColor(kSkin));
-        r.drawMeshFlat(*sleeve_gpu, I, labelColor(kSleeve));
-        r.finish();
-        const cv::Mat labels = labelImage(r.readColor());
         // Truth: the centroid of the visible skin surface, in W.
-        Vector3d sum = Vector3d::Zero();
-        int count = 0;
-        for (int v = 0; v < labels.rows; ++v)
-            for (int u = 0; u < labels.cols; ++u) {
-                const float z = clean_depth.at<float>(v, u);
-                if (labels.at<std::uint8_t>(v, u) != kSkin || z <= 0) continue;
-                sum += st.info.X_WC * st.info.intrinsics.backProject(u, v, z);
-                ++count;
-            }
-        if (count >= 20) {
-            const Vector3d c = sum / count;
-            st.centroids.push_back({i, c.x(), c.y(), c.z()});
-        }
+        if (const auto c = skinCentroidW(st, labels, clean_depth)) st.centroids.push_back({i, c->x(), c->y(), c->z()});
         // Truth: the approach ends at the first frame the hand comes within 2 cm of the item.
         const double distance_m = -penetration(*hand, st.object, st.X_WO.inverse(), -2, false);
         if (st.approach_end < 0 && distance_m < 0.02) st.approach_end = i;
@@ -453,6 +498,7 @@ void DemonstrationJob::step() {
 
 nlohmann::json DemonstrationJob::finish() {
     State& st = *s_;
+    if (!st.writer) throw std::logic_error("this demonstration job renders views only");
     while (!done()) step();
     const DemoOptions& o = st.o;
     const ObjectModel& object = st.object;

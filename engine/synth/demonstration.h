@@ -12,6 +12,7 @@
 
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 
 #include "rgbd/recording.h"
 #include "synth/hand_model.h"
@@ -46,13 +47,27 @@ struct DemoOptions {
     TableScene scene;
 };
 
+/// One frame of a demonstration, for seeding the hand-pose database: the sensor's images, the true
+/// skin mask (from the label pass) and the true centroid of the visible skin.
+struct HandView {
+    int frame = 0;
+    int approach_end_frame = 0;
+    cv::Mat color;        ///< CV_8UC3, with the demonstration's noise
+    cv::Mat depth_mm;     ///< CV_16UC1
+    cv::Mat skin_truth;   ///< CV_8UC1, 255 where the camera sees skin
+    Eigen::Vector3d hand_centroid_W = Eigen::Vector3d::Zero();
+    rgbd::PinholeIntrinsics intrinsics;
+    Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+};
+
 /// A demonstration rendered one frame at a time, so that a window can show its progress between
 /// frames. Needs a current GL context for its whole life. The recording appears under `out` only
 /// once finish() has run; a job destroyed before that leaves nothing behind.
 class DemonstrationJob {
 public:
     /// Plans the grasp and sets up the scene. Throws InputError for an unknown object, a type the
-    /// paper did not demonstrate on it, or a bad option.
+    /// paper did not demonstrate on it, or a bad option. With an empty `out` the job writes nothing
+    /// and only renders views (handView).
     DemonstrationJob(const DemoOptions& options, const std::filesystem::path& out);
     ~DemonstrationJob();
     DemonstrationJob(const DemonstrationJob&) = delete;
@@ -65,9 +80,13 @@ public:
     void step();
     /// Renders what is left, computes the truth, writes truth.json and commits the recording.
     nlohmann::json finish();
+    /// Renders the frame `frames_before_approach_end` before the approach ends, as the sensor sees
+    /// it, without writing anything. Throws InputError when the hand never reaches the object.
+    HandView handView(int frames_before_approach_end);
+
+    struct State;
 
 private:
-    struct State;
     std::unique_ptr<State> s_;
 };
 

@@ -27,6 +27,7 @@ CommandFamily addSynthCommands(CLI::App& app);      // synth, assets, contact-sh
 CommandFamily addDbCommands(CLI::App& app);         // db init|import|list|label|remove|restore|undo|redo|export|eval|...
 CommandFamily addHlacCommand(CLI::App& app);        // hlac
 CommandFamily addObserveCommands(CLI::App& app);    // observe, segment
+CommandFamily addGraspCommands(CLI::App& app);      // map (plan, dispatch as they land)
 
 /// Prints "label: done/total" on one line of stderr, rewritten in place.
 rgbd::ProgressFn progressLine(const std::string& label);

@@ -6,6 +6,8 @@
 #include <string>
 
 #include "cli/commands.h"
+#include "pipeline/seed_database.h"
+#include "render/gl_context.h"
 #include "core/errors.h"
 #include "db/csv.h"
 #include "db/database.h"
@@ -32,7 +34,21 @@ struct DbOptions {
     std::int64_t id = -1;
     bool include_rejected = false, loo = false, zscore = false, lda = false, all_groups = false;
     int blocks = 0, k = 0;
+    int per_type = 20;
+    std::int64_t seed = 1000;
 };
+
+int runSeed(const DbOptions& o) {
+    Database db = Database::open(o.db);
+    const auto context = render::createGlContext("egl");
+    pipeline::SeedOptions options;
+    options.per_type = o.per_type;
+    options.seed = static_cast<std::uint64_t>(o.seed);
+    const pipeline::SeedReport r = pipeline::seedDatabase(db, options, progressLine("rendering hands"));
+    std::printf("%s: added %d virtual Kinect hand(s), %d per type asked, %d render(s) without enough skin skipped\n",
+                o.db.c_str(), r.added, o.per_type, r.skipped);
+    return r.added > 0 ? 0 : 3;
+}
 
 int runInit(const DbOptions& o) {
     Database db = Database::create(o.db);
@@ -211,6 +227,11 @@ CommandFamily addDbCommands(CLI::App& app) {
     exp->add_option("DIR", o->dir, "new or empty folder")->required();
     exp->add_flag("--include-rejected", o->include_rejected, "also rejected samples");
 
+    auto* seed = db->add_subcommand("seed", "add hand ROIs rendered by the virtual Kinect, N per pre-grasp type 1-9");
+    addDb(seed);
+    seed->add_option("--per-type", o->per_type, "samples per type (default 20)")->check(CLI::Range(1, 100000));
+    seed->add_option("--seed", o->seed, "first demonstration seed (default 1000)");
+
     auto* check = db->add_subcommand("check", "PRAGMA integrity_check and the schema version");
     addDb(check);
 
@@ -245,6 +266,7 @@ CommandFamily addDbCommands(CLI::App& app) {
                 if (history->parsed()) return runHistory(*o);
                 if (exp->parsed()) return runExport(*o);
                 if (check->parsed()) return runCheck(*o);
+                if (seed->parsed()) return runSeed(*o);
                 if (eval->parsed()) return runEval(*o);
                 return 2;
             }};

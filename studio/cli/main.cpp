@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
         cli::addDbCommands(app),
         cli::addHlacCommand(app),
         cli::addObserveCommands(app),
+        cli::addGraspCommands(app),
     };
     app.require_subcommand(0, 1);
     try {

@@ -1,0 +1,72 @@
+#include "pipeline/seed_database.h"
+
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/errors.h"
+#include "grasp/grasp_types.h"
+#include "synth/demonstration.h"
+
+namespace grasp::pipeline {
+namespace {
+
+handpose::ApproachGroup toHandposeGroup(grasping::ApproachGroup g) {
+    switch (g) {
+        case grasping::ApproachGroup::X: return handpose::ApproachGroup::X;
+        case grasping::ApproachGroup::Y: return handpose::ApproachGroup::Y;
+        case grasping::ApproachGroup::Z: return handpose::ApproachGroup::Z;
+    }
+    return handpose::ApproachGroup::None;
+}
+
+}  // namespace
+
+SeedReport seedDatabase(db::Database& database, const SeedOptions& o, const std::function<bool(int, int)>& progress) {
+    if (o.per_type < 1 || o.per_type > 100000) throw InputError("--per-type must be within 1..100000");
+    // The objects the paper demonstrates each type on.
+    std::map<int, std::vector<std::string>> objects_for_type;
+    for (const auto& [object, type] : synth::paperCases()) objects_for_type[type].push_back(object);
+
+    std::mt19937_64 rng(o.seed);
+    std::uniform_real_distribution<double> x(0.32, 0.40), y(-0.08, 0.08), yaw(-20.0, 20.0);
+    std::vector<db::NewSample> samples;
+    SeedReport report;
+    const int total = 9 * o.per_type;
+    int done = 0;
+    for (int type = 1; type <= 9; ++type) {
+        const auto& objects = objects_for_type[type];
+        for (int n = 0; n < o.per_type; ++n, ++done) {
+            synth::DemoOptions demo;
+            demo.object = objects[n % objects.size()];
+            demo.human_type = type;
+            demo.seed = o.seed + static_cast<std::uint64_t>(done);
+            demo.object_pose = {x(rng), y(rng), yaw(rng)};
+            demo.frames = 60;
+            demo.variation = o.variation;
+            demo.noise = o.noise;
+            synth::DemonstrationJob job(demo, {});
+            const synth::HandView view = job.handView(handpose::kRoiFramesBeforeApproachEnd);
+            const cv::Mat skin = perception::skinMask(view.color, o.skin);
+            const auto roi = handpose::extractHandRoi(skin, view.hand_centroid_W, view.intrinsics, view.X_WC, o.roi);
+            if (!roi) {
+                ++report.skipped;
+            } else {
+                db::NewSample sample;
+                sample.label = std::to_string(type);
+                sample.group = toHandposeGroup(grasping::approachGroup(type));
+                sample.source = db::SampleSource::fromRecording(
+                    "virtual-kinect:" + demo.object + ":seed" + std::to_string(demo.seed), view.frame, roi->rect);
+                sample.binary = roi->binary;
+                samples.push_back(std::move(sample));
+                ++report.per_type[type];
+            }
+            if (progress && !progress(done + 1, total)) return {};
+        }
+    }
+    database.addSamples(samples, db::defaultFeatureSets());
+    report.added = static_cast<int>(samples.size());
+    return report;
+}
+
+}  // namespace grasp::pipeline

@@ -1,0 +1,40 @@
+#include "robot/gripper.h"
+
+#include <cmath>
+
+namespace grasp::robot {
+
+std::optional<double> fingerAngleForWidth(double width_m) {
+    if (!(width_m >= 0.0 && width_m <= kGripperMaxWidthM + 1e-12)) return std::nullopt;
+    const double w_mm = width_m * 1000.0;
+    const double s = (w_mm / 2.0 + kSafetyM * 1000.0 - kDistalM * 1000.0) / (kProximalM * 1000.0);
+    return std::asin(std::min(1.0, std::max(-1.0, s)));
+}
+
+std::optional<std::array<double, 4>> handAnglesForWidth(double width_m) {
+    const std::optional<double> t = fingerAngleForWidth(width_m);
+    if (!t) return std::nullopt;
+    return std::array<double, 4>{*t, -*t, -*t, *t};
+}
+
+double widthForFingerAngle(double theta_rad) {
+    return 2.0 * (kProximalM * std::sin(theta_rad) + kDistalM - kSafetyM);
+}
+
+Eigen::Isometry3d X_LG() {
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() = Eigen::Vector3d(-1.0, 1.0, -1.0).asDiagonal();  // columns: x_G, y_G, z_G in L
+    X.translation() = Eigen::Vector3d(-kGraspFrameDepthM, 0.0, 0.0);
+    return X;
+}
+
+std::array<Eigen::Vector3d, 4> fingerTipPointsL(double width_m) {
+    const double theta = fingerAngleForWidth(std::min(std::max(width_m, 0.0), kGripperMaxWidthM)).value_or(0.0);
+    // Proximal segment from the pivot (x = -0.0299) rotated by theta, then the distal pad along -x.
+    const double x_joint = -0.0299 - kProximalM * std::cos(theta);
+    const double y = 0.5 * width_m;
+    return {Eigen::Vector3d(x_joint, -y, 0.0), Eigen::Vector3d(x_joint - kDistalM - 0.001, -y, 0.0),
+            Eigen::Vector3d(x_joint, y, 0.0), Eigen::Vector3d(x_joint - kDistalM - 0.001, y, 0.0)};
+}
+
+}  // namespace grasp::robot

@@ -1,0 +1,36 @@
+// HIRO's two-finger servo hand (hiro.md 1.2): the published width formula and the one fixed
+// transform between our gripper frame G and the wrist link xARM_JOINT5_Link (L).
+#pragma once
+
+#include <array>
+#include <optional>
+
+#include <Eigen/Geometry>
+
+namespace grasp::robot {
+
+constexpr double kGripperMaxWidthM = 0.1158;   ///< 2 (41.9 + 19 - 3) mm
+constexpr double kHandOpenWidthM = 0.100;      ///< HandOpen
+constexpr double kProximalM = 0.0419, kDistalM = 0.019, kSafetyM = 0.003;
+
+/// Per-finger servo angle for a width: theta = asin((w/2 + 3 - 19) / 41.9), w in mm (hironx_client's
+/// hand_width2angles). No value (nullopt) outside 0..115.8 mm, as the client returns None.
+std::optional<double> fingerAngleForWidth(double width_m);
+/// The four servo-level angles (theta, -theta, -theta, theta) of xHAND_JOINT0..3, rad.
+std::optional<std::array<double, 4>> handAnglesForWidth(double width_m);
+/// The width a finger angle gives (the formula's inverse), metres.
+double widthForFingerAngle(double theta_rad);
+
+/// X_LG: the gripper frame G (x along the fingers towards the object, y the closing axis, z = x
+/// cross y) in xARM_JOINT5_Link, whose fingers point along -x and close along y. G is x_G = -x_L,
+/// y_G = y_L, z_G = -z_L (a half turn about y_L), its origin between the finger pads: the
+/// pivots (0.0299 m) + the proximal segment (0.0419 m) + half the distal pad (0.010 m) along -x_L.
+/// Written here once; every conversion between grasp frames and the wrist link uses it.
+Eigen::Isometry3d X_LG();
+constexpr double kGraspFrameDepthM = 0.0299 + 0.0419 + 0.010;
+
+/// The finger tips' points in L for a width (two per finger: pad front and back, for clearance
+/// checks), metres. Assumes the width is valid.
+std::array<Eigen::Vector3d, 4> fingerTipPointsL(double width_m);
+
+}  // namespace grasp::robot
