@@ -30,6 +30,7 @@ add_library(grasp_render STATIC
   render/camera.cpp
   render/framebuffer.cpp
   render/renderer.cpp
+  render/texture.cpp
 )
 add_library(grasp::render ALIAS grasp_render)
 target_link_libraries(grasp_render PUBLIC grasp_engine PRIVATE OpenGL::OpenGL OpenGL::EGL glfw)

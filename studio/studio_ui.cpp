@@ -3,6 +3,7 @@
 #include <imgui.h>
 
 #include "core/errors.h"
+#include "panels/database_panel.h"
 #include "panels/generate_panel.h"
 #include "panels/info_panel.h"
 #include "panels/log_panel.h"
@@ -21,6 +22,7 @@ constexpr float kGenerateHeight = 170.0f;
 
 StudioUi::StudioUi(Document& doc) : doc_(doc), scene_view_(std::make_unique<SceneView>()) {
     panels_.push_back(std::make_unique<ViewportPanel>(*scene_view_));
+    panels_.push_back(std::make_unique<DatabasePanel>());
     panels_.push_back(std::make_unique<InfoPanel>());
     panels_.push_back(std::make_unique<GeneratePanel>());
     panels_.push_back(std::make_unique<TimelinePanel>());
@@ -36,7 +38,7 @@ std::vector<std::string> StudioUi::panelIds() const {
 PanelRect StudioUi::layoutOf(const std::string& id) const {
     const ImVec2 d = ImGui::GetIO().DisplaySize;
     const float top_h = d.y - kTimelineHeight - kLogHeight;
-    if (id == "3d") return {0, 0, d.x - kSideWidth, top_h};
+    if (id == "3d" || id == "database") return {0, 0, d.x - kSideWidth, top_h};  // tabs of one window
     if (id == "info") return {d.x - kSideWidth, 0, kSideWidth, top_h - kGenerateHeight};
     if (id == "generate") return {d.x - kSideWidth, top_h - kGenerateHeight, kSideWidth, kGenerateHeight};
     if (id == "timeline") return {0, top_h, d.x, kTimelineHeight};
@@ -65,7 +67,38 @@ void StudioUi::drawFrame() {
     }
     const ImGuiWindowFlags flags = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
                                    ImGuiWindowFlags_NoSavedSettings;
+    // The workspace: the 3D view and the database as tabs of one window in the main area.
+    {
+        const PanelRect r = layoutOf("3d");
+        ImGui::SetNextWindowPos(ImVec2(r.x, r.y));
+        ImGui::SetNextWindowSize(ImVec2(r.w, r.h));
+        const bool focus = doc_.focus_request == "3d" || doc_.focus_request == "database";
+        if (focus) ImGui::SetNextWindowFocus();
+        ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(2, 2));
+        if (ImGui::Begin("Workspace###workspace", nullptr, flags | ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoTitleBar) &&
+            ImGui::BeginTabBar("##workspace_tabs")) {
+            for (auto& panel : panels_) {
+                if (panel->id() != "3d" && panel->id() != "database") continue;
+                const bool select = doc_.focus_request == panel->id();
+                if (ImGui::BeginTabItem(panel->title().c_str(), nullptr, select ? ImGuiTabItemFlags_SetSelected : 0)) {
+                    active_workspace_tab_ = panel->id();
+                    try {
+                        panel->drawContents(doc_);
+                    } catch (const InputError& e) {
+                        doc_.setPlaying(false);
+                        doc_.log.error(e.what());
+                    }
+                    ImGui::EndTabItem();
+                }
+            }
+            ImGui::EndTabBar();
+        }
+        ImGui::End();
+        ImGui::PopStyleVar();
+        if (focus) doc_.focus_request.clear();
+    }
     for (auto& panel : panels_) {
+        if (panel->id() == "3d" || panel->id() == "database") continue;
         const PanelRect r = layoutOf(panel->id());
         ImGui::SetNextWindowPos(ImVec2(r.x, r.y));
         ImGui::SetNextWindowSize(ImVec2(r.w, r.h));
@@ -73,10 +106,8 @@ void StudioUi::drawFrame() {
             ImGui::SetNextWindowFocus();
             doc_.focus_request.clear();
         }
-        const bool is_view = panel->id() == "3d";
-        if (is_view) ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(2, 2));
         const std::string title = panel->title() + "###" + panel->id();
-        if (ImGui::Begin(title.c_str(), nullptr, flags | (is_view ? ImGuiWindowFlags_NoScrollbar : 0))) {
+        if (ImGui::Begin(title.c_str(), nullptr, flags)) {
             try {
                 panel->drawContents(doc_);
             } catch (const InputError& e) {
@@ -85,7 +116,6 @@ void StudioUi::drawFrame() {
             }
         }
         ImGui::End();
-        if (is_view) ImGui::PopStyleVar();
     }
 }
 

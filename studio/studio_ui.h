@@ -25,6 +25,8 @@ public:
     PanelRect layoutOf(const std::string& id) const;
     /// The ids of the panels, in layout order.
     std::vector<std::string> panelIds() const;
+    /// "3d" or "database": the workspace tab shown last frame.
+    const std::string& activeWorkspaceTab() const { return active_workspace_tab_; }
 
 private:
     void handleShortcuts();
@@ -32,6 +34,7 @@ private:
     Document& doc_;
     std::unique_ptr<SceneView> scene_view_;
     std::vector<std::unique_ptr<Panel>> panels_;
+    std::string active_workspace_tab_ = "3d";
 };
 
 }  // namespace grasp::studio

@@ -82,7 +82,7 @@ target_link_libraries(test_synth PRIVATE grasp_synth grasp_pipeline opencv_aruco
 grasp_test(test_studio studio
   studio/test_headless_studio.cpp
   studio/test_cli.cpp)
-target_link_libraries(test_studio PRIVATE grasp_studio_ui grasp_synth)
+target_link_libraries(test_studio PRIVATE grasp_studio_ui grasp_synth grasp_pipeline)
 
 # The engine include guard runs at build time (the build fails on a violation) and as tests,
 # one of which proves the check catches a violation.

@@ -340,9 +340,13 @@ DemonstrationJob::DemonstrationJob(const DemoOptions& options, const fs::path& o
         const Vector3d a = grasping::approachDirectionW(st.group);
         // The path: from D before the final wrist position, bowed sideways a little, with tremor.
         st.end_W = st.grasp.pre_shape.X_WH.translation();
-        st.start_W = st.end_W - (st.group == ApproachGroup::Z ? 0.17 : 0.28) * a;
+        // From above the hand starts only 10 cm up: higher, it would come nearer the head camera
+        // than the Kinect's 0.5 m minimum range and lose its depth.
+        st.start_W = st.end_W - (st.group == ApproachGroup::Z ? 0.10 : 0.28) * a;
         st.bow_dir = st.group == ApproachGroup::Z ? Vector3d(-1, 0, 0) : Vector3d(0, 0, 1);
-        st.bow = (0.01 + 0.02 * uniform(rng)) * (o.variation > 0 ? 1.0 : 0.5);
+        // "A little curvature": up to 8 mm of bow over the approach keeps the path within a few
+        // degrees of its chord, as a deliberate reach is.
+        st.bow = (0.003 + 0.005 * uniform(rng)) * (o.variation > 0 ? 1.0 : 0.5);
         st.tremor_m = 0.0015 * std::max(0.3, o.variation);
         const int moving = o.frames - o.object_only_frames;
         st.approach_frames = std::max(10, static_cast<int>(0.5 * moving));

@@ -1,6 +1,7 @@
 #include "app/document.h"
 
 #include <algorithm>
+#include <cstdlib>
 
 #include "core/errors.h"
 #include "synth/demonstration.h"
@@ -21,6 +22,13 @@ void Document::openProject(const fs::path& dir) {
     frame_.reset();
     frame_index_ = -1;
     ++frame_revision_;
+    if (fs::exists(project_->database)) {
+        try {
+            openDatabase(project_->database);
+        } catch (const InputError& e) {
+            log.error(e.what());
+        }
+    }
     for (const auto& entry : project_->recordings) {
         if (fs::exists(entry.path / "recording.json")) {
             openRecording(entry.name);
@@ -140,6 +148,58 @@ void Document::cancelGeneration() {
 std::pair<int, int> Document::generationProgress() const {
     if (!generation_) return {0, 0};
     return {generation_->framesDone(), generation_->frameCount()};
+}
+
+}  // namespace grasp::studio
+
+namespace grasp::studio {
+namespace {
+std::string who() {
+    for (const char* var : {"GRASP_USER", "USER", "LOGNAME"})
+        if (const char* v = std::getenv(var); v && *v) return v;
+    return "studio";
+}
+}  // namespace
+
+void Document::openDatabase(const fs::path& path) {
+    database_.emplace(db::Database::open(path));
+    ++database_revision_;
+    log.info("opened hand-pose database " + path.filename().string() + " (" +
+             std::to_string(database_->samples({}).size()) + " samples)");
+}
+
+void Document::relabelSample(std::int64_t id, const std::string& label) {
+    if (!database_) return;
+    const db::LabelChange change = database_->relabel(id, label, who());
+    ++database_revision_;
+    if (change.history_id) log.info("sample " + std::to_string(id) + ": label " + change.old_label + " -> " + label);
+}
+
+void Document::setSampleStatus(std::int64_t id, db::SampleStatus status) {
+    if (!database_) return;
+    database_->setStatus(id, status);
+    ++database_revision_;
+    log.info("sample " + std::to_string(id) + (status == db::SampleStatus::Rejected ? " rejected" : " restored"));
+}
+
+void Document::undoLabel() {
+    if (!database_) return;
+    if (const auto change = database_->undo()) {
+        ++database_revision_;
+        log.info("undo: sample " + std::to_string(change->sample_id) + " back to " + change->old_label);
+    } else {
+        log.warning("nothing to undo");
+    }
+}
+
+void Document::redoLabel() {
+    if (!database_) return;
+    if (const auto change = database_->redo()) {
+        ++database_revision_;
+        log.info("redo: sample " + std::to_string(change->sample_id) + " to " + change->new_label);
+    } else {
+        log.warning("nothing to redo");
+    }
 }
 
 }  // namespace grasp::studio

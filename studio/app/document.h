@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/log_buffer.h"
+#include "db/database.h"
 #include "project/project.h"
 #include "render/camera.h"
 #include "rgbd/organized_cloud.h"
@@ -59,6 +60,18 @@ public:
     std::pair<int, int> generationProgress() const;
     const std::string& generationName() const { return generation_name_; }
 
+    /// Opens the hand-pose database (the project's when a project is opened and it exists).
+    /// Throws InputError when the file is not one of ours.
+    void openDatabase(const std::filesystem::path& path);
+    db::Database* database() { return database_ ? &*database_ : nullptr; }
+    /// Changes whenever the database's samples or labels change, so views know when to reload.
+    std::uint64_t databaseRevision() const { return database_revision_; }
+    /// Label edits go through the database's history, which undo and redo walk.
+    void relabelSample(std::int64_t id, const std::string& label);
+    void setSampleStatus(std::int64_t id, db::SampleStatus status);
+    void undoLabel();
+    void redoLabel();
+
     Document();
     ~Document();
 
@@ -79,6 +92,9 @@ private:
     std::uint64_t frame_revision_ = 0;
     bool playing_ = false;
     double play_clock_s_ = 0.0;
+
+    std::optional<db::Database> database_;
+    std::uint64_t database_revision_ = 0;
 
     std::unique_ptr<synth::DemonstrationJob> generation_;
     std::string generation_name_;

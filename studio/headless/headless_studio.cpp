@@ -1,5 +1,7 @@
 #include "headless/headless_studio.h"
 
+#include <cctype>
+
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
 
@@ -50,18 +52,36 @@ void HeadlessStudio::renderFrames(int n) {
     }
 }
 
-void HeadlessStudio::pressKey(const std::string& key) {
-    ImGuiKey k;
-    if (key == "space") k = ImGuiKey_Space;
+void HeadlessStudio::pressKey(const std::string& key_in) {
+    // "ctrl+z": hold Ctrl with the key. Digits and letters index io.KeysDown by their upper-case
+    // ASCII code, as the GLFW backend's key codes do.
+    std::string key = key_in;
+    const bool ctrl = key.rfind("ctrl+", 0) == 0;
+    if (ctrl) key = key.substr(5);
+    int k;
+    if (key.size() == 1 && std::isalnum(static_cast<unsigned char>(key[0]))) k = std::toupper(static_cast<unsigned char>(key[0]));
+    else if (key == "space") k = ImGuiKey_Space;
     else if (key == "left") k = ImGuiKey_LeftArrow;
     else if (key == "right") k = ImGuiKey_RightArrow;
     else if (key == "home") k = ImGuiKey_Home;
     else if (key == "end") k = ImGuiKey_End;
-    else throw InputError("unknown key '" + key + "' (known: space, left, right, home, end)");
+    else throw InputError("unknown key '" + key_in + "' (known: space, left, right, home, end, 0-9, a-z, ctrl+KEY)");
     ImGuiIO& io = ImGui::GetIO();
+    io.KeyCtrl = ctrl;
     io.KeysDown[k] = true;
     renderFrames(1);
     io.KeysDown[k] = false;
+    io.KeyCtrl = false;
+    renderFrames(1);
+}
+
+void HeadlessStudio::click(float x, float y) {
+    ImGuiIO& io = ImGui::GetIO();
+    io.MousePos = ImVec2(x, y);
+    renderFrames(1);  // hover first, as a real pointer would
+    io.MouseDown[0] = true;
+    renderFrames(1);
+    io.MouseDown[0] = false;
     renderFrames(1);
 }
 

@@ -38,9 +38,12 @@ public:
 
     /// Runs `n` whole UI frames (layout, 3D view, ImGui draw into the window framebuffer).
     void renderFrames(int n = 1);
-    /// Holds `key` ("space", "left", "right", "home", "end") down for one frame, then releases it.
+    /// Holds `key` ("space", "left", "right", "home", "end", a digit or letter, or "ctrl+" one of
+    /// those) down for one frame, then releases it.
     /// Throws InputError for an unknown key name.
     void pressKey(const std::string& key);
+    /// Clicks the left mouse button at (x, y), pixels from the window's top-left.
+    void click(float x, float y);
     /// The whole window as the last frame drew it (CV_8UC3, BGR).
     cv::Mat screenshotWindow() const;
     /// Only the 3D view's framebuffer, as the last frame drew it.

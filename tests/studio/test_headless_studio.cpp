@@ -10,6 +10,8 @@
 #include "core/errors.h"
 #include "headless/headless_script.h"
 #include "headless/headless_studio.h"
+#include "db/database.h"
+#include "pipeline/seed_database.h"
 #include "project/project.h"
 #include "studio_ui.h"
 #include "support/golden_image.h"
@@ -214,4 +216,42 @@ TEST(GeneratePanel, RendersADemonstrationIntoTheProjectAndOpensIt) {
     EXPECT_EQ(project::Project::load(tmp.path()).recordings.size(), 1u);
     // A type the paper does not demonstrate on the object is refused with a message.
     EXPECT_THROW(doc.startGeneration("x", {{"kind", "virtual-kinect"}, {"object", "bottle"}, {"grasp", 7}}), InputError);
+}
+
+TEST(DatabasePanel, CuratesWithClicksKeysAndUndo) {
+    test::TempDir tmp;
+    HeadlessStudio studio(HeadlessOptions{1280, 800, 1.0 / 30.0});
+    {
+        db::Database database = db::Database::create(tmp / "hands.sqlite");
+        pipeline::SeedOptions options;
+        options.per_type = 2;
+        pipeline::seedDatabase(database, options);
+    }
+    Document& doc = studio.document();
+    doc.openDatabase(tmp / "hands.sqlite");
+    doc.focus_request = "database";
+    studio.renderFrames(4);
+    ASSERT_EQ(studio.ui().activeWorkspaceTab(), "database");
+    const auto before = doc.database()->samples();
+    ASSERT_GE(before.size(), 16u);
+
+    // Click the first thumbnail, relabel it with a key, undo, redo, reject.
+    studio.click(40, 80);
+    const std::int64_t first = before.front().id;
+    studio.pressKey("5");
+    EXPECT_EQ(doc.database()->sample(first)->label, "5");
+    studio.pressKey("ctrl+z");
+    EXPECT_EQ(doc.database()->sample(first)->label, before.front().label);
+    studio.pressKey("ctrl+y");
+    EXPECT_EQ(doc.database()->sample(first)->label, "5");
+    studio.pressKey("ctrl+z");
+    studio.pressKey("r");
+    EXPECT_EQ(doc.database()->sample(first)->status, db::SampleStatus::Rejected);
+    studio.pressKey("r");
+    EXPECT_EQ(doc.database()->sample(first)->status, db::SampleStatus::Active);
+
+    studio.click(745, 318);  // Evaluate (leave-one-out): the confusion matrix and the suspects appear
+    studio.renderFrames(2);
+    const auto result = test::compareWithGolden(studio.screenshotWindow(), "studio", "database_panel");
+    EXPECT_TRUE(result.passed) << result.report;
 }

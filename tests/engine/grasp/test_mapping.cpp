@@ -3,6 +3,7 @@
 #include <cmath>
 #include <random>
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 #include "core/errors.h"
@@ -138,12 +139,12 @@ TEST(Mapping, OrientedModeEqualsPaperModeForAxisAlignedApproachesAndFollowsAnObl
         EXPECT_NEAR(p.grasp->width_m, o.grasp->width_m, 1e-9) << human;
     }
     // A side grasp (type 1) approached at 35 degrees of yaw on an object turned with it: in oriented
-    // mode the width is the object's own 6 cm; paper mode measures it along y_W.
+    // mode the width is the object's own 6 cm; paper mode measures it along y_W (8.4 cm).
     const Eigen::Matrix3d Rz = Eigen::AngleAxisd(35.0 * M_PI / 180.0, Vector3d::UnitZ()).toRotationMatrix();
     MappingInput in;
     in.human_type = 1;
     in.track_W = track(Rz * Vector3d(-0.20, 0, 0), Rz * Vector3d(-0.03, 0, 0), 20, 0.0, 0);
-    for (double x : {0.0, 0.02})
+    for (double x : {0.0, 0.06})
         for (double y : {-0.03, 0.03})
             for (double z : {-0.05, 0.05}) in.candidate_points_W.push_back(Rz * Vector3d(x, y, z));
     in.candidates_W = {Vector3d::Constant(1e9), Vector3d::Constant(-1e9)};
@@ -154,7 +155,7 @@ TEST(Mapping, OrientedModeEqualsPaperModeForAxisAlignedApproachesAndFollowsAnObl
     const auto o = mapGrasp(in, oriented), p = mapGrasp(in);
     ASSERT_TRUE(o.grasp && p.grasp);
     EXPECT_NEAR(o.grasp->width_m, 0.06, 1e-9);
-    EXPECT_LT((o.grasp->X_WT.translation() - Rz * Vector3d(0.02, 0, 0)).norm(), 1e-9);
+    EXPECT_LT((o.grasp->X_WT.translation() - Rz * Vector3d(0.06, 0, 0)).norm(), 1e-9);
     EXPECT_GT(std::abs(p.grasp->width_m - 0.06), 0.01);
 }
 
@@ -168,9 +169,9 @@ TEST(Mapping, NoResultWithAReason) {
     EXPECT_FALSE(r.grasp);
     EXPECT_NE(r.reason.find("gives no line"), std::string::npos) << r.reason;
     EXPECT_NE(r.reason.find("obs.json"), std::string::npos) << r.reason;
-    // A type-1 grasp (along +x) whose hand moved along +y: paper mode refuses, oriented mode maps.
+    // A type-1 grasp (along +x) whose hand came down (-z): paper mode refuses, oriented mode maps.
     in.human_type = 1;
-    in.track_W = track(Vector3d(0.3, -0.3, 0), Vector3d(0.3, -0.1, 0), 20, 0.0005, 0);
+    in.track_W = track(Vector3d(0.3, -0.07, 0.15), Vector3d(0.3, -0.07, -0.05), 20, 0.0005, 0);
     const auto disagree = mapGrasp(in);
     EXPECT_FALSE(disagree.grasp);
     EXPECT_NE(disagree.reason.find("90 deg from the +x axis"), std::string::npos) << disagree.reason;

@@ -26,6 +26,7 @@ const char* kCases[] = {"box_7", "box_8", "box_9", "dish_2", "dish_3", "dish_5",
 
 struct Errors {
     double angle_deg, target_m, width_m;
+    double raw_line_deg;  ///< the fitted line itself against the truth (for the record)
 };
 
 Errors mapAgainstTruth(const fs::path& truth_file, MappingMode mode) {
@@ -35,22 +36,24 @@ Errors mapAgainstTruth(const fs::path& truth_file, MappingMode mode) {
     options.mode = mode;
     const MappingResult r = mapGrasp(in, options);
     EXPECT_TRUE(r.grasp) << r.reason;
-    if (!r.grasp) return {180, 1, 1};
+    if (!r.grasp) return {180, 1, 1, 180};
     const GraspMapping& g = *r.grasp;
     const JsonReader t(truth, truth_file.string());
     EXPECT_EQ(g.robot_type, t.integer("robot_type"));
     const Eigen::Vector3d a = g.X_WA.linear().col(0), a_true = t.vector3("approach_direction_W").normalized();
     return {std::acos(std::min(1.0, a.dot(a_true))) * 180.0 / M_PI,
             (g.X_WT.translation() - t.vector3("target_position_W")).norm(),
-            std::abs(g.width_m - t.number("grasp_width_m"))};
+            std::abs(g.width_m - t.number("grasp_width_m")),
+            std::acos(std::min(1.0, g.line.direction_W.dot(a_true))) * 180.0 / M_PI};
 }
 
 void checkCases(const std::vector<std::pair<std::string, fs::path>>& cases) {
     std::vector<double> angles;
     for (const auto& [name, truth] : cases) {
         const Errors e = mapAgainstTruth(truth, MappingMode::Paper);
-        std::printf("%-9s approach %5.2f deg  target %5.1f mm  width %4.1f mm\n", name.c_str(), e.angle_deg,
-                    1000 * e.target_m, 1000 * e.width_m);
+        std::printf("%-9s approach %5.2f deg  target %5.1f mm  width %4.1f mm  (fitted line %5.2f deg)\n",
+                    name.c_str(), e.angle_deg, 1000 * e.target_m, 1000 * e.width_m, e.raw_line_deg);
+        EXPECT_LE(e.raw_line_deg, 45.0) << name;  // paper mode's agreement bound
         angles.push_back(e.angle_deg);
         EXPECT_LE(e.angle_deg, 3.0) << name;
         EXPECT_LE(e.target_m, 0.01) << name;
