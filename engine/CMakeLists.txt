@@ -83,6 +83,7 @@ grasp_set_warnings(grasp_perception)
 # Pipelines that compose the modules above (seeding the database from the virtual Kinect, ...).
 add_library(grasp_pipeline STATIC
   pipeline/seed_database.cpp
+  pipeline/recognise_pre_grasp.cpp
 )
 add_library(grasp::pipeline ALIAS grasp_pipeline)
 target_link_libraries(grasp_pipeline PUBLIC grasp_engine grasp_synth grasp_perception grasp_db)

@@ -76,8 +76,9 @@ target_link_libraries(test_render PRIVATE grasp_render)
 
 grasp_test(test_synth render
   synth/test_virtual_kinect.cpp
-  pipeline/test_seed_database.cpp)
-target_link_libraries(test_synth PRIVATE grasp_synth grasp_pipeline opencv_aruco opencv_calib3d)
+  pipeline/test_seed_database.cpp
+  pipeline/test_recognise_pre_grasp.cpp)
+target_link_libraries(test_synth PRIVATE grasp_synth grasp_pipeline grasp_perception opencv_aruco opencv_calib3d)
 
 grasp_test(test_studio studio
   studio/test_headless_studio.cpp

@@ -312,17 +312,20 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
         o.message = recording.string() + ": no hand seen in " + std::to_string(o.frame_count) + " frames";
         return o;
     }
-    // The approach group from the track's chord up to the approach end (or its end).
+    // The approach group from the track's chord over the second half of the approach stage: early
+    // on the hand is entering the view (or nearer than the sensor's minimum range), and its visible
+    // centroid moves with what comes into sight more than with the hand.
     {
-        const Eigen::Vector3d a = o.track.front().centroid_W;
-        Eigen::Vector3d b = o.track.back().centroid_W;
+        std::vector<Eigen::Vector3d> approach;
         for (const auto& h : o.track)
-            if (h.frame == o.approach_end_frame) b = h.centroid_W;
-        const Eigen::Vector3d chord = b - a;
-        if (chord.norm() > 0.02) {
-            int axis = 0;
-            chord.cwiseAbs().maxCoeff(&axis);
-            o.approach_group = grasping::groupName(static_cast<grasping::ApproachGroup>(axis));
+            if (o.approach_end_frame < 0 || h.frame <= o.approach_end_frame) approach.push_back(h.centroid_W);
+        if (approach.size() >= 2) {
+            const Eigen::Vector3d chord = approach.back() - approach[approach.size() / 2];
+            if (chord.norm() > 0.02) {
+                int axis = 0;
+                chord.cwiseAbs().maxCoeff(&axis);
+                o.approach_group = grasping::groupName(static_cast<grasping::ApproachGroup>(axis));
+            }
         }
     }
     if (o.approach_end_frame < 0) {

@@ -8,6 +8,8 @@
 #include "cli/commands.h"
 #include "core/errors.h"
 #include "core/json_fields.h"
+#include "db/database.h"
+#include "pipeline/recognise_pre_grasp.h"
 #include "perception/observer.h"
 #include "perception/pcd_io.h"
 #include "perception/segmentation.h"
@@ -20,7 +22,7 @@ namespace grasp::cli {
 namespace {
 
 struct Options {
-    std::string recording, out, db, cloud, out_dir, project;
+    std::string recording, out, db, cloud, out_dir, project, method = "best";
     int reference = -1;
     double contact_distance_m = 0.02;
 };
@@ -36,7 +38,21 @@ int runObserve(const Options& a) {
         std::fprintf(stderr, "%s\n", o.message.c_str());
         return 3;
     }
-    writeJsonFileAtomic(out, perception::observationToJson(o));
+    nlohmann::json j = perception::observationToJson(o);
+    if (!a.db.empty()) {
+        db::Database database = db::Database::open(a.db);
+        pipeline::RecognitionOptions options;
+        if (a.method == "paper") options.recogniser = handpose::RecogniserOptions::paper();
+        if (const auto r = pipeline::recognisePreGrasp(a.recording, o, database, options)) {
+            pipeline::addRecognitionToJson(*r, j);
+            std::printf("%s: pre-grasp type %s (robot type %d), nearest sample %lld at %.3f\n", a.recording.c_str(),
+                        r->label.c_str(), r->robot_type, static_cast<long long>(r->neighbour_id), r->distance);
+        } else {
+            std::fprintf(stderr, "warning: no pre-grasp recognition (too little skin in the ROI, or no example in group %s)\n",
+                         o.approach_group.c_str());
+        }
+    }
+    writeJsonFileAtomic(out, j);
     std::printf("%s: reference frame %d, hand in %zu frames, approach ends at frame %d, final grasp %d..%d, "
                 "%d contact candidates in [%.3f %.3f %.3f]..[%.3f %.3f %.3f] m -> %s\n",
                 a.recording.c_str(), o.reference_frame, o.track.size(), o.approach_end_frame, o.final_begin,
@@ -93,7 +109,9 @@ CommandFamily addObserveCommands(CLI::App& app) {
         "observe", "hand tracking, the approach stage and contact candidates of one recording; writes observation.json "
                    "(exit 3: no hand seen / hand never reached the object)");
     observe->add_option("REC", a->recording, "recording folder")->required();
-    observe->add_option("--db", a->db, "hand-pose database (recognition is not run yet; accepted for the pipeline)");
+    observe->add_option("--db", a->db, "hand-pose database: recognise the pre-grasp type (fills roi, hlac, recognition)");
+    observe->add_option("--method", a->method, "recogniser: best (default) or paper (HLAC-25 r=1 1-NN)")
+        ->check(CLI::IsMember({"paper", "best"}));
     observe->add_option("--out", a->out, "output file (default REC/observation.json)");
     observe->add_option("--reference", a->reference, "reference frame (object only); default: chosen automatically");
     observe->add_option("--project", a->project, "project folder whose work area to use (default: the built-in box)");

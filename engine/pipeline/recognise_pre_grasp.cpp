@@ -1,0 +1,64 @@
+#include "pipeline/recognise_pre_grasp.h"
+
+#include "grasp/grasp_types.h"
+#include "handpose/feature_set.h"
+#include "rgbd/recording.h"
+
+namespace grasp::pipeline {
+
+std::optional<PreGraspRecognition> recognisePreGrasp(const std::filesystem::path& recording,
+                                                     const perception::Observation& o, db::Database& database,
+                                                     const RecognitionOptions& options) {
+    if (o.track.empty() || o.approach_end_frame < 0) return std::nullopt;
+    // The tracked frame nearest before (approach end - k): the pose is formed, the fingers still open.
+    const int wanted = o.approach_end_frame - handpose::kRoiFramesBeforeApproachEnd;
+    const perception::HandObservation* hand = nullptr;
+    for (const auto& h : o.track)
+        if (h.frame <= wanted || !hand) hand = &h;
+    const rgbd::RecordingReader reader(recording);
+    const rgbd::RgbdFrame frame = reader.readFrame(hand->frame);
+    const cv::Mat skin = perception::skinMask(frame.color, options.skin);
+    const auto roi = handpose::extractHandRoi(skin, hand->centroid_W, reader.info().intrinsics, reader.info().X_WC,
+                                              options.roi);
+    if (!roi) return std::nullopt;
+
+    PreGraspRecognition r;
+    r.frame = hand->frame;
+    r.roi = roi->rect;
+    r.binary = roi->binary;
+    r.hlac = handpose::FeatureSet{}.compute(roi->binary);
+    const handpose::ApproachGroup group =
+        o.approach_group.empty() ? handpose::ApproachGroup::None : handpose::parseApproachGroup(o.approach_group);
+    const handpose::Recogniser recogniser(options.recogniser, database.examples(options.recogniser.features));
+    const auto result = recogniser.recognise(options.recogniser.features.compute(roi->binary), group);
+    if (!result || result->neighbours.empty()) return std::nullopt;
+    r.label = result->label;
+    r.neighbours = result->neighbours;
+    r.neighbour_id = result->neighbours.front().id;
+    r.distance = result->neighbours.front().distance;
+    try {
+        const int t = std::stoi(r.label);
+        if (t >= 1 && t <= 9 && std::to_string(t) == r.label) {
+            r.human_type = t;
+            r.robot_type = grasping::robotType(t);
+        }
+    } catch (const std::exception&) {
+        // A database of other labels: no grasp type.
+    }
+    return r;
+}
+
+void addRecognitionToJson(const PreGraspRecognition& r, nlohmann::json& j) {
+    j["roi"] = {{"frame", r.frame}, {"x", r.roi.x}, {"y", r.roi.y}, {"w", r.roi.width}, {"h", r.roi.height}};
+    j["hlac"] = r.hlac;
+    nlohmann::json neighbours = nlohmann::json::array();
+    for (const auto& n : r.neighbours) neighbours.push_back({{"id", n.id}, {"label", n.label}, {"distance", n.distance}});
+    j["recognition"] = {{"human_type", r.human_type ? nlohmann::json(r.human_type) : nlohmann::json()},
+                        {"robot_type", r.robot_type ? nlohmann::json(r.robot_type) : nlohmann::json()},
+                        {"label", r.label},
+                        {"neighbour_id", r.neighbour_id},
+                        {"distance", r.distance},
+                        {"neighbours", neighbours}};
+}
+
+}  // namespace grasp::pipeline

@@ -1,0 +1,51 @@
+// The pre-grasp hand pose of an observed demonstration (paper III.C): the hand's ROI a few frames
+// before the approach ends, its HLAC features, and its nearest neighbours in the hand-pose database
+// within the observed approach group.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "db/database.h"
+#include "handpose/hand_roi.h"
+#include "handpose/recogniser.h"
+#include "perception/observer.h"
+#include "perception/skin.h"
+
+namespace grasp::pipeline {
+
+struct RecognitionOptions {
+    handpose::RecogniserOptions recogniser = handpose::RecogniserOptions::best();
+    handpose::RoiOptions roi;
+    perception::SkinRule skin;
+};
+
+struct PreGraspRecognition {
+    int frame = -1;
+    cv::Rect roi;              ///< in the colour image, pixels
+    cv::Mat binary;            ///< the normalised hand image
+    std::vector<float> hlac;   ///< HLAC-25, r = 1, valid border: the paper's query vector
+    std::string label;         ///< the nearest neighbours' label
+    int human_type = 0;        ///< the label as a type 1..9, 0 when the label is not one
+    int robot_type = 0;
+    std::int64_t neighbour_id = -1;
+    double distance = 0.0;
+    std::vector<handpose::Neighbour> neighbours;
+};
+
+/// Recognises the pre-grasp pose of `observation` (of `recording`). Returns nothing when the hand's
+/// ROI holds too little skin or the database has no example in the approach group. Throws
+/// InputError for an unreadable frame.
+std::optional<PreGraspRecognition> recognisePreGrasp(const std::filesystem::path& recording,
+                                                     const perception::Observation& observation,
+                                                     db::Database& database, const RecognitionOptions& options = {});
+
+/// Fills observation.json's roi, hlac and recognition fields.
+void addRecognitionToJson(const PreGraspRecognition& r, nlohmann::json& observation_json);
+
+}  // namespace grasp::pipeline

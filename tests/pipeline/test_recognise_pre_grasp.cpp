@@ -1,0 +1,54 @@
+// The pre-grasp type through observe: a database seeded by the virtual Kinect recognises
+// demonstrations rendered with other seeds and object poses.
+#include <gtest/gtest.h>
+
+#include "db/database.h"
+#include "perception/observer.h"
+#include "pipeline/recognise_pre_grasp.h"
+#include "pipeline/seed_database.h"
+#include "support/egl_fixture.h"
+#include "support/temp_dir.h"
+#include "synth/demonstration.h"
+
+using namespace grasp;
+
+class RecognisePreGrasp : public test::EglTest {};
+
+TEST_F(RecognisePreGrasp, SeededDatabaseRecognisesOtherDemonstrations) {
+    test::TempDir tmp;
+    db::Database database = db::Database::create(tmp / "hands.sqlite");
+    pipeline::SeedOptions seed;
+    seed.per_type = 8;
+    seed.seed = 7000;
+    pipeline::seedDatabase(database, seed);
+
+    // One demonstration per approach group, at poses and seeds the database has not seen.
+    const std::tuple<const char*, int, double> cases[] = {{"mug", 4, 0.37}, {"dish", 2, 0.35}, {"box", 8, 0.38}};
+    int right = 0;
+    for (const auto& [object, type, x] : cases) {
+        synth::DemoOptions demo;
+        demo.object = object;
+        demo.human_type = type;
+        demo.seed = 424242 + type;
+        demo.object_pose = {x, 0.03, 10.0};
+        const auto rec = tmp / (std::string(object) + std::to_string(type));
+        synth::generateDemonstration(demo, rec);
+        const perception::Observation o = perception::observeRecording(rec);
+        ASSERT_EQ(o.status, perception::ObservationStatus::Ok) << object << " " << type << ": " << o.message;
+        const auto r = pipeline::recognisePreGrasp(rec, o, database);
+        ASSERT_TRUE(r) << object << " " << type << ": no recognition";
+        EXPECT_EQ(r->binary.rows, 64);
+        EXPECT_EQ(r->hlac.size(), 25u);
+        EXPECT_LE(r->frame, o.approach_end_frame);
+        right += r->human_type == type;
+        // The recognised type is within the observed approach group, as the paper restricts it.
+        if (r->human_type) {
+            EXPECT_EQ((r->human_type - 1) / 3, (type - 1) / 3) << object << " " << type;
+        }
+        nlohmann::json j = perception::observationToJson(o);
+        pipeline::addRecognitionToJson(*r, j);
+        EXPECT_EQ(j["recognition"]["human_type"].get<int>(), r->human_type);
+        EXPECT_EQ(j["roi"]["frame"].get<int>(), r->frame);
+    }
+    EXPECT_GE(right, 2) << "of 3 demonstrations";
+}
