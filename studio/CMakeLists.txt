@@ -8,6 +8,7 @@ add_library(grasp_studio_ui STATIC
   panels/log_panel.cpp
   panels/generate_panel.cpp
   panels/database_panel.cpp
+  panels/observation_panel.cpp
   studio_ui.cpp
   imgui_setup.cpp
   window_app.cpp
@@ -16,7 +17,7 @@ add_library(grasp_studio_ui STATIC
 )
 add_library(grasp::studio_ui ALIAS grasp_studio_ui)
 target_include_directories(grasp_studio_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(grasp_studio_ui PUBLIC grasp_engine grasp_render grasp_synth grasp_db third_party::imgui OpenGL::OpenGL glfw)
+target_link_libraries(grasp_studio_ui PUBLIC grasp_engine grasp_render grasp_synth grasp_db grasp_perception grasp_pipeline third_party::imgui OpenGL::OpenGL glfw)
 grasp_set_warnings(grasp_studio_ui)
 
 add_executable(grasp-studio

@@ -7,6 +7,7 @@
 #include "panels/generate_panel.h"
 #include "panels/info_panel.h"
 #include "panels/log_panel.h"
+#include "panels/observation_panel.h"
 #include "panels/timeline_panel.h"
 #include "panels/viewport_panel.h"
 
@@ -18,10 +19,12 @@ constexpr float kSideWidth = 330.0f;
 constexpr float kTimelineHeight = 78.0f;
 constexpr float kLogHeight = 150.0f;
 constexpr float kGenerateHeight = 170.0f;
+bool isWorkspaceTab(const std::string& id) { return id == "3d" || id == "observation" || id == "database"; }
 }  // namespace
 
 StudioUi::StudioUi(Document& doc) : doc_(doc), scene_view_(std::make_unique<SceneView>()) {
     panels_.push_back(std::make_unique<ViewportPanel>(*scene_view_));
+    panels_.push_back(std::make_unique<ObservationPanel>());
     panels_.push_back(std::make_unique<DatabasePanel>());
     panels_.push_back(std::make_unique<InfoPanel>());
     panels_.push_back(std::make_unique<GeneratePanel>());
@@ -38,7 +41,7 @@ std::vector<std::string> StudioUi::panelIds() const {
 PanelRect StudioUi::layoutOf(const std::string& id) const {
     const ImVec2 d = ImGui::GetIO().DisplaySize;
     const float top_h = d.y - kTimelineHeight - kLogHeight;
-    if (id == "3d" || id == "database") return {0, 0, d.x - kSideWidth, top_h};  // tabs of one window
+    if (isWorkspaceTab(id)) return {0, 0, d.x - kSideWidth, top_h};  // tabs of one window
     if (id == "info") return {d.x - kSideWidth, 0, kSideWidth, top_h - kGenerateHeight};
     if (id == "generate") return {d.x - kSideWidth, top_h - kGenerateHeight, kSideWidth, kGenerateHeight};
     if (id == "timeline") return {0, top_h, d.x, kTimelineHeight};
@@ -72,13 +75,13 @@ void StudioUi::drawFrame() {
         const PanelRect r = layoutOf("3d");
         ImGui::SetNextWindowPos(ImVec2(r.x, r.y));
         ImGui::SetNextWindowSize(ImVec2(r.w, r.h));
-        const bool focus = doc_.focus_request == "3d" || doc_.focus_request == "database";
+        const bool focus = isWorkspaceTab(doc_.focus_request);
         if (focus) ImGui::SetNextWindowFocus();
         ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(2, 2));
         if (ImGui::Begin("Workspace###workspace", nullptr, flags | ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoTitleBar) &&
             ImGui::BeginTabBar("##workspace_tabs")) {
             for (auto& panel : panels_) {
-                if (panel->id() != "3d" && panel->id() != "database") continue;
+                if (!isWorkspaceTab(panel->id())) continue;
                 const bool select = doc_.focus_request == panel->id();
                 if (ImGui::BeginTabItem(panel->title().c_str(), nullptr, select ? ImGuiTabItemFlags_SetSelected : 0)) {
                     active_workspace_tab_ = panel->id();
@@ -98,7 +101,7 @@ void StudioUi::drawFrame() {
         if (focus) doc_.focus_request.clear();
     }
     for (auto& panel : panels_) {
-        if (panel->id() == "3d" || panel->id() == "database") continue;
+        if (isWorkspaceTab(panel->id())) continue;
         const PanelRect r = layoutOf(panel->id());
         ImGui::SetNextWindowPos(ImVec2(r.x, r.y));
         ImGui::SetNextWindowSize(ImVec2(r.w, r.h));

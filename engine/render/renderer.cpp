@@ -258,6 +258,11 @@ void Renderer::begin(const CameraView& view, const Eigen::Vector3f& background) 
 
 void Renderer::finish() { glFinish(); }
 
+void Renderer::setDepthTest(bool enabled) {
+    if (enabled) glEnable(GL_DEPTH_TEST);
+    else glDisable(GL_DEPTH_TEST);
+}
+
 void Renderer::useCommon(unsigned program, const Eigen::Matrix4f& model) const {
     glUseProgram(program);
     const Eigen::Matrix4f view = view_.viewMatrix(), proj = view_.projectionMatrix();

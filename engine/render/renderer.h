@@ -64,6 +64,9 @@ public:
 
     /// Starts a frame seen through `view` (the framebuffer takes the view's image size) and clears it.
     void begin(const CameraView& view, const Eigen::Vector3f& background = {0.11f, 0.12f, 0.14f});
+    /// Overlays (tracks, boxes) drawn with the depth test off stay visible through the cloud; the
+    /// linear depth still records their z_C.
+    void setDepthTest(bool enabled);
     /// Waits for the GPU so read-backs and timings see the finished frame.
     void finish();
 

@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "core/errors.h"
+#include "db/import_export.h"
 #include "synth/demonstration.h"
 
 namespace fs = std::filesystem;
@@ -51,6 +52,8 @@ void Document::openRecording(const std::string& name_or_path) {
     auto reader = std::make_unique<rgbd::RecordingReader>(path);
     recording_ = std::move(reader);
     recording_name_ = name;
+    observation_.reset();
+    recognition_.reset();
     playing_ = false;
     frame_index_ = -1;
     log.info("opened recording '" + name + "': " + std::to_string(recording_->frameCount()) + " frames, source " +
@@ -200,6 +203,58 @@ void Document::redoLabel() {
     } else {
         log.warning("nothing to redo");
     }
+}
+
+}  // namespace grasp::studio
+
+namespace grasp::studio {
+
+void Document::observeRecording(int reference_frame) {
+    if (!recording_) {
+        log.warning("open a recording to observe it");
+        return;
+    }
+    try {
+        perception::ObserveOptions options;
+        if (project_) options.scene.work_area = project_->work_area;
+        if (reference_frame >= 0) options.reference_frame = reference_frame;
+        observation_ = perception::observeRecording(recording_->path(), options);
+        recognition_.reset();
+        const auto& o = *observation_;
+        if (o.status != perception::ObservationStatus::Ok) {
+            log.warning(o.message);
+            return;
+        }
+        log.info("observed '" + recording_name_ + "': reference frame " + std::to_string(o.reference_frame) +
+                 ", approach ends at frame " + std::to_string(o.approach_end_frame) + ", " +
+                 std::to_string(o.contact_count) + " contact candidates");
+        if (database_) {
+            recognition_ = pipeline::recognisePreGrasp(recording_->path(), o, *database_);
+            if (recognition_)
+                log.info("pre-grasp type " + recognition_->label + " (nearest sample " +
+                         std::to_string(recognition_->neighbour_id) + ")");
+            else
+                log.warning("no pre-grasp recognition: too little skin in the ROI, or no example in group " +
+                            o.approach_group);
+        }
+    } catch (const InputError& e) {
+        observation_.reset();
+        log.error(e.what());
+    }
+}
+
+void Document::addRoiToDatabase(const std::string& label) {
+    if (!database_ || !recognition_ || !observation_) return;
+    db::NewSample sample;
+    sample.label = label;
+    sample.group = observation_->approach_group.empty() ? handpose::ApproachGroup::None
+                                                        : handpose::parseApproachGroup(observation_->approach_group);
+    sample.source = db::SampleSource::fromRecording(recording_->path().string(), recognition_->frame, recognition_->roi);
+    sample.binary = recognition_->binary;
+    const auto ids = database_->addSamples({sample}, db::defaultFeatureSets());
+    ++database_revision_;
+    log.info("added the ROI of frame " + std::to_string(recognition_->frame) + " as sample " + std::to_string(ids.front()) +
+             " with label " + label);
 }
 
 }  // namespace grasp::studio

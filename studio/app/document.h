@@ -12,6 +12,8 @@
 
 #include "app/log_buffer.h"
 #include "db/database.h"
+#include "perception/observer.h"
+#include "pipeline/recognise_pre_grasp.h"
 #include "project/project.h"
 #include "render/camera.h"
 #include "rgbd/organized_cloud.h"
@@ -72,6 +74,15 @@ public:
     void undoLabel();
     void redoLabel();
 
+    /// Runs the observation (hand track, stages, contact candidates) on the open recording and, when
+    /// a database is open, recognises the pre-grasp type. The result stays with the recording.
+    /// `reference_frame` < 0 picks it automatically. Errors go to the log.
+    void observeRecording(int reference_frame = -1);
+    const std::optional<perception::Observation>& observation() const { return observation_; }
+    const std::optional<pipeline::PreGraspRecognition>& recognition() const { return recognition_; }
+    /// Adds the recognised ROI to the database with `label` (its approach group from the observation).
+    void addRoiToDatabase(const std::string& label);
+
     Document();
     ~Document();
 
@@ -93,6 +104,8 @@ private:
     bool playing_ = false;
     double play_clock_s_ = 0.0;
 
+    std::optional<perception::Observation> observation_;
+    std::optional<pipeline::PreGraspRecognition> recognition_;
     std::optional<db::Database> database_;
     std::uint64_t database_revision_ = 0;
 

@@ -86,6 +86,8 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
             } else if (what == "click") {
                 const Eigen::Vector3d at(a.number("x"), a.number("y"), 0.0);
                 studio.click(static_cast<float>(at.x()), static_cast<float>(at.y()));
+            } else if (what == "observe") {
+                d.observeRecording(a.has("reference_frame") ? a.integer("reference_frame") : -1);
             } else if (what == "open_database") {
                 d.openDatabase(base / a.string("path"));
             } else if (what == "press_key") {
@@ -104,7 +106,7 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                 continue;
             } else {
                 a.fail("do", "'" + what + "' is not an action (open_project, open_recording, go_to_frame, "
-                             "set_orbit_camera, select_panel, press_key, click, open_database, wait_frames, generate, screenshot)");
+                             "set_orbit_camera, select_panel, press_key, click, open_database, observe, wait_frames, generate, screenshot)");
             }
         } catch (const InputError& e) {
             const std::string msg = e.what();

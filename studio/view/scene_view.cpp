@@ -1,6 +1,7 @@
 #include "view/scene_view.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace grasp::studio {
 
@@ -40,6 +41,47 @@ void SceneView::render(const Document& doc, int width, int height) {
         Eigen::Isometry3d X_WA = Eigen::Isometry3d::Identity();
         X_WA.translation() = 0.5 * (area.min_W + area.max_W);
         renderer_->drawBoxWire(X_WA, (area.max_W - area.min_W).cast<float>(), {0.95f, 0.8f, 0.25f});
+    }
+    if (const auto& o = doc.observation(); o && o->status == perception::ObservationStatus::Ok) {
+        // The centroid track: green during the approach, orange afterwards; the current frame's
+        // centroid as a small box; the contact candidates' box in red; the table plane's outline.
+        // Drawn over the cloud, so the hand's own points never hide them.
+        renderer_->setDepthTest(false);
+        std::vector<render::LineVertex> track;
+        const Eigen::Vector3f approach(0.3f, 0.95f, 0.4f), after(1.0f, 0.6f, 0.2f);
+        for (size_t i = 1; i < o->track.size(); ++i) {
+            const auto& a = o->track[i - 1];
+            const auto& b = o->track[i];
+            const Eigen::Vector3f c = b.frame <= o->approach_end_frame ? approach : after;
+            track.push_back({a.centroid_W.cast<float>(), c});
+            track.push_back({b.centroid_W.cast<float>(), c});
+        }
+        renderer_->drawLines(track);
+        for (const auto& h : o->track) {
+            if (h.frame != doc.frameIndex()) continue;
+            Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+            X.translation() = h.centroid_W;
+            renderer_->drawBoxSolid(X, Eigen::Vector3f::Constant(0.012f), {1.0f, 1.0f, 0.3f});
+        }
+        if (o->contact_count > 0) {
+            Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+            X.translation() = 0.5 * (o->contact_min_W + o->contact_max_W);
+            renderer_->drawBoxWire(X, (o->contact_max_W - o->contact_min_W).cast<float>(), {1.0f, 0.25f, 0.25f});
+        }
+        const double table_z = area.min_W.z();  // outline the fitted plane where it crosses the work area
+        const Eigen::Vector3d n = o->table_W.normal;
+        if (std::abs(n.z()) > 0.5) {
+            std::vector<Eigen::Vector3f> outline;
+            for (const auto& xy : {Eigen::Vector2d(area.min_W.x(), area.min_W.y()), Eigen::Vector2d(area.max_W.x(), area.min_W.y()),
+                                   Eigen::Vector2d(area.max_W.x(), area.max_W.y()), Eigen::Vector2d(area.min_W.x(), area.max_W.y()),
+                                   Eigen::Vector2d(area.min_W.x(), area.min_W.y())}) {
+                // n . p + d = 0 solved for z at (x, y).
+                const double z = -(o->table_W.offset + n.x() * xy.x() + n.y() * xy.y()) / n.z();
+                outline.emplace_back(float(xy.x()), float(xy.y()), float(std::isfinite(z) ? z : table_z));
+            }
+            renderer_->drawPolyline(outline, {0.4f, 0.7f, 1.0f});
+        }
+        renderer_->setDepthTest(true);
     }
     if (options.show_frames) {
         renderer_->drawTriad(Eigen::Isometry3d::Identity(), 0.15f);

@@ -16,6 +16,7 @@
 #include "studio_ui.h"
 #include "support/golden_image.h"
 #include "support/temp_dir.h"
+#include "synth/demonstration.h"
 #include "synth/tabletop_demo.h"
 
 namespace fs = std::filesystem;
@@ -254,4 +255,43 @@ TEST(DatabasePanel, CuratesWithClicksKeysAndUndo) {
     studio.renderFrames(2);
     const auto result = test::compareWithGolden(studio.screenshotWindow(), "studio", "database_panel");
     EXPECT_TRUE(result.passed) << result.report;
+}
+
+TEST(ObservationPanel, ObservesRecognisesAndShowsTheRoiStrip) {
+    test::TempDir tmp;
+    HeadlessStudio studio(HeadlessOptions{1280, 800, 1.0 / 30.0});
+    {
+        db::Database database = db::Database::create(tmp / "hands.sqlite");
+        pipeline::SeedOptions options;
+        options.per_type = 4;
+        pipeline::seedDatabase(database, options);
+    }
+    synth::DemoOptions demo;
+    demo.object = "mug";
+    demo.human_type = 4;
+    demo.seed = 31;
+    synth::generateDemonstration(demo, tmp / "mug_4");
+    Document& doc = studio.document();
+    doc.openDatabase(tmp / "hands.sqlite");
+    doc.openRecording((tmp / "mug_4").string());
+    doc.observeRecording();
+    ASSERT_TRUE(doc.observation());
+    ASSERT_EQ(doc.observation()->status, perception::ObservationStatus::Ok) << doc.observation()->message;
+    ASSERT_TRUE(doc.recognition());
+    EXPECT_EQ((doc.recognition()->human_type - 1) / 3, 1) << "a y-group type for a y approach";
+    doc.goToFrame(doc.recognition()->frame);
+    doc.focus_request = "observation";
+    studio.renderFrames(4);
+    EXPECT_EQ(studio.ui().activeWorkspaceTab(), "observation");
+    const auto strip = test::compareWithGolden(studio.screenshotWindow(), "studio", "observation_roi_strip");
+    EXPECT_TRUE(strip.passed) << strip.report;
+    // The 3D view shows the track, the contact box and the plane outline over the cloud.
+    doc.focus_request = "3d";
+    studio.renderFrames(4);
+    const auto overlays = test::compareWithGolden(studio.screenshotView(), "studio", "observation_overlays_3d");
+    EXPECT_TRUE(overlays.passed) << overlays.report;
+    // One click adds the ROI to the database.
+    const size_t before = doc.database()->samples().size();
+    doc.addRoiToDatabase("4");
+    EXPECT_EQ(doc.database()->samples().size(), before + 1);
 }

@@ -1,0 +1,28 @@
+#pragma once
+
+#include <cstdint>
+
+#include "panels/panel.h"
+#include "render/texture.h"
+
+namespace grasp::studio {
+
+/// The observation of the open recording: run it (with an automatic or chosen reference frame), its
+/// stages and contact candidates, and the ROI strip: the colour ROI, its binary hand image and the
+/// nearest database samples with their distances; one click adds the ROI to the database.
+class ObservationPanel : public Panel {
+public:
+    std::string id() const override { return "observation"; }
+    std::string title() const override { return "Observation"; }
+    void drawContents(Document& doc) override;
+
+private:
+    const void* shown_ = nullptr;  ///< the recognition the textures were made for
+    std::uint64_t shown_revision_ = 0;
+    render::Texture2D roi_color_, roi_binary_;
+    std::vector<render::Texture2D> neighbours_;
+    int reference_frame_ = -1;
+    int add_label_ = 1;
+};
+
+}  // namespace grasp::studio
