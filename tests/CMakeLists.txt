@@ -60,7 +60,8 @@ target_link_libraries(test_observe PRIVATE grasp_perception grasp_synth)
 # and analytic cases (no GL).
 grasp_test(test_robot engine
   engine/robot/test_hiro_model.cpp
-  engine/grasp/test_mapping.cpp)
+  engine/grasp/test_mapping.cpp
+  engine/robot/test_reach_demo.cpp)
 target_link_libraries(test_robot PRIVATE grasp_robot grasp_engine)
 
 # Mapping on the paper's eleven cases against their synthetic truth (the demo recordings, or a few
