@@ -1,14 +1,16 @@
 #include "pipeline/recognise_pre_grasp.h"
 
+#include "core/errors.h"
+#include "core/json_fields.h"
+#include "db/import_export.h"
 #include "grasp/grasp_types.h"
 #include "handpose/feature_set.h"
 #include "rgbd/recording.h"
 
 namespace grasp::pipeline {
 
-std::optional<PreGraspRecognition> recognisePreGrasp(const std::filesystem::path& recording,
-                                                     const perception::Observation& o, db::Database& database,
-                                                     const RecognitionOptions& options) {
+std::optional<ObservedRoi> observedHandRoi(const std::filesystem::path& recording, const perception::Observation& o,
+                                           const RecognitionOptions& options) {
     if (o.track.empty() || o.approach_end_frame < 0) return std::nullopt;
     // The tracked frame nearest before (approach end - k): the pose is formed, the fingers still open.
     const int wanted = o.approach_end_frame - handpose::kRoiFramesBeforeApproachEnd;
@@ -21,16 +23,44 @@ std::optional<PreGraspRecognition> recognisePreGrasp(const std::filesystem::path
     const auto roi = handpose::extractHandRoi(skin, hand->centroid_W, reader.info().intrinsics, reader.info().X_WC,
                                               options.roi);
     if (!roi) return std::nullopt;
+    return ObservedRoi{hand->frame, roi->rect, roi->binary};
+}
 
+std::optional<std::int64_t> importRecordingRoi(db::Database& database, const std::filesystem::path& recording,
+                                               const perception::Observation& o, const std::string& label_in,
+                                               const RecognitionOptions& options) {
+    std::string label = label_in;
+    if (label.empty()) {
+        const std::filesystem::path truth = recording / "truth.json";
+        if (!std::filesystem::exists(truth))
+            throw InputError(recording.string() + ": no truth.json to label the hand from; give a label");
+        const nlohmann::json doc = readJsonFile(truth);
+        label = std::to_string(JsonReader(doc, truth.string()).integer("human_type"));
+    }
+    const auto roi = observedHandRoi(recording, o, options);
+    if (!roi) return std::nullopt;
+    db::NewSample sample;
+    sample.label = label;
+    sample.group = o.approach_group.empty() ? handpose::ApproachGroup::None : handpose::parseApproachGroup(o.approach_group);
+    sample.source = db::SampleSource::fromRecording(std::filesystem::absolute(recording).string(), roi->frame, roi->roi);
+    sample.binary = roi->binary;
+    return database.addSamples({sample}, db::defaultFeatureSets()).front();
+}
+
+std::optional<PreGraspRecognition> recognisePreGrasp(const std::filesystem::path& recording,
+                                                     const perception::Observation& o, db::Database& database,
+                                                     const RecognitionOptions& options) {
+    const auto roi = observedHandRoi(recording, o, options);
+    if (!roi) return std::nullopt;
     PreGraspRecognition r;
-    r.frame = hand->frame;
-    r.roi = roi->rect;
+    r.frame = roi->frame;
+    r.roi = roi->roi;
     r.binary = roi->binary;
     r.hlac = handpose::FeatureSet{}.compute(roi->binary);
     const handpose::ApproachGroup group =
         o.approach_group.empty() ? handpose::ApproachGroup::None : handpose::parseApproachGroup(o.approach_group);
     const handpose::Recogniser recogniser(options.recogniser, database.examples(options.recogniser.features));
-    const auto result = recogniser.recognise(options.recogniser.features.compute(roi->binary), group);
+    const auto result = recogniser.recognise(options.recogniser.features.compute(r.binary), group);
     if (!result || result->neighbours.empty()) return std::nullopt;
     r.label = result->label;
     r.neighbours = result->neighbours;

@@ -38,6 +38,24 @@ struct PreGraspRecognition {
     std::vector<handpose::Neighbour> neighbours;
 };
 
+/// The hand image of an observation: the ROI of the tracked frame a few frames before the approach
+/// ends, normalised. Nothing when the ROI holds too little skin. Throws InputError for an unreadable frame.
+struct ObservedRoi {
+    int frame = -1;
+    cv::Rect roi;
+    cv::Mat binary;
+};
+std::optional<ObservedRoi> observedHandRoi(const std::filesystem::path& recording,
+                                           const perception::Observation& observation,
+                                           const RecognitionOptions& options = {});
+
+/// Adds the hand image of an observed recording to the database, labelled `label` or, when empty,
+/// with the human type of the recording's truth.json. Returns the new sample's id, or nothing when
+/// the observation saw no usable hand image. Throws InputError when no label can be found.
+std::optional<std::int64_t> importRecordingRoi(db::Database& database, const std::filesystem::path& recording,
+                                               const perception::Observation& observation, const std::string& label,
+                                               const RecognitionOptions& options = {});
+
 /// Recognises the pre-grasp pose of `observation` (of `recording`). Returns nothing when the hand's
 /// ROI holds too little skin or the database has no example in the approach group. Throws
 /// InputError for an unreadable frame.

@@ -6,6 +6,8 @@
 #include <string>
 
 #include "cli/commands.h"
+#include "perception/observer.h"
+#include "pipeline/recognise_pre_grasp.h"
 #include "pipeline/seed_database.h"
 #include "render/gl_context.h"
 #include "core/errors.h"
@@ -36,7 +38,26 @@ struct DbOptions {
     int blocks = 0, k = 0;
     int per_type = 20;
     std::int64_t seed = 1000;
+    std::string recording;
 };
+
+int runImportRecording(const DbOptions& o) {
+    Database db = Database::open(o.db);
+    const perception::Observation obs = perception::observeRecording(o.recording, {}, progressLine("observing"));
+    if (obs.status != perception::ObservationStatus::Ok) {
+        std::fprintf(stderr, "%s\n", obs.message.c_str());
+        return 3;
+    }
+    const auto id = pipeline::importRecordingRoi(db, o.recording, obs, o.label);
+    if (!id) {
+        std::fprintf(stderr, "%s: too little skin in the hand's ROI; nothing imported\n", o.recording.c_str());
+        return 3;
+    }
+    const auto sample = db.sample(*id);
+    std::printf("%s: sample %lld, label %s, group %s, from frame %d\n", o.db.c_str(), static_cast<long long>(*id),
+                sample->label.c_str(), handpose::groupName(sample->group).c_str(), sample->source.frame);
+    return 0;
+}
 
 int runSeed(const DbOptions& o) {
     Database db = Database::open(o.db);
@@ -193,7 +214,14 @@ CommandFamily addDbCommands(CLI::App& app) {
 
     auto* import = db->add_subcommand("import", "import labelled binary images listed in a CSV (one transaction)");
     addDb(import);
-    import->add_option("--csv", o->csv, "CSV with columns path,label[,group]; paths relative to the CSV")->required();
+    auto* csv_option = import->add_option("--csv", o->csv, "CSV with columns path,label[,group]; paths relative to the CSV");
+    auto* rec_option = import->add_option("--recording", o->recording,
+                                          "a demonstration: observe it and import its hand ROI (label from truth.json or --label)");
+    import->add_option("--label", o->label, "with --recording: the label (default: truth.json's human type)");
+    csv_option->excludes(rec_option);
+    import->callback([csv_option, rec_option] {
+        if (csv_option->count() + rec_option->count() != 1) throw CLI::ValidationError("import", "give --csv FILE or --recording REC");
+    });
 
     auto* list = db->add_subcommand("list", "list samples as CSV");
     addDb(list);
@@ -256,7 +284,7 @@ CommandFamily addDbCommands(CLI::App& app) {
     return {[=] { return db->parsed(); },
             [=]() -> int {
                 if (init->parsed()) return runInit(*o);
-                if (import->parsed()) return runImport(*o);
+                if (import->parsed()) return o->recording.empty() ? runImport(*o) : runImportRecording(*o);
                 if (list->parsed()) return runList(*o);
                 if (label->parsed()) return runLabel(*o);
                 if (remove->parsed()) return runStatus(*o, db::SampleStatus::Rejected);

@@ -1,5 +1,7 @@
 // The pre-grasp type through observe: a database seeded by the virtual Kinect recognises
 // demonstrations rendered with other seeds and object poses.
+#include <cstdlib>
+
 #include <gtest/gtest.h>
 
 #include "db/database.h"
@@ -51,4 +53,35 @@ TEST_F(RecognisePreGrasp, SeededDatabaseRecognisesOtherDemonstrations) {
         EXPECT_EQ(j["roi"]["frame"].get<int>(), r->frame);
     }
     EXPECT_GE(right, 2) << "of 3 demonstrations";
+}
+
+TEST_F(RecognisePreGrasp, ImportRecordingAddsTheObservedHandWithItsTruthLabel) {
+    test::TempDir tmp;
+    synth::DemoOptions demo;
+    demo.object = "bottle";
+    demo.human_type = 4;
+    demo.seed = 77;
+    synth::generateDemonstration(demo, tmp / "bottle_4");
+    synth::DemoOptions scene = demo;
+    scene.with_hand = false;
+    scene.frames = 5;
+    synth::generateDemonstration(scene, tmp / "no_hand");
+    const std::string db_file = (tmp / "hands.sqlite").string();
+    db::Database::create(db_file);
+    const auto run = [&](const std::string& args) {
+        const std::string cmd = std::string(GRASP_STUDIO_EXE) + " db import " + db_file + " " + args + " > /dev/null 2>&1";
+        return WEXITSTATUS(std::system(cmd.c_str()));
+    };
+    EXPECT_EQ(run("--recording " + (tmp / "bottle_4").string()), 0);
+    EXPECT_EQ(run("--recording " + (tmp / "bottle_4").string() + " --label 5"), 0);
+    EXPECT_EQ(run("--recording " + (tmp / "no_hand").string()), 3) << "no hand seen is a result, not an error";
+    EXPECT_EQ(run(""), 2) << "neither --csv nor --recording";
+    db::Database database = db::Database::open(db_file);
+    const auto samples = database.samples();
+    ASSERT_EQ(samples.size(), 2u);
+    EXPECT_EQ(samples[0].label, "4");
+    EXPECT_EQ(samples[1].label, "5");
+    EXPECT_EQ(samples[0].group, handpose::ApproachGroup::Y);
+    EXPECT_EQ(samples[0].source.kind, db::SampleSource::Kind::Recording);
+    EXPECT_GT(samples[0].source.frame, 0);
 }
