@@ -1,4 +1,5 @@
 #include "synth/demonstration.h"
+#include "synth/motion.h"
 
 #include <algorithm>
 #include <cmath>
@@ -22,11 +23,6 @@ namespace {
 
 using Eigen::Vector3d;
 using grasping::ApproachGroup;
-
-double minimumJerk(double t) {
-    t = std::clamp(t, 0.0, 1.0);
-    return t * t * t * (10.0 - 15.0 * t + 6.0 * t * t);
-}
 
 // Real skin tones from very light to very dark (linear RGB); hues stay close, lightness varies.
 const Eigen::Vector3f kSkinTones[] = {

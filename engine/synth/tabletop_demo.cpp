@@ -4,31 +4,10 @@
 #include <cmath>
 
 #include "render/renderer.h"
+#include "synth/kinect_model.h"
+#include "synth/motion.h"
 
 namespace grasp::synth {
-namespace {
-
-// Minimum-jerk position profile s(t) on [0, 1] (Flash and Hogan, 1985).
-double minimumJerk(double t) {
-    t = std::clamp(t, 0.0, 1.0);
-    return t * t * t * (10.0 - 15.0 * t + 6.0 * t * t);
-}
-
-cv::Mat depthToMillimetres(const cv::Mat& depth_m) {
-    cv::Mat mm(depth_m.size(), CV_16UC1);
-    for (int v = 0; v < depth_m.rows; ++v) {
-        const float* in = depth_m.ptr<float>(v);
-        auto* out = mm.ptr<std::uint16_t>(v);
-        for (int u = 0; u < depth_m.cols; ++u) {
-            // The Kinect has no readings nearer than about 0.5 m (virtual-kinect.md).
-            const float z = in[u];
-            out[u] = (z < 0.5f || z > 8.0f) ? 0 : static_cast<std::uint16_t>(std::lround(z * 1000.0f));
-        }
-    }
-    return mm;
-}
-
-}  // namespace
 
 Eigen::Isometry3d headCameraPose() {
     const Eigen::Vector3d eye_W(0.08, 0.0, 0.5695 + 0.10);
@@ -64,6 +43,10 @@ void renderTabletopDemo(const std::filesystem::path& out, const TabletopDemoOpti
     const Eigen::Vector3d start_W(0.45, -0.55, scene.table_top_z + 0.12);
     const Eigen::Vector3d end_W(0.45, -0.06 - 0.5 * block_size.y() - 0.005, scene.table_top_z + 0.05);
 
+    // An exact sensor: the Kinect's range limits and millimetre rounding, no noise.
+    KinectNoiseOptions exact;
+    exact.depth_noise = exact.color_noise = false;
+    NoiseRng unused_rng(0);
     rgbd::RecordingWriter writer(out, info);
     const int moving_frames = std::max(1, options.frames - options.enter_frame - 4);
     for (int i = 0; i < options.frames; ++i) {
@@ -79,7 +62,7 @@ void renderTabletopDemo(const std::filesystem::path& out, const TabletopDemoOpti
         rgbd::RgbdFrame frame;
         frame.index = i;
         frame.color = renderer.readColor();
-        frame.depth_mm = depthToMillimetres(renderer.readDepth());
+        frame.depth_mm = kinectDepth(renderer.readDepth(), info.intrinsics, exact, unused_rng);
         writer.writeFrame(frame);
         if (progress && !progress(i + 1, options.frames)) return;  // the writer removes its partial folder
     }

@@ -84,8 +84,7 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                 const bool wait = !a.has("wait_until_done") || a.field("wait_until_done").get<bool>();
                 while (wait && d.generating()) studio.renderFrames(1);
             } else if (what == "click") {
-                const Eigen::Vector3d at(a.number("x"), a.number("y"), 0.0);
-                studio.click(static_cast<float>(at.x()), static_cast<float>(at.y()));
+                studio.click(static_cast<float>(a.number("x")), static_cast<float>(a.number("y")));
             } else if (what == "observe") {
                 d.observeRecording(a.has("reference_frame") ? a.integer("reference_frame") : -1);
             } else if (what == "open_database") {

@@ -9,29 +9,6 @@
 #include "core/errors.h"
 
 namespace grasp::studio {
-namespace {
-
-void frameFacts(const Document& doc) {
-    const auto& frame = *doc.frame();
-    int valid = 0;
-    std::uint16_t lo = 0xffff, hi = 0;
-    for (int v = 0; v < frame.depth_mm.rows; ++v) {
-        const auto* row = frame.depth_mm.ptr<std::uint16_t>(v);
-        for (int u = 0; u < frame.depth_mm.cols; ++u) {
-            if (!row[u]) continue;
-            ++valid;
-            lo = std::min(lo, row[u]);
-            hi = std::max(hi, row[u]);
-        }
-    }
-    const double total = double(frame.depth_mm.rows) * frame.depth_mm.cols;
-    ImGui::Text("Frame %d", frame.index);
-    ImGui::Text("depth readings  %.1f %%", 100.0 * valid / total);
-    if (valid) ImGui::Text("depth range     %.3f .. %.3f m", lo / 1000.0, hi / 1000.0);
-}
-
-}  // namespace
-
 void InfoPanel::drawContents(Document& doc) {
     if (doc.project()) {
         const auto& p = *doc.project();
@@ -68,7 +45,27 @@ void InfoPanel::drawContents(Document& doc) {
     const Eigen::Vector3d z = info.X_WC.linear().col(2);
     ImGui::Text("z_C in W   %.3f, %.3f, %.3f", z.x(), z.y(), z.z());
     ImGui::Separator();
-    if (doc.frame()) frameFacts(doc);
+    if (!doc.frame()) return;
+    const auto& frame = *doc.frame();
+    if (facts_revision_ != doc.frameRevision()) {
+        valid_depth_ = 0;
+        depth_lo_mm_ = 0xffff;
+        depth_hi_mm_ = 0;
+        for (int v = 0; v < frame.depth_mm.rows; ++v) {
+            const auto* row = frame.depth_mm.ptr<std::uint16_t>(v);
+            for (int u = 0; u < frame.depth_mm.cols; ++u) {
+                if (!row[u]) continue;
+                ++valid_depth_;
+                depth_lo_mm_ = std::min(depth_lo_mm_, row[u]);
+                depth_hi_mm_ = std::max(depth_hi_mm_, row[u]);
+            }
+        }
+        facts_revision_ = doc.frameRevision();
+    }
+    const double total = double(frame.depth_mm.rows) * frame.depth_mm.cols;
+    ImGui::Text("Frame %d", frame.index);
+    ImGui::Text("depth readings  %.1f %%", 100.0 * valid_depth_ / total);
+    if (valid_depth_) ImGui::Text("depth range     %.3f .. %.3f m", depth_lo_mm_ / 1000.0, depth_hi_mm_ / 1000.0);
 }
 
 }  // namespace grasp::studio

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <cstdint>
+
 #include "panels/panel.h"
 
 namespace grasp::studio {
@@ -10,6 +12,12 @@ public:
     std::string id() const override { return "info"; }
     std::string title() const override { return "Recording"; }
     void drawContents(Document& doc) override;
+
+private:
+    // The frame's depth coverage, counted once per frame rather than once per UI frame.
+    std::uint64_t facts_revision_ = ~std::uint64_t{0};
+    int valid_depth_ = 0;
+    std::uint16_t depth_lo_mm_ = 0, depth_hi_mm_ = 0;
 };
 
 }  // namespace grasp::studio
