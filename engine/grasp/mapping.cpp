@@ -18,6 +18,12 @@ using Eigen::Vector3d;
 
 nlohmann::json vec(const Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
 
+Eigen::Vector4d tablePlane(const Vector3d& normal, double offset, const JsonReader& r, const std::string& field) {
+    if (!(normal.norm() > 0.5)) r.fail(field, "is not a unit normal");
+    const double n = normal.norm();
+    return Eigen::Vector4d(normal.x() / n, normal.y() / n, normal.z() / n, offset / n);
+}
+
 double distanceToLine(const Vector3d& p, const Vector3d& a, const Vector3d& u) {
     const Vector3d d = p - a;
     return (d - d.dot(u) * u).norm();
@@ -173,6 +179,8 @@ MappingResult mapGrasp(const MappingInput& in, const MappingOptions& options) {
     g.line = *line;
     g.track_points = static_cast<int>(pts.size());
     g.X_WO = in.X_WO;
+    g.object = in.object;
+    g.table_plane_W = in.table_plane_W;
     const Vector3d axis = approachDirectionW(approachGroup(in.human_type));
     g.line_axis_deviation_deg = std::acos(std::min(1.0, line->direction_W.dot(axis))) * 180.0 / M_PI;
     if (options.mode == MappingMode::Paper && g.line_axis_deviation_deg > options.paper_max_axis_deviation_deg) {
@@ -241,6 +249,12 @@ MappingInput mappingInputFromObservation(const nlohmann::json& doc, const std::s
     if (!(in.candidates_W.min.array() <= in.candidates_W.max.array()).all())
         cc.fail("min_W", "must not exceed max_W");
     if (r.has("X_WO") && !r.field("X_WO").is_null()) in.X_WO = r.pose("X_WO");
+    if (r.has("object_pose") && r.field("object_pose").is_object() && r.field("object_pose").contains("object"))
+        in.object = r.child("object_pose").string("object");
+    if (r.has("table_plane_W") && !r.field("table_plane_W").is_null()) {
+        const JsonReader t = r.child("table_plane_W");
+        in.table_plane_W = tablePlane(t.vector3("normal"), t.number("offset"), t, "normal");
+    }
     return in;
 }
 
@@ -264,6 +278,9 @@ MappingInput mappingInputFromTruth(const nlohmann::json& doc, const std::string&
     const JsonReader ex = r.child("occluded_extremes_W");
     in.candidates_W = {ex.vector3("min"), ex.vector3("max")};
     in.X_WO = r.pose("X_WO");
+    in.object = r.string("object");
+    // O's origin lies on the table top and its z is up (objects.h).
+    in.table_plane_W = Eigen::Vector4d(0.0, 0.0, 1.0, -in.X_WO->translation().z());
     return in;
 }
 
@@ -284,6 +301,9 @@ nlohmann::json graspToJson(const GraspMapping& g) {
                              {"axis_deviation_deg", g.line_axis_deviation_deg}}},
         {"frames", "gripper frame: x approach (towards the object), y closing (C1 -> C2), z = x cross y"},
     };
+    if (!g.object.empty()) j["object"] = g.object;
+    if (g.table_plane_W)
+        j["table_plane_W"] = {{"normal", vec(g.table_plane_W->head<3>())}, {"offset", g.table_plane_W->w()}};
     if (g.X_WO) {
         const Eigen::Isometry3d X_OW = g.X_WO->inverse();
         j["X_WO"] = poseToJson(*g.X_WO);
@@ -314,6 +334,11 @@ GraspMapping graspFromJson(const nlohmann::json& doc, const std::string& file) {
     g.width_m = r.number("width_m");
     if (g.width_m < 0) r.fail("width_m", "must not be negative");
     if (r.has("X_WO") && !r.field("X_WO").is_null()) g.X_WO = r.pose("X_WO");
+    if (r.has("object")) g.object = r.string("object");
+    if (r.has("table_plane_W")) {
+        const JsonReader t = r.child("table_plane_W");
+        g.table_plane_W = tablePlane(t.vector3("normal"), t.number("offset"), t, "normal");
+    }
     return g;
 }
 

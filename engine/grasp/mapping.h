@@ -36,6 +36,9 @@ struct MappingInput {
     /// them it takes the extremes of the box's eight corners).
     std::vector<Eigen::Vector3d> candidate_points_W;
     std::optional<Eigen::Isometry3d> X_WO;  ///< the object's pose, where a marker was seen
+    std::string object;                     ///< the object's name, where a marker named it
+    /// The table top n . p + offset = 0 in W (unit normal up; perception's Plane), where it was found.
+    std::optional<Eigen::Vector4d> table_plane_W;
 };
 
 enum class MappingMode {
@@ -88,6 +91,8 @@ struct GraspMapping {
     Eigen::Vector3d c1_W = Eigen::Vector3d::Zero(), c2_W = Eigen::Vector3d::Zero();  ///< contact points
     double width_m = 0.0;                                    ///< grasp width W, metres
     std::optional<Eigen::Isometry3d> X_WO;                   ///< object pose at the demonstration
+    std::string object;                                      ///< its name, where known
+    std::optional<Eigen::Vector4d> table_plane_W;            ///< n (xyz) and offset (w): n . p + w = 0 on the table top
     LineFit line;                                            ///< the fitted approach line
     double line_axis_deviation_deg = 0.0;                    ///< angle of the line from the type's axis
     int track_points = 0;                                    ///< approach-stage points the fit saw

@@ -28,6 +28,19 @@ Eigen::Isometry3d X_LG() {
     return X;
 }
 
+Eigen::Vector3d padCentreL(double width_m, int finger) {
+    const double w = std::min(std::max(width_m, 0.0), kGripperMaxWidthM);
+    const double theta = fingerAngleForWidth(w).value_or(0.0);
+    const double x = -0.0299 - kProximalM * std::cos(theta) - 0.5 * kDistalM;
+    return {x, (finger == 0 ? -0.5 : 0.5) * w, 0.0};
+}
+
+Eigen::Isometry3d X_LGForWidth(double closed_width_m) {
+    Eigen::Isometry3d X = X_LG();
+    X.translation() = Eigen::Vector3d(padCentreL(closed_width_m, 0).x(), 0.0, 0.0);
+    return X;
+}
+
 std::array<Eigen::Vector3d, 4> fingerTipPointsL(double width_m) {
     const double theta = fingerAngleForWidth(std::min(std::max(width_m, 0.0), kGripperMaxWidthM)).value_or(0.0);
     // Proximal segment from the pivot (x = -0.0299) rotated by theta, then the distal pad along -x.

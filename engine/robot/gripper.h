@@ -29,6 +29,14 @@ double widthForFingerAngle(double theta_rad);
 Eigen::Isometry3d X_LG();
 constexpr double kGraspFrameDepthM = 0.0299 + 0.0419 + 0.010;
 
+/// The centre of a pad's face in L at a width: finger 0 on -y_L (it takes C1), finger 1 on +y_L (C2).
+/// The pads sit shallower than X_LG()'s origin as the fingers open (the proximal segment swings by
+/// the finger angle): at 100 mm about 1 cm.
+Eigen::Vector3d padCentreL(double width_m, int finger);
+/// X_LG with its origin at the closed pads' centre for `closed_width_m`: the wrist pose that puts
+/// the pads, not the nominal grasp point, at a target.
+Eigen::Isometry3d X_LGForWidth(double closed_width_m);
+
 /// The finger tips' points in L for a width (two per finger: pad front and back, for clearance
 /// checks), metres. Assumes the width is valid.
 std::array<Eigen::Vector3d, 4> fingerTipPointsL(double width_m);

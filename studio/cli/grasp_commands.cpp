@@ -1,4 +1,4 @@
-// map (observation -> grasp.json, engine/grasp/mapping) and, as they land, plan and dispatch.
+// map (observation -> grasp.json, engine/grasp/mapping) and plan (grasp.json -> plan.json, engine/robot/plan).
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -8,6 +8,10 @@
 #include "core/json_fields.h"
 #include "grasp/grasp_types.h"
 #include "grasp/mapping.h"
+#include "pipeline/plan_in_scene.h"
+#include "pipeline/teach.h"
+#include "project/project.h"
+#include "robot/plan.h"
 
 namespace fs = std::filesystem;
 
@@ -50,6 +54,80 @@ int runMap(const MapArgs& a) {
     return 0;
 }
 
+struct PlanArgs {
+    std::string input, scene, out, arm = "auto";
+    double joint5_offset_x_m = -0.040;
+};
+
+void printChecks(const robot::Plan& plan) {
+    for (const robot::PlanCheck& c : plan.checks)
+        std::printf("  %-24s %s  %.4g %s (limit %.4g)%s\n", c.name.c_str(), c.ok ? "ok  " : "FAIL", c.value,
+                    c.unit.c_str(), c.limit, c.detail.empty() ? "" : ("  " + c.detail).c_str());
+}
+
+int runPlan(const PlanArgs& a) {
+    const grasping::GraspMapping grasp = grasping::graspFromJson(readJsonFile(a.input), a.input);
+    std::optional<pipeline::SceneObservation> scene;
+    if (!a.scene.empty()) scene = pipeline::observeScene(a.scene);
+    std::string why;
+    const std::optional<robot::GraspGoal> goal = pipeline::goalInScene(grasp, scene ? &*scene : nullptr, &why);
+    if (!goal) {
+        std::fprintf(stderr, "no plan: %s\n", why.c_str());
+        return 3;
+    }
+    robot::PlanOptions options;
+    options.arm = robot::parseArmChoice(a.arm);
+    options.model.joint5_offset_x_m = a.joint5_offset_x_m;
+    const robot::HiroModel model = robot::HiroModel::load(options.model);
+    const robot::PlanResult r = robot::planGrasp(model, *goal, options);
+    if (!r.plan) {
+        std::fprintf(stderr, "no plan: %s\n", r.reason.c_str());
+        return 3;
+    }
+    const robot::Plan& plan = *r.plan;
+    const fs::path out = a.out.empty() ? fs::path(a.input).parent_path() / "plan.json" : fs::path(a.out);
+    nlohmann::json doc = robot::planToJson(plan);
+    if (scene) doc["scene"] = pipeline::sceneToJson(*scene);
+    writeJsonFileAtomic(out, doc);
+    const Eigen::Vector3d t = plan.goal.X_WT.translation();
+    std::printf("%s: %s arm, target [%.3f %.3f %.3f] m, width %.1f mm (closes to %.1f), %zu waypoints, %.1f s -> %s\n",
+                a.input.c_str(), robot::armName(plan.arm).c_str(), t.x(), t.y(), t.z(), 1000.0 * plan.goal.width_m,
+                1000.0 * plan.close_width_m, plan.waypoints.size(), plan.duration_s(), out.string().c_str());
+    for (const std::string& note : plan.notes) std::printf("  note: %s\n", note.c_str());
+    printChecks(plan);
+    if (!plan.safe()) {
+        std::fprintf(stderr, "unsafe plan refused: %s\n", plan.refusal().c_str());
+        return 3;
+    }
+    return 0;
+}
+
+struct TeachArgs {
+    std::string project, out, mode = "paper", method = "best", db;
+};
+
+int runTeach(const TeachArgs& a) {
+    const project::Project project = project::Project::load(a.project);
+    const fs::path out = a.out.empty() ? fs::path("out") / "teach" / project.name : fs::path(a.out);
+    pipeline::TeachOptions options;
+    options.mode = grasping::parseMode(a.mode);
+    options.method = a.method;
+    options.database = a.db;
+    const pipeline::TeachReport report =
+        pipeline::teachProject(project, out, options, [](int done, int total, const std::string& what) {
+            std::fprintf(stderr, "\rteach: %d/%d %-40s", done, total, what.c_str());
+        });
+    std::fprintf(stderr, "\n");
+    pipeline::writeTeachReport(report, out);
+    for (const pipeline::TeachCase& c : report.cases)
+        std::printf("  %-12s %s\n", c.demonstration.c_str(),
+                    c.stopped_at.empty() ? ("held in " + c.scene + ": " + c.sim_summary).c_str()
+                                         : (c.stopped_at + ": " + c.reason).c_str());
+    std::printf("%s: %d of %zu demonstrations taught and held in simulation, %.1f s -> %s\n", project.name.c_str(),
+                report.succeeded(), report.cases.size(), report.seconds, (out / "report.html").string().c_str());
+    return 0;
+}
+
 }  // namespace
 
 CommandFamily addGraspCommands(CLI::App& app) {
@@ -65,7 +143,30 @@ CommandFamily addGraspCommands(CLI::App& app) {
     map->add_option("--out", m->out, "output file (default: grasp.json beside OBS)");
     map->add_option("--type", m->type, "human pre-grasp type 1..9 instead of the recognised one")
         ->check(CLI::Range(1, 9));
-    return {[=] { return map->parsed(); }, [=] { return runMap(*m); }};
+
+    auto p = std::make_shared<PlanArgs>();
+    auto* plan = app.add_subcommand(
+        "plan", "HIRO inverse kinematics, trajectory and safety checks for grasp.json; writes plan.json (exit 3: no arm "
+                "reaches, the scene lacks the object, or a check failed: the plan is written with the reason)");
+    plan->add_option("GRASP", p->input, "grasp.json from map")->required();
+    plan->add_option("--scene", p->scene, "a recording of the object at another pose: the grasp is carried there");
+    plan->add_option("--arm", p->arm, "auto (the arm that reaches with the larger margin), left or right")
+        ->check(CLI::IsMember({"auto", "left", "right"}));
+    plan->add_option("--joint5-offset", p->joint5_offset_x_m,
+                     "x of LARM/RARM_JOINT5 in the JOINT4 link, m (hiro.md 1.1: -0.040, or -0.047 on some robots)");
+    plan->add_option("--out", p->out, "output file (default: plan.json beside GRASP)");
+
+    auto t = std::make_shared<TeachArgs>();
+    auto* teach = app.add_subcommand(
+        "teach", "every demonstration of a project through observe, recognise, map, plan (at another pose of the "
+                 "object where the project has one) and dispatch sim; writes report.html with pictures of each stage");
+    teach->add_option("PROJECT", t->project, "project folder")->required();
+    teach->add_option("--out", t->out, "output folder (default out/teach/NAME)");
+    teach->add_option("--mode", t->mode, "mapping: paper or oriented")->check(CLI::IsMember({"paper", "oriented"}));
+    teach->add_option("--method", t->method, "recogniser: paper or best")->check(CLI::IsMember({"paper", "best"}));
+    teach->add_option("--db", t->db, "hand-pose database (default: the project's)");
+    return {[=] { return map->parsed() || plan->parsed() || teach->parsed(); },
+            [=] { return map->parsed() ? runMap(*m) : plan->parsed() ? runPlan(*p) : runTeach(*t); }};
 }
 
 }  // namespace grasp::cli

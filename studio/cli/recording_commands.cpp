@@ -4,6 +4,8 @@
 
 #include "cli/commands.h"
 #include "core/json_fields.h"
+#include "db/database.h"
+#include "pipeline/seed_database.h"
 #include "project/project.h"
 #include "render/gl_context.h"
 #include "synth/demonstration.h"
@@ -51,6 +53,23 @@ int runPrepare(const fs::path& project_dir, bool force) {
         ++made;
     }
     std::printf("%s: %d recording(s) generated, %zu listed\n", project.name.c_str(), made, project.recordings.size());
+
+    // The hand-pose database teach recognises with: seeded from the virtual Kinect when absent. It is
+    // built under a temporary name and renamed, so an interrupted seed leaves no half database.
+    if (!project.database.empty() && !fs::exists(project.database)) {
+        const fs::path tmp = project.database.parent_path() / ("." + project.database.filename().string() + ".seeding");
+        fs::remove(tmp);
+        if (!context) context = render::createGlContext("egl");
+        {
+            db::Database database = db::Database::create(tmp);
+            pipeline::SeedOptions options;
+            const pipeline::SeedReport r = pipeline::seedDatabase(database, options, progressLine("seeding the hand-pose database"));
+            std::printf("%s: seeded %s with %d hand images (%d per type)\n", project.name.c_str(),
+                        project.database.string().c_str(), r.added, options.per_type);
+        }
+        for (const char* suffix : {"-wal", "-shm"}) fs::remove(tmp.string() + suffix);
+        fs::rename(tmp, project.database);
+    }
     return 0;
 }
 
@@ -72,7 +91,7 @@ CommandFamily addRecordingCommands(CLI::App& app) {
     auto o = std::make_shared<Options>();
     auto* validate = app.add_subcommand("validate", "check a recording folder frame by frame; exit 1 with the first fault");
     validate->add_option("REC", o->recording, "recording folder")->required();
-    auto* prepare = app.add_subcommand("prepare", "generate the project's generated recordings that are missing");
+    auto* prepare = app.add_subcommand("prepare", "generate the project's generated recordings that are missing, and seed its hand-pose database when absent");
     prepare->add_option("PROJECT", o->project, "project folder")->required();
     prepare->add_flag("--force", o->force, "regenerate even those that exist");
     return {[=] { return validate->parsed() || prepare->parsed(); },

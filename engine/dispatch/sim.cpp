@@ -1,0 +1,183 @@
+#include "dispatch/sim.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <random>
+
+#include "core/errors.h"
+#include "geometry/triangle_mesh.h"
+#include "robot/gripper.h"
+
+namespace grasp::dispatch {
+namespace {
+
+std::string fmt(const char* f, double a, double b = 0.0, double c = 0.0) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, f, a, b, c);
+    return buf;
+}
+
+double distanceToSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    const Eigen::Vector3d ab = b - a;
+    const double len2 = ab.squaredNorm();
+    const double s = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    return (a + s * ab - p).norm();
+}
+
+/// One finger in L for a width: pivot -> knuckle -> tip, its axis one radius outside the pad face.
+struct Finger {
+    Eigen::Vector3d pivot, knuckle, tip;
+};
+std::array<Finger, 2> fingersL(double width_m, double radius_m) {
+    const double theta = robot::fingerAngleForWidth(std::clamp(width_m, 0.0, robot::kGripperMaxWidthM)).value_or(0.0);
+    const double x_pivot = -0.0299, x_knuckle = x_pivot - robot::kProximalM * std::cos(theta);
+    const double y_pivot = robot::kDistalM - robot::kSafetyM, y_pad = 0.5 * width_m + radius_m;
+    std::array<Finger, 2> f;
+    for (int i = 0; i < 2; ++i) {
+        const double s = i == 0 ? -1.0 : 1.0;  // finger 0 on -y (takes C1), finger 1 on +y (C2)
+        f[i] = {{x_pivot, s * std::max(y_pivot, radius_m), 0.0},
+                {x_knuckle, s * y_pad, 0.0},
+                {x_knuckle - robot::kDistalM, s * y_pad, 0.0}};
+    }
+    return f;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> objectSurfaceSamples(const std::string& object, double spacing_m) {
+    const auto path = robot::robotAssetsDir().parent_path() / "objects" / (object + ".ply");
+    const geometry::TriangleMesh mesh = geometry::loadMesh(path);
+    std::vector<double> area(mesh.triangles.size());
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    std::vector<Eigen::Vector3d> out;
+    for (const auto& t : mesh.triangles) {
+        const Eigen::Vector3d a = mesh.vertices[t[0]].cast<double>(), b = mesh.vertices[t[1]].cast<double>(),
+                              c = mesh.vertices[t[2]].cast<double>();
+        const double A = 0.5 * (b - a).cross(c - a).norm();
+        // Expected count area / spacing^2; the fractional part drawn, so small triangles still count.
+        const double n_exact = A / (spacing_m * spacing_m);
+        int n = static_cast<int>(n_exact);
+        if (u01(rng) < n_exact - n) ++n;
+        for (int i = 0; i < n; ++i) {
+            double r1 = u01(rng), r2 = u01(rng);
+            if (r1 + r2 > 1.0) r1 = 1.0 - r1, r2 = 1.0 - r2;
+            out.push_back(a + r1 * (b - a) + r2 * (c - a));
+        }
+    }
+    if (out.empty()) throw InputError(path.string() + ": the mesh has no surface to sample");
+    return out;
+}
+
+SimResult simulatePlan(const robot::HiroModel& model, const robot::Plan& plan, const SimOptions& o) {
+    SimResult r;
+    if (plan.waypoints.empty()) throw InputError("the plan has no waypoints");
+    auto fail = [&](const std::string& why) { r.failures.push_back(why); };
+
+    // The gripper closes at the waypoint named "close"; the reach is everything before it.
+    auto close_it = std::find_if(plan.waypoints.begin(), plan.waypoints.end(),
+                                 [](const robot::Waypoint& w) { return w.name == "close"; });
+    if (close_it == plan.waypoints.end()) throw InputError("the plan has no 'close' waypoint");
+    const double t_close_start = (close_it - 1)->time_from_start_s;
+    const Eigen::Isometry3d X_WL_closed = model.forward(plan.arm, close_it->q);
+
+    // 1. The pads end at C1 and C2.
+    const Eigen::Vector3d pad1_W = X_WL_closed * robot::padCentreL(plan.close_width_m, 0);
+    const Eigen::Vector3d pad2_W = X_WL_closed * robot::padCentreL(plan.close_width_m, 1);
+    r.c1_error_m = (pad1_W - plan.goal.c1_W).norm();
+    r.c2_error_m = (pad2_W - plan.goal.c2_W).norm();
+    if (r.c1_error_m > o.contact_tolerance_m || r.c2_error_m > o.contact_tolerance_m)
+        fail(fmt("the pads end %.1f mm and %.1f mm from C1 and C2 (tolerance %.0f mm)", 1000.0 * r.c1_error_m,
+                 1000.0 * r.c2_error_m, 1000.0 * o.contact_tolerance_m));
+
+    r.object_known = !plan.goal.object.empty() && plan.goal.X_WO.has_value();
+    if (!r.object_known) {
+        fail("the plan names no object pose (no marker seen): the object's place between the fingers is unknown");
+    } else {
+        std::vector<Eigen::Vector3d> samples = objectSurfaceSamples(plan.goal.object, o.sample_spacing_m);
+        for (auto& p : samples) p = *plan.goal.X_WO * p;
+
+        // 2. On the way in (open hand), no finger passes through the object.
+        for (double t = 0.0; t < t_close_start + 1e-9 && r.collision_points == 0; t += o.time_step_s) {
+            const Eigen::Isometry3d X_WL = model.forward(plan.arm, robot::jointsAt(plan, t));
+            for (const Finger& f : fingersL(robot::gripperWidthAt(plan, t), o.finger_radius_m)) {
+                const Eigen::Vector3d a = X_WL * f.pivot, b = X_WL * f.knuckle, c = X_WL * f.tip;
+                for (const auto& p : samples)
+                    if (distanceToSegment(p, a, b) < o.finger_radius_m || distanceToSegment(p, b, c) < o.finger_radius_m)
+                        ++r.collision_points;
+            }
+            if (r.collision_points > 0) r.collision_time_s = t;
+        }
+        if (r.collision_points > 0)
+            fail(fmt("a finger passes through the object at t = %.2f s (%.0f surface samples inside it)", r.collision_time_s,
+                     r.collision_points));
+
+        // 3. Closed: the object fills the space between the pads and reaches both faces.
+        const Eigen::Isometry3d X_LW = X_WL_closed.inverse();
+        const double x_pad = robot::padCentreL(plan.close_width_m, 0).x();
+        const double half_open = 0.5 * (close_it - 1)->gripper_width_m, half_closed = 0.5 * plan.close_width_m;
+        double y_min = std::numeric_limits<double>::infinity(), y_max = -y_min;
+        for (const auto& p_W : samples) {
+            const Eigen::Vector3d p = X_LW * p_W;
+            if (std::abs(p.x() - x_pad) > o.pad_half_length_m || std::abs(p.z()) > o.pad_half_width_m) continue;
+            if (std::abs(p.y()) > half_open) continue;
+            ++r.object_points_between;
+            y_min = std::min(y_min, p.y()), y_max = std::max(y_max, p.y());
+        }
+        if (r.object_points_between == 0) {
+            fail("nothing of the object lies between the closed pads");
+        } else {
+            r.gap_c1_m = y_min - (-half_closed);
+            r.gap_c2_m = half_closed - y_max;
+            if (r.gap_c1_m > o.grip_tolerance_m || r.gap_c2_m > o.grip_tolerance_m)
+                fail(fmt("the closed pads miss the object by %.1f mm and %.1f mm (it is not held)", 1000.0 * r.gap_c1_m,
+                         1000.0 * r.gap_c2_m));
+        }
+        // 4. Held, the object rises with the gripper.
+        if (r.failures.empty()) {
+            const Eigen::Vector3d end = model.forward(plan.arm, plan.waypoints.back().q).translation();
+            r.lifted_m = plan.goal.table.normal_W.dot(end - X_WL_closed.translation());
+        }
+    }
+    r.ok = r.failures.empty();
+    r.summary = r.ok ? fmt("grasp held: pads %.1f / %.1f mm from C1 / C2, object lifted %.0f mm", 1000.0 * r.c1_error_m,
+                           1000.0 * r.c2_error_m, 1000.0 * r.lifted_m)
+                     : r.failures.front();
+    return r;
+}
+
+DispatchReport dispatchToSim(const robot::HiroModel& model, const robot::Plan& plan, SimResult* result,
+                             const SimOptions& options) {
+    checkDispatchable(plan);
+    const SimResult r = simulatePlan(model, plan, options);
+    if (result) *result = r;
+    DispatchReport report;
+    report.target = "sim";
+    report.lines.push_back(std::string(r.ok ? "sim: success: " : "sim: FAILED: ") + r.summary);
+    report.lines.push_back(fmt("sim: pads end %.1f mm from C1 and %.1f mm from C2", 1000.0 * r.c1_error_m, 1000.0 * r.c2_error_m));
+    if (r.object_known)
+        report.lines.push_back(fmt("sim: %.0f object surface samples between the pads; gaps to the pad faces %.1f / %.1f mm",
+                                   r.object_points_between, 1000.0 * r.gap_c1_m, 1000.0 * r.gap_c2_m) +
+                               (r.collision_points ? fmt(", a finger passes through it at t = %.2f s", r.collision_time_s) : ""));
+    for (size_t i = 1; i < r.failures.size(); ++i) report.lines.push_back("sim: also: " + r.failures[i]);
+    return report;
+}
+
+nlohmann::json simResultToJson(const SimResult& r) {
+    return {{"ok", r.ok},
+            {"summary", r.summary},
+            {"c1_error_m", r.c1_error_m},
+            {"c2_error_m", r.c2_error_m},
+            {"object_known", r.object_known},
+            {"object_points_between", r.object_points_between},
+            {"gap_c1_m", r.gap_c1_m},
+            {"gap_c2_m", r.gap_c2_m},
+            {"collision_points", r.collision_points},
+            {"collision_time_s", r.collision_time_s},
+            {"lifted_m", r.lifted_m},
+            {"failures", r.failures}};
+}
+
+}  // namespace grasp::dispatch

@@ -1,0 +1,81 @@
+#include "pipeline/plan_in_scene.h"
+
+#include <algorithm>
+
+#include "perception/scene_model.h"
+#include "rgbd/recording.h"
+
+namespace grasp::pipeline {
+
+SceneObservation observeScene(const std::filesystem::path& recording) {
+    const rgbd::RecordingReader reader(recording);
+    const perception::SceneModelOptions options;
+    SceneObservation scene;
+    scene.recording = recording.string();
+    scene.reference_frame = perception::chooseReferenceFrame(reader, options);
+    const perception::SceneModel model = perception::buildSceneModel(reader, scene.reference_frame, options);
+    scene.table.normal_W = model.table_W.normal;
+    scene.table.offset_m = model.table_W.offset;
+    perception::ObjectPoseOptions pose_options;
+    pose_options.first_frame = scene.reference_frame;
+    scene.object = perception::findObjectPose(recording, pose_options, &scene.no_object_reason);
+    return scene;
+}
+
+std::optional<perception::ObjectPose> objectPoseOfDemonstration(const std::filesystem::path& recording,
+                                                               const perception::Observation& o, std::string* why) {
+    perception::ObjectPoseOptions options;
+    options.first_frame = std::max(0, o.reference_frame);
+    const int hand_free_end = o.track.empty() ? options.first_frame + options.max_frames : o.track.front().frame;
+    options.max_frames = std::clamp(hand_free_end - options.first_frame, 1, options.max_frames);
+    return perception::findObjectPose(recording, options, why);
+}
+
+std::optional<robot::GraspGoal> goalInScene(const grasping::GraspMapping& grasp, const SceneObservation* scene,
+                                            std::string* why) {
+    grasping::GraspMapping g = grasp;
+    robot::GraspGoal goal;
+    if (grasp.table_plane_W) {
+        goal.table.normal_W = grasp.table_plane_W->head<3>();
+        goal.table.offset_m = grasp.table_plane_W->w();
+    }
+    if (scene) {
+        if (!grasp.X_WO) {
+            *why = "the grasp has no object pose (no marker was seen in the demonstration): it cannot be carried to " +
+                   scene->recording;
+            return std::nullopt;
+        }
+        if (!scene->object) {
+            *why = scene->recording + ": " + scene->no_object_reason;
+            return std::nullopt;
+        }
+        if (!grasp.object.empty() && scene->object->object != grasp.object) {
+            *why = scene->recording + " shows the " + scene->object->object + ", the grasp was taught on the " +
+                   grasp.object;
+            return std::nullopt;
+        }
+        g = grasping::carryGrasp(grasp, scene->object->X_WO);
+        g.object = scene->object->object;
+        goal.table = scene->table;
+    }
+    goal.X_WA = g.X_WA;
+    goal.X_WT = g.X_WT;
+    goal.width_m = g.width_m;
+    goal.c1_W = g.c1_W;
+    goal.c2_W = g.c2_W;
+    goal.object = g.object;
+    goal.X_WO = g.X_WO;
+    return goal;
+}
+
+nlohmann::json sceneToJson(const SceneObservation& scene) {
+    return {{"recording", scene.recording},
+            {"reference_frame", scene.reference_frame},
+            {"table_plane_W",
+             {{"normal", {scene.table.normal_W.x(), scene.table.normal_W.y(), scene.table.normal_W.z()}},
+              {"offset", scene.table.offset_m}}},
+            {"object_pose", scene.object ? perception::objectPoseToJson(*scene.object) : nlohmann::json()},
+            {"no_object_reason", scene.no_object_reason}};
+}
+
+}  // namespace grasp::pipeline

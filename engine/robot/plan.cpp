@@ -1,0 +1,516 @@
+#include "robot/plan.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+
+#include "core/errors.h"
+#include "core/json_fields.h"
+#include "robot/gripper.h"
+
+namespace grasp::robot {
+namespace {
+
+std::string fmt(const char* f, double a, double b = 0.0, double c = 0.0) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, f, a, b, c);
+    return buf;
+}
+
+/// A key pose of the reach: the gripper frame in W, and the hand's width there.
+struct KeyPose {
+    std::string name;
+    Eigen::Isometry3d X_WG;
+    double width_m;
+    bool straight_from_previous;  ///< the gripper moves along a straight line into this pose
+};
+
+Eigen::Isometry3d translated(const Eigen::Isometry3d& X, const Eigen::Vector3d& d_W) {
+    Eigen::Isometry3d out = X;
+    out.translation() += d_W;
+    return out;
+}
+
+/// The wrist pose that puts the closed pads' centre at X_WG's origin.
+Eigen::Isometry3d wristFor(const Eigen::Isometry3d& X_WG, double closed_width_m) {
+    return X_WG * X_LGForWidth(closed_width_m).inverse();
+}
+
+/// Distance of p from the segment a-b.
+double distanceToSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    const Eigen::Vector3d ab = b - a;
+    const double len2 = ab.squaredNorm();
+    const double s = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    return (a + s * ab - p).norm();
+}
+
+struct ArmPlan {
+    std::vector<Waypoint> waypoints;  // times not yet set
+    std::vector<bool> straight;       // per waypoint: reached along a straight line from the previous one
+    double margin_rad = std::numeric_limits<double>::infinity();
+    double max_position_error_m = 0.0, max_orientation_error_rad = 0.0;
+    std::string reason;
+};
+
+// Inverse kinematics for the key poses, subdividing a straight segment until the joint-space
+// interpolation of each piece stays within `max_line_deviation_m` of the line.
+ArmPlan solveArm(const HiroModel& model, Arm arm, const std::vector<KeyPose>& keys, double close_width,
+                 const PlanOptions& o) {
+    ArmPlan out;
+    const auto& joints = model.armJoints(arm);
+    auto add = [&](const std::string& name, const IkResult& r, double width, bool straight) {
+        out.waypoints.push_back({name, 0.0, r.q, width});
+        out.straight.push_back(straight);
+        out.margin_rad = std::min(out.margin_rad, r.margin_rad);
+        out.max_position_error_m = std::max(out.max_position_error_m, r.position_error_m);
+        out.max_orientation_error_rad = std::max(out.max_orientation_error_rad, r.orientation_error_rad);
+    };
+    const ArmJoints start = initPose(arm);
+    IkResult start_result;
+    start_result.ok = true;
+    start_result.q = start;
+    start_result.margin_rad = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 6; ++k)
+        start_result.margin_rad =
+            std::min({start_result.margin_rad, start[k] - joints[k].lower_rad, joints[k].upper_rad - start[k]});
+    add("start", start_result, keys.front().width_m, false);
+
+    for (const KeyPose& key : keys) {
+        const ArmJoints previous = out.waypoints.back().q;
+        const IkResult r = solveIk(model, arm, wristFor(key.X_WG, close_width), o.ik, previous);
+        if (!r.ok) {
+            out.reason = key.name + " pose: " + r.reason;
+            return out;
+        }
+        if (!key.straight_from_previous) {
+            add(key.name, r, key.width_m, false);
+            continue;
+        }
+        // Straight segment: split in halves (in Cartesian space, each half solved by IK seeded from
+        // its neighbour) while the interpolated joints' gripper strays from the line.
+        const Eigen::Isometry3d X0 = model.forward(arm, previous) * X_LGForWidth(close_width);
+        const Eigen::Vector3d a = X0.translation(), b = key.X_WG.translation();
+        std::function<bool(const ArmJoints&, const ArmJoints&, double, double, int, const std::string&)> refine =
+            [&](const ArmJoints& q0, const ArmJoints& q1, double s0, double s1, int depth, const std::string& label) {
+                double worst = 0.0;
+                for (int i = 1; i < 8; ++i) {
+                    const double u = i / 8.0;
+                    const Eigen::Vector3d p = (model.forward(arm, q0 + u * (q1 - q0)) * X_LGForWidth(close_width)).translation();
+                    worst = std::max(worst, distanceToSegment(p, a, b));
+                }
+                if (worst <= o.max_line_deviation_m || depth >= 5) return true;
+                const double sm = 0.5 * (s0 + s1);
+                Eigen::Isometry3d Xm = key.X_WG;
+                Xm.translation() = a + sm * (b - a);
+                const IkResult mid = solveIk(model, arm, wristFor(Xm, close_width), o.ik, q0);
+                if (!mid.ok) {
+                    out.reason = label + " (on the straight line): " + mid.reason;
+                    return false;
+                }
+                if (!refine(q0, mid.q, s0, sm, depth + 1, label)) return false;
+                add(label + fmt(" %.0f%%", 100.0 * sm), mid, key.width_m, true);
+                return refine(mid.q, q1, sm, s1, depth + 1, label);
+            };
+        if (!refine(previous, r.q, 0.0, 1.0, 0, key.name)) return out;
+        add(key.name, r, key.width_m, true);
+    }
+    return out;
+}
+
+// Segment durations from the speed limits, then the checks.
+void timeWaypoints(Plan& plan, const std::array<JointInfo, 6>& joints, const PlanOptions& o) {
+    double t = 0.0;
+    for (size_t i = 1; i < plan.waypoints.size(); ++i) {
+        const Waypoint& a = plan.waypoints[i - 1];
+        Waypoint& b = plan.waypoints[i];
+        double dt = 0.0;
+        for (int k = 0; k < 6; ++k)
+            dt = std::max(dt, std::abs(b.q[k] - a.q[k]) / (o.speed_fraction * joints[k].velocity_rad_s));
+        const bool hand_moves = std::abs(b.gripper_width_m - a.gripper_width_m) > 1e-6;
+        // Pieces of a subdivided straight segment ("target 50%") need no floor of their own.
+        const bool piece = a.name.find('%') != std::string::npos || b.name.find('%') != std::string::npos;
+        dt = std::max(dt, hand_moves ? o.hand_close_s : (piece ? 0.1 : o.min_segment_s));
+        t += dt;
+        b.time_from_start_s = t;
+    }
+}
+
+void addCheck(Plan& plan, std::string name, bool ok, double value, double limit, std::string unit, std::string detail) {
+    plan.checks.push_back({std::move(name), ok, value, limit, std::move(unit), std::move(detail)});
+}
+
+void runChecks(Plan& plan, const HiroModel& model, const ArmPlan& solved, const PlanOptions& o) {
+    const auto& joints = model.armJoints(plan.arm);
+    // Joint limits over every waypoint (the interpolation between them stays inside: the limits are a box).
+    double margin = std::numeric_limits<double>::infinity();
+    std::string where;
+    for (const Waypoint& w : plan.waypoints)
+        for (int k = 0; k < 6; ++k) {
+            const double m = std::min(w.q[k] - joints[k].lower_rad, joints[k].upper_rad - w.q[k]);
+            if (m < margin) margin = m, where = joints[k].name + " at " + w.name;
+        }
+    addCheck(plan, "joint_limits", margin >= 0.0, margin, 0.0, "rad margin", where);
+
+    double speed = 0.0;
+    where.clear();
+    for (size_t i = 1; i < plan.waypoints.size(); ++i) {
+        const Waypoint &a = plan.waypoints[i - 1], &b = plan.waypoints[i];
+        const double dt = b.time_from_start_s - a.time_from_start_s;
+        for (int k = 0; k < 6; ++k) {
+            const double f = std::abs(b.q[k] - a.q[k]) / dt / joints[k].velocity_rad_s;
+            if (f > speed) speed = f, where = joints[k].name + " from " + a.name + " to " + b.name;
+        }
+    }
+    addCheck(plan, "speed_limits", speed <= 1.0, speed, 1.0, "of the joint's speed limit", where);
+
+    addCheck(plan, "ik_accuracy", solved.max_position_error_m <= 10.0 * o.ik.position_tolerance_m,
+             solved.max_position_error_m, 10.0 * o.ik.position_tolerance_m, "m",
+             fmt("orientation error %.2g rad", solved.max_orientation_error_rad));
+
+    // Clearance above the table, sampled along the whole trajectory as the controller interpolates it.
+    double finger_min = std::numeric_limits<double>::infinity(), link_min = finger_min;
+    std::string finger_where, link_where;
+    const double T = plan.duration_s();
+    const int samples = std::max(50, static_cast<int>(T / 0.02));
+    for (int s = 0; s <= samples; ++s) {
+        const double t = T * s / samples;
+        const auto frames = model.linkPoses(plan.arm, jointsAt(plan, t));
+        const Eigen::Isometry3d& X_WL = frames[5];
+        for (const Eigen::Vector3d& p_L : fingerTipPointsL(gripperWidthAt(plan, t))) {
+            const double h = plan.goal.table.heightOf(X_WL * p_L);
+            if (h < finger_min) finger_min = h, finger_where = fmt("t = %.2f s", t);
+        }
+        for (int k = 0; k + 1 < 6; ++k)
+            for (int i = 0; i <= 4; ++i) {
+                const Eigen::Vector3d p = frames[k].translation() + (i / 4.0) * (frames[k + 1].translation() - frames[k].translation());
+                const double h = plan.goal.table.heightOf(p);
+                if (h < link_min) link_min = h, link_where = model.armJoints(plan.arm)[k + 1].name + fmt(" link at t = %.2f s", t);
+            }
+    }
+    addCheck(plan, "finger_table_clearance", finger_min >= o.finger_clearance_m, finger_min, o.finger_clearance_m, "m",
+             finger_where);
+    addCheck(plan, "link_table_clearance", link_min >= o.link_clearance_m, link_min, o.link_clearance_m, "m", link_where);
+
+    // The straight segments: how far the gripper strays from its line between waypoints.
+    double stray = 0.0;
+    where.clear();
+    for (size_t i = 1; i < plan.waypoints.size(); ++i) {
+        if (!solved.straight[i]) continue;
+        const Waypoint &a = plan.waypoints[i - 1], &b = plan.waypoints[i];
+        const Eigen::Vector3d pa = (model.forward(plan.arm, a.q) * X_LGForWidth(plan.close_width_m)).translation();
+        const Eigen::Vector3d pb = (model.forward(plan.arm, b.q) * X_LGForWidth(plan.close_width_m)).translation();
+        for (int j = 1; j < 10; ++j) {
+            const Eigen::Vector3d p = (model.forward(plan.arm, a.q + (j / 10.0) * (b.q - a.q)) * X_LGForWidth(plan.close_width_m)).translation();
+            const double d = distanceToSegment(p, pa, pb);
+            if (d > stray) stray = d, where = a.name + " to " + b.name;
+        }
+    }
+    addCheck(plan, "straight_line_deviation", stray <= 2.0 * o.max_line_deviation_m, stray, 2.0 * o.max_line_deviation_m,
+             "m", where);
+}
+
+}  // namespace
+
+bool Plan::safe() const {
+    return std::all_of(checks.begin(), checks.end(), [](const PlanCheck& c) { return c.ok; });
+}
+
+std::string Plan::refusal() const {
+    for (const PlanCheck& c : checks)
+        if (!c.ok)
+            return c.name + " failed: " + fmt("%.4g", c.value) + " " + c.unit + " against " + fmt("%.4g", c.limit) +
+                   (c.detail.empty() ? "" : " (" + c.detail + ")");
+    return "";
+}
+
+namespace {
+PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const PlanOptions& o) {
+    if (!(goal.width_m >= 0.0 && goal.width_m <= kGripperMaxWidthM))
+        throw InputError(fmt("grasp width %.1f mm: the gripper opens 0 to %.1f mm", 1000.0 * goal.width_m,
+                             1000.0 * kGripperMaxWidthM));
+    const double close = std::clamp(goal.width_m - o.squeeze_m, 0.0, kGripperMaxWidthM);
+    std::vector<std::string> notes;
+    const Eigen::Vector3d n = goal.table.normal_W;
+    Eigen::Isometry3d X_WT = goal.X_WT;
+
+    // The closed fingertips must clear the table; along a downward approach the target can move
+    // back (a shallower grasp) instead.
+    const Eigen::Vector3d x_G = goal.X_WT.linear().col(0);
+    double lowest = std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector3d& p_L : fingerTipPointsL(close))
+        lowest = std::min(lowest, goal.table.heightOf(wristFor(goal.X_WT, close) * p_L));
+    double raised = 0.0;
+    if (lowest < o.finger_clearance_m && x_G.dot(n) < -0.5) {
+        raised = (o.finger_clearance_m + 1e-4 - lowest) / -x_G.dot(n);
+        X_WT.translation() -= raised * x_G;
+        notes.push_back(fmt("target moved back %.1f mm along the approach so the closed fingertips stay %.0f mm above the table",
+                            1000.0 * raised, 1000.0 * o.finger_clearance_m));
+    }
+
+    // Open wide for the reach, but where the hand closes across the table's normal the lower finger
+    // must stay above the table: open no wider than the target's height allows.
+    double open = std::min(kGripperMaxWidthM, std::max(o.open_width_m, goal.width_m + 0.02));
+    const double tilt = std::abs(X_WT.linear().col(1).dot(n));
+    if (tilt > 0.1) {
+        const double height = goal.table.heightOf(X_WT.translation());
+        const double fit = 2.0 * (height - o.finger_clearance_m - o.finger_half_thickness_m) / tilt;
+        if (fit < open) {
+            open = std::max(fit, goal.width_m + 2.0 * o.min_open_gap_m);
+            notes.push_back(fmt("the hand opens only to %.1f mm: it closes across the table %.1f mm below the target",
+                                1000.0 * open, 1000.0 * height));
+        }
+    }
+    open = std::min(open, kGripperMaxWidthM);
+    const Eigen::Vector3d up = o.lift_m * n;
+    auto keysFor = [&](double back_m) {
+        const Eigen::Vector3d back = -back_m * goal.X_WA.linear().col(0);
+        return std::vector<KeyPose>{
+            {"pre_approach", translated(goal.X_WA, back), open, false},
+            {"approach", goal.X_WA, open, true},
+            {"target", X_WT, open, true},
+            {"close", X_WT, close, false},
+            {"lift", translated(X_WT, up), close, true},
+        };
+    };
+
+    std::vector<Arm> arms;
+    if (o.arm != ArmChoice::Right) arms.push_back(Arm::Left);
+    if (o.arm != ArmChoice::Left) arms.push_back(Arm::Right);
+    PlanResult result;
+    std::optional<Plan> best;
+    double best_margin = -std::numeric_limits<double>::infinity();
+    for (Arm arm : arms) {
+        // Shorter pre-approach distances where the arm cannot reach the full one.
+        ArmPlan solved;
+        double back = o.pre_approach_m;
+        for (;; back = std::max(o.min_pre_approach_m, back - 0.02)) {
+            solved = solveArm(model, arm, keysFor(back), close, o);
+            if (solved.reason.empty() || back <= o.min_pre_approach_m) break;
+        }
+        ArmAttempt attempt{arm, solved.reason.empty(), solved.reason.empty() ? solved.margin_rad : 0.0, solved.reason};
+        result.attempts.push_back(attempt);
+        if (!attempt.reached) continue;
+        Plan plan;
+        plan.arm = arm;
+        plan.goal = goal;
+        for (const auto& j : model.armJoints(arm)) plan.joint_names.push_back(j.name);
+        plan.waypoints = solved.waypoints;
+        plan.close_width_m = close;
+        plan.hand_angles_rad = *handAnglesForWidth(close);
+        plan.joint5_offset_x_m = model.options().joint5_offset_x_m;
+        plan.open_width_m = open;
+        plan.pre_approach_m = back;
+        plan.target_raised_m = raised;
+        plan.notes = notes;
+        if (back < o.pre_approach_m - 1e-9)
+            plan.notes.push_back(fmt("pre-approach %.0f mm back instead of %.0f mm: ", 1000.0 * back,
+                                     1000.0 * o.pre_approach_m) +
+                                 "the " + armName(arm) + " arm does not reach further back");
+        timeWaypoints(plan, model.armJoints(arm), o);
+        runChecks(plan, model, solved, o);
+        // Auto: a safe plan beats an unsafe one; then the larger joint-limit margin.
+        const double score = (plan.safe() ? 100.0 : 0.0) + solved.margin_rad;
+        if (!best || score > best_margin) best_margin = score, best = std::move(plan);
+    }
+    if (!best) {
+        for (const ArmAttempt& a : result.attempts)
+            result.reason += (result.reason.empty() ? "" : "; ") + a.reason;
+        return result;
+    }
+    best->attempts = result.attempts;
+    result.plan = std::move(best);
+    return result;
+}
+
+// The goal turned by `deg` about the horizontal axis across its approach, through the target.
+GraspGoal tilted(const GraspGoal& goal, double deg) {
+    const Eigen::Vector3d x = goal.X_WT.linear().col(0);
+    Eigen::Vector3d axis = x.cross(goal.table.normal_W);
+    if (axis.norm() < 0.3) axis = goal.X_WT.linear().col(1);  // a vertical approach tilts about the closing axis
+    const Eigen::Vector3d pivot = goal.X_WT.translation();
+    Eigen::Isometry3d R = Eigen::Isometry3d::Identity();
+    R.linear() = Eigen::AngleAxisd(deg * M_PI / 180.0, axis.normalized()).toRotationMatrix();
+    R.translation() = pivot - R.linear() * pivot;
+    GraspGoal out = goal;
+    out.X_WA = R * goal.X_WA;
+    out.X_WT = R * goal.X_WT;
+    out.c1_W = R * goal.c1_W;
+    out.c2_W = R * goal.c2_W;
+    return out;
+}
+}  // namespace
+
+PlanResult planGrasp(const HiroModel& model, const GraspGoal& goal, const PlanOptions& o) {
+    PlanResult first = planAsGiven(model, goal, o);
+    if ((first.plan && first.plan->safe()) || o.tilt_step_deg <= 0.0) return first;
+    // Tilt the approach: downward (negative about x cross n) first, then upward, growing.
+    for (double step = o.tilt_step_deg; step <= o.max_tilt_deg + 1e-9; step += o.tilt_step_deg)
+        for (double deg : {-step, step}) {
+            PlanResult r = planAsGiven(model, tilted(goal, deg), o);
+            if (!r.plan || !r.plan->safe()) continue;
+            r.plan->tilt_deg = deg;
+            r.plan->notes.push_back(fmt("approach tilted %.0f deg ", std::abs(deg)) +
+                                    (deg < 0 ? "downward" : "upward") + " about the target: as mapped, the grasp " +
+                                    (first.plan ? "is unsafe (" + first.plan->refusal() + ")" : "is out of reach (" + first.reason + ")"));
+            return r;
+        }
+    return first;
+}
+
+namespace {
+// The segment containing t and the fraction along it.
+std::pair<size_t, double> segmentAt(const Plan& plan, double t) {
+    const auto& w = plan.waypoints;
+    if (w.empty()) return {0, 0.0};
+    if (t <= w.front().time_from_start_s) return {0, 0.0};
+    for (size_t i = 1; i < w.size(); ++i)
+        if (t <= w[i].time_from_start_s) {
+            const double dt = w[i].time_from_start_s - w[i - 1].time_from_start_s;
+            return {i - 1, dt > 0.0 ? (t - w[i - 1].time_from_start_s) / dt : 1.0};
+        }
+    return {w.size() - 1, 0.0};
+}
+}  // namespace
+
+ArmJoints jointsAt(const Plan& plan, double t) {
+    if (plan.waypoints.empty()) return ArmJoints::Zero();
+    const auto [i, u] = segmentAt(plan, t);
+    if (i + 1 >= plan.waypoints.size()) return plan.waypoints.back().q;
+    return plan.waypoints[i].q + u * (plan.waypoints[i + 1].q - plan.waypoints[i].q);
+}
+
+double gripperWidthAt(const Plan& plan, double t) {
+    if (plan.waypoints.empty()) return 0.0;
+    const auto [i, u] = segmentAt(plan, t);
+    if (i + 1 >= plan.waypoints.size()) return plan.waypoints.back().gripper_width_m;
+    const double a = plan.waypoints[i].gripper_width_m, b = plan.waypoints[i + 1].gripper_width_m;
+    return a + u * (b - a);
+}
+
+nlohmann::json planToJson(const Plan& plan) {
+    auto vec = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
+    nlohmann::json waypoints = nlohmann::json::array(), checks = nlohmann::json::array(),
+                   attempts = nlohmann::json::array();
+    for (const Waypoint& w : plan.waypoints)
+        waypoints.push_back({{"name", w.name},
+                             {"time_from_start_s", w.time_from_start_s},
+                             {"positions_rad", std::vector<double>(w.q.data(), w.q.data() + 6)},
+                             {"gripper_width_m", w.gripper_width_m}});
+    for (const PlanCheck& c : plan.checks)
+        checks.push_back({{"name", c.name}, {"ok", c.ok}, {"value", c.value}, {"limit", c.limit}, {"unit", c.unit},
+                          {"detail", c.detail}});
+    for (const ArmAttempt& a : plan.attempts)
+        attempts.push_back({{"arm", armName(a.arm)}, {"reached", a.reached}, {"margin_rad", a.margin_rad},
+                            {"reason", a.reason}});
+    return {
+        {"format", "grasp-studio-plan"},
+        {"version", 1},
+        {"arm", armName(plan.arm)},
+        {"safe", plan.safe()},
+        {"refusal", plan.refusal()},
+        {"approach_frame_W", poseToJson(plan.goal.X_WA)},
+        {"target_frame_W", poseToJson(plan.goal.X_WT)},
+        {"contact_points_W", {vec(plan.goal.c1_W), vec(plan.goal.c2_W)}},
+        {"width_m", plan.goal.width_m},
+        {"table_plane_W", {{"normal", vec(plan.goal.table.normal_W)}, {"offset", plan.goal.table.offset_m}}},
+        {"object", plan.goal.object.empty() ? nlohmann::json() : nlohmann::json(plan.goal.object)},
+        {"X_WO", plan.goal.X_WO ? poseToJson(*plan.goal.X_WO) : nlohmann::json()},
+        {"joint5_offset_x_m", plan.joint5_offset_x_m},
+        {"joint_names", plan.joint_names},
+        {"duration_s", plan.duration_s()},
+        {"waypoints", waypoints},
+        {"gripper",
+         {{"width_m", plan.close_width_m},
+          {"joint_names", {armPrefix(plan.arm).substr(0, 1) + "HAND_JOINT0", armPrefix(plan.arm).substr(0, 1) + "HAND_JOINT1",
+                           armPrefix(plan.arm).substr(0, 1) + "HAND_JOINT2", armPrefix(plan.arm).substr(0, 1) + "HAND_JOINT3"}},
+          {"joint_angles_rad", plan.hand_angles_rad}}},
+        {"checks", checks},
+        {"arms_tried", attempts},
+        {"open_width_m", plan.open_width_m},
+        {"pre_approach_m", plan.pre_approach_m},
+        {"target_raised_m", plan.target_raised_m},
+        {"tilt_deg", plan.tilt_deg},
+        {"notes", plan.notes},
+    };
+}
+
+Plan planFromJson(const nlohmann::json& doc, const std::string& file) {
+    const JsonReader r(doc, file);
+    r.expectFormat("grasp-studio-plan", 1);
+    Plan plan;
+    const std::string arm = r.string("arm");
+    if (arm != "left" && arm != "right") r.fail("arm", "is '" + arm + "', not left or right");
+    plan.arm = arm == "left" ? Arm::Left : Arm::Right;
+    plan.goal.X_WA = r.pose("approach_frame_W");
+    plan.goal.X_WT = r.pose("target_frame_W");
+    plan.goal.width_m = r.number("width_m");
+    if (r.has("contact_points_W")) {
+        const auto& c = r.field("contact_points_W");
+        if (!c.is_array() || c.size() != 2) r.fail("contact_points_W", "is not two points");
+        for (int i = 0; i < 2; ++i) {
+            const nlohmann::json holder = {{"p", c[i]}};
+            (i == 0 ? plan.goal.c1_W : plan.goal.c2_W) =
+                JsonReader(holder, file, "contact_points_W[" + std::to_string(i) + "]").vector3("p");
+        }
+    }
+    if (r.has("table_plane_W")) {
+        const JsonReader t = r.child("table_plane_W");
+        plan.goal.table.normal_W = t.vector3("normal").normalized();
+        plan.goal.table.offset_m = t.number("offset");
+    }
+    if (r.has("object") && !r.field("object").is_null()) plan.goal.object = r.string("object");
+    if (r.has("X_WO") && !r.field("X_WO").is_null()) plan.goal.X_WO = r.pose("X_WO");
+    if (r.has("joint5_offset_x_m")) plan.joint5_offset_x_m = r.number("joint5_offset_x_m");
+    const auto& names = r.field("joint_names");
+    if (!names.is_array() || names.size() != 6) r.fail("joint_names", "is not the six joints of an arm");
+    for (const auto& n : names) {
+        if (!n.is_string()) r.fail("joint_names", "holds a non-string");
+        plan.joint_names.push_back(n.get<std::string>());
+    }
+    const auto& wps = r.field("waypoints");
+    if (!wps.is_array() || wps.size() < 2) r.fail("waypoints", "needs at least two waypoints");
+    double previous_t = -1.0;
+    for (size_t i = 0; i < wps.size(); ++i) {
+        const JsonReader w(wps[i], file, "waypoints[" + std::to_string(i) + "]");
+        Waypoint wp;
+        wp.name = w.string("name");
+        wp.time_from_start_s = w.number("time_from_start_s");
+        if (!(wp.time_from_start_s > previous_t)) w.fail("time_from_start_s", "does not increase");
+        previous_t = wp.time_from_start_s;
+        const auto& q = w.field("positions_rad");
+        if (!q.is_array() || q.size() != 6) w.fail("positions_rad", "is not six joint angles");
+        for (int k = 0; k < 6; ++k) {
+            if (!q[k].is_number() || !std::isfinite(q[k].get<double>())) w.fail("positions_rad", "holds a non-number");
+            wp.q[k] = q[k].get<double>();
+        }
+        wp.gripper_width_m = w.has("gripper_width_m") ? w.number("gripper_width_m") : 0.0;
+        plan.waypoints.push_back(wp);
+    }
+    const JsonReader g = r.child("gripper");
+    plan.close_width_m = g.number("width_m");
+    const auto& angles = g.field("joint_angles_rad");
+    if (!angles.is_array() || angles.size() != 4) g.fail("joint_angles_rad", "is not four angles");
+    for (int k = 0; k < 4; ++k) plan.hand_angles_rad[k] = angles[k].get<double>();
+    if (r.has("checks"))
+        for (size_t i = 0; i < r.field("checks").size(); ++i) {
+            const JsonReader c(r.field("checks")[i], file, "checks[" + std::to_string(i) + "]");
+            plan.checks.push_back({c.string("name"), c.field("ok").get<bool>(), c.number("value"), c.number("limit"),
+                                   c.string("unit"), c.has("detail") ? c.string("detail") : ""});
+        }
+    if (r.has("open_width_m")) plan.open_width_m = r.number("open_width_m");
+    if (r.has("pre_approach_m")) plan.pre_approach_m = r.number("pre_approach_m");
+    if (r.has("target_raised_m")) plan.target_raised_m = r.number("target_raised_m");
+    if (r.has("tilt_deg")) plan.tilt_deg = r.number("tilt_deg");
+    if (r.has("notes"))
+        for (const auto& note : r.field("notes"))
+            if (note.is_string()) plan.notes.push_back(note.get<std::string>());
+    if (r.has("arms_tried"))
+        for (const auto& a : r.field("arms_tried"))
+            plan.attempts.push_back({a.value("arm", "left") == "left" ? Arm::Left : Arm::Right, a.value("reached", false),
+                                     a.value("margin_rad", 0.0), a.value("reason", "")});
+    return plan;
+}
+
+}  // namespace grasp::robot
