@@ -19,6 +19,7 @@ PACKAGES=(
   nlohmann-json3-dev libcli11-dev
   libpcl-dev libnanoflann-dev
   liburdfdom-dev liborocos-kdl-dev
+  ros-core libroscpp-dev libtrajectory-msgs-dev python3
 )
 
 missing=()
@@ -44,8 +45,9 @@ case "${1:-build}" in
   build) ;;
   demo)
     build/grasp-studio prepare projects/demo
+    build/grasp-studio teach projects/demo --out out/demo/teach
     build/grasp-studio headless --script projects/demo/screenshots.json --out out/demo
-    echo "setup: the demo's screenshots are in out/demo/"
+    echo "setup: the teach report is out/demo/teach/report.html; the studio's screenshots are in out/demo/"
     ;;
   test)
     ctest --test-dir build --output-on-failure -j"$(nproc)"

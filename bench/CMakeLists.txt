@@ -7,6 +7,9 @@ target_link_libraries(grasp-bench PRIVATE grasp_perception pcl_common pcl_filter
                                           pcl_octree pcl_kdtree pcl_search)
 target_include_directories(grasp-bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 set_source_files_properties(bench_perception.cpp PROPERTIES COMPILE_DEFINITIONS GRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# bench_object_pose.cpp: one frame's marker detection and object pose on the demo's mug_moved.
+target_sources(grasp-bench PRIVATE bench_object_pose.cpp)
+set_source_files_properties(bench_object_pose.cpp PROPERTIES COMPILE_DEFINITIONS GRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # bench_db.cpp draws its vectors from the real silhouettes when they are there.
 set_source_files_properties(bench_db.cpp PROPERTIES COMPILE_DEFINITIONS
   GRASP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

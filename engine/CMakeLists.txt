@@ -74,19 +74,25 @@ add_library(grasp_perception STATIC
   perception/scene_model.cpp
   perception/observer.cpp
   perception/pcd_io.cpp
+  perception/object_pose.cpp
 )
 add_library(grasp::perception ALIAS grasp_perception)
 target_link_libraries(grasp_perception PUBLIC grasp_engine PRIVATE pcl_io pcl_common)
 target_include_directories(grasp_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+# object_pose.cpp: the ArUco marker of each object (assets/objects) in the colour image.
+target_link_libraries(grasp_perception PRIVATE opencv_aruco opencv_calib3d)
+target_compile_definitions(grasp_perception PRIVATE GRASP_SOURCE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 grasp_set_warnings(grasp_perception)
 
 # Pipelines that compose the modules above (seeding the database from the virtual Kinect, ...).
 add_library(grasp_pipeline STATIC
   pipeline/seed_database.cpp
   pipeline/recognise_pre_grasp.cpp
+  pipeline/plan_in_scene.cpp
+  pipeline/teach.cpp
 )
 add_library(grasp::pipeline ALIAS grasp_pipeline)
-target_link_libraries(grasp_pipeline PUBLIC grasp_engine grasp_synth grasp_perception grasp_db)
+target_link_libraries(grasp_pipeline PUBLIC grasp_engine grasp_synth grasp_perception grasp_db grasp_robot grasp_dispatch)
 grasp_set_warnings(grasp_pipeline)
 
 # HIRO (engine/robot): our URDF through urdfdom into KDL chains, FK, IK with reasons, the gripper.
@@ -94,9 +100,25 @@ add_library(grasp_robot STATIC
   robot/hiro_model.cpp
   robot/gripper.cpp
   robot/ik.cpp
+  robot/plan.cpp
 )
 add_library(grasp::robot ALIAS grasp_robot)
 target_link_libraries(grasp_robot PUBLIC grasp_engine PRIVATE urdfdom::urdfdom_model ${orocos_kdl_LIBRARIES})
 target_include_directories(grasp_robot SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
 target_compile_definitions(grasp_robot PRIVATE GRASP_SOURCE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 grasp_set_warnings(grasp_robot)
+
+# Dispatch (engine/dispatch): a checked plan to HIRO as files (trajectory.json and a hironx_client
+# script) or as a trajectory_msgs/JointTrajectory on hironx_ros_bridge's controller. roscpp (Debian's
+# libroscpp-dev has pkg-config files, no CMake config) only inside ros_dispatch.cpp.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ROSCPP REQUIRED IMPORTED_TARGET GLOBAL roscpp trajectory_msgs)
+add_library(grasp_dispatch STATIC
+  dispatch/dispatch.cpp
+  dispatch/file_dispatch.cpp
+  dispatch/ros_dispatch.cpp
+  dispatch/sim.cpp
+)
+add_library(grasp::dispatch ALIAS grasp_dispatch)
+target_link_libraries(grasp_dispatch PUBLIC grasp_robot PRIVATE PkgConfig::ROSCPP)
+grasp_set_warnings(grasp_dispatch)

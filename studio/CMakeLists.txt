@@ -1,7 +1,9 @@
 # The studio: panels over the document model, the window, and the headless runner.
 add_library(grasp_studio_ui STATIC
   app/document.cpp
+  app/document_grasp.cpp
   view/scene_view.cpp
+  view/robot_drawing.cpp
   panels/viewport_panel.cpp
   panels/timeline_panel.cpp
   panels/info_panel.cpp
@@ -9,6 +11,8 @@ add_library(grasp_studio_ui STATIC
   panels/generate_panel.cpp
   panels/database_panel.cpp
   panels/observation_panel.cpp
+  panels/mapping_panel.cpp
+  panels/dispatch_panel.cpp
   studio_ui.cpp
   imgui_setup.cpp
   window_app.cpp
@@ -17,8 +21,13 @@ add_library(grasp_studio_ui STATIC
 )
 add_library(grasp::studio_ui ALIAS grasp_studio_ui)
 target_include_directories(grasp_studio_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(grasp_studio_ui PUBLIC grasp_engine grasp_render grasp_synth grasp_db grasp_perception grasp_pipeline third_party::imgui OpenGL::OpenGL glfw)
+target_link_libraries(grasp_studio_ui PUBLIC grasp_engine grasp_render grasp_synth grasp_db grasp_perception grasp_pipeline grasp_robot grasp_dispatch third_party::imgui OpenGL::OpenGL glfw)
 grasp_set_warnings(grasp_studio_ui)
+# The dispatch panel's sim target, once engine/dispatch builds the simulation.
+get_target_property(_grasp_dispatch_sources grasp_dispatch SOURCES)
+if("dispatch/sim.cpp" IN_LIST _grasp_dispatch_sources)
+  target_compile_definitions(grasp_studio_ui PRIVATE GRASP_STUDIO_HAS_SIM=1)
+endif()
 
 add_executable(grasp-studio
   cli/main.cpp
@@ -29,9 +38,10 @@ add_executable(grasp-studio
   cli/hlac_command.cpp
   cli/observe_commands.cpp
   cli/grasp_commands.cpp
+  cli/dispatch_commands.cpp
 )
 target_include_directories(grasp-studio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(grasp-studio PRIVATE grasp_studio_ui grasp_synth grasp_db grasp_perception grasp_pipeline CLI11::CLI11)
+target_link_libraries(grasp-studio PRIVATE grasp_studio_ui grasp_synth grasp_db grasp_perception grasp_pipeline grasp_dispatch CLI11::CLI11)
 grasp_set_warnings(grasp-studio)
 # The README's commands and the tests use build/grasp-studio.
 set_target_properties(grasp-studio PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

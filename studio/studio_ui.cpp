@@ -4,9 +4,11 @@
 
 #include "core/errors.h"
 #include "panels/database_panel.h"
+#include "panels/dispatch_panel.h"
 #include "panels/generate_panel.h"
 #include "panels/info_panel.h"
 #include "panels/log_panel.h"
+#include "panels/mapping_panel.h"
 #include "panels/observation_panel.h"
 #include "panels/timeline_panel.h"
 #include "panels/viewport_panel.h"
@@ -14,12 +16,14 @@
 namespace grasp::studio {
 namespace {
 // The fixed layout (ImGui 1.86 has no docking): the 3D view fills the top left, the recording facts
-// sit to its right, the timeline and the log run along the bottom.
+// sit to its right with the mapping and dispatch as tabs of the same window, the generator below
+// them, the timeline and the log run along the bottom.
 constexpr float kSideWidth = 330.0f;
 constexpr float kTimelineHeight = 78.0f;
 constexpr float kLogHeight = 150.0f;
 constexpr float kGenerateHeight = 170.0f;
 bool isWorkspaceTab(const std::string& id) { return id == "3d" || id == "observation" || id == "database"; }
+bool isSideTab(const std::string& id) { return id == "info" || id == "mapping" || id == "dispatch"; }
 }  // namespace
 
 StudioUi::StudioUi(Document& doc) : doc_(doc), scene_view_(std::make_unique<SceneView>()) {
@@ -27,6 +31,8 @@ StudioUi::StudioUi(Document& doc) : doc_(doc), scene_view_(std::make_unique<Scen
     panels_.push_back(std::make_unique<ObservationPanel>());
     panels_.push_back(std::make_unique<DatabasePanel>());
     panels_.push_back(std::make_unique<InfoPanel>());
+    panels_.push_back(std::make_unique<MappingPanel>());
+    panels_.push_back(std::make_unique<DispatchPanel>());
     panels_.push_back(std::make_unique<GeneratePanel>());
     panels_.push_back(std::make_unique<TimelinePanel>());
     panels_.push_back(std::make_unique<LogPanel>());
@@ -42,7 +48,7 @@ PanelRect StudioUi::layoutOf(const std::string& id) const {
     const ImVec2 d = ImGui::GetIO().DisplaySize;
     const float top_h = d.y - kTimelineHeight - kLogHeight;
     if (isWorkspaceTab(id)) return {0, 0, d.x - kSideWidth, top_h};  // tabs of one window
-    if (id == "info") return {d.x - kSideWidth, 0, kSideWidth, top_h - kGenerateHeight};
+    if (isSideTab(id)) return {d.x - kSideWidth, 0, kSideWidth, top_h - kGenerateHeight};
     if (id == "generate") return {d.x - kSideWidth, top_h - kGenerateHeight, kSideWidth, kGenerateHeight};
     if (id == "timeline") return {0, top_h, d.x, kTimelineHeight};
     if (id == "log") return {0, top_h + kTimelineHeight, d.x, kLogHeight};
@@ -59,32 +65,23 @@ void StudioUi::handleShortcuts() {
     if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_End), false)) doc_.goToFrame(doc_.frameCount() - 1);
 }
 
-void StudioUi::drawFrame() {
-    try {
-        handleShortcuts();
-        doc_.advancePlayback(ImGui::GetIO().DeltaTime);
-        doc_.stepGeneration();  // one rendered frame per UI frame keeps the window responsive
-    } catch (const InputError& e) {
-        doc_.setPlaying(false);
-        doc_.log.error(e.what());
-    }
+void StudioUi::drawTabs(const std::string& layout_id, const char* window_name, bool (*member)(const std::string&),
+                        std::string& active, bool compact) {
     const ImGuiWindowFlags flags = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
-                                   ImGuiWindowFlags_NoSavedSettings;
-    // The workspace: the 3D view and the database as tabs of one window in the main area.
-    {
-        const PanelRect r = layoutOf("3d");
-        ImGui::SetNextWindowPos(ImVec2(r.x, r.y));
-        ImGui::SetNextWindowSize(ImVec2(r.w, r.h));
-        const bool focus = isWorkspaceTab(doc_.focus_request);
-        if (focus) ImGui::SetNextWindowFocus();
-        ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(2, 2));
-        if (ImGui::Begin("Workspace###workspace", nullptr, flags | ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoTitleBar) &&
-            ImGui::BeginTabBar("##workspace_tabs")) {
+                                   ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoTitleBar;
+    const PanelRect r = layoutOf(layout_id);
+    ImGui::SetNextWindowPos(ImVec2(r.x, r.y));
+    ImGui::SetNextWindowSize(ImVec2(r.w, r.h));
+    const bool focus = member(doc_.focus_request);
+    if (focus) ImGui::SetNextWindowFocus();
+    if (compact) ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(2, 2));
+    if (ImGui::Begin(window_name, nullptr, flags | (compact ? ImGuiWindowFlags_NoScrollbar : 0))) {
+        if (ImGui::BeginTabBar("##tabs")) {
             for (auto& panel : panels_) {
-                if (!isWorkspaceTab(panel->id())) continue;
+                if (!member(panel->id())) continue;
                 const bool select = doc_.focus_request == panel->id();
                 if (ImGui::BeginTabItem(panel->title().c_str(), nullptr, select ? ImGuiTabItemFlags_SetSelected : 0)) {
-                    active_workspace_tab_ = panel->id();
+                    active = panel->id();
                     try {
                         panel->drawContents(doc_);
                     } catch (const InputError& e) {
@@ -96,12 +93,30 @@ void StudioUi::drawFrame() {
             }
             ImGui::EndTabBar();
         }
-        ImGui::End();
-        ImGui::PopStyleVar();
-        if (focus) doc_.focus_request.clear();
     }
+    ImGui::End();
+    if (compact) ImGui::PopStyleVar();
+    if (focus) doc_.focus_request.clear();
+}
+
+void StudioUi::drawFrame() {
+    try {
+        handleShortcuts();
+        doc_.advancePlayback(ImGui::GetIO().DeltaTime);
+        doc_.advancePlanPlayback(ImGui::GetIO().DeltaTime);
+        doc_.stepGeneration();  // one rendered frame per UI frame keeps the window responsive
+    } catch (const InputError& e) {
+        doc_.setPlaying(false);
+        doc_.log.error(e.what());
+    }
+    const ImGuiWindowFlags flags = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+                                   ImGuiWindowFlags_NoSavedSettings;
+    // The workspace (3D view, observation, database) and the side column (info, mapping, dispatch):
+    // each a window of tabs.
+    drawTabs("3d", "Workspace###workspace", isWorkspaceTab, active_workspace_tab_, true);
+    drawTabs("info", "Side###side", isSideTab, active_side_tab_, false);
     for (auto& panel : panels_) {
-        if (isWorkspaceTab(panel->id())) continue;
+        if (isWorkspaceTab(panel->id()) || isSideTab(panel->id())) continue;
         const PanelRect r = layoutOf(panel->id());
         ImGui::SetNextWindowPos(ImVec2(r.x, r.y));
         ImGui::SetNextWindowSize(ImVec2(r.w, r.h));

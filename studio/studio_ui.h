@@ -25,16 +25,22 @@ public:
     PanelRect layoutOf(const std::string& id) const;
     /// The ids of the panels, in layout order.
     std::vector<std::string> panelIds() const;
-    /// "3d" or "database": the workspace tab shown last frame.
+    /// "3d", "observation" or "database": the workspace tab shown last frame.
     const std::string& activeWorkspaceTab() const { return active_workspace_tab_; }
+    /// "info", "mapping" or "dispatch": the side column's tab shown last frame.
+    const std::string& activeSideTab() const { return active_side_tab_; }
 
 private:
     void handleShortcuts();
+    /// One window at panel `layout_id`'s place holding the panels `member` accepts as tabs.
+    void drawTabs(const std::string& layout_id, const char* window_name, bool (*member)(const std::string&),
+                  std::string& active, bool compact);
 
     Document& doc_;
     std::unique_ptr<SceneView> scene_view_;
     std::vector<std::unique_ptr<Panel>> panels_;
     std::string active_workspace_tab_ = "3d";
+    std::string active_side_tab_ = "info";
 };
 
 }  // namespace grasp::studio

@@ -56,6 +56,12 @@ grasp_test(test_observe render
   perception/test_observe_synth.cpp)
 target_link_libraries(test_observe PRIVATE grasp_perception grasp_synth)
 
+# The object pose from the ArUco marker: object-only scenes rendered with EGL and the demo
+# recordings (skipped, saying so, when absent) against their truth.json X_WO; bad catalogues.
+grasp_test(test_object_pose render
+  engine/perception/test_object_pose.cpp)
+target_link_libraries(test_object_pose PRIVATE grasp_perception grasp_synth)
+
 # HIRO's model, IK and the gripper (engine/robot), and mapping (engine/grasp) against the fact sheet
 # and analytic cases (no GL).
 grasp_test(test_robot engine
@@ -63,6 +69,12 @@ grasp_test(test_robot engine
   engine/grasp/test_mapping.cpp
   engine/robot/test_reach_demo.cpp)
 target_link_libraries(test_robot PRIVATE grasp_robot grasp_engine)
+
+# The planner (analytic cases, the CLI's refusals) and the reproduction pipeline on rendered
+# demonstrations carried to another object pose (EGL).
+grasp_test(test_plan render
+  engine/robot/test_plan.cpp)
+target_link_libraries(test_plan PRIVATE grasp_robot grasp_dispatch grasp_pipeline grasp_synth grasp_perception)
 
 # Mapping on the paper's eleven cases against their synthetic truth (the demo recordings, or a few
 # rendered with EGL when they are absent).
@@ -80,6 +92,13 @@ grasp_test(test_synth render
   pipeline/test_seed_database.cpp
   pipeline/test_recognise_pre_grasp.cpp)
 target_link_libraries(test_synth PRIVATE grasp_synth grasp_pipeline grasp_perception opencv_aruco opencv_calib3d)
+
+# Dispatch (engine/dispatch and `grasp-studio dispatch`): a real roscore on a free loopback port and a
+# roscpp subscriber here (skipped with the reason where roscore is not installed), the file target's
+# script run with python3 --dry-run (no GL).
+grasp_test(test_dispatch engine
+  engine/dispatch/test_dispatch.cpp)
+target_link_libraries(test_dispatch PRIVATE grasp_dispatch grasp_robot grasp_engine PkgConfig::ROSCPP)
 
 grasp_test(test_studio studio
   studio/test_headless_studio.cpp

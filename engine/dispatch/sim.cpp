@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <random>
 
 #include "core/errors.h"
 #include "geometry/triangle_mesh.h"
@@ -19,54 +18,11 @@ std::string fmt(const char* f, double a, double b = 0.0, double c = 0.0) {
     return buf;
 }
 
-double distanceToSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-    const Eigen::Vector3d ab = b - a;
-    const double len2 = ab.squaredNorm();
-    const double s = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-    return (a + s * ab - p).norm();
-}
-
-/// One finger in L for a width: pivot -> knuckle -> tip, its axis one radius outside the pad face.
-struct Finger {
-    Eigen::Vector3d pivot, knuckle, tip;
-};
-std::array<Finger, 2> fingersL(double width_m, double radius_m) {
-    const double theta = robot::fingerAngleForWidth(std::clamp(width_m, 0.0, robot::kGripperMaxWidthM)).value_or(0.0);
-    const double x_pivot = -0.0299, x_knuckle = x_pivot - robot::kProximalM * std::cos(theta);
-    const double y_pivot = robot::kDistalM - robot::kSafetyM, y_pad = 0.5 * width_m + radius_m;
-    std::array<Finger, 2> f;
-    for (int i = 0; i < 2; ++i) {
-        const double s = i == 0 ? -1.0 : 1.0;  // finger 0 on -y (takes C1), finger 1 on +y (C2)
-        f[i] = {{x_pivot, s * std::max(y_pivot, radius_m), 0.0},
-                {x_knuckle, s * y_pad, 0.0},
-                {x_knuckle - robot::kDistalM, s * y_pad, 0.0}};
-    }
-    return f;
-}
-
 }  // namespace
 
 std::vector<Eigen::Vector3d> objectSurfaceSamples(const std::string& object, double spacing_m) {
     const auto path = robot::robotAssetsDir().parent_path() / "objects" / (object + ".ply");
-    const geometry::TriangleMesh mesh = geometry::loadMesh(path);
-    std::vector<double> area(mesh.triangles.size());
-    std::mt19937_64 rng(7);
-    std::uniform_real_distribution<double> u01(0.0, 1.0);
-    std::vector<Eigen::Vector3d> out;
-    for (const auto& t : mesh.triangles) {
-        const Eigen::Vector3d a = mesh.vertices[t[0]].cast<double>(), b = mesh.vertices[t[1]].cast<double>(),
-                              c = mesh.vertices[t[2]].cast<double>();
-        const double A = 0.5 * (b - a).cross(c - a).norm();
-        // Expected count area / spacing^2; the fractional part drawn, so small triangles still count.
-        const double n_exact = A / (spacing_m * spacing_m);
-        int n = static_cast<int>(n_exact);
-        if (u01(rng) < n_exact - n) ++n;
-        for (int i = 0; i < n; ++i) {
-            double r1 = u01(rng), r2 = u01(rng);
-            if (r1 + r2 > 1.0) r1 = 1.0 - r1, r2 = 1.0 - r2;
-            out.push_back(a + r1 * (b - a) + r2 * (c - a));
-        }
-    }
+    std::vector<Eigen::Vector3d> out = geometry::sampleSurface(geometry::loadMesh(path), spacing_m);
     if (out.empty()) throw InputError(path.string() + ": the mesh has no surface to sample");
     return out;
 }
@@ -86,8 +42,11 @@ SimResult simulatePlan(const robot::HiroModel& model, const robot::Plan& plan, c
     // 1. The pads end at C1 and C2.
     const Eigen::Vector3d pad1_W = X_WL_closed * robot::padCentreL(plan.close_width_m, 0);
     const Eigen::Vector3d pad2_W = X_WL_closed * robot::padCentreL(plan.close_width_m, 1);
-    r.c1_error_m = (pad1_W - plan.goal.c1_W).norm();
-    r.c2_error_m = (pad2_W - plan.goal.c2_W).norm();
+    // The planner may have moved the target back along the approach (plan.target_raised_m); the
+    // contacts move with it.
+    const Eigen::Vector3d back = -plan.target_raised_m * plan.goal.X_WT.linear().col(0);
+    r.c1_error_m = (pad1_W - (plan.goal.c1_W + back)).norm();
+    r.c2_error_m = (pad2_W - (plan.goal.c2_W + back)).norm();
     if (r.c1_error_m > o.contact_tolerance_m || r.c2_error_m > o.contact_tolerance_m)
         fail(fmt("the pads end %.1f mm and %.1f mm from C1 and C2 (tolerance %.0f mm)", 1000.0 * r.c1_error_m,
                  1000.0 * r.c2_error_m, 1000.0 * o.contact_tolerance_m));
@@ -102,12 +61,9 @@ SimResult simulatePlan(const robot::HiroModel& model, const robot::Plan& plan, c
         // 2. On the way in (open hand), no finger passes through the object.
         for (double t = 0.0; t < t_close_start + 1e-9 && r.collision_points == 0; t += o.time_step_s) {
             const Eigen::Isometry3d X_WL = model.forward(plan.arm, robot::jointsAt(plan, t));
-            for (const Finger& f : fingersL(robot::gripperWidthAt(plan, t), o.finger_radius_m)) {
-                const Eigen::Vector3d a = X_WL * f.pivot, b = X_WL * f.knuckle, c = X_WL * f.tip;
-                for (const auto& p : samples)
-                    if (distanceToSegment(p, a, b) < o.finger_radius_m || distanceToSegment(p, b, c) < o.finger_radius_m)
-                        ++r.collision_points;
-            }
+            const auto fingers = robot::fingerSegmentsL(robot::gripperWidthAt(plan, t), o.finger_radius_m);
+            const Eigen::Isometry3d X_LW = X_WL.inverse();
+            for (const auto& p : samples) r.collision_points += robot::insideFingers(fingers, X_LW * p, o.finger_radius_m);
             if (r.collision_points > 0) r.collision_time_s = t;
         }
         if (r.collision_points > 0)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <random>
 
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
@@ -172,6 +173,26 @@ void writeMeshPly(const TriangleMesh& mesh, const std::filesystem::path& path) {
         out.write(reinterpret_cast<const char*>(t.data()), 12);
     }
     if (!out) throw InputError(path.string() + ": write failed");
+}
+
+std::vector<Eigen::Vector3d> sampleSurface(const TriangleMesh& mesh, double spacing_m, unsigned seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    std::vector<Eigen::Vector3d> out;
+    for (const auto& t : mesh.triangles) {
+        const Eigen::Vector3d a = mesh.vertices[t[0]].cast<double>(), b = mesh.vertices[t[1]].cast<double>(),
+                              c = mesh.vertices[t[2]].cast<double>();
+        // Expected count area / spacing^2; the fraction drawn, so small triangles still count.
+        const double n_exact = 0.5 * (b - a).cross(c - a).norm() / (spacing_m * spacing_m);
+        int n = static_cast<int>(n_exact);
+        if (u01(rng) < n_exact - n) ++n;
+        for (int i = 0; i < n; ++i) {
+            double r1 = u01(rng), r2 = u01(rng);
+            if (r1 + r2 > 1.0) r1 = 1.0 - r1, r2 = 1.0 - r2;
+            out.push_back(a + r1 * (b - a) + r2 * (c - a));
+        }
+    }
+    return out;
 }
 
 }  // namespace grasp::geometry

@@ -37,6 +37,9 @@ TriangleMesh makeBox(const Eigen::Vector3f& size);
 /// file and assimp's reason when it cannot be read or holds no triangles.
 TriangleMesh loadMesh(const std::filesystem::path& path);
 
+/// Points on the mesh's surface, about `spacing_m` apart (area-weighted, deterministic for a seed).
+std::vector<Eigen::Vector3d> sampleSurface(const TriangleMesh& mesh, double spacing_m, unsigned seed = 7);
+
 /// Writes a binary little-endian PLY with normals and colours. Throws InputError when it cannot.
 void writeMeshPly(const TriangleMesh& mesh, const std::filesystem::path& path);
 

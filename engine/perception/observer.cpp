@@ -28,6 +28,8 @@ float boxDistance(const Eigen::Vector3f& p, const Eigen::Vector3f& lo, const Eig
     return (lo - p).cwiseMax(p - hi).cwiseMax(0.0f).norm();
 }
 
+constexpr std::uint8_t kRead = 255, kFill = 128;  // hand mask values while a frame is examined
+
 }  // namespace
 
 struct FrameObserver::Impl {
@@ -37,6 +39,9 @@ struct FrameObserver::Impl {
     std::vector<float> ray_x, ray_y;   // (u - cx) / fx, (v - cy) / fy
     std::vector<int> cand_pixel;       // this frame's candidate pixels and their points in W
     std::vector<Eigen::Vector3f> cand_W;
+    std::vector<int> fill_pixel;       // skin pixels without a usable reading
+    cv::Mat known, distance, nearest;  // for their depth: the nearest pixel with a reading
+    std::vector<float> nearest_z;
     cv::Mat labels, stats, centroids;
     cv::Rect object_roi;               // the reference object's pixels' bounding box, with a margin
     cv::Mat front_roi, near_roi;
@@ -88,10 +93,15 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
     const float d0 = static_cast<float>(scene_.table_W.offset) - static_cast<float>(options_.hand_min_height_m);
     const float unit = static_cast<float>(info.depth_unit_m);
 
-    // Candidates: in front of the reference (or new where it had no reading), skin, in the work
-    // area, above the table.
+    // Candidates with a reading: in front of the reference (or new where it had none), skin, in the
+    // work area, above the table. Skin with no usable reading (none, or not in front of the
+    // reference) where the reference was not skin is kept aside: the Kinect loses thin fingers,
+    // grazing skin and anything nearer than its 0.5 m minimum range, and a finger resting on the
+    // object is within the change threshold of its surface. It counts only as part of a blob with
+    // readings, and takes the depth of the nearest hand pixel with one.
     m.cand_pixel.clear();
     m.cand_W.clear();
+    m.fill_pixel.clear();
     mask_.setTo(0);
     int u_min = K.width, v_min = K.height, u_max = -1, v_max = -1;
     for (int v = 0; v < K.height; ++v) {
@@ -107,7 +117,7 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
             const Eigen::Vector3f p = R * Eigen::Vector3f(m.ray_x[u] * z, m.ray_y[v] * z, z) + t;
             if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
             if (n.dot(p) + d0 < 0) continue;
-            mask[u] = 255;
+            mask[u] = kRead;
             m.cand_pixel.push_back(v * K.width + u);
             m.cand_W.push_back(p);
             u_min = std::min(u_min, u), u_max = std::max(u_max, u), v_min = std::min(v_min, v), v_max = std::max(v_max, v);
@@ -115,14 +125,76 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
     }
 
     if (!m.cand_pixel.empty()) {
-        // Connected blobs (8-connected) in the candidates' bounding box.
-        const cv::Rect roi(u_min, v_min, u_max - u_min + 1, v_max - v_min + 1);
-        const int count = cv::connectedComponentsWithStats(mask_(roi), m.labels, m.stats, m.centroids, 8, CV_32S);
+        // Connected blobs (8-connected) of both kinds, in the bounding box of the candidates with a
+        // reading grown by a margin (a hand nearer than the minimum range shows only its far edge).
+        const int pad = options_.fill_margin_px;
+        const cv::Rect roi = cv::Rect(cv::Point(u_min - pad, v_min - pad), cv::Point(u_max + pad + 1, v_max + pad + 1)) &
+                             cv::Rect(0, 0, K.width, K.height);
+        // Only here, around the hand, is skin without a reading looked for (it costs a colour test
+        // per pixel).
+        for (int v = roi.y; v < roi.y + roi.height; ++v) {
+            const auto* depth = frame.depth_mm.ptr<std::uint16_t>(v);
+            const auto* limit = scene_.front_limit_mm.ptr<std::uint16_t>(v);
+            const auto* ref_skin = scene_.reference_skin.ptr<std::uint8_t>(v);
+            const auto* color = frame.color.ptr<cv::Vec3b>(v);
+            auto* mask = mask_.ptr<std::uint8_t>(v);
+            for (int u = roi.x; u < roi.x + roi.width; ++u) {
+                const std::uint16_t d = depth[u];
+                if ((d && (!limit[u] || d < limit[u])) || ref_skin[u]) continue;
+                if (!options_.scene.skin(color[u][0], color[u][1], color[u][2])) continue;
+                mask[u] = kFill;
+                m.fill_pixel.push_back(v * K.width + u);
+            }
+        }
+        cv::Mat mask_roi = mask_(roi);
+        const int count = cv::connectedComponentsWithStats(mask_roi, m.labels, m.stats, m.centroids, 8, CV_32S);
+        std::vector<int> read(count, 0);
+        for (int p : m.cand_pixel) ++read[m.labels.at<int>(p / K.width - roi.y, p % K.width - roi.x)];
+
+        // Depth for the pixels without one: that of the nearest pixel with a reading, in a blob that
+        // has enough of them.
+        m.known.create(roi.size(), CV_8UC1);
+        m.known.setTo(255);
+        for (int p : m.cand_pixel) m.known.at<std::uint8_t>(p / K.width - roi.y, p % K.width - roi.x) = 0;
+        m.nearest_z.clear();
+        if (!m.fill_pixel.empty()) {
+            cv::distanceTransform(m.known, m.distance, m.nearest, cv::DIST_L1, 3, cv::DIST_LABEL_PIXEL);
+            // DIST_LABEL_PIXEL numbers the zero pixels in scan order.
+            m.nearest_z.push_back(0.0f);
+            for (int v = 0; v < roi.height; ++v) {
+                const auto* k = m.known.ptr<std::uint8_t>(v);
+                for (int u = 0; u < roi.width; ++u)
+                    if (!k[u]) m.nearest_z.push_back(unit * frame.depth_mm.at<std::uint16_t>(v + roi.y, u + roi.x));
+            }
+        }
+        for (int p : m.fill_pixel) {
+            const int u = p % K.width, v = p / K.width;
+            const int l = m.labels.at<int>(v - roi.y, u - roi.x);
+            if (read[l] < options_.min_read_pixels) {
+                mask_.data[p] = 0;
+                continue;
+            }
+            const float z = m.nearest_z[m.nearest.at<int>(v - roi.y, u - roi.x)];
+            // Behind the surface it hides: the neighbour belongs to another part of the hand.
+            const std::uint16_t r = scene_.reference_depth_mm.at<std::uint16_t>(v, u);
+            if (r && z >= unit * r) {
+                mask_.data[p] = 0;
+                continue;
+            }
+            const Eigen::Vector3f q = R * Eigen::Vector3f(m.ray_x[u] * z, m.ray_y[v] * z, z) + t;
+            if ((q.array() < lo.array()).any() || (q.array() > hi.array()).any() || n.dot(q) + d0 < 0) {
+                mask_.data[p] = 0;
+                continue;
+            }
+            mask_.data[p] = kRead;
+            m.cand_pixel.push_back(p);
+            m.cand_W.push_back(q);
+        }
+
         std::vector<Eigen::Vector3d> sum(count, Eigen::Vector3d::Zero());
         std::vector<int> members(count, 0);
         for (size_t i = 0; i < m.cand_pixel.size(); ++i) {
-            const int u = m.cand_pixel[i] % K.width - roi.x, v = m.cand_pixel[i] / K.width - roi.y;
-            const int l = m.labels.at<int>(v, u);
+            const int l = m.labels.at<int>(m.cand_pixel[i] / K.width - roi.y, m.cand_pixel[i] % K.width - roi.x);
             sum[l] += m.cand_W[i].cast<double>();
             ++members[l];
         }
@@ -206,15 +278,16 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
     }
 
     if (hidden) {
-        // Hidden reference object points: something now in front of them, or a missing reading
-        // right next to something in front (the shadow band at an occluding edge).
+        // Hidden reference object points: the hand or something else now in front of them, or a
+        // missing reading right next to that (the shadow band at an occluding edge).
         const cv::Rect& r = m.object_roi;
         m.front_roi.create(r.size(), CV_8UC1);
         for (int v = 0; v < r.height; ++v) {
             const auto* depth = frame.depth_mm.ptr<std::uint16_t>(v + r.y) + r.x;
             const auto* limit = scene_.front_limit_mm.ptr<std::uint16_t>(v + r.y) + r.x;
+            const auto* hand = mask_.ptr<std::uint8_t>(v + r.y) + r.x;
             auto* f = m.front_roi.ptr<std::uint8_t>(v);
-            for (int u = 0; u < r.width; ++u) f[u] = depth[u] && limit[u] && depth[u] < limit[u] ? 255 : 0;
+            for (int u = 0; u < r.width; ++u) f[u] = hand[u] || (depth[u] && limit[u] && depth[u] < limit[u]) ? 255 : 0;
         }
         const int k = 2 * options_.hidden_near_px + 1;
         cv::dilate(m.front_roi, m.near_roi, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
@@ -286,9 +359,14 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
         HandObservation h = observer.observe(frame, after_approach ? &hidden : nullptr);
         if (h.seen) {
             if (o.approach_end_frame < 0 && h.object_distance_m < options.contact_distance_m) o.approach_end_frame = i;
+            // Speed over a few frames: one frame's step is mostly the centroid's jitter where part
+            // of the hand has no reading.
             bool still = false;
-            if (after_approach && previous && previous->frame == i - 1)
-                still = (h.centroid_W - previous->centroid_W).norm() * fps < options.still_speed_mps;
+            const int b = std::max(1, options.still_baseline_frames);
+            if (after_approach && previous && previous->frame == i - 1 && static_cast<int>(o.track.size()) >= b) {
+                const HandObservation& back = o.track[o.track.size() - b];
+                if (back.frame == i - b) still = (h.centroid_W - back.centroid_W).norm() * fps / b < options.still_speed_mps;
+            }
             if (still) {
                 if (run_length == 0) run_begin = i - 1;
                 ++run_length;

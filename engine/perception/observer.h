@@ -23,12 +23,15 @@ struct ObserveOptions {
     double hand_min_height_m = 0.012;    ///< hand points lie at least this high above the table
     int min_blob_pixels = 40;            ///< smaller skin blobs are rejected
     int min_hand_pixels = 150;           ///< fewer hand pixels in all: no hand in this frame
+    int min_read_pixels = 10;            ///< a blob needs this many pixels with a depth reading
+    int fill_margin_px = 60;             ///< skin without a reading is looked for this far around those with one
     double blob_join_m = 0.15;           ///< blobs whose centroid is this close to the largest one's join it
     /// Hand/forearm separation: when the skin region is longer than this along its main axis (a bare
     /// forearm), only the part within this length of its end nearest the object is kept. Metres.
     double max_hand_length_m = 0.24;
     double contact_distance_m = 0.02;    ///< the approach ends when hand and object come this close
     double still_speed_mps = 0.06;       ///< the centroid moving slower than this is "still"
+    int still_baseline_frames = 3;       ///< the speed is measured over this many frames
     int still_frames = 4;                ///< the final grasp stage is at least this many still frames
     int contact_window = 8;              ///< candidates are judged over the stage's last frames
     double contact_stable_fraction = 0.75;  ///< hidden in at least this fraction of them

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <opencv2/imgproc.hpp>
+
 #include "core/errors.h"
 #include "perception/kinect_noise.h"
 #include "rgbd/organized_cloud.h"
@@ -138,6 +140,18 @@ SceneModel buildSceneModel(const std::vector<rgbd::RgbdFrame>& frames, const rgb
             m.front_limit_mm.at<std::uint16_t>(v, u) =
                 static_cast<std::uint16_t>(std::max(1.0, std::floor((z - thr) / info.depth_unit_m)));
         }
+
+    m.reference_skin = cv::Mat::zeros(K.height, K.width, CV_8UC1);
+    for (const auto& f : frames) {
+        if (f.color.type() != CV_8UC3 || f.color.size() != f.depth_mm.size()) continue;
+        for (int v = 0; v < K.height; ++v) {
+            const auto* c = f.color.ptr<cv::Vec3b>(v);
+            auto* s = m.reference_skin.ptr<std::uint8_t>(v);
+            for (int u = 0; u < K.width; ++u)
+                if (o.skin(c[u][0], c[u][1], c[u][2])) s[u] = 255;
+        }
+    }
+    cv::dilate(m.reference_skin, m.reference_skin, cv::Mat());
 
     const rgbd::OrganizedCloud cloud_W = rgbd::depthToCloudW(m.reference_depth_mm, K, info.depth_unit_m, info.X_WC);
     const SceneSegmentation seg = segmentScene(cloud_W.points, sceneSegmentOptions(info, o), where);

@@ -38,6 +38,9 @@ struct SceneModel {
     /// CV_16UC1: a reading below this value (mm) is in front of the reference; 0 where the reference
     /// has no reading (any reading there is new).
     cv::Mat front_limit_mm;
+    /// CV_8UC1, 255 where any reference frame (or a neighbour pixel) is skin-coloured: a skin pixel
+    /// there is not evidence of the hand unless its depth says so.
+    cv::Mat reference_skin;
     Plane table_W;               ///< normal up (towards the camera)
     int table_inliers = 0;
     int work_area_points = 0;

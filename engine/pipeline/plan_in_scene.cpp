@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "dispatch/sim.h"
 #include "perception/scene_model.h"
 #include "rgbd/recording.h"
 
@@ -65,6 +66,9 @@ std::optional<robot::GraspGoal> goalInScene(const grasping::GraspMapping& grasp,
     goal.c2_W = g.c2_W;
     goal.object = g.object;
     goal.X_WO = g.X_WO;
+    if (!goal.object.empty() && goal.X_WO)
+        for (const Eigen::Vector3d& p_O : dispatch::objectSurfaceSamples(goal.object, 0.003))
+            goal.object_points_W.push_back(*goal.X_WO * p_O);
     return goal;
 }
 

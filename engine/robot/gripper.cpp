@@ -35,6 +35,35 @@ Eigen::Vector3d padCentreL(double width_m, int finger) {
     return {x, (finger == 0 ? -0.5 : 0.5) * w, 0.0};
 }
 
+std::array<FingerSegments, 2> fingerSegmentsL(double width_m, double radius_m) {
+    const double w = std::min(std::max(width_m, 0.0), kGripperMaxWidthM);
+    const double theta = fingerAngleForWidth(w).value_or(0.0);
+    const double x_pivot = -0.0299, x_knuckle = x_pivot - kProximalM * std::cos(theta);
+    const double y_pivot = std::max(kDistalM - kSafetyM, radius_m), y_pad = 0.5 * w + radius_m;
+    std::array<FingerSegments, 2> f;
+    for (int i = 0; i < 2; ++i) {
+        const double s = i == 0 ? -1.0 : 1.0;
+        f[i] = {{x_pivot, s * y_pivot, 0.0}, {x_knuckle, s * y_pad, 0.0}, {x_knuckle - kDistalM, s * y_pad, 0.0}};
+    }
+    return f;
+}
+
+namespace {
+double distanceToSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    const Eigen::Vector3d ab = b - a;
+    const double len2 = ab.squaredNorm();
+    const double s = len2 > 0.0 ? std::min(1.0, std::max(0.0, (p - a).dot(ab) / len2)) : 0.0;
+    return (a + s * ab - p).norm();
+}
+}  // namespace
+
+bool insideFingers(const std::array<FingerSegments, 2>& fingers, const Eigen::Vector3d& p, double radius_m) {
+    for (const FingerSegments& f : fingers)
+        if (distanceToSegment(p, f.pivot, f.knuckle) < radius_m || distanceToSegment(p, f.knuckle, f.tip) < radius_m)
+            return true;
+    return false;
+}
+
 Eigen::Isometry3d X_LGForWidth(double closed_width_m) {
     Eigen::Isometry3d X = X_LG();
     X.translation() = Eigen::Vector3d(padCentreL(closed_width_m, 0).x(), 0.0, 0.0);

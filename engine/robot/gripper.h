@@ -37,6 +37,15 @@ Eigen::Vector3d padCentreL(double width_m, int finger);
 /// the pads, not the nominal grasp point, at a target.
 Eigen::Isometry3d X_LGForWidth(double closed_width_m);
 
+/// One finger in L at a width as a capsule chain pivot -> knuckle -> tip, its axis `radius_m`
+/// outside the pad face (so the capsule's inner surface is the face). Finger 0 on -y_L, 1 on +y_L.
+struct FingerSegments {
+    Eigen::Vector3d pivot, knuckle, tip;
+};
+std::array<FingerSegments, 2> fingerSegmentsL(double width_m, double radius_m);
+/// Whether p lies within `radius_m` of either finger's segments (p in L).
+bool insideFingers(const std::array<FingerSegments, 2>& fingers, const Eigen::Vector3d& p_L, double radius_m);
+
 /// The finger tips' points in L for a width (two per finger: pad front and back, for clearance
 /// checks), metres. Assumes the width is valid.
 std::array<Eigen::Vector3d, 4> fingerTipPointsL(double width_m);

@@ -263,6 +263,39 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
         }
     }
     open = std::min(open, kGripperMaxWidthM);
+
+    // Stop short where the open fingers, sliding in along the approach, would pass through the object.
+    if (!goal.object_points_W.empty()) {
+        const Eigen::Isometry3d X_GL = X_LGForWidth(close).inverse();
+        const auto fingers = fingerSegmentsL(open, o.finger_radius_m);
+        std::vector<Eigen::Vector3d> near;
+        for (const auto& p : goal.object_points_W)
+            if ((p - X_WT.translation()).norm() < 0.2) near.push_back(p);
+        auto collides = [&](const Eigen::Isometry3d& X_WG_end) {
+            const Eigen::Vector3d from = goal.X_WA.translation(), to = X_WG_end.translation();
+            const int steps = std::max(1, static_cast<int>((to - from).norm() / 0.005));
+            for (int i = 0; i <= steps; ++i) {
+                Eigen::Isometry3d X = X_WG_end;
+                X.translation() = from + (to - from) * (double(i) / steps);
+                const Eigen::Isometry3d X_LW = (X * X_GL).inverse();
+                for (const auto& p : near)
+                    if (insideFingers(fingers, X_LW * p, o.finger_radius_m)) return true;
+            }
+            return false;
+        };
+        for (double back = 0.0; back <= o.max_retreat_m + 1e-9; back += 0.0025) {
+            Eigen::Isometry3d X = X_WT;
+            X.translation() -= back * x_G;
+            if (collides(X)) continue;
+            if (back > 0.0) {
+                X_WT = X;
+                raised += back;
+                notes.push_back(fmt("target moved back %.1f mm along the approach: deeper, a finger would pass through the object",
+                                    1000.0 * back));
+            }
+            break;
+        }
+    }
     const Eigen::Vector3d up = o.lift_m * n;
     auto keysFor = [&](double back_m) {
         const Eigen::Vector3d back = -back_m * goal.X_WA.linear().col(0);

@@ -37,6 +37,9 @@ struct GraspGoal {
     TablePlane table;
     std::string object;                     ///< the object's name (assets/objects), where known
     std::optional<Eigen::Isometry3d> X_WO;  ///< its pose in this scene, where a marker was seen
+    /// The object's surface in W, where known (not written to plan.json): the reach stops short of
+    /// pushing a finger through it.
+    std::vector<Eigen::Vector3d> object_points_W;
 };
 
 struct PlanOptions {
@@ -62,6 +65,11 @@ struct PlanOptions {
     /// maximum, and the first safe plan is taken (a side grasp low over the table keeps the wrist
     /// up this way). 0 turns the search off.
     double tilt_step_deg = 5.0;
+    /// With the object's surface known, the target moves back along the approach (in 2.5 mm steps,
+    /// at most this far) until the open fingers slide in without passing through the object: Table I
+    /// puts the target at the candidates' far extreme, deeper than the fingers reach on a tall object.
+    double max_retreat_m = 0.05;
+    double finger_radius_m = 0.006;  ///< a finger as a capsule of this radius (as the sim has it)
     double max_tilt_deg = 30.0;
     double link_clearance_m = 0.03;       ///< arm link axes stay this far above it (the links' half thickness)
 };

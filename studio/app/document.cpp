@@ -54,6 +54,7 @@ void Document::openRecording(const std::string& name_or_path) {
     recording_name_ = name;
     observation_.reset();
     recognition_.reset();
+    resetGrasp(false);
     playing_ = false;
     frame_index_ = -1;
     log.info("opened recording '" + name + "': " + std::to_string(recording_->frameCount()) + " frames, source " +
@@ -220,6 +221,7 @@ void Document::observeRecording(int reference_frame) {
         if (reference_frame >= 0) options.reference_frame = reference_frame;
         observation_ = perception::observeRecording(recording_->path(), options);
         recognition_.reset();
+        resetGrasp(true);
         const auto& o = *observation_;
         if (o.status != perception::ObservationStatus::Ok) {
             log.warning(o.message);
@@ -239,6 +241,7 @@ void Document::observeRecording(int reference_frame) {
         }
     } catch (const InputError& e) {
         observation_.reset();
+        resetGrasp(true);
         log.error(e.what());
     }
 }

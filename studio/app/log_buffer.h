@@ -25,6 +25,7 @@ public:
     void warning(std::string text) { add(LogLevel::Warning, std::move(text)); }
     void error(std::string text) { add(LogLevel::Error, std::move(text)); }
     const std::vector<LogLine>& lines() const { return lines_; }
+    void clear() { lines_.clear(); }
     void setEcho(bool echo) { echo_ = echo; }
 
 private:

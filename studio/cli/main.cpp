@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
         cli::addHlacCommand(app),
         cli::addObserveCommands(app),
         cli::addGraspCommands(app),
+        cli::addDispatchCommands(app),
     };
     app.require_subcommand(0, 1);
     try {

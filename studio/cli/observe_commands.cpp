@@ -1,5 +1,6 @@
 // observe (hand tracking, stages, contact candidates of one recording) and segment (table and
 // objects of one PCD cloud); both run engine/perception's code.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -9,7 +10,9 @@
 #include "core/errors.h"
 #include "core/json_fields.h"
 #include "db/database.h"
+#include "pipeline/plan_in_scene.h"
 #include "pipeline/recognise_pre_grasp.h"
+#include "perception/object_pose.h"
 #include "perception/observer.h"
 #include "perception/pcd_io.h"
 #include "perception/segmentation.h"
@@ -25,7 +28,47 @@ struct Options {
     std::string recording, out, db, cloud, out_dir, project, method = "best";
     int reference = -1;
     double contact_distance_m = 0.02;
+    // object-pose
+    std::string object;
+    int first_frame = 0, pose_frames = 5;
+    bool no_depth = false, no_upright = false;
 };
+
+// observation.json's "X_WO" and "object_pose" from the marker seen before the hand comes; null
+// (and a warning) when no marker is seen, which is not a failure.
+void addObjectPose(const std::string& recording, const perception::Observation& o, nlohmann::json& j) {
+    std::string why;
+    if (const auto pose = pipeline::objectPoseOfDemonstration(recording, o, &why)) {
+        j["X_WO"] = poseToJson(pose->X_WO);
+        j["object_pose"] = perception::objectPoseToJson(*pose);
+        std::printf("%s: object %s (marker %d) at [%.3f %.3f %.3f] m, yaw %.1f deg, from %d frames\n", recording.c_str(),
+                    pose->object.c_str(), pose->marker_id, pose->X_WO.translation().x(), pose->X_WO.translation().y(),
+                    pose->X_WO.translation().z(), pose->yaw_deg, pose->frames_used);
+    } else {
+        j["X_WO"] = nullptr;
+        j["object_pose"] = nullptr;
+        std::fprintf(stderr, "warning: no object pose: %s\n", why.c_str());
+    }
+}
+
+int runObjectPose(const Options& a) {
+    perception::ObjectPoseOptions options;
+    options.first_frame = a.first_frame;
+    options.max_frames = a.pose_frames;
+    options.object = a.object;
+    options.use_depth = !a.no_depth;
+    if (a.no_upright) options.upright_tolerance_deg = 0;
+    std::string why;
+    const auto pose = perception::findObjectPose(a.recording, options, &why);
+    if (!pose) {
+        std::fprintf(stderr, "%s\n", why.c_str());
+        return 3;
+    }
+    const nlohmann::json j = perception::objectPoseToJson(*pose);
+    if (!a.out.empty()) writeJsonFileAtomic(a.out, j);
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+}
 
 int runObserve(const Options& a) {
     perception::ObserveOptions options;
@@ -39,6 +82,7 @@ int runObserve(const Options& a) {
         return 3;
     }
     nlohmann::json j = perception::observationToJson(o);
+    addObjectPose(a.recording, o, j);
     if (!a.db.empty()) {
         db::Database database = db::Database::open(a.db);
         pipeline::RecognitionOptions options;
@@ -121,8 +165,18 @@ CommandFamily addObserveCommands(CLI::App& app) {
                    "(0 other, 1 table, 1+k object k) with --out");
     segment->add_option("CLOUD", a->cloud, "PCD file")->required();
     segment->add_option("--out", a->out_dir, "folder for NAME.labels.pcd and NAME.segmentation.json");
-    return {[=] { return observe->parsed() || segment->parsed(); },
-            [=] { return observe->parsed() ? runObserve(*a) : runSegment(*a); }};
+    auto* pose = app.add_subcommand(
+        "object-pose", "the object's pose X_WO from its ArUco marker in a recording's hand-free frames; prints JSON "
+                       "(exit 3: no known marker seen)");
+    pose->add_option("REC", a->recording, "recording folder")->required();
+    pose->add_option("--object", a->object, "only this object's marker (default: the known marker seen most)");
+    pose->add_option("--first-frame", a->first_frame, "first hand-free frame (default 0)")->check(CLI::NonNegativeNumber);
+    pose->add_option("--frames", a->pose_frames, "hand-free frames to combine (default 5)")->check(CLI::PositiveNumber);
+    pose->add_flag("--no-depth", a->no_depth, "PnP only: no correction of distance and tilt from the depth");
+    pose->add_flag("--no-upright", a->no_upright, "keep the measured tilt (do not stand the object upright)");
+    pose->add_option("--out", a->out, "also write the JSON to this file");
+    return {[=] { return observe->parsed() || segment->parsed() || pose->parsed(); },
+            [=] { return observe->parsed() ? runObserve(*a) : pose->parsed() ? runObjectPose(*a) : runSegment(*a); }};
 }
 
 }  // namespace grasp::cli

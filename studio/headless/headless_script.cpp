@@ -6,6 +6,8 @@
 
 #include "core/errors.h"
 #include "core/json_fields.h"
+#include "grasp/mapping.h"
+#include "robot/ik.h"
 #include "headless/headless_studio.h"
 #include "studio_ui.h"
 
@@ -87,6 +89,32 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                 studio.click(static_cast<float>(a.number("x")), static_cast<float>(a.number("y")));
             } else if (what == "observe") {
                 d.observeRecording(a.has("reference_frame") ? a.integer("reference_frame") : -1);
+            } else if (what == "map") {
+                // As the Mapping panel does; "type" and "mode" are edits made first (undoable).
+                if (a.has("type")) {
+                    const int t = a.integer("type");
+                    if (t < 0 || t > 9) a.fail("type", "must be within 1..9 (0: the recognised type)");
+                    d.setHumanTypeOverride(t);
+                }
+                if (a.has("mode")) d.setMappingMode(grasping::parseMode(a.string("mode"), "mode"));
+                d.mapObservation();
+            } else if (what == "nudge_target") {
+                const std::string axis = a.string("axis");
+                if (axis != "x" && axis != "y" && axis != "z") a.fail("axis", "must be \"x\", \"y\" or \"z\" (of the target frame)");
+                d.nudgeTarget(axis[0] - 'x', a.number("mm"));
+            } else if (what == "plan") {
+                d.planMapped(robot::parseArmChoice(a.has("arm") ? a.string("arm") : "auto", "arm"));
+            } else if (what == "plan_time") {
+                d.setPlanPlaying(false);
+                d.setPlanTime(a.number("t"));
+            } else if (what == "play_plan") {
+                d.setPlanTime(0.0);
+                d.setPlanPlaying(true);
+            } else if (what == "dispatch") {
+                // The script stands for the operator who confirmed: no modal.
+                std::string to = a.string("to");
+                if (to.rfind("file:", 0) == 0 && fs::path(to.substr(5)).is_relative()) to = "file:" + (out_dir / to.substr(5)).string();
+                d.dispatchPlan(to);
             } else if (what == "open_database") {
                 d.openDatabase(base / a.string("path"));
             } else if (what == "press_key") {
@@ -105,7 +133,8 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                 continue;
             } else {
                 a.fail("do", "'" + what + "' is not an action (open_project, open_recording, go_to_frame, "
-                             "set_orbit_camera, select_panel, press_key, click, open_database, observe, wait_frames, generate, screenshot)");
+                             "set_orbit_camera, select_panel, press_key, click, open_database, observe, map, nudge_target, plan, "
+                             "plan_time, play_plan, dispatch, wait_frames, generate, screenshot)");
             }
         } catch (const InputError& e) {
             const std::string msg = e.what();

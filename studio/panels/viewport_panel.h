@@ -6,7 +6,7 @@
 namespace grasp::studio {
 
 /// The 3D review view: the scene view's framebuffer shown as an image, with orbit-camera controls
-/// (left drag: orbit, right or middle drag: pan, wheel: zoom).
+/// (left drag: orbit, right or middle drag: pan, wheel: zoom), and the mapped grasp's point labels.
 class ViewportPanel : public Panel {
 public:
     explicit ViewportPanel(SceneView& view) : view_(view) {}
@@ -15,6 +15,9 @@ public:
     void drawContents(Document& doc) override;
 
 private:
+    /// C1, C2, A and T written beside their points (the 3D view's framebuffer has no text).
+    void drawGraspLabels(const Document& doc) const;
+
     SceneView& view_;
 };
 

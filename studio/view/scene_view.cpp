@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "robot/gripper.h"
+#include "view/robot_drawing.h"
+
 namespace grasp::studio {
 
 SceneView::SceneView()
@@ -83,11 +86,50 @@ void SceneView::render(const Document& doc, int width, int height) {
         }
         renderer_->setDepthTest(true);
     }
+    if (options.show_robot) drawRobot(doc);
+    if (options.show_mapping) drawMapping(doc);
     if (options.show_frames) {
         renderer_->drawTriad(Eigen::Isometry3d::Identity(), 0.15f);
         if (doc.recording()) renderer_->drawTriad(doc.recording()->info().X_WC, 0.08f);
     }
     renderer_->finish();
+}
+
+void SceneView::drawMapping(const Document& doc) {
+    const auto& g = doc.mapping();
+    if (!g) return;
+    // The gripper at the target, opened to the grasp width (solid, so it sits in the scene).
+    const Eigen::Isometry3d X_WL = g->X_WT * robot::X_LG().inverse();
+    drawGripper(*renderer_, X_WL, g->width_m, {0.2f, 0.75f, 0.85f});
+    // Over the cloud: the fitted line from the track's start through the approach frame to the
+    // target, C1 and C2, and the approach and target triads.
+    renderer_->setDepthTest(false);
+    const Eigen::Vector3d p = g->line.point_W, d = g->line.direction_W.normalized();
+    const double s0 = -0.5 * g->line.extent_m - 0.02;
+    const double s1 = std::max(0.5 * g->line.extent_m, (g->X_WT.translation() - p).dot(d)) + 0.02;
+    const Eigen::Vector3f magenta(1.0f, 0.3f, 0.9f);
+    renderer_->drawLines({{(p + s0 * d).cast<float>(), magenta}, {(p + s1 * d).cast<float>(), magenta}});
+    for (const auto& [c, color] : {std::pair{g->c1_W, Eigen::Vector3f(1.0f, 0.9f, 0.2f)}, std::pair{g->c2_W, Eigen::Vector3f(1.0f, 0.55f, 0.1f)}}) {
+        Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+        X.translation() = c;
+        renderer_->drawBoxSolid(X, Eigen::Vector3f::Constant(0.01f), color);
+    }
+    renderer_->drawLines({{g->c1_W.cast<float>(), {1.0f, 0.9f, 0.2f}}, {g->c2_W.cast<float>(), {1.0f, 0.55f, 0.1f}}});
+    renderer_->drawTriad(g->X_WA, 0.07f);
+    renderer_->drawTriad(g->X_WT, 0.07f);
+    renderer_->setDepthTest(true);
+}
+
+void SceneView::drawRobot(const Document& doc) {
+    const auto& plan = doc.plan();
+    const robot::HiroModel* model = doc.robotModel();
+    if (!plan || !model) return;
+    robot::ArmJoints left = robot::initPose(robot::Arm::Left), right = robot::initPose(robot::Arm::Right);
+    double left_w = robot::kHandOpenWidthM, right_w = robot::kHandOpenWidthM;
+    const double t = doc.planTime();
+    (plan->arm == robot::Arm::Left ? left : right) = robot::jointsAt(*plan, t);
+    (plan->arm == robot::Arm::Left ? left_w : right_w) = robot::gripperWidthAt(*plan, t);
+    drawHiro(*renderer_, *model, left, right, left_w, right_w);
 }
 
 }  // namespace grasp::studio

@@ -1,5 +1,6 @@
 // Draws the document's 3D scene (the frame's coloured cloud in W, the ground grid, W's and the
-// camera's triads, the work area) with the engine's renderer. The 3D panel shows its framebuffer;
+// camera's triads, the work area, the observation's overlays, the mapped grasp's overlays and HIRO
+// posed along the plan) with the engine's renderer. The 3D panel shows its framebuffer;
 // headless screenshots of the 3D view read the same framebuffer back.
 #pragma once
 
@@ -16,6 +17,10 @@ struct SceneViewOptions {
     bool show_grid = true;
     bool show_work_area = true;
     bool show_frames = true;  ///< W's origin and the camera's pose as triads
+    /// The mapped grasp: fitted approach line, C1 and C2, approach and target triads, the gripper
+    /// at the target opened to the grasp width.
+    bool show_mapping = true;
+    bool show_robot = true;  ///< HIRO at the plan's playback time (the other arm at its init pose)
 };
 
 class SceneView {
@@ -29,6 +34,8 @@ public:
 
 private:
     void uploadFrame(const Document& doc);
+    void drawMapping(const Document& doc);
+    void drawRobot(const Document& doc);
 
     std::unique_ptr<render::Renderer> renderer_;
     std::unique_ptr<render::GpuPointCloud> cloud_;

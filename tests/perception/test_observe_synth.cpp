@@ -65,14 +65,17 @@ TEST_F(ObserveSynthetic, DemonstrationsAgreeWithTheirTruth) {
         int type;
         std::uint64_t seed;
         Eigen::Vector3d pose;
+        int frames;
     };
     // A fixed set where today's observer meets the figures. Known gaps (docs/observation.md):
-    // z-group (box) demonstrations put the hand inside the Kinect's 0.5 m minimum range, so depth has
-    // no reading there; on some x/y demonstrations the approach end comes 5-12 frames late.
+    // z-group (box, kettle) demonstrations put the hand inside the Kinect's 0.5 m minimum range, so
+    // depth has no reading there; on some x/y demonstrations the approach end comes 4-5 frames late.
+    // bottle 4 (seed 108, the demo's) needs the depth of the fingers the Kinect loses.
     const Case cases[] = {
-        {"mug", 4, 11, {0.36, 0.0, 0.0}},
-        {"dish", 2, 12, {0.40, 0.06, 25.0}},
-        {"dish", 5, 14, {0.38, 0.03, -20.0}},
+        {"mug", 4, 11, {0.36, 0.0, 0.0}, 75},
+        {"dish", 2, 12, {0.40, 0.06, 25.0}, 75},
+        {"dish", 5, 14, {0.38, 0.03, -20.0}, 75},
+        {"bottle", 4, 108, {0.36, 0.0, 0.0}, 90},
     };
     for (const Case& c : cases) {
         test::TempDir dir("observe");
@@ -81,7 +84,7 @@ TEST_F(ObserveSynthetic, DemonstrationsAgreeWithTheirTruth) {
         d.human_type = c.type;
         d.seed = c.seed;
         d.object_pose = c.pose;
-        d.frames = 75;
+        d.frames = c.frames;
         const nlohmann::json truth = synth::generateDemonstration(d, dir.path() / "rec");
         const Observation o = observeRecording(dir.path() / "rec");
         const std::string name = std::string(c.object) + " type " + std::to_string(c.type) + " seed " + std::to_string(c.seed);

@@ -1,5 +1,7 @@
 // The headless studio: golden screenshots of the whole window and of the 3D view, the timeline's
-// keyboard shortcuts, and scripted sessions.
+// keyboard shortcuts, scripted sessions, and the review of a mapped and planned grasp.
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
@@ -8,11 +10,13 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/errors.h"
+#include "core/json_fields.h"
 #include "headless/headless_script.h"
 #include "headless/headless_studio.h"
 #include "db/database.h"
 #include "pipeline/seed_database.h"
 #include "project/project.h"
+#include "robot/gripper.h"
 #include "studio_ui.h"
 #include "support/golden_image.h"
 #include "support/temp_dir.h"
@@ -294,4 +298,256 @@ TEST(ObservationPanel, ObservesRecognisesAndShowsTheRoiStrip) {
     const size_t before = doc.database()->samples().size();
     doc.addRoiToDatabase("4");
     EXPECT_EQ(doc.database()->samples().size(), before + 1);
+}
+
+namespace {
+
+double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+// The review of a grasp: the demo project's box_7 (the box from above, human type 7 -> robot type
+// 5), observed, mapped with the type given (no database here), nudged, planned, posed and sent.
+class GraspReviewTest : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        try {
+            studio_ = new HeadlessStudio(HeadlessOptions{1280, 800, 1.0 / 30.0});
+        } catch (const UnavailableError& e) {
+            skip_reason_ = e.what();
+            return;
+        }
+        tmp_ = new test::TempDir("grasp-review");
+        synth::DemoOptions demo;
+        demo.object = "box";
+        demo.human_type = 7;
+        demo.seed = 100;
+        synth::generateDemonstration(demo, *tmp_ / "box_7");
+        truth_ = readJsonFile(*tmp_ / "box_7" / "truth.json");
+        Document& doc = studio_->document();
+        doc.openRecording((*tmp_ / "box_7").string());
+        doc.observeRecording();
+    }
+    static void TearDownTestSuite() {
+        delete studio_;
+        delete tmp_;
+        studio_ = nullptr;
+        tmp_ = nullptr;
+    }
+    void SetUp() override {
+        if (!studio_) GTEST_SKIP() << "no EGL device here: " << skip_reason_;
+        Document& doc = studio_->document();
+        ASSERT_TRUE(doc.observation());
+        ASSERT_EQ(doc.observation()->status, perception::ObservationStatus::Ok) << doc.observation()->message;
+        doc.editMapping(MappingSettings{}, "test: start from the observation alone");
+        doc.log.clear();  // each test's screenshots show only its own log lines
+    }
+    // A click on the side column's empty space gives its open tab the keyboard focus.
+    void focusSideColumn() { studio_->click(1110, 390); }
+    static Eigen::Vector3d truthVector(const std::string& key) {
+        const auto& v = truth_.at(key);
+        return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
+    }
+    static HeadlessStudio* studio_;
+    static test::TempDir* tmp_;
+    static std::string skip_reason_;
+    static nlohmann::json truth_;
+};
+HeadlessStudio* GraspReviewTest::studio_ = nullptr;
+test::TempDir* GraspReviewTest::tmp_ = nullptr;
+std::string GraspReviewTest::skip_reason_;
+nlohmann::json GraspReviewTest::truth_;
+
+}  // namespace
+
+TEST_F(GraspReviewTest, MapsWithTheTypeAndUndoesEveryEdit) {
+    Document& doc = studio_->document();
+    // No database, so no recognised type: no mapping, and the reason says what to do.
+    doc.mapObservation();
+    EXPECT_FALSE(doc.mapping());
+    EXPECT_NE(doc.mappingReason().find("override the type"), std::string::npos) << doc.mappingReason();
+
+    doc.setHumanTypeOverride(7);  // maps again, as it was tried before
+    ASSERT_TRUE(doc.mapping()) << doc.mappingReason();
+    const grasping::GraspMapping g = *doc.mapping();
+    EXPECT_EQ(g.robot_type, truth_.at("robot_type").get<int>());
+    // Against the synthetic truth: the approach (down) and the width.
+    EXPECT_LT(angleDeg(g.X_WA.linear().col(0), truthVector("approach_direction_W")), 5.0);
+    EXPECT_NEAR(g.width_m, truth_.at("grasp_width_m").get<double>(), 0.005);
+    // Table I, row 5, over the observed candidates' box: T at (x_ave, y_ave, z_min). (The camera
+    // sees only the box's top, so z_min is the lowest covered point it saw, not the truth's.)
+    const perception::Observation& o = *doc.observation();
+    EXPECT_NEAR(g.X_WT.translation().x(), 0.5 * (o.contact_min_W.x() + o.contact_max_W.x()), 1e-6);
+    EXPECT_NEAR(g.X_WT.translation().y(), 0.5 * (o.contact_min_W.y() + o.contact_max_W.y()), 1e-6);
+    EXPECT_NEAR(g.X_WT.translation().z(), o.contact_min_W.z(), 1e-6);
+
+    // A nudge moves T (and C1, C2) along T's own z by the step; A stays.
+    doc.nudgeTarget(2, 10.0);
+    ASSERT_TRUE(doc.mapping());
+    const Eigen::Vector3d moved = doc.mapping()->X_WT.translation() - g.X_WT.translation();
+    EXPECT_LT((moved - 0.010 * g.X_WT.linear().col(2)).norm(), 1e-9);
+    EXPECT_LT((doc.mapping()->c1_W - g.c1_W - moved).norm(), 1e-9);
+    EXPECT_LT((doc.mapping()->X_WA.translation() - g.X_WA.translation()).norm(), 1e-12);
+    doc.undoMapping();
+    EXPECT_LT((doc.mapping()->X_WT.translation() - g.X_WT.translation()).norm(), 1e-12);
+    doc.redoMapping();
+    EXPECT_LT((doc.mapping()->X_WT.translation() - g.X_WT.translation() - moved).norm(), 1e-12);
+
+    // Keys with the Mapping tab focused: 8 overrides the type (robot type 6), Ctrl+Z undoes it and
+    // then the nudge, Ctrl+Y redoes.
+    doc.focus_request = "mapping";
+    studio_->renderFrames(3);
+    EXPECT_EQ(studio_->ui().activeSideTab(), "mapping");
+    focusSideColumn();
+    studio_->pressKey("8");
+    EXPECT_EQ(doc.mappingSettings().human_type_override, 8);
+    EXPECT_EQ(doc.mapping()->robot_type, 6);
+    studio_->pressKey("ctrl+z");
+    EXPECT_EQ(doc.mapping()->robot_type, 5);
+    studio_->pressKey("ctrl+z");
+    EXPECT_LT((doc.mapping()->X_WT.translation() - g.X_WT.translation()).norm(), 1e-12);
+    studio_->pressKey("ctrl+y");
+    EXPECT_EQ(doc.mappingSettings().target_nudge_mm, Eigen::Vector3d(0, 0, 10));
+    studio_->pressKey("ctrl+z");
+    EXPECT_EQ(doc.mappingSettings().target_nudge_mm, Eigen::Vector3d::Zero());
+
+    // Oriented mode, and back.
+    doc.setMappingMode(grasping::MappingMode::Oriented);
+    EXPECT_EQ(doc.mapping()->mode, grasping::MappingMode::Oriented);
+    doc.undoMapping();
+    EXPECT_EQ(doc.mapping()->mode, grasping::MappingMode::Paper);
+    EXPECT_THROW(doc.setHumanTypeOverride(10), InputError);
+}
+
+TEST_F(GraspReviewTest, PlansPosesHiroAndMatchesTheReviewGolden) {
+    Document& doc = studio_->document();
+    doc.setHumanTypeOverride(7);
+    doc.mapObservation();
+    ASSERT_TRUE(doc.mapping()) << doc.mappingReason();
+    doc.planMapped(robot::ArmChoice::Auto);
+    ASSERT_TRUE(doc.plan()) << doc.planReason();
+    const robot::Plan& plan = *doc.plan();
+    EXPECT_TRUE(plan.safe()) << plan.refusal();
+    ASSERT_NE(doc.robotModel(), nullptr);
+
+    // The plan's goal is the mapped grasp (the planner may lift the target a little to keep the
+    // fingers above the table); at the target waypoint the wrist holds the gripper frame there.
+    double t_target = -1;
+    for (const auto& w : plan.waypoints)
+        if (w.name == "target") t_target = w.time_from_start_s;
+    ASSERT_GE(t_target, 0.0);
+    doc.setPlanTime(t_target);
+    const Eigen::Isometry3d X_WG =
+        doc.robotModel()->forward(plan.arm, robot::jointsAt(plan, doc.planTime())) * robot::X_LG();
+    EXPECT_LT((plan.goal.X_WT.translation() - doc.mapping()->X_WT.translation()).norm(), 0.01);
+    const Eigen::Vector3d p_WT_planned =
+        plan.goal.X_WT.translation() - plan.target_raised_m * plan.goal.X_WT.linear().col(0);
+    // (Within 5 mm: the planner's own adjustments, e.g. its approach tilt, move it a little.)
+    EXPECT_LT((X_WG.translation() - p_WT_planned).norm(), 5e-3);
+    EXPECT_LT(angleDeg(X_WG.linear().col(0), doc.mapping()->X_WT.linear().col(0)), 0.5);
+
+    // Playback runs on the UI's frame time, apart from the recording's timeline, and stops at the end.
+    const int frame = doc.frameIndex();
+    doc.setPlanTime(0.0);
+    doc.setPlanPlaying(true);
+    studio_->renderFrames(15);
+    EXPECT_NEAR(doc.planTime(), 15.0 / 30.0, 1e-6);
+    EXPECT_EQ(doc.frameIndex(), frame);
+    studio_->renderFrames(static_cast<int>(plan.duration_s() * 30.0) + 5);
+    EXPECT_FALSE(doc.planPlaying());
+    EXPECT_DOUBLE_EQ(doc.planTime(), plan.duration_s());
+
+    // The review: the line, the contact box, the frames, the gripper at the target and HIRO with
+    // its hand closing on the box.
+    doc.setPlanTime(t_target);
+    doc.goToFrame(doc.observation()->reference_frame);  // the box alone, before the hand came
+    doc.camera.target_W = Eigen::Vector3d(0.33, 0.0, -0.07);
+    doc.camera.distance_m = 0.8;
+    doc.camera.yaw_deg = 320.0;
+    doc.camera.pitch_deg = 38.0;
+    doc.focus_request = "mapping";
+    studio_->renderFrames(4);
+    const cv::Mat view = studio_->screenshotView();
+    const auto view_result = test::compareWithGolden(view, "studio", "grasp_review_3d");
+    EXPECT_TRUE(view_result.passed) << view_result.report;
+    const auto window_result = test::compareWithGolden(studio_->screenshotWindow(), "studio", "grasp_mapping_window");
+    EXPECT_TRUE(window_result.passed) << window_result.report;
+}
+
+TEST_F(GraspReviewTest, DispatchesSafePlansAndRefusesUnsafeOnes) {
+    Document& doc = studio_->document();
+    doc.setHumanTypeOverride(7);
+    doc.mapObservation();
+    doc.planMapped(robot::ArmChoice::Auto);
+    ASSERT_TRUE(doc.plan()) << doc.planReason();
+    const size_t sent_before = doc.dispatchLog().size();
+
+    // file: writes the trajectory and the script (a relative folder, so the panel's text, which the
+    // golden holds, does not name the random temporary folder).
+    const fs::path cwd = fs::current_path();
+    fs::current_path(tmp_->path());
+    const fs::path out = *tmp_ / "dispatch" / "box_7";
+    doc.dispatchPlan("file:dispatch/box_7");
+    fs::current_path(cwd);
+    ASSERT_EQ(doc.dispatchLog().size(), sent_before + 1);
+    EXPECT_TRUE(doc.dispatchLog().back().sent) << doc.dispatchLog().back().message;
+    EXPECT_TRUE(fs::exists(out / "trajectory.json"));
+    doc.dispatchPlan("usb");
+    EXPECT_FALSE(doc.dispatchLog().back().sent);
+
+    // The panel: the checks in green, the playback, the targets and what was sent.
+    doc.focus_request = "dispatch";
+    studio_->renderFrames(4);
+    EXPECT_EQ(studio_->ui().activeSideTab(), "dispatch");
+    const auto result = test::compareWithGolden(studio_->screenshotWindow(), "studio", "dispatch_panel");
+    EXPECT_TRUE(result.passed) << result.report;
+
+    // Moved 60 cm sideways the target is out of HIRO's reach: no plan, with each arm's reason, and
+    // dispatch refuses (writes nothing).
+    doc.nudgeTarget(1, 600.0);
+    doc.planMapped(robot::ArmChoice::Auto);
+    EXPECT_FALSE(doc.plan());
+    EXPECT_FALSE(doc.planReason().empty());
+    const fs::path refused = *tmp_ / "dispatch" / "refused";
+    doc.dispatchPlan("file:" + refused.string());
+    EXPECT_FALSE(doc.dispatchLog().back().sent);
+    EXPECT_NE(doc.dispatchLog().back().message.find("no plan"), std::string::npos) << doc.dispatchLog().back().message;
+    EXPECT_FALSE(fs::exists(refused));
+    doc.undoMapping();
+}
+
+TEST(HeadlessScript, MapsPlansPosesAndDispatches) {
+    test::TempDir tmp;
+    {
+        HeadlessStudio studio(HeadlessOptions{320, 240, 0.05});  // a context only to render the demonstration
+        synth::DemoOptions demo;
+        demo.object = "box";
+        demo.human_type = 7;
+        demo.seed = 100;
+        synth::generateDemonstration(demo, tmp / "box_7");
+    }
+    std::ofstream(tmp.path() / "review.json") << R"({
+      "format": "grasp-studio-script", "version": 1,
+      "window": {"width": 640, "height": 400},
+      "actions": [
+        {"do": "open_recording", "path": "box_7"},
+        {"do": "observe"},
+        {"do": "map", "type": 7, "mode": "paper"},
+        {"do": "nudge_target", "axis": "y", "mm": 5},
+        {"do": "plan", "arm": "auto"},
+        {"do": "plan_time", "t": 2.5},
+        {"do": "dispatch", "to": "file:sent"},
+        {"do": "screenshot", "path": "review.png", "region": "3d_view"}
+      ]})";
+    const auto result = runHeadlessScript(tmp.path() / "review.json", tmp.path() / "script_out");
+    ASSERT_EQ(result.screenshots.size(), 1u);
+    EXPECT_TRUE(fs::exists(tmp.path() / "script_out" / "sent" / "trajectory.json"));
+    std::ofstream(tmp.path() / "bad.json") << R"({"format": "grasp-studio-script", "version": 1,
+      "actions": [{"do": "nudge_target", "axis": "w", "mm": 5}]})";
+    try {
+        runHeadlessScript(tmp.path() / "bad.json", tmp.path() / "script_out");
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("actions[0].axis"), std::string::npos) << e.what();
+    }
 }

@@ -253,6 +253,47 @@ TEST(Observer, FlatSceneWithAnOccluderInFrontGivesNoSkinHandButHiddenPoints) {
     EXPECT_GT(std::count(hidden.begin(), hidden.end(), 1), 100);
 }
 
+TEST(Observer, SkinWithoutAReadingJoinsTheHandAtItsNeighboursDepth) {
+    const rgbd::RecordingInfo info = headCameraInfo();
+    const rgbd::RgbdFrame ref = renderFlatScene(info, {0.32, -0.04, -0.12}, {0.40, 0.04, -0.02});
+    ObserveOptions o;
+    const SceneModel m = buildSceneModel({ref}, info, o.scene, "flat");
+    FrameObserver obs(m, o);
+    // The skin slab of the test above, seen whole.
+    rgbd::RgbdFrame f = renderFlatScene(info, {0.30, -0.02, 0.03}, {0.36, 0.02, 0.05}, 1);
+    const rgbd::RgbdFrame ref_again = renderFlatScene(info, {0.32, -0.04, -0.12}, {0.40, 0.04, -0.02}, 1);
+    int u_lo = 640, u_hi = 0;
+    for (int v = 0; v < 480; ++v)
+        for (int u = 0; u < 640; ++u) {
+            const auto a = f.depth_mm.at<std::uint16_t>(v, u), b = ref_again.depth_mm.at<std::uint16_t>(v, u);
+            if (a && b && a + 20 < b) {
+                f.color.at<cv::Vec3b>(v, u) = cv::Vec3b(115, 148, 204);
+                u_lo = std::min(u_lo, u), u_hi = std::max(u_hi, u);
+            } else {
+                f.depth_mm.at<std::uint16_t>(v, u) = b, f.color.at<cv::Vec3b>(v, u) = ref_again.color.at<cv::Vec3b>(v, u);
+            }
+        }
+    const HandObservation whole = obs.observe(f);
+    ASSERT_TRUE(whole.seen);
+    // The Kinect loses the slab's right half (as it loses fingers and skin nearer than 0.5 m): the
+    // hand keeps its pixels and nearly its centroid.
+    rgbd::RgbdFrame lost = f;
+    lost.depth_mm = f.depth_mm.clone();
+    const int u_mid = (u_lo + u_hi) / 2;
+    for (int v = 0; v < 480; ++v)
+        for (int u = u_mid; u <= u_hi; ++u)
+            if (lost.color.at<cv::Vec3b>(v, u) == cv::Vec3b(115, 148, 204)) lost.depth_mm.at<std::uint16_t>(v, u) = 0;
+    const HandObservation h = obs.observe(lost);
+    ASSERT_TRUE(h.seen);
+    EXPECT_GT(h.pixels, whole.pixels * 95 / 100);
+    EXPECT_LT((h.centroid_W - whole.centroid_W).norm(), 0.01);
+    // Without any reading there is nothing to place it by: no hand.
+    for (int v = 0; v < 480; ++v)
+        for (int u = u_lo; u <= u_hi; ++u)
+            if (lost.color.at<cv::Vec3b>(v, u) == cv::Vec3b(115, 148, 204)) lost.depth_mm.at<std::uint16_t>(v, u) = 0;
+    EXPECT_FALSE(obs.observe(lost).seen);
+}
+
 TEST(RealClouds, PlaneAgreesWithPclRansacAndTheMugIsOneObject) {
     const fs::path file = pclDir() / "table_scene_mug_stereo_textured.pcd";
     if (!fs::exists(file)) GTEST_SKIP() << "real data absent: " << file;

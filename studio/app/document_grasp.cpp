@@ -1,0 +1,285 @@
+// The Document's grasp half: mapping the observation (with undoable settings), planning it for
+// HIRO, plan playback and dispatch. The engine does the work (engine/grasp, engine/robot); this
+// file keeps the results, the undo history and the log lines.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "app/document.h"
+#include "core/errors.h"
+#include "dispatch/dispatch.h"
+#include "dispatch/file_dispatch.h"
+#include "dispatch/ros_dispatch.h"
+#ifdef GRASP_STUDIO_HAS_SIM
+#include "dispatch/sim.h"
+#endif
+#include "pipeline/plan_in_scene.h"
+
+namespace fs = std::filesystem;
+
+namespace grasp::studio {
+namespace {
+
+std::string vec3(const Eigen::Vector3d& v, double scale = 1.0, const char* fmt = "%.3f") {
+    std::string s = "[";
+    char buf[32];
+    for (int i = 0; i < 3; ++i) {
+        std::snprintf(buf, sizeof buf, fmt, scale * v[i]);
+        s += (i ? " " : "") + std::string(buf);
+    }
+    return s + "]";
+}
+
+}  // namespace
+
+void Document::resetGrasp(bool keep_settings) {
+    mapping_.reset();
+    mapping_reason_.clear();
+    plan_.reset();
+    plan_reason_.clear();
+    plan_attempts_.clear();
+    plan_time_s_ = 0.0;
+    plan_playing_ = false;
+    if (!keep_settings) {
+        mapping_settings_ = {};
+        mapping_undo_.clear();
+        mapping_redo_.clear();
+    }
+}
+
+int Document::mappingHumanType() const {
+    if (mapping_settings_.human_type_override > 0) return mapping_settings_.human_type_override;
+    return recognition_ ? recognition_->human_type : 0;
+}
+
+void Document::mapObservation() {
+    const bool had_plan = plan_.has_value();
+    resetGrasp(true);
+    if (had_plan) log.info("the mapping changed: plan it again");
+    auto fail = [&](const std::string& reason) {
+        mapping_reason_ = reason;
+        log.warning("no mapping: " + reason);
+    };
+    if (!observation_) return fail("observe the recording first");
+    if (observation_->status != perception::ObservationStatus::Ok) return fail(observation_->message);
+    const int human_type = mappingHumanType();
+    if (human_type < 1 || human_type > 9)
+        return fail(recognition_ ? "the recognised label '" + recognition_->label + "' is not a type 1..9: override it"
+                                 : "no pre-grasp type: open a database and observe again, or override the type");
+    try {
+        nlohmann::json obs = perception::observationToJson(*observation_);
+        const std::string file = (recording_ ? recording_->path().string() : std::string("recording")) + " (observation)";
+        const grasping::MappingInput input = grasping::mappingInputFromObservation(obs, file, human_type);
+        grasping::MappingOptions options;
+        options.mode = mapping_settings_.mode;
+        const grasping::MappingResult r = grasping::mapGrasp(input, options);
+        if (!r.grasp) return fail(r.reason);
+        grasping::GraspMapping g = *r.grasp;
+        // The operator's nudge, along the target frame's own axes; the contacts move with the gripper.
+        const Eigen::Vector3d d_W = g.X_WT.linear() * (mapping_settings_.target_nudge_mm / 1000.0);
+        g.X_WT.translation() += d_W;
+        g.c1_W += d_W;
+        g.c2_W += d_W;
+        mapping_ = g;
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "mapped (%s mode): human type %d -> robot type %d, width %.1f mm, target ",
+                      grasping::modeName(g.mode).c_str(), g.human_type, g.robot_type, 1000.0 * g.width_m);
+        log.info(buf + vec3(g.X_WT.translation()) + " m, approach " + vec3(g.X_WA.linear().col(0)));
+    } catch (const InputError& e) {
+        fail(e.what());
+    }
+}
+
+void Document::applyMappingSettings(const MappingSettings& settings) {
+    const bool remap = mapping_.has_value() || !mapping_reason_.empty();
+    mapping_settings_ = settings;
+    if (remap) mapObservation();
+}
+
+void Document::editMapping(const MappingSettings& settings, const std::string& what) {
+    if (settings == mapping_settings_) return;
+    mapping_undo_.emplace_back(mapping_settings_, what);
+    mapping_redo_.clear();
+    log.info("mapping: " + what);
+    applyMappingSettings(settings);
+}
+
+void Document::setHumanTypeOverride(int human_type) {
+    if (human_type < 0 || human_type > 9) throw InputError("human type " + std::to_string(human_type) + " is not within 1..9");
+    MappingSettings s = mapping_settings_;
+    s.human_type_override = human_type;
+    editMapping(s, human_type ? "type " + std::to_string(human_type) + " instead of the recognised one"
+                              : "the recognised type");
+}
+
+void Document::nudgeTarget(int axis, double step_mm) {
+    if (axis < 0 || axis > 2) throw InputError("axis " + std::to_string(axis) + " is not 0, 1 or 2 (x, y, z)");
+    MappingSettings s = mapping_settings_;
+    s.target_nudge_mm[axis] += step_mm;
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "target nudged %+.0f mm along its %c (now %+.0f, %+.0f, %+.0f mm)", step_mm, "xyz"[axis],
+                  s.target_nudge_mm.x(), s.target_nudge_mm.y(), s.target_nudge_mm.z());
+    editMapping(s, buf);
+}
+
+void Document::setMappingMode(grasping::MappingMode mode) {
+    MappingSettings s = mapping_settings_;
+    s.mode = mode;
+    editMapping(s, grasping::modeName(mode) + " mode");
+}
+
+void Document::undoMapping() {
+    if (mapping_undo_.empty()) {
+        log.warning("nothing to undo in the mapping");
+        return;
+    }
+    auto [before, what] = mapping_undo_.back();
+    mapping_undo_.pop_back();
+    mapping_redo_.emplace_back(mapping_settings_, what);
+    log.info("undo: " + what);
+    applyMappingSettings(before);
+}
+
+void Document::redoMapping() {
+    if (mapping_redo_.empty()) {
+        log.warning("nothing to redo in the mapping");
+        return;
+    }
+    auto [after, what] = mapping_redo_.back();
+    mapping_redo_.pop_back();
+    mapping_undo_.emplace_back(mapping_settings_, what);
+    log.info("redo: " + what);
+    applyMappingSettings(after);
+}
+
+}  // namespace grasp::studio
+
+namespace grasp::studio {
+
+void Document::planMapped(robot::ArmChoice arm) {
+    plan_.reset();
+    plan_reason_.clear();
+    plan_attempts_.clear();
+    plan_time_s_ = 0.0;
+    plan_playing_ = false;
+    if (!mapping_) {
+        plan_reason_ = "map the observation first";
+        log.warning("no plan: " + plan_reason_);
+        return;
+    }
+    try {
+        if (!robot_model_) robot_model_ = robot::HiroModel::load();
+        // The grasp where it was demonstrated (no other scene): the pipeline's goal, with the
+        // observed table top when the mapping did not carry one.
+        std::string why;
+        std::optional<robot::GraspGoal> goal = pipeline::goalInScene(*mapping_, nullptr, &why);
+        if (!goal) {
+            plan_reason_ = why;
+            log.warning("no plan: " + why);
+            return;
+        }
+        if (!mapping_->table_plane_W && observation_) {
+            perception::Plane table = observation_->table_W;  // n . p + d = 0, n up
+            if (table.normal.z() < 0) table.normal = -table.normal, table.offset = -table.offset;
+            goal->table.normal_W = table.normal;
+            goal->table.offset_m = table.offset;
+        }
+        robot::PlanOptions options;
+        options.arm = arm;
+        robot::PlanResult r = robot::planGrasp(*robot_model_, *goal, options);
+        plan_attempts_ = r.attempts;
+        if (!r.plan) {
+            plan_reason_ = r.reason;
+            log.warning("no plan: " + r.reason);
+            return;
+        }
+        plan_ = std::move(*r.plan);
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "planned for the %s arm: %zu waypoints, %.2f s, closing to %.1f mm",
+                      robot::armName(plan_->arm).c_str(), plan_->waypoints.size(), plan_->duration_s(),
+                      1000.0 * plan_->close_width_m);
+        log.info(buf);
+        if (!plan_->safe()) log.warning("the plan is unsafe and will not be dispatched: " + plan_->refusal());
+    } catch (const InputError& e) {
+        plan_reason_ = e.what();
+        log.error(std::string("no plan: ") + e.what());
+    }
+}
+
+void Document::setPlanTime(double t_s) {
+    plan_time_s_ = plan_ ? std::clamp(t_s, 0.0, plan_->duration_s()) : 0.0;
+}
+
+void Document::setPlanPlaying(bool playing) {
+    plan_playing_ = playing && plan_.has_value();
+    // Play from the start again once the end was reached.
+    if (plan_playing_ && plan_time_s_ >= plan_->duration_s()) plan_time_s_ = 0.0;
+}
+
+void Document::advancePlanPlayback(double dt_s) {
+    if (!plan_playing_ || !plan_) return;
+    plan_time_s_ += dt_s;
+    if (plan_time_s_ >= plan_->duration_s()) {
+        plan_time_s_ = plan_->duration_s();
+        plan_playing_ = false;  // stop at the end: the operator looks at the lifted grasp
+    }
+}
+
+fs::path Document::defaultDispatchDir() const {
+    const std::string name = recording_name_.empty() ? "plan" : recording_name_;
+    if (project_) return project_->dir / "dispatch" / name;
+    return fs::path("dispatch") / name;  // no project: beside where the studio was started
+}
+
+void Document::dispatchPlan(const std::string& target) {
+    DispatchRecord record;
+    record.target = target;
+    auto finish = [&]() {
+        if (record.sent) log.info("dispatched to " + target + ": " + record.message);
+        else log.warning("not dispatched to " + target + ": " + record.message);
+        dispatch_log_.push_back(record);
+    };
+    const bool sim = target == "sim";
+    if (!sim && target != "ros" && target.rfind("file:", 0) != 0) {
+        record.message = "'" + target + "' is not a target (sim, file:DIR, ros)";
+        return finish();
+    }
+    if (!plan_) {
+        record.message = "there is no plan" + (plan_reason_.empty() ? std::string() : ": " + plan_reason_);
+        return finish();
+    }
+    if (!sim && !plan_->safe()) {
+        record.message = "the plan is unsafe: " + plan_->refusal();
+        return finish();
+    }
+    try {
+        dispatch::DispatchReport report;
+        if (sim) {
+#ifdef GRASP_STUDIO_HAS_SIM
+            const dispatch::SimResult r = dispatch::simulatePlan(*robot_model_, *plan_);
+            record.sent = r.ok;
+            record.message = r.summary;
+            return finish();
+#else
+            record.message = "the simulation is not in this build yet";
+            return finish();
+#endif
+        } else if (target == "ros") {
+            report = dispatch::dispatchToRos(*plan_);
+        } else {
+            report = dispatch::dispatchToFiles(*plan_, target.substr(5));
+        }
+        record.sent = true;
+        record.message = report.lines.empty() ? std::string("done") : report.lines.front();
+        for (size_t i = 1; i < report.lines.size(); ++i) log.info("  " + report.lines[i]);
+    } catch (const dispatch::PlanRefusedError& e) {
+        record.message = std::string("refused: ") + e.what();
+    } catch (const InputError& e) {
+        record.message = e.what();
+    } catch (const UnavailableError& e) {
+        record.message = e.what();
+    }
+    finish();
+}
+
+}  // namespace grasp::studio

@@ -1,0 +1,166 @@
+#include "panels/dispatch_panel.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include <imgui.h>
+
+#include "app/document.h"
+
+namespace grasp::studio {
+namespace {
+
+const ImVec4 kGreen(0.35f, 0.9f, 0.45f, 1.0f), kRed(1.0f, 0.35f, 0.3f, 1.0f), kDim(0.6f, 0.6f, 0.6f, 1.0f);
+
+/// The waypoint the plan is at or past at time t.
+const robot::Waypoint* waypointAt(const robot::Plan& plan, double t_s) {
+    const robot::Waypoint* at = nullptr;
+    for (const auto& w : plan.waypoints)
+        if (w.time_from_start_s <= t_s + 1e-9) at = &w;
+    return at;
+}
+
+}  // namespace
+
+void DispatchPanel::drawContents(Document& doc) {
+    if (!doc.mapping()) {
+        ImGui::TextDisabled("Map the observation (Mapping tab), then plan it here.");
+        if (!doc.dispatchLog().empty()) drawSend(doc);
+        return;
+    }
+    drawPlan(doc);
+    if (doc.plan()) drawSend(doc);
+}
+
+void DispatchPanel::drawPlan(Document& doc) {
+    ImGui::RadioButton("auto", &arm_, 0);
+    ImGui::SameLine();
+    ImGui::RadioButton("left", &arm_, 1);
+    ImGui::SameLine();
+    ImGui::RadioButton("right", &arm_, 2);
+    ImGui::SameLine();
+    if (ImGui::Button("Plan", ImVec2(-1, 0)))
+        doc.planMapped(arm_ == 0 ? robot::ArmChoice::Auto : arm_ == 1 ? robot::ArmChoice::Left : robot::ArmChoice::Right);
+
+    const auto& plan = doc.plan();
+    if (!plan) {
+        if (doc.planReason().empty()) {
+            ImGui::TextDisabled("Not planned yet.");
+        } else {
+            ImGui::PushStyleColor(ImGuiCol_Text, kRed);
+            ImGui::TextWrapped("No plan: %s", doc.planReason().c_str());
+            ImGui::PopStyleColor();
+        }
+        for (const auto& a : doc.planAttempts())
+            ImGui::TextWrapped("%s: %s", robot::armName(a.arm).c_str(), a.reached ? "reaches" : a.reason.c_str());
+        return;
+    }
+    ImGui::Text("%s arm, %zu waypoints, %.2f s, closing to %.1f mm", robot::armName(plan->arm).c_str(),
+                plan->waypoints.size(), plan->duration_s(), 1000.0 * plan->close_width_m);
+    if (plan->safe()) ImGui::TextColored(kGreen, "SAFE: every check passes");
+    else {
+        ImGui::PushStyleColor(ImGuiCol_Text, kRed);
+        ImGui::TextWrapped("REFUSED: %s", plan->refusal().c_str());
+        ImGui::PopStyleColor();
+    }
+    // The checks: name, then the figure against its limit.
+    if (ImGui::BeginTable("##checks", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingStretchProp)) {
+        for (const auto& c : plan->checks) {
+            ImGui::TableNextRow();
+            ImGui::TableNextColumn();
+            ImGui::TextColored(c.ok ? kGreen : kRed, "%s %s", c.ok ? "ok " : "BAD", c.name.c_str());
+            if (!c.detail.empty() && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", c.detail.c_str());
+            ImGui::TableNextColumn();
+            ImGui::TextColored(c.ok ? kGreen : kRed, "%.3g", c.value);
+            ImGui::SameLine(0, 4);
+            ImGui::TextColored(kDim, "(%.3g) %s", c.limit, c.unit.c_str());
+        }
+        ImGui::EndTable();
+    }
+    for (const auto& note : plan->notes) {
+        ImGui::PushStyleColor(ImGuiCol_Text, kDim);
+        ImGui::TextWrapped("%s", note.c_str());
+        ImGui::PopStyleColor();
+    }
+    for (const auto& a : plan->attempts)
+        if (!a.reached) ImGui::TextColored(kDim, "%s arm: %s", robot::armName(a.arm).c_str(), a.reason.c_str());
+
+    // HIRO's playback along the plan.
+    ImGui::Separator();
+    if (ImGui::Button(doc.planPlaying() ? "Pause##plan" : "Play##plan", ImVec2(48, 0))) doc.setPlanPlaying(!doc.planPlaying());
+    ImGui::SameLine();
+    float t = static_cast<float>(doc.planTime());
+    ImGui::SetNextItemWidth(-90);
+    if (ImGui::SliderFloat("##plan_time", &t, 0.0f, static_cast<float>(plan->duration_s()), "%.2f s")) {
+        doc.setPlanPlaying(false);
+        doc.setPlanTime(t);
+    }
+    ImGui::SameLine();
+    const robot::Waypoint* w = waypointAt(*plan, doc.planTime());
+    ImGui::TextUnformatted(w ? w->name.c_str() : "");
+}
+
+void DispatchPanel::drawSend(Document& doc) {
+    if (folder_for_ != doc.recordingName() || folder_[0] == '\0') {
+        const std::string dir = doc.defaultDispatchDir().string();
+        std::snprintf(folder_.data(), folder_.size(), "%s", dir.c_str());
+        folder_for_ = doc.recordingName();
+    }
+    ImGui::Separator();
+    if (doc.plan()) {
+        if (ImGui::Button("Sim")) doc.dispatchPlan("sim");  // harmless: no confirmation
+        ImGui::SameLine();
+        if (ImGui::Button("File")) pending_target_ = std::string("file:") + folder_.data();
+        ImGui::SameLine();
+        if (ImGui::Button("ROS")) pending_target_ = "ros";
+        ImGui::SameLine();
+        ImGui::SetNextItemWidth(-1);
+        ImGui::InputText("##folder", folder_.data(), folder_.size());
+        if (!pending_target_.empty() && !ImGui::IsPopupOpen("Confirm dispatch")) ImGui::OpenPopup("Confirm dispatch");
+    }
+    const ImVec2 centre(ImGui::GetIO().DisplaySize.x * 0.5f, ImGui::GetIO().DisplaySize.y * 0.5f);
+    ImGui::SetNextWindowPos(centre, ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
+    if (ImGui::BeginPopupModal("Confirm dispatch", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+        const auto& plan = doc.plan();
+        if (pending_target_ == "ros") {
+            const char* master = std::getenv("ROS_MASTER_URI");
+            ImGui::Text("Publish the plan to HIRO's arm controller on the ROS master");
+            ImGui::Text("%s?", master ? master : "(ROS_MASTER_URI is not set)");
+        } else {
+            ImGui::Text("Write the trajectory and the hironx script to");
+            ImGui::Text("%s?", pending_target_.substr(5).c_str());
+        }
+        if (plan)
+            ImGui::Text("%s arm, %.2f s, closing to %.1f mm.", robot::armName(plan->arm).c_str(), plan->duration_s(),
+                        1000.0 * plan->close_width_m);
+        if (plan && !plan->safe()) ImGui::TextColored(kRed, "The plan is unsafe: it will be refused.");
+        if (ImGui::Button("Send", ImVec2(100, 0))) {
+            doc.dispatchPlan(pending_target_);
+            pending_target_.clear();
+            ImGui::CloseCurrentPopup();
+        }
+        ImGui::SameLine();
+        if (ImGui::Button("Cancel", ImVec2(100, 0)) || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape))) {
+            doc.log.info("dispatch to " + pending_target_ + " cancelled");
+            pending_target_.clear();
+            ImGui::CloseCurrentPopup();
+        }
+        ImGui::EndPopup();
+    }
+    // What was sent, newest first.
+    const auto& sent = doc.dispatchLog();
+    if (sent.empty()) {
+        ImGui::TextDisabled("Nothing sent yet.");
+        return;
+    }
+    ImGui::Text("Sent:");
+    for (auto it = sent.rbegin(); it != sent.rend(); ++it) {
+        ImGui::PushStyleColor(ImGuiCol_Text, it->sent ? kGreen : kRed);
+        ImGui::TextWrapped("%s %s: %s", it->sent ? "sent" : "not sent", it->target.c_str(), it->message.c_str());
+        ImGui::PopStyleColor();
+    }
+}
+
+}  // namespace grasp::studio

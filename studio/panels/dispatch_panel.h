@@ -1,0 +1,30 @@
+#pragma once
+
+#include <array>
+#include <string>
+
+#include "panels/panel.h"
+
+namespace grasp::studio {
+
+/// Planning and dispatch (paper IV.B): the plan button (arm auto, left or right), the plan's checks
+/// with their figures in green or red, what each arm's attempt found, HIRO's playback along the plan
+/// (play, pause, scrub; separate from the recording's timeline), the targets (sim, file folder, ros;
+/// anything but sim asks for confirmation in a modal) and the log of what was sent.
+class DispatchPanel : public Panel {
+public:
+    std::string id() const override { return "dispatch"; }
+    std::string title() const override { return "Dispatch"; }
+    void drawContents(Document& doc) override;
+
+private:
+    void drawPlan(Document& doc);
+    void drawSend(Document& doc);
+
+    int arm_ = 0;                   ///< 0 auto, 1 left, 2 right
+    std::array<char, 512> folder_{};  ///< file: target folder
+    std::string folder_for_;        ///< the recording the folder was defaulted for
+    std::string pending_target_;    ///< awaiting confirmation in the modal
+};
+
+}  // namespace grasp::studio

@@ -1,0 +1,213 @@
+// The planner against analytic facts (FK of the waypoints, the speed limits from the URDF, a target
+// out of reach, fingers under the table), and the reproduction pipeline on rendered demonstrations:
+// observed, mapped, carried to the object's pose in another recording, planned and simulated,
+// against the synthetic truth carried by the true object poses.
+#include <cmath>
+#include <filesystem>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/errors.h"
+#include "core/json_fields.h"
+#include "dispatch/sim.h"
+#include "grasp/mapping.h"
+#include "perception/observer.h"
+#include "pipeline/plan_in_scene.h"
+#include "robot/gripper.h"
+#include "robot/plan.h"
+#include "support/cli_runner.h"
+#include "support/egl_fixture.h"
+#include "support/temp_dir.h"
+#include "synth/demonstration.h"
+
+namespace fs = std::filesystem;
+using namespace grasp;
+
+namespace {
+
+// A top grasp in front of the robot: approach -z_W, closing along y_W (robot type 5).
+robot::GraspGoal topGrasp(const Eigen::Vector3d& target_W, double width_m) {
+    robot::GraspGoal g;
+    g.X_WT.linear() = grasping::gripperRotation(-Eigen::Vector3d::UnitZ(), 5);
+    g.X_WT.translation() = target_W;
+    g.X_WA = g.X_WT;
+    g.X_WA.translation() += Eigen::Vector3d(0, 0, 0.08);
+    g.width_m = width_m;
+    g.c1_W = target_W - 0.5 * width_m * g.X_WT.linear().col(1);
+    g.c2_W = target_W + 0.5 * width_m * g.X_WT.linear().col(1);
+    return g;  // table top at z = -0.12 (TablePlane's default)
+}
+
+const robot::Waypoint& waypoint(const robot::Plan& plan, const std::string& name) {
+    for (const auto& w : plan.waypoints)
+        if (w.name == name) return w;
+    throw std::runtime_error("no waypoint " + name);
+}
+
+}  // namespace
+
+TEST(Plan, ReachesATopGraspAlongItsWaypointsWithinTheSpeedLimits) {
+    const robot::HiroModel model = robot::HiroModel::load();
+    const robot::GraspGoal goal = topGrasp({0.36, 0.05, -0.05}, 0.05);
+    const robot::PlanResult r = robot::planGrasp(model, goal);
+    ASSERT_TRUE(r.plan) << r.reason;
+    const robot::Plan& plan = *r.plan;
+    EXPECT_TRUE(plan.safe()) << plan.refusal();
+    ASSERT_EQ(plan.attempts.size(), 2u);
+    const auto& [left, right] = std::pair(plan.attempts[0], plan.attempts[1]);
+    EXPECT_EQ(plan.arm, left.margin_rad >= right.margin_rad ? robot::Arm::Left : robot::Arm::Right)
+        << "auto takes the arm with the larger joint-limit margin";
+
+    // FK of the key waypoints puts the closed pads' centre where the goal says (independent of IK).
+    const auto pads = [&](const robot::Waypoint& w) -> Eigen::Vector3d {
+        const Eigen::Isometry3d X = model.forward(plan.arm, w.q);
+        return 0.5 * (X * robot::padCentreL(plan.close_width_m, 0) + X * robot::padCentreL(plan.close_width_m, 1));
+    };
+    EXPECT_LT((pads(waypoint(plan, "target")) - goal.X_WT.translation()).norm(), 1e-4)
+        << "tilt " << plan.tilt_deg << " raised " << plan.target_raised_m;
+    EXPECT_LT((pads(waypoint(plan, "approach")) - goal.X_WA.translation()).norm(), 1e-4);
+    EXPECT_LT((pads(waypoint(plan, "pre_approach")) - (goal.X_WA.translation() + Eigen::Vector3d(0, 0, 0.10))).norm(), 1e-4)
+        << "10 cm back along the approach (up, for a top grasp)";
+    EXPECT_NEAR(pads(waypoint(plan, "lift")).z() - goal.X_WT.translation().z(), 0.10, 1e-4);
+    EXPECT_NEAR(waypoint(plan, "close").gripper_width_m, 0.045, 1e-9) << "W less the 5 mm squeeze";
+    EXPECT_NEAR(robot::widthForFingerAngle(plan.hand_angles_rad[0]), plan.close_width_m, 1e-9);
+
+    // Every segment within the joints' speed limits as the URDF gives them.
+    const auto& joints = model.armJoints(plan.arm);
+    for (size_t i = 1; i < plan.waypoints.size(); ++i) {
+        const double dt = plan.waypoints[i].time_from_start_s - plan.waypoints[i - 1].time_from_start_s;
+        ASSERT_GT(dt, 0.0);
+        for (int k = 0; k < 6; ++k)
+            EXPECT_LE(std::abs(plan.waypoints[i].q[k] - plan.waypoints[i - 1].q[k]) / dt, joints[k].velocity_rad_s)
+                << plan.waypoints[i].name << " " << joints[k].name;
+    }
+    // The controllers' interpolation: halfway along a segment is the mean of its ends.
+    const auto& a = plan.waypoints[1];
+    const auto& b = plan.waypoints[2];
+    EXPECT_LT((robot::jointsAt(plan, 0.5 * (a.time_from_start_s + b.time_from_start_s)) - 0.5 * (a.q + b.q)).norm(), 1e-12);
+
+    // plan.json round trip.
+    const robot::Plan back = robot::planFromJson(robot::planToJson(plan), "plan.json");
+    ASSERT_EQ(back.waypoints.size(), plan.waypoints.size());
+    EXPECT_LT((back.waypoints.back().q - plan.waypoints.back().q).norm(), 1e-12);
+    EXPECT_EQ(back.safe(), plan.safe());
+    EXPECT_EQ(back.arm, plan.arm);
+}
+
+TEST(Plan, OutOfReachIsNoPlanWithTheDistance) {
+    const robot::HiroModel model = robot::HiroModel::load();
+    const robot::PlanResult r = robot::planGrasp(model, topGrasp({1.2, 0.0, 0.0}, 0.05));
+    EXPECT_FALSE(r.plan);
+    EXPECT_NE(r.reason.find("out of reach by"), std::string::npos) << r.reason;
+    ASSERT_EQ(r.attempts.size(), 2u) << "auto tries both arms";
+}
+
+TEST(Plan, AFailedCheckIsRefusedWithItsFigure) {
+    const robot::HiroModel model = robot::HiroModel::load();
+    robot::PlanOptions o;
+    o.speed_fraction = 3.0;  // timed at three times the joints' speed limits
+    o.min_segment_s = 0.0;
+    o.tilt_step_deg = 0.0;
+    const robot::PlanResult r = robot::planGrasp(model, topGrasp({0.36, 0.05, -0.05}, 0.05), o);
+    ASSERT_TRUE(r.plan) << r.reason;
+    EXPECT_FALSE(r.plan->safe());
+    EXPECT_NE(r.plan->refusal().find("speed_limits failed: 3"), std::string::npos) << r.plan->refusal();
+    EXPECT_THROW(robot::planGrasp(model, topGrasp({0.36, 0.0, -0.05}, 0.2)), InputError) << "wider than the gripper opens";
+}
+
+TEST(Plan, CliSaysWhyAndDispatchRefusesAnUnsafePlan) {
+    test::TempDir tmp;
+    const robot::HiroModel model = robot::HiroModel::load();
+    grasping::GraspMapping g;
+    g.human_type = 7;
+    g.robot_type = 5;
+    const robot::GraspGoal far = topGrasp({1.2, 0.0, 0.0}, 0.05);
+    g.X_WA = far.X_WA, g.X_WT = far.X_WT, g.c1_W = far.c1_W, g.c2_W = far.c2_W, g.width_m = far.width_m;
+    writeJsonFileAtomic(tmp / "far.json", grasping::graspToJson(g));
+    const auto unreachable = test::runCli("plan " + (tmp / "far.json").string());
+    EXPECT_EQ(unreachable.exit_code, 3) << unreachable.output;
+    EXPECT_NE(unreachable.output.find("out of reach by"), std::string::npos) << unreachable.output;
+
+    // A plan that failed a check (written by the planner as refused) is not dispatched anywhere.
+    robot::PlanOptions o;
+    o.speed_fraction = 3.0;
+    o.min_segment_s = 0.0;
+    o.tilt_step_deg = 0.0;
+    const robot::PlanResult r = robot::planGrasp(model, topGrasp({0.36, 0.05, -0.05}, 0.05), o);
+    ASSERT_TRUE(r.plan);
+    writeJsonFileAtomic(tmp / "plan.json", robot::planToJson(*r.plan));
+    for (const std::string& to : std::vector<std::string>{"sim", "file:" + (tmp / "out").string()}) {
+        const auto d = test::runCli("dispatch " + (tmp / "plan.json").string() + " --to " + to);
+        EXPECT_EQ(d.exit_code, 3) << to << ": " << d.output;
+        EXPECT_NE(d.output.find("speed_limits"), std::string::npos) << d.output;
+    }
+    EXPECT_FALSE(fs::exists(tmp / "out")) << "nothing written for a refused plan";
+    EXPECT_EQ(test::runCli("plan " + (tmp / "missing.json").string()).exit_code, 1);
+}
+
+class Reproduce : public test::EglTest {};
+
+// Demonstrated at one pose, planned for the same object turned and moved in another recording.
+TEST_F(Reproduce, DemonstrationCarriedToAnotherPoseIsPlannedAndHeldInSim) {
+    struct Case {
+        const char* object;
+        int type;
+        Eigen::Vector3d demo_pose, scene_pose;
+    };
+    const Case cases[] = {{"bottle", 1, {0.36, 0.0, 0.0}, {0.40, 0.10, 0.0}},
+                          {"mug", 4, {0.36, 0.0, 0.0}, {0.36, 0.12, -35.0}}};
+    const robot::HiroModel model = robot::HiroModel::load();
+    for (const Case& c : cases) {
+        SCOPED_TRACE(std::string(c.object) + " " + std::to_string(c.type));
+        test::TempDir tmp;
+        synth::DemoOptions demo;
+        demo.object = c.object;
+        demo.human_type = c.type;
+        demo.seed = 300 + c.type;
+        demo.object_pose = c.demo_pose;
+        synth::generateDemonstration(demo, tmp / "demo");
+        synth::DemoOptions scene_options = demo;
+        scene_options.with_hand = false;
+        scene_options.frames = 6;
+        scene_options.object_pose = c.scene_pose;
+        synth::generateDemonstration(scene_options, tmp / "scene");
+
+        // The grasp mapped from the demonstration's truth (perception's own figures are observe's
+        // tests), at the object pose the marker gives: what this test checks is the carrying to the
+        // pose seen in the other recording, the plan and the simulation.
+        const perception::Observation o = perception::observeRecording(tmp / "demo");
+        ASSERT_EQ(o.status, perception::ObservationStatus::Ok) << o.message;
+        std::string why;
+        const auto pose = pipeline::objectPoseOfDemonstration(tmp / "demo", o, &why);
+        ASSERT_TRUE(pose) << why;
+        grasping::MappingInput input =
+            grasping::mappingInputFromTruth(readJsonFile(tmp / "demo" / "truth.json"), "truth.json");
+        input.X_WO = pose->X_WO;
+        const auto mapped = grasping::mapGrasp(input);
+        ASSERT_TRUE(mapped.grasp) << mapped.reason;
+        const pipeline::SceneObservation scene = pipeline::observeScene(tmp / "scene");
+        const auto goal = pipeline::goalInScene(*mapped.grasp, &scene, &why);
+        ASSERT_TRUE(goal) << why;
+
+        // Truth at the new pose: the demonstration's truth carried by the true object poses.
+        const nlohmann::json truth = readJsonFile(tmp / "demo" / "truth.json");
+        const nlohmann::json scene_truth = readJsonFile(tmp / "scene" / "truth.json");
+        const JsonReader t(truth, "truth.json"), st(scene_truth, "scene truth.json");
+        const Eigen::Isometry3d carry = st.pose("X_WO") * t.pose("X_WO").inverse();
+        const Eigen::Vector3d direction = carry.linear() * t.vector3("approach_direction_W").normalized();
+        const Eigen::Vector3d target = carry * t.vector3("target_position_W");
+        EXPECT_LT(std::acos(std::min(1.0, goal->X_WT.linear().col(0).dot(direction))) * 180.0 / M_PI, 3.0);
+        EXPECT_LT((goal->X_WT.translation() - target).norm(), 0.01);
+        EXPECT_LT(std::abs(goal->width_m - t.number("grasp_width_m")), 0.003);
+        EXPECT_EQ(goal->object, c.object) << "the scene's marker names the object";
+
+        const robot::PlanResult planned = robot::planGrasp(model, *goal);
+        ASSERT_TRUE(planned.plan) << planned.reason;
+        ASSERT_TRUE(planned.plan->safe()) << planned.plan->refusal();
+        const dispatch::SimResult sim = dispatch::simulatePlan(model, *planned.plan);
+        EXPECT_TRUE(sim.ok) << sim.summary;
+        EXPECT_GT(sim.object_points_between, 0);
+        EXPECT_NEAR(sim.lifted_m, 0.10, 0.005);
+    }
+}
