@@ -211,3 +211,49 @@ TEST_F(Reproduce, DemonstrationCarriedToAnotherPoseIsPlannedAndHeldInSim) {
         EXPECT_NEAR(sim.lifted_m, 0.10, 0.005);
     }
 }
+
+// `teach` on a project of one demonstration and one scene of the same object moved: the report, the
+// files of every stage and the grasp held in simulation.
+TEST_F(Reproduce, TeachWritesTheReportAndHoldsTheGrasp) {
+    test::TempDir tmp;
+    const fs::path project = tmp / "project";
+    synth::DemoOptions demo;
+    demo.object = "bottle";
+    demo.human_type = 4;
+    demo.seed = 108;
+    synth::generateDemonstration(demo, project / "recordings" / "bottle_4");
+    synth::DemoOptions scene = demo;
+    scene.with_hand = false;
+    scene.frames = 6;
+    scene.object_pose = {0.40, 0.10, 20.0};
+    synth::generateDemonstration(scene, project / "recordings" / "bottle_moved");
+    const nlohmann::json doc = {
+        {"format", "grasp-studio-project"},
+        {"version", 1},
+        {"name", "teach-test"},
+        {"database", "hands.sqlite"},
+        {"recordings",
+         {{{"name", "bottle_4"}, {"path", "recordings/bottle_4"}, {"generator", nullptr}},
+          {{"name", "bottle_moved"}, {"path", "recordings/bottle_moved"}, {"generator", nullptr}}}}};
+    writeJsonFileAtomic(project / "project.json", doc);
+
+    const auto missing = test::runCli("teach " + project.string() + " --out " + (tmp / "out").string());
+    EXPECT_EQ(missing.exit_code, 1) << missing.output;
+    EXPECT_NE(missing.output.find("hands.sqlite"), std::string::npos) << "names the missing database: " << missing.output;
+
+    ASSERT_EQ(test::runCli("db init " + (project / "hands.sqlite").string()).exit_code, 0);
+    const auto seeded = test::runCli("db seed " + (project / "hands.sqlite").string() + " --per-type 10");
+    ASSERT_EQ(seeded.exit_code, 0) << seeded.output;
+    const auto teach = test::runCli("teach " + project.string() + " --out " + (tmp / "out").string());
+    ASSERT_EQ(teach.exit_code, 0) << teach.output;
+    const nlohmann::json report = readJsonFile(tmp / "out" / "report.json");
+    ASSERT_EQ(report["cases"].size(), 1u) << teach.output;
+    const nlohmann::json& c = report["cases"][0];
+    EXPECT_EQ(c["scene"], "bottle_moved");
+    EXPECT_EQ(c["human_type"], 4) << "recognised through observe";
+    EXPECT_TRUE(c["sim_ok"].get<bool>()) << c.dump(2);
+    EXPECT_LT(c["direction_error_deg"].get<double>(), 3.0);
+    for (const char* f : {"observation.json", "grasp.json", "plan.json", "sim.json", "observe.png", "map.png", "plan.png"})
+        EXPECT_TRUE(fs::exists(tmp / "out" / "bottle_4" / f)) << f;
+    EXPECT_TRUE(fs::exists(tmp / "out" / "report.html"));
+}
