@@ -283,7 +283,9 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
             }
             return false;
         };
-        for (double back = 0.0; back <= o.max_retreat_m + 1e-9; back += 0.0025) {
+        // No further back than the approach frame: the last stretch still moves towards the object.
+        const double room = std::max(0.0, (X_WT.translation() - goal.X_WA.translation()).dot(x_G));
+        for (double back = 0.0; back <= std::min(o.max_retreat_m, room) + 1e-9; back += 0.0025) {
             Eigen::Isometry3d X = X_WT;
             X.translation() -= back * x_G;
             if (collides(X)) continue;
