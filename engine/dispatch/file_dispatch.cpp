@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "core/errors.h"
+#include "core/format.h"
 
 namespace fs = std::filesystem;
 
@@ -19,12 +20,6 @@ namespace grasp::dispatch {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
-
-std::string fmt(const char* format, double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, format, v);
-    return buf;
-}
 
 /// A Python string literal (JSON's escaping is valid Python for ASCII output).
 std::string pyString(const std::string& s) { return nlohmann::json(s).dump(-1, ' ', true); }
@@ -159,7 +154,7 @@ std::string hironxScript(const robot::Plan& plan, const FileDispatchOptions& opt
     std::string s;
     s += "#!/usr/bin/env python3\n# -*- coding: utf-8 -*-\n";
     s += "\"\"\"HIRO grasp: the " + arm + " arm, " + std::to_string(steps.size()) + " waypoints over " +
-         fmt("%.3f", total_s) + " s (written by grasp-studio dispatch).\n\n";
+         formatText("%.3f", total_s) + " s (written by grasp-studio dispatch).\n\n";
     s += "For hironx_ros_bridge's RTM client, hironx_client.HIRONX. Angles are in degrees and hand\n"
          "widths in millimetres, as HIRONX takes them.\n\n"
          "    python3 hironx_grasp.py hiro014      # the real robot: CORBA name server on hiro014:15005\n"
@@ -178,13 +173,13 @@ std::string hironxScript(const robot::Plan& plan, const FileDispatchOptions& opt
     const auto names = robotJointNames(plan.arm);
     for (std::size_t j = 0; j < names.size(); ++j) s += (j ? ", " : "") + pyString(names[j]);
     s += "]\n";
-    s += "LEAD_IN_S = " + fmt("%.6f", options.lead_in_s) + "\n";
+    s += "LEAD_IN_S = " + formatText("%.6f", options.lead_in_s) + "\n";
     s += "# (waypoint, tm in s, J0..J5 in deg, hand width in mm or None where it does not change)\n";
     s += "STEPS = [\n";
     for (const Step& st : steps) {
-        s += "    (" + pyString(st.name) + ", " + fmt("%.6f", st.tm_s) + ", [";
-        for (int j = 0; j < 6; ++j) s += (j ? ", " : "") + fmt("%.6f", st.deg[j]);
-        s += "], " + (st.hand_changes ? fmt("%.3f", st.width_mm) : std::string("None")) + "),\n";
+        s += "    (" + pyString(st.name) + ", " + formatText("%.6f", st.tm_s) + ", [";
+        for (int j = 0; j < 6; ++j) s += (j ? ", " : "") + formatText("%.6f", st.deg[j]);
+        s += "], " + (st.hand_changes ? formatText("%.3f", st.width_mm) : std::string("None")) + "),\n";
     }
     s += "]\n\n\n";
     s += R"PY(class DryRun(object):
@@ -273,12 +268,12 @@ DispatchReport dispatchToFiles(const robot::Plan& plan, const fs::path& dir, con
     const robot::Waypoint& last = plan.waypoints.back();
     report.lines.push_back("file: " + (dir / "trajectory.json").string() + ": " +
                            std::to_string(plan.waypoints.size()) + " points for " + robotJointNames(plan.arm)[0] +
-                           "..5, " + fmt("%.3f", sentTime(plan, plan.waypoints.size() - 1, options)) +
-                           " s with a lead-in of " + fmt("%.3f", options.lead_in_s) + " s (last: " + last.name + ")");
+                           "..5, " + formatText("%.3f", sentTime(plan, plan.waypoints.size() - 1, options)) +
+                           " s with a lead-in of " + formatText("%.3f", options.lead_in_s) + " s (last: " + last.name + ")");
     report.lines.push_back("file: " + (dir / "hironx_grasp.py").string() + ": hironx_client.HIRONX, group '" +
                            armGroup(plan.arm) + "', hand '" + handGroup(plan.arm) + "' (run it with --dry-run first)");
-    report.lines.push_back("hand: open " + fmt("%.1f", 1000.0 * plan.waypoints.front().gripper_width_m) +
-                           " mm at the start, close " + fmt("%.1f", 1000.0 * plan.close_width_m) +
+    report.lines.push_back("hand: open " + formatText("%.1f", 1000.0 * plan.waypoints.front().gripper_width_m) +
+                           " mm at the start, close " + formatText("%.1f", 1000.0 * plan.close_width_m) +
                            " mm (setHandWidth in the script; the hand has no ROS controller on HIRO)");
     return report;
 }

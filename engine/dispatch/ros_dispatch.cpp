@@ -18,17 +18,12 @@
 #include <trajectory_msgs/JointTrajectory.h>
 
 #include "core/errors.h"
+#include "core/format.h"
 
 namespace grasp::dispatch {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-std::string fmt(const char* format, double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, format, v);
-    return buf;
-}
 
 std::string withoutTrailingSlash(std::string s) {
     while (!s.empty() && s.back() == '/') s.pop_back();
@@ -157,8 +152,8 @@ void ensureRosInit(const std::string& uri, double master_timeout_s) {
 }
 
 std::string pointLine(std::size_t i, const robot::Waypoint& w, double t_s) {
-    std::string s = "  point " + std::to_string(i) + " " + w.name + " at " + fmt("%.3f", t_s) + " s: [";
-    for (int j = 0; j < 6; ++j) s += (j ? " " : "") + fmt("%.4f", w.q[j]);
+    std::string s = "  point " + std::to_string(i) + " " + w.name + " at " + formatText("%.3f", t_s) + " s: [";
+    for (int j = 0; j < 6; ++j) s += (j ? " " : "") + formatText("%.4f", w.q[j]);
     return s + "] rad";
 }
 
@@ -208,7 +203,7 @@ DispatchReport dispatchToRos(const robot::Plan& plan, const RosDispatchOptions& 
     std::string why;
     if (!rosMasterPid(uri, options.master_timeout_s, &why))
         throw UnavailableError("ros: the ROS master at " + uri + " does not answer within " +
-                               fmt("%.1f", options.master_timeout_s) + " s (" + why + "); is roscore running?");
+                               formatText("%.1f", options.master_timeout_s) + " s (" + why + "); is roscore running?");
     ensureRosInit(uri, options.master_timeout_s);
     if (!ros::master::check())
         throw UnavailableError("ros: the ROS master at " + uri + " stopped answering");
@@ -233,7 +228,7 @@ DispatchReport dispatchToRos(const robot::Plan& plan, const RosDispatchOptions& 
         if (ros::WallTime::now() > deadline || !ros::ok()) {
             pub.shutdown();
             throw UnavailableError("ros: no subscriber on " + topic + " at " + uri + " within " +
-                                   fmt("%.1f", options.subscriber_timeout_s) +
+                                   formatText("%.1f", options.subscriber_timeout_s) +
                                    " s (is hironx_ros_bridge running?); nothing was sent");
         }
         ros::WallDuration(0.02).sleep();
@@ -249,16 +244,16 @@ DispatchReport dispatchToRos(const robot::Plan& plan, const RosDispatchOptions& 
                            (subscribers == 1 ? " subscriber" : " subscribers") +
                            "): trajectory_msgs/JointTrajectory, " +
                            std::to_string(n) + " points for " + msg.joint_names.front() + "..5 over " +
-                           fmt("%.3f", sentTime(plan, n - 1, options)) + " s (lead-in " +
-                           fmt("%.3f", options.lead_in_s) + " s to the start pose)");
+                           formatText("%.3f", sentTime(plan, n - 1, options)) + " s (lead-in " +
+                           formatText("%.3f", options.lead_in_s) + " s to the start pose)");
     for (std::size_t i = 0; i < n; ++i)
         report.lines.push_back(pointLine(i, plan.waypoints[i], sentTime(plan, i, options)));
     std::string hand = "hand: not sent (the hand has no ROS controller on HIRO; use the file target's script):";
     for (std::size_t i = 0; i < n; ++i) {
         const robot::Waypoint& w = plan.waypoints[i];
         if (i == 0 || w.gripper_width_m != plan.waypoints[i - 1].gripper_width_m)
-            hand += " " + fmt("%.1f", 1000.0 * w.gripper_width_m) + " mm at " + w.name + " (" +
-                    fmt("%.3f", sentTime(plan, i, options)) + " s);";
+            hand += " " + formatText("%.1f", 1000.0 * w.gripper_width_m) + " mm at " + w.name + " (" +
+                    formatText("%.3f", sentTime(plan, i, options)) + " s);";
     }
     hand.pop_back();
     report.lines.push_back(hand);

@@ -6,17 +6,12 @@
 #include <limits>
 
 #include "core/errors.h"
+#include "core/format.h"
 #include "geometry/triangle_mesh.h"
 #include "robot/gripper.h"
 
 namespace grasp::dispatch {
 namespace {
-
-std::string fmt(const char* f, double a, double b = 0.0, double c = 0.0) {
-    char buf[256];
-    std::snprintf(buf, sizeof buf, f, a, b, c);
-    return buf;
-}
 
 }  // namespace
 
@@ -48,7 +43,7 @@ SimResult simulatePlan(const robot::HiroModel& model, const robot::Plan& plan, c
     r.c1_error_m = (pad1_W - (plan.goal.c1_W + back)).norm();
     r.c2_error_m = (pad2_W - (plan.goal.c2_W + back)).norm();
     if (r.c1_error_m > o.contact_tolerance_m || r.c2_error_m > o.contact_tolerance_m)
-        fail(fmt("the pads end %.1f mm and %.1f mm from C1 and C2 (tolerance %.0f mm)", 1000.0 * r.c1_error_m,
+        fail(formatText("the pads end %.1f mm and %.1f mm from C1 and C2 (tolerance %.0f mm)", 1000.0 * r.c1_error_m,
                  1000.0 * r.c2_error_m, 1000.0 * o.contact_tolerance_m));
 
     r.object_known = !plan.goal.object.empty() && plan.goal.X_WO.has_value();
@@ -67,7 +62,7 @@ SimResult simulatePlan(const robot::HiroModel& model, const robot::Plan& plan, c
             if (r.collision_points > 0) r.collision_time_s = t;
         }
         if (r.collision_points > 0)
-            fail(fmt("a finger passes through the object at t = %.2f s (%.0f surface samples inside it)", r.collision_time_s,
+            fail(formatText("a finger passes through the object at t = %.2f s (%d surface samples inside it)", r.collision_time_s,
                      r.collision_points));
 
         // 3. Closed: the object fills the space between the pads and reaches both faces.
@@ -88,7 +83,7 @@ SimResult simulatePlan(const robot::HiroModel& model, const robot::Plan& plan, c
             r.gap_c1_m = y_min - (-half_closed);
             r.gap_c2_m = half_closed - y_max;
             if (r.gap_c1_m > o.grip_tolerance_m || r.gap_c2_m > o.grip_tolerance_m)
-                fail(fmt("the closed pads miss the object by %.1f mm and %.1f mm (it is not held)", 1000.0 * r.gap_c1_m,
+                fail(formatText("the closed pads miss the object by %.1f mm and %.1f mm (it is not held)", 1000.0 * r.gap_c1_m,
                          1000.0 * r.gap_c2_m));
         }
         // 4. Held, the object rises with the gripper.
@@ -98,7 +93,7 @@ SimResult simulatePlan(const robot::HiroModel& model, const robot::Plan& plan, c
         }
     }
     r.ok = r.failures.empty();
-    r.summary = r.ok ? fmt("grasp held: pads %.1f / %.1f mm from C1 / C2, object lifted %.0f mm", 1000.0 * r.c1_error_m,
+    r.summary = r.ok ? formatText("grasp held: pads %.1f / %.1f mm from C1 / C2, object lifted %.0f mm", 1000.0 * r.c1_error_m,
                            1000.0 * r.c2_error_m, 1000.0 * r.lifted_m)
                      : r.failures.front();
     return r;
@@ -112,11 +107,11 @@ DispatchReport dispatchToSim(const robot::HiroModel& model, const robot::Plan& p
     DispatchReport report;
     report.target = "sim";
     report.lines.push_back(std::string(r.ok ? "sim: success: " : "sim: FAILED: ") + r.summary);
-    report.lines.push_back(fmt("sim: pads end %.1f mm from C1 and %.1f mm from C2", 1000.0 * r.c1_error_m, 1000.0 * r.c2_error_m));
+    report.lines.push_back(formatText("sim: pads end %.1f mm from C1 and %.1f mm from C2", 1000.0 * r.c1_error_m, 1000.0 * r.c2_error_m));
     if (r.object_known)
-        report.lines.push_back(fmt("sim: %.0f object surface samples between the pads; gaps to the pad faces %.1f / %.1f mm",
+        report.lines.push_back(formatText("sim: %d object surface samples between the pads; gaps to the pad faces %.1f / %.1f mm",
                                    r.object_points_between, 1000.0 * r.gap_c1_m, 1000.0 * r.gap_c2_m) +
-                               (r.collision_points ? fmt(", a finger passes through it at t = %.2f s", r.collision_time_s) : ""));
+                               (r.collision_points ? formatText(", a finger passes through it at t = %.2f s", r.collision_time_s) : ""));
     for (size_t i = 1; i < r.failures.size(); ++i) report.lines.push_back("sim: also: " + r.failures[i]);
     return report;
 }

@@ -69,14 +69,10 @@ public:
     }
     /// The gripper at X_WL (wrist link) opened to `width`: fingers as pivot -> knuckle -> tip.
     void gripper(const Eigen::Isometry3d& X_WL, double width, const cv::Scalar& bgr) {
-        const double theta = robot::fingerAngleForWidth(std::clamp(width, 0.0, robot::kGripperMaxWidthM)).value_or(0.0);
-        const double xk = -0.0299 - robot::kProximalM * std::cos(theta);
-        for (double s : {-1.0, 1.0}) {
-            const Eigen::Vector3d pivot(-0.0299, s * (robot::kDistalM - robot::kSafetyM), 0),
-                knuckle(xk, s * 0.5 * width, 0), tip(xk - robot::kDistalM, s * 0.5 * width, 0);
-            line(X_WL * Eigen::Vector3d(0, 0, 0), X_WL * pivot, bgr);
-            line(X_WL * pivot, X_WL * knuckle, bgr);
-            line(X_WL * knuckle, X_WL * tip, bgr, 3);
+        for (const robot::FingerSegments& f : robot::fingerSegmentsL(width, 0.0)) {
+            line(X_WL.translation(), X_WL * f.pivot, bgr);
+            line(X_WL * f.pivot, X_WL * f.knuckle, bgr);
+            line(X_WL * f.knuckle, X_WL * f.tip, bgr, 3);
         }
     }
     void text(const std::string& s, int row) {
@@ -106,12 +102,9 @@ Truth readTruth(const fs::path& recording) {
     if (!fs::exists(file)) return t;
     const nlohmann::json doc = readJsonFile(file);
     const JsonReader r(doc, file.string());
-    t.X_WO = r.pose("X_WO");
-    if (!r.has("human_type") || r.field("human_type").is_null()) {  // an object-only scene
-        t.present = true;
-        return t;
-    }
     t.present = true;
+    t.X_WO = r.pose("X_WO");
+    if (!r.has("human_type") || r.field("human_type").is_null()) return t;  // an object-only scene
     t.human_type = r.integer("human_type");
     t.approach_end_frame = r.integer("approach_end_frame");
     t.direction_W = r.vector3("approach_direction_W").normalized();

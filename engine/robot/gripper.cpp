@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "geometry/segment.h"
+
 namespace grasp::robot {
 
 std::optional<double> fingerAngleForWidth(double width_m) {
@@ -48,18 +50,9 @@ std::array<FingerSegments, 2> fingerSegmentsL(double width_m, double radius_m) {
     return f;
 }
 
-namespace {
-double distanceToSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-    const Eigen::Vector3d ab = b - a;
-    const double len2 = ab.squaredNorm();
-    const double s = len2 > 0.0 ? std::min(1.0, std::max(0.0, (p - a).dot(ab) / len2)) : 0.0;
-    return (a + s * ab - p).norm();
-}
-}  // namespace
-
 bool insideFingers(const std::array<FingerSegments, 2>& fingers, const Eigen::Vector3d& p, double radius_m) {
     for (const FingerSegments& f : fingers)
-        if (distanceToSegment(p, f.pivot, f.knuckle) < radius_m || distanceToSegment(p, f.knuckle, f.tip) < radius_m)
+        if (geometry::distanceToSegment(p, f.pivot, f.knuckle) < radius_m || geometry::distanceToSegment(p, f.knuckle, f.tip) < radius_m)
             return true;
     return false;
 }

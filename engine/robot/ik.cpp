@@ -6,6 +6,7 @@
 #include <random>
 
 #include "core/errors.h"
+#include "core/format.h"
 
 namespace grasp::robot {
 namespace {
@@ -35,12 +36,6 @@ std::pair<double, int> limitMargin(const ArmJoints& q, const std::array<JointInf
         if (m < best) best = m, which = k;
     }
     return {best, which};
-}
-
-std::string fmt(const char* f, double a, double b = 0.0, double c = 0.0) {
-    char buf[256];
-    std::snprintf(buf, sizeof buf, f, a, b, c);
-    return buf;
 }
 
 struct Attempt {
@@ -130,7 +125,7 @@ IkResult solveIk(const HiroModel& model, Arm arm, const Eigen::Isometry3d& X_WL,
     const std::string who = armName(arm) + " arm";
     const double d = (X_WL.translation() - model.shoulderW(arm)).norm();
     if (d > model.maxReachM(arm)) {
-        r.reason = who + ": out of reach by " + fmt("%.3f m (the target is %.3f m from the shoulder, the arm reaches at most %.3f m)",
+        r.reason = who + ": out of reach by " + formatText("%.3f m (the target is %.3f m from the shoulder, the arm reaches at most %.3f m)",
                                                    d - model.maxReachM(arm), d, model.maxReachM(arm));
         return r;
     }
@@ -139,11 +134,11 @@ IkResult solveIk(const HiroModel& model, Arm arm, const Eigen::Isometry3d& X_WL,
         const double lo = chosen.q[k] - joints[k].lower_rad, hi = joints[k].upper_rad - chosen.q[k];
         if (lo < o.limit_epsilon_rad || hi < o.limit_epsilon_rad)
             at_limits += (at_limits.empty() ? "" : ", ") + joints[k].name +
-                         (lo < hi ? fmt(" at its lower limit %.3f rad", joints[k].lower_rad)
-                                  : fmt(" at its upper limit %.3f rad", joints[k].upper_rad));
+                         (lo < hi ? formatText(" at its lower limit %.3f rad", joints[k].lower_rad)
+                                  : formatText(" at its upper limit %.3f rad", joints[k].upper_rad));
     }
     r.reason = who + ": no solution from " + std::to_string(r.seeds_tried) + " seeds; the closest misses by " +
-               fmt("%.1f mm in position and %.1f deg in orientation", 1000.0 * chosen.pos, chosen.rot * 180.0 / M_PI) +
+               formatText("%.1f mm in position and %.1f deg in orientation", 1000.0 * chosen.pos, chosen.rot * 180.0 / M_PI) +
                (at_limits.empty() ? std::string(" (no joint at a limit: at the edge of the workspace for this orientation)")
                                   : "; " + at_limits);
     return r;

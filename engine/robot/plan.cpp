@@ -7,17 +7,13 @@
 #include <limits>
 
 #include "core/errors.h"
+#include "core/format.h"
+#include "geometry/segment.h"
 #include "core/json_fields.h"
 #include "robot/gripper.h"
 
 namespace grasp::robot {
 namespace {
-
-std::string fmt(const char* f, double a, double b = 0.0, double c = 0.0) {
-    char buf[256];
-    std::snprintf(buf, sizeof buf, f, a, b, c);
-    return buf;
-}
 
 /// A key pose of the reach: the gripper frame in W, and the hand's width there.
 struct KeyPose {
@@ -38,13 +34,6 @@ Eigen::Isometry3d wristFor(const Eigen::Isometry3d& X_WG, double closed_width_m)
     return X_WG * X_LGForWidth(closed_width_m).inverse();
 }
 
-/// Distance of p from the segment a-b.
-double distanceToSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-    const Eigen::Vector3d ab = b - a;
-    const double len2 = ab.squaredNorm();
-    const double s = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-    return (a + s * ab - p).norm();
-}
 
 struct ArmPlan {
     std::vector<Waypoint> waypoints;  // times not yet set
@@ -98,7 +87,7 @@ ArmPlan solveArm(const HiroModel& model, Arm arm, const std::vector<KeyPose>& ke
                 for (int i = 1; i < 8; ++i) {
                     const double u = i / 8.0;
                     const Eigen::Vector3d p = (model.forward(arm, q0 + u * (q1 - q0)) * X_LGForWidth(close_width)).translation();
-                    worst = std::max(worst, distanceToSegment(p, a, b));
+                    worst = std::max(worst, geometry::distanceToSegment(p, a, b));
                 }
                 if (worst <= o.max_line_deviation_m || depth >= 5) return true;
                 const double sm = 0.5 * (s0 + s1);
@@ -110,7 +99,7 @@ ArmPlan solveArm(const HiroModel& model, Arm arm, const std::vector<KeyPose>& ke
                     return false;
                 }
                 if (!refine(q0, mid.q, s0, sm, depth + 1, label)) return false;
-                add(label + fmt(" %.0f%%", 100.0 * sm), mid, key.width_m, true);
+                add(label + formatText(" %.0f%%", 100.0 * sm), mid, key.width_m, true);
                 return refine(mid.q, q1, sm, s1, depth + 1, label);
             };
         if (!refine(previous, r.q, 0.0, 1.0, 0, key.name)) return out;
@@ -167,7 +156,7 @@ void runChecks(Plan& plan, const HiroModel& model, const ArmPlan& solved, const 
 
     addCheck(plan, "ik_accuracy", solved.max_position_error_m <= 10.0 * o.ik.position_tolerance_m,
              solved.max_position_error_m, 10.0 * o.ik.position_tolerance_m, "m",
-             fmt("orientation error %.2g rad", solved.max_orientation_error_rad));
+             formatText("orientation error %.2g rad", solved.max_orientation_error_rad));
 
     // Clearance above the table, sampled along the whole trajectory as the controller interpolates it.
     double finger_min = std::numeric_limits<double>::infinity(), link_min = finger_min;
@@ -180,13 +169,13 @@ void runChecks(Plan& plan, const HiroModel& model, const ArmPlan& solved, const 
         const Eigen::Isometry3d& X_WL = frames[5];
         for (const Eigen::Vector3d& p_L : fingerTipPointsL(gripperWidthAt(plan, t))) {
             const double h = plan.goal.table.heightOf(X_WL * p_L);
-            if (h < finger_min) finger_min = h, finger_where = fmt("t = %.2f s", t);
+            if (h < finger_min) finger_min = h, finger_where = formatText("t = %.2f s", t);
         }
         for (int k = 0; k + 1 < 6; ++k)
             for (int i = 0; i <= 4; ++i) {
                 const Eigen::Vector3d p = frames[k].translation() + (i / 4.0) * (frames[k + 1].translation() - frames[k].translation());
                 const double h = plan.goal.table.heightOf(p);
-                if (h < link_min) link_min = h, link_where = model.armJoints(plan.arm)[k + 1].name + fmt(" link at t = %.2f s", t);
+                if (h < link_min) link_min = h, link_where = model.armJoints(plan.arm)[k + 1].name + formatText(" link at t = %.2f s", t);
             }
     }
     addCheck(plan, "finger_table_clearance", finger_min >= o.finger_clearance_m, finger_min, o.finger_clearance_m, "m",
@@ -203,7 +192,7 @@ void runChecks(Plan& plan, const HiroModel& model, const ArmPlan& solved, const 
         const Eigen::Vector3d pb = (model.forward(plan.arm, b.q) * X_LGForWidth(plan.close_width_m)).translation();
         for (int j = 1; j < 10; ++j) {
             const Eigen::Vector3d p = (model.forward(plan.arm, a.q + (j / 10.0) * (b.q - a.q)) * X_LGForWidth(plan.close_width_m)).translation();
-            const double d = distanceToSegment(p, pa, pb);
+            const double d = geometry::distanceToSegment(p, pa, pb);
             if (d > stray) stray = d, where = a.name + " to " + b.name;
         }
     }
@@ -220,7 +209,7 @@ bool Plan::safe() const {
 std::string Plan::refusal() const {
     for (const PlanCheck& c : checks)
         if (!c.ok)
-            return c.name + " failed: " + fmt("%.4g", c.value) + " " + c.unit + " against " + fmt("%.4g", c.limit) +
+            return c.name + " failed: " + formatText("%.4g", c.value) + " " + c.unit + " against " + formatText("%.4g", c.limit) +
                    (c.detail.empty() ? "" : " (" + c.detail + ")");
     return "";
 }
@@ -228,7 +217,7 @@ std::string Plan::refusal() const {
 namespace {
 PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const PlanOptions& o) {
     if (!(goal.width_m >= 0.0 && goal.width_m <= kGripperMaxWidthM))
-        throw InputError(fmt("grasp width %.1f mm: the gripper opens 0 to %.1f mm", 1000.0 * goal.width_m,
+        throw InputError(formatText("grasp width %.1f mm: the gripper opens 0 to %.1f mm", 1000.0 * goal.width_m,
                              1000.0 * kGripperMaxWidthM));
     const double close = std::clamp(goal.width_m - o.squeeze_m, 0.0, kGripperMaxWidthM);
     std::vector<std::string> notes;
@@ -245,7 +234,7 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
     if (lowest < o.finger_clearance_m && x_G.dot(n) < -0.5) {
         raised = (o.finger_clearance_m + 1e-4 - lowest) / -x_G.dot(n);
         X_WT.translation() -= raised * x_G;
-        notes.push_back(fmt("target moved back %.1f mm along the approach so the closed fingertips stay %.0f mm above the table",
+        notes.push_back(formatText("target moved back %.1f mm along the approach so the closed fingertips stay %.0f mm above the table",
                             1000.0 * raised, 1000.0 * o.finger_clearance_m));
     }
 
@@ -258,7 +247,7 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
         const double fit = 2.0 * (height - o.finger_clearance_m - o.finger_half_thickness_m) / tilt;
         if (fit < open) {
             open = std::max(fit, goal.width_m + 2.0 * o.min_open_gap_m);
-            notes.push_back(fmt("the hand opens only to %.1f mm: it closes across the table %.1f mm below the target",
+            notes.push_back(formatText("the hand opens only to %.1f mm: it closes across the table %.1f mm below the target",
                                 1000.0 * open, 1000.0 * height));
         }
     }
@@ -292,7 +281,7 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
             if (back > 0.0) {
                 X_WT = X;
                 raised += back;
-                notes.push_back(fmt("target moved back %.1f mm along the approach: deeper, a finger would pass through the object",
+                notes.push_back(formatText("target moved back %.1f mm along the approach: deeper, a finger would pass through the object",
                                     1000.0 * back));
             }
             break;
@@ -340,7 +329,7 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
         plan.target_raised_m = raised;
         plan.notes = notes;
         if (back < o.pre_approach_m - 1e-9)
-            plan.notes.push_back(fmt("pre-approach %.0f mm back instead of %.0f mm: ", 1000.0 * back,
+            plan.notes.push_back(formatText("pre-approach %.0f mm back instead of %.0f mm: ", 1000.0 * back,
                                      1000.0 * o.pre_approach_m) +
                                  "the " + armName(arm) + " arm does not reach further back");
         timeWaypoints(plan, model.armJoints(arm), o);
@@ -386,7 +375,7 @@ PlanResult planGrasp(const HiroModel& model, const GraspGoal& goal, const PlanOp
             PlanResult r = planAsGiven(model, tilted(goal, deg), o);
             if (!r.plan || !r.plan->safe()) continue;
             r.plan->tilt_deg = deg;
-            r.plan->notes.push_back(fmt("approach tilted %.0f deg ", std::abs(deg)) +
+            r.plan->notes.push_back(formatText("approach tilted %.0f deg ", std::abs(deg)) +
                                     (deg < 0 ? "downward" : "upward") + " about the target: as mapped, the grasp " +
                                     (first.plan ? "is unsafe (" + first.plan->refusal() + ")" : "is out of reach (" + first.reason + ")"));
             return r;
