@@ -68,7 +68,7 @@ grasp_test(test_robot engine
   engine/robot/test_hiro_model.cpp
   engine/grasp/test_mapping.cpp
   engine/robot/test_reach_demo.cpp)
-target_link_libraries(test_robot PRIVATE grasp_robot grasp_engine)
+target_link_libraries(test_robot PRIVATE grasp_robot grasp_synth grasp_engine)
 
 # The planner (analytic cases, the CLI's refusals) and the reproduction pipeline on rendered
 # demonstrations carried to another object pose (EGL).

@@ -44,6 +44,7 @@ struct FrameObserver::Impl {
     std::vector<float> nearest_z;
     cv::Mat labels, stats, centroids;
     cv::Rect object_roi;               // the reference object's pixels' bounding box, with a margin
+    cv::Mat object_depth_mm;           // the reference depth at the object's pixels, 0 elsewhere
     cv::Mat front_roi, near_roi;
 };
 
@@ -69,6 +70,10 @@ FrameObserver::FrameObserver(const SceneModel& scene, const ObserveOptions& opti
     m.object_roi = cv::Rect(cv::Point(u0 - pad, v0 - pad), cv::Point(u1 + pad + 1, v1 + pad + 1)) &
                    cv::Rect(0, 0, K.width, K.height);
     mask_ = cv::Mat::zeros(K.height, K.width, CV_8UC1);
+    m.object_depth_mm = cv::Mat::zeros(K.height, K.width, CV_16UC1);
+    for (int p : scene_.object_pixels)
+        reinterpret_cast<std::uint16_t*>(m.object_depth_mm.data)[p] =
+            reinterpret_cast<const std::uint16_t*>(scene_.reference_depth_mm.data)[p];
 }
 
 FrameObserver::~FrameObserver() = default;
@@ -260,9 +265,22 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
         h.centroid_W = c / h.pixels;
         // Closest distance to the object: skip points whose distance to the object's box already
         // exceeds the best found; at most max_distance_queries points, evenly strided.
+        // The camera sees the hand's near side. Where the hand lies in front of the object, its far
+        // side, up to a hand's thickness further along the ray, is what comes closest (from above,
+        // the back of the hand is all there is to see), so there the gap along the ray less that
+        // thickness bounds the distance too.
         const size_t stride = std::max<size_t>(1, m.cand_W.size() / std::max(1, options_.max_distance_queries));
+        const Eigen::RowVector3f depth_axis = R.col(2).transpose();  // camera z of a point in W
+        const float thickness = static_cast<float>(options_.hand_thickness_m);
         float best_sq = std::numeric_limits<float>::infinity();
         for (size_t i = 0; i < m.cand_W.size(); i += stride) {
+            const int pixel = m.cand_pixel[i];
+            if (const std::uint16_t z_object = reinterpret_cast<const std::uint16_t*>(m.object_depth_mm.data)[pixel]) {
+                const float ray = std::sqrt(1.0f + m.ray_x[pixel % K.width] * m.ray_x[pixel % K.width] +
+                                            m.ray_y[pixel / K.width] * m.ray_y[pixel / K.width]);
+                const float gap = (unit * z_object - depth_axis * (m.cand_W[i] - t)) * ray - thickness;
+                best_sq = std::min(best_sq, std::max(0.0f, gap) * std::max(0.0f, gap));
+            }
             const float bd = boxDistance(m.cand_W[i], m.object_lo, m.object_hi);
             if (bd * bd >= best_sq) continue;
             unsigned int index = 0;
@@ -329,47 +347,56 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
     o.object_max_W = scene.object_max_W;
     o.object_points = static_cast<int>(scene.object_points_W.size());
 
-    // The final grasp stage: the longest run of still frames after the approach end; candidates are
-    // judged over its last contact_window frames.
+    // The final grasp stage: the longest run of still frames with the hand at the object; candidates
+    // are judged over its last contact_window frames. Runs are found in one pass over the frames,
+    // before the approach end is known (that needs the stage, below).
     const double fps = reader.info().fps > 0 ? reader.info().fps : 30.0;
+    const double at_object_m = options.contact_distance_m + options.max_hidden_offset_m;
     std::deque<std::vector<std::uint8_t>> window;
+    std::vector<double> run_distances;
     int run_begin = -1, run_length = 0, best_length = 0;
+    double final_distance = 0.0;
     std::vector<int> best_counts;
     int best_window = 0;
     auto closeRun = [&](int last_frame) {
         if (run_length >= options.still_frames && run_length > best_length) {
-            best_length = run_length;
-            o.final_begin = run_begin;
-            o.final_end = last_frame;
-            best_counts.assign(scene.object_pixels.size(), 0);
-            for (const auto& w : window)
-                for (size_t i = 0; i < w.size(); ++i) best_counts[i] += w[i];
-            best_window = static_cast<int>(window.size());
+            std::nth_element(run_distances.begin(), run_distances.begin() + run_distances.size() / 2, run_distances.end());
+            const double median = run_distances[run_distances.size() / 2];
+            if (median < at_object_m) {
+                best_length = run_length;
+                final_distance = median;
+                o.final_begin = run_begin;
+                o.final_end = last_frame;
+                best_counts.assign(scene.object_pixels.size(), 0);
+                for (const auto& w : window)
+                    for (size_t i = 0; i < w.size(); ++i) best_counts[i] += w[i];
+                best_window = static_cast<int>(window.size());
+            }
         }
         run_length = 0;
         run_begin = -1;
         window.clear();
+        run_distances.clear();
     };
 
     std::vector<std::uint8_t> hidden;
     const HandObservation* previous = nullptr;
     for (int i = 0; i < reader.frameCount(); ++i) {
         const rgbd::RgbdFrame frame = reader.readFrame(i);
-        const bool after_approach = o.approach_end_frame >= 0;
-        HandObservation h = observer.observe(frame, after_approach ? &hidden : nullptr);
+        HandObservation h = observer.observe(frame, &hidden);
         if (h.seen) {
-            if (o.approach_end_frame < 0 && h.object_distance_m < options.contact_distance_m) o.approach_end_frame = i;
             // Speed over a few frames: one frame's step is mostly the centroid's jitter where part
             // of the hand has no reading.
             bool still = false;
             const int b = std::max(1, options.still_baseline_frames);
-            if (after_approach && previous && previous->frame == i - 1 && static_cast<int>(o.track.size()) >= b) {
+            if (previous && previous->frame == i - 1 && static_cast<int>(o.track.size()) >= b) {
                 const HandObservation& back = o.track[o.track.size() - b];
                 if (back.frame == i - b) still = (h.centroid_W - back.centroid_W).norm() * fps / b < options.still_speed_mps;
             }
             if (still) {
                 if (run_length == 0) run_begin = i - 1;
                 ++run_length;
+                run_distances.push_back(h.object_distance_m);
                 window.push_back(hidden);
                 if (static_cast<int>(window.size()) > options.contact_window) window.pop_front();
             } else if (run_length > 0) {
@@ -384,6 +411,20 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
         if (progress && !progress(i + 1, reader.frameCount())) break;
     }
     if (run_length > 0) closeRun(reader.frameCount() - 1);
+
+    // The approach end. A grasping hand touches the object, so whatever distance the camera still
+    // measures in the final stage is the part of the hand it cannot see (from above: the fingers
+    // under the back of the hand); the threshold grows by that much.
+    o.hidden_offset_m = o.final_begin >= 0 ? std::min(final_distance, options.max_hidden_offset_m) : 0.0;
+    const double threshold = options.contact_distance_m + o.hidden_offset_m;
+    for (const auto& h : o.track) {
+        if (o.final_begin >= 0 && h.frame > o.final_begin) break;
+        if (h.object_distance_m < threshold) {
+            o.approach_end_frame = h.frame;
+            break;
+        }
+    }
+    if (o.final_begin >= 0 && o.approach_end_frame < 0) o.approach_end_frame = o.final_begin;
 
     if (o.track.empty()) {
         o.status = ObservationStatus::NoHandSeen;
@@ -449,6 +490,7 @@ nlohmann::json observationToJson(const Observation& o) {
         {"frame_count", o.frame_count},
         {"reference_frame", o.reference_frame},
         {"approach_end_frame", o.approach_end_frame >= 0 ? nlohmann::json(o.approach_end_frame) : nlohmann::json()},
+        {"hidden_offset_m", o.hidden_offset_m},
         {"final_grasp_frames", o.final_begin >= 0 ? nlohmann::json({o.final_begin, o.final_end}) : nlohmann::json()},
         {"hand_track_W", track},
         {"hand_object_distance_m", distance},

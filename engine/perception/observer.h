@@ -30,6 +30,12 @@ struct ObserveOptions {
     /// forearm), only the part within this length of its end nearest the object is kept. Metres.
     double max_hand_length_m = 0.24;
     double contact_distance_m = 0.02;    ///< the approach ends when hand and object come this close
+    /// How far behind its seen side the hand's hidden side lies, where the hand covers the object:
+    /// about a finger's thickness (1.6-2 cm for adults; the palm is some 2.5 cm).
+    double hand_thickness_m = 0.018;
+    /// At most this much of the resting hand's distance to the object is taken for the part of the
+    /// hand the camera cannot see (observeRecording's approach end).
+    double max_hidden_offset_m = 0.03;
     double still_speed_mps = 0.06;       ///< the centroid moving slower than this is "still"
     int still_baseline_frames = 3;       ///< the speed is measured over this many frames
     int still_frames = 4;                ///< the final grasp stage is at least this many still frames
@@ -85,6 +91,7 @@ struct Observation {
     int frame_count = 0;
     int reference_frame = 0;
     int approach_end_frame = -1;
+    double hidden_offset_m = 0.0;  ///< added to the approach end's threshold: the unseen part of the resting hand
     int final_begin = -1, final_end = -1;  ///< the final grasp stage, frames (inclusive)
     std::vector<HandObservation> track;    ///< frames with a hand, in order
     std::string approach_group;            ///< "x", "y" or "z" from the track's chord; "" when unknown

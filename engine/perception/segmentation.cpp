@@ -91,8 +91,8 @@ SceneSegmentation segmentScene(const std::vector<Eigen::Vector3f>& points, const
         }
     }
 
-    std::vector<ObjectCluster> kept;
-    std::vector<const std::vector<int>*> kept_members;
+    std::vector<ObjectCluster> kept, floating;
+    std::vector<const std::vector<int>*> kept_members, floating_members;
     for (const auto& members : clusters) {
         if (static_cast<int>(members.size()) < o.min_object_points) continue;
         ObjectCluster c;
@@ -111,9 +111,31 @@ SceneSegmentation segmentScene(const std::vector<Eigen::Vector3f>& points, const
         }
         c.centroid /= c.points;
         c.height_m = hmax;
-        if (hmax > o.object_max_height_m || hmin > o.support_gap_m) continue;
+        if (hmax > o.object_max_height_m) continue;
+        if (hmin > o.support_gap_m) {
+            floating.push_back(c);
+            floating_members.push_back(&members);
+            continue;
+        }
         kept.push_back(c);
         kept_members.push_back(&members);
+    }
+    // A part seen apart from its object, its ends hidden or in the sensor's shadow (a kettle's
+    // handle arching over the lid), joins the object it floats just above; else it is no object.
+    std::vector<std::vector<int>> joined(kept.size());
+    for (size_t f = 0; f < floating.size(); ++f) {
+        for (size_t k = 0; k < kept.size(); ++k) {
+            const double gap = (kept[k].min - floating[f].max).cwiseMax(floating[f].min - kept[k].max).cwiseMax(0.0).norm();
+            if (gap > o.attach_gap_m) continue;
+            ObjectCluster& c = kept[k];
+            c.centroid = (c.centroid * c.points + floating[f].centroid * floating[f].points) / (c.points + floating[f].points);
+            c.points += floating[f].points;
+            c.min = c.min.cwiseMin(floating[f].min);
+            c.max = c.max.cwiseMax(floating[f].max);
+            c.height_m = std::max(c.height_m, floating[f].height_m);
+            joined[k].insert(joined[k].end(), floating_members[f]->begin(), floating_members[f]->end());
+            break;
+        }
     }
     std::vector<size_t> order(kept.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -122,6 +144,7 @@ SceneSegmentation segmentScene(const std::vector<Eigen::Vector3f>& points, const
         ObjectCluster c = kept[order[r]];
         c.id = static_cast<int>(r) + 1;
         for (int i : *kept_members[order[r]]) s.labels[i] = objectLabel(c.id);
+        for (int i : joined[order[r]]) s.labels[i] = objectLabel(c.id);
         s.objects.push_back(c);
     }
     return s;

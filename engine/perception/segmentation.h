@@ -31,6 +31,9 @@ struct SegmentOptions {
     /// An object's lowest point is at most this high (it stands on the table). Generous because the
     /// Kinect loses the grazing lower part of faces seen from above (a box seen from HIRO's head).
     double support_gap_m = 0.07;
+    /// A cluster that does not reach down to the table joins an object whose box is at most this
+    /// far from its own (a part whose ends the sensor lost); else it is dropped.
+    double attach_gap_m = 0.04;
     double cluster_cell_m = 0.01;        ///< clusters connect through occupied cells of this size
     int min_object_points = 150;         ///< smaller clusters are noise
 };

@@ -29,7 +29,7 @@ SeedReport seedDatabase(db::Database& database, const SeedOptions& o, const std:
     for (const auto& [object, type] : synth::paperCases()) objects_for_type[type].push_back(object);
 
     std::mt19937_64 rng(o.seed);
-    std::uniform_real_distribution<double> x(0.32, 0.40), y(-0.08, 0.08), yaw(-20.0, 20.0);
+    std::uniform_real_distribution<double> unit(0.0, 1.0), yaw(-20.0, 20.0);
     std::vector<db::NewSample> samples;
     SeedReport report;
     const int total = 9 * o.per_type;
@@ -41,7 +41,10 @@ SeedReport seedDatabase(db::Database& database, const SeedOptions& o, const std:
             demo.object = objects[n % objects.size()];
             demo.human_type = type;
             demo.seed = o.seed + static_cast<std::uint64_t>(done);
-            demo.object_pose = {x(rng), y(rng), yaw(rng)};
+            const synth::TableArea area = synth::demonstrationArea(type);
+            const double x = area.x_min + (area.x_max - area.x_min) * unit(rng);
+            const double y = area.y_min + (area.y_max - area.y_min) * unit(rng);
+            demo.object_pose = {x, y, yaw(rng)};
             demo.frames = 60;
             demo.variation = o.variation;
             demo.noise = o.noise;

@@ -125,6 +125,12 @@ Eigen::Vector3d forearmDirection(int human_type) {
     return (-grasping::approachDirectionW(group) + Vector3d(0.25, -0.8, 0.35)).normalized();
 }
 
+TableArea demonstrationArea(int human_type) {
+    grasping::checkHumanType(human_type);
+    if (grasping::approachGroup(human_type) == ApproachGroup::Z) return {0.48, 0.56, -0.08, 0.08};
+    return {0.32, 0.40, -0.08, 0.08};
+}
+
 fs::path objectAssetsDir() {
     if (const char* env = std::getenv("GRASP_ASSETS"); env && *env) return fs::path(env) / "objects";
     return fs::path(GRASP_SOURCE_ASSETS_DIR) / "objects";

@@ -90,6 +90,18 @@ private:
     std::unique_ptr<State> s_;
 };
 
+/// Where on the table the operator demonstrates a grasp of this human type (object x, y in W,
+/// metres). From above, the hand must stay beyond the Kinect's 0.5 m minimum range of HIRO's head
+/// camera, some 0.55 m above the table top: near the robot (x 0.36) it would be nearer than that
+/// through most of the approach, so grasps from above are shown further out, across the table
+/// where the operator stands. The robot reproduces them wherever the object is moved to.
+struct TableArea {
+    double x_min, x_max, y_min, y_max;
+    double x_mid() const { return 0.5 * (x_min + x_max); }
+};
+/// Throws InputError for a type outside 1..9.
+TableArea demonstrationArea(int human_type);
+
 /// Renders the demonstration into the recording folder `out` (written atomically, with truth.json)
 /// and returns the truth. Without a hand, truth.json holds the object, its pose and its marker only. Needs a current GL context. Throws InputError for an unknown object, a
 /// type the paper did not demonstrate on it, or a bad option.

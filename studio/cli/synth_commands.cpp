@@ -64,7 +64,7 @@ CommandFamily addSynthCommands(CLI::App& app) {
     synth_cmd->add_option("--object", o->demo.object, "box, dish, bottle, mug or kettle")->required();
     synth_cmd->add_option("--grasp", o->demo.human_type, "human pre-grasp type 1-9 (one the paper demonstrates on the object)")->required();
     synth_cmd->add_option("--seed", o->demo.seed, "random seed; the same seed gives the same bytes (default 1)");
-    synth_cmd->add_option("--object-pose", o->pose, "X,Y,YAW_DEG of the object on the table in W (default 0.36,0,0)");
+    synth_cmd->add_option("--object-pose", o->pose, "X,Y,YAW_DEG of the object on the table in W (default: the middle of the type's demonstration area, 0.36,0,0; 0.52,0,0 from above)");
     synth_cmd->add_option("--frames", o->demo.frames, "number of frames (default 90)");
     synth_cmd->add_option("--variation", o->demo.variation, "0 = nominal hand and path, 1 = full variation (default 1)")
         ->check(CLI::Range(0.0, 1.0));
@@ -90,7 +90,9 @@ CommandFamily addSynthCommands(CLI::App& app) {
                     std::printf("%s\n", path.string().c_str());
                     return 0;
                 }
-                if (!o->pose.empty()) o->demo.object_pose = parsePose(o->pose);
+                o->demo.object_pose = o->pose.empty()
+                                          ? Eigen::Vector3d(synth::demonstrationArea(o->demo.human_type).x_mid(), 0, 0)
+                                          : parsePose(o->pose);
                 o->demo.noise = !o->no_noise;
                 const auto truth = synth::generateDemonstration(o->demo, o->out, progressLine("rendering"));
                 std::printf("%s: %s type %d, approach ends at frame %d, grasp width %.1f mm\n", o->out.c_str(),
