@@ -260,6 +260,13 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
     h.pixels = static_cast<int>(m.cand_W.size());
     if (h.pixels >= options_.min_hand_pixels) {
         h.seen = true;
+        int read = 0;
+        for (int p : m.cand_pixel) {
+            const std::uint16_t d = reinterpret_cast<const std::uint16_t*>(frame.depth_mm.data)[p];
+            const std::uint16_t limit = reinterpret_cast<const std::uint16_t*>(scene_.front_limit_mm.data)[p];
+            read += d && (!limit || d < limit);
+        }
+        h.read_fraction = static_cast<double>(read) / h.pixels;
         Eigen::Vector3d c = Eigen::Vector3d::Zero();
         for (const auto& p : m.cand_W) c += p.cast<double>();
         h.centroid_W = c / h.pixels;
@@ -477,9 +484,10 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
 
 nlohmann::json observationToJson(const Observation& o) {
     auto vec = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
-    nlohmann::json track = nlohmann::json::array(), distance = nlohmann::json::array();
+    nlohmann::json track = nlohmann::json::array(), distance = nlohmann::json::array(), read = nlohmann::json::array();
     for (const auto& h : o.track) {
         track.push_back({h.frame, h.centroid_W.x(), h.centroid_W.y(), h.centroid_W.z()});
+        read.push_back({h.frame, h.read_fraction});
         distance.push_back({h.frame, std::isfinite(h.object_distance_m) ? nlohmann::json(h.object_distance_m) : nlohmann::json()});
     }
     nlohmann::json j = {
@@ -491,6 +499,7 @@ nlohmann::json observationToJson(const Observation& o) {
         {"reference_frame", o.reference_frame},
         {"approach_end_frame", o.approach_end_frame >= 0 ? nlohmann::json(o.approach_end_frame) : nlohmann::json()},
         {"hidden_offset_m", o.hidden_offset_m},
+        {"hand_read_fraction", read},
         {"final_grasp_frames", o.final_begin >= 0 ? nlohmann::json({o.final_begin, o.final_end}) : nlohmann::json()},
         {"hand_track_W", track},
         {"hand_object_distance_m", distance},

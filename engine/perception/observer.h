@@ -50,6 +50,9 @@ struct HandObservation {
     int frame = 0;
     bool seen = false;
     int pixels = 0;  ///< hand pixels kept
+    /// The share of them with a depth reading of their own (the rest took a neighbour's): low when
+    /// the hand is nearer than the sensor's minimum range, and its centroid is then only a guess.
+    double read_fraction = 1.0;
     Eigen::Vector3d centroid_W = Eigen::Vector3d::Zero();
     double object_distance_m = std::numeric_limits<double>::infinity();  ///< closest hand-object distance
 };

@@ -120,6 +120,12 @@ SceneSegmentation segmentScene(const std::vector<Eigen::Vector3f>& points, const
         kept.push_back(c);
         kept_members.push_back(&members);
     }
+    // With nothing reaching down to the table, what floats over it is an object whose sides the
+    // sensor lost (a bottle seen from almost straight above).
+    if (kept.empty()) {
+        kept.swap(floating);
+        kept_members.swap(floating_members);
+    }
     // A part seen apart from its object, its ends hidden or in the sensor's shadow (a kettle's
     // handle arching over the lid), joins the object it floats just above; else it is no object.
     std::vector<std::vector<int>> joined(kept.size());

@@ -1,5 +1,6 @@
 // The pre-grasp type through observe: a database seeded by the virtual Kinect recognises
 // demonstrations rendered with other seeds and object poses.
+#include <cstdio>
 #include <cstdlib>
 
 #include <gtest/gtest.h>
@@ -24,24 +25,32 @@ TEST_F(RecognisePreGrasp, SeededDatabaseRecognisesOtherDemonstrations) {
     seed.seed = 7000;
     pipeline::seedDatabase(database, seed);
 
-    // One demonstration per approach group, at poses and seeds the database has not seen.
-    const std::tuple<const char*, int, double> cases[] = {{"mug", 4, 0.37}, {"dish", 2, 0.35}, {"box", 8, 0.38}};
+    // One demonstration of each of the nine types, at poses and seeds the database has not seen,
+    // inside the area where the operator shows that type (synth::demonstrationArea). The figure on
+    // a larger set, the kettle's included, is tools/recognition_figures.py's.
+    const std::tuple<const char*, int, double, double, double> cases[] = {
+        {"bottle", 1, 0.3, 0.4, 12.0}, {"dish", 2, 0.7, 0.6, -8.0}, {"dish", 3, 0.5, 0.2, 15.0},
+        {"mug", 4, 0.6, 0.7, 10.0},    {"dish", 5, 0.2, 0.5, -14.0}, {"dish", 6, 0.8, 0.3, 5.0},
+        {"box", 7, 0.4, 0.6, 18.0},    {"box", 8, 0.7, 0.3, -12.0}, {"box", 9, 0.3, 0.8, 8.0}};
     int right = 0;
-    for (const auto& [object, type, x] : cases) {
+    for (const auto& [object, type, fx, fy, yaw] : cases) {
+        const synth::TableArea area = synth::demonstrationArea(type);
         synth::DemoOptions demo;
         demo.object = object;
         demo.human_type = type;
         demo.seed = 424242 + type;
-        demo.object_pose = {x, 0.03, 10.0};
+        demo.object_pose = {area.x_min + fx * (area.x_max - area.x_min), area.y_min + fy * (area.y_max - area.y_min), yaw};
         const auto rec = tmp / (std::string(object) + std::to_string(type));
         synth::generateDemonstration(demo, rec);
         const perception::Observation o = perception::observeRecording(rec);
         ASSERT_EQ(o.status, perception::ObservationStatus::Ok) << object << " " << type << ": " << o.message;
         const auto r = pipeline::recognisePreGrasp(rec, o, database);
         ASSERT_TRUE(r) << object << " " << type << ": no recognition";
+        std::printf("%s type %d: recognised %d (group %s)\n", object, type, r->human_type, o.approach_group.c_str());
         EXPECT_EQ(r->binary.rows, 64);
         EXPECT_EQ(r->hlac.size(), 25u);
         EXPECT_LE(r->frame, o.approach_end_frame);
+        EXPECT_EQ(r->human_type, type) << object;
         right += r->human_type == type;
         // The recognised type is within the observed approach group, as the paper restricts it.
         if (r->human_type) {
@@ -52,7 +61,7 @@ TEST_F(RecognisePreGrasp, SeededDatabaseRecognisesOtherDemonstrations) {
         EXPECT_EQ(j["recognition"]["human_type"].get<int>(), r->human_type);
         EXPECT_EQ(j["roi"]["frame"].get<int>(), r->frame);
     }
-    EXPECT_GE(right, 2) << "of 3 demonstrations";
+    std::printf("%d of 9 types recognised through observe\n", right);
 }
 
 TEST_F(RecognisePreGrasp, ImportRecordingAddsTheObservedHandWithItsTruthLabel) {
