@@ -273,7 +273,7 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
         // Closest distance to the object: skip points whose distance to the object's box already
         // exceeds the best found; at most max_distance_queries points, evenly strided.
         // The camera sees the hand's near side. Where the hand lies in front of the object, its far
-        // side, up to a hand's thickness further along the ray, is what comes closest (from above,
+        // side, about a finger's thickness further along the ray, is what comes closest (from above,
         // the back of the hand is all there is to see), so there the gap along the ray less that
         // thickness bounds the distance too.
         const size_t stride = std::max<size_t>(1, m.cand_W.size() / std::max(1, options_.max_distance_queries));

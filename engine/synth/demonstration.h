@@ -92,7 +92,7 @@ private:
 
 /// Where on the table the operator demonstrates a grasp of this human type (object x, y in W,
 /// metres). From above, the hand must stay beyond the Kinect's 0.5 m minimum range of HIRO's head
-/// camera, some 0.55 m above the table top: near the robot (x 0.36) it would be nearer than that
+/// camera, some 0.67 m above the table top: near the robot (x 0.36) it would be nearer than that
 /// through most of the approach, so grasps from above are shown further out, across the table
 /// where the operator stands. The robot reproduces them wherever the object is moved to.
 struct TableArea {
