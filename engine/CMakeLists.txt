@@ -3,6 +3,7 @@
 
 # Core engine: recordings, geometry, projects, hand-pose features. No GL, no GUI.
 add_library(grasp_engine STATIC
+  core/assets.cpp
   core/json_fields.cpp
   rgbd/recording.cpp
   rgbd/organized_cloud.cpp
@@ -22,6 +23,7 @@ target_include_directories(grasp_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(grasp_engine PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs
                                           nlohmann_json::nlohmann_json
                                    PRIVATE assimp::assimp)
+target_compile_definitions(grasp_engine PRIVATE GRASP_SOURCE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 grasp_set_warnings(grasp_engine)
 
 # Renderer: OpenGL 3.3 core into framebuffers it owns; EGL and GLFW contexts.
@@ -49,7 +51,6 @@ add_library(grasp_synth STATIC
 )
 add_library(grasp::synth ALIAS grasp_synth)
 target_link_libraries(grasp_synth PUBLIC grasp_engine grasp_render opencv_aruco)
-target_compile_definitions(grasp_synth PRIVATE GRASP_SOURCE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 grasp_set_warnings(grasp_synth)
 
 # The hand-pose database (SQLite): samples, features, label history, import/export, evaluation.
@@ -81,7 +82,6 @@ target_link_libraries(grasp_perception PUBLIC grasp_engine PRIVATE pcl_io pcl_co
 target_include_directories(grasp_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 # object_pose.cpp: the ArUco marker of each object (assets/objects) in the colour image.
 target_link_libraries(grasp_perception PRIVATE opencv_aruco opencv_calib3d)
-target_compile_definitions(grasp_perception PRIVATE GRASP_SOURCE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 grasp_set_warnings(grasp_perception)
 
 # Pipelines that compose the modules above (seeding the database from the virtual Kinect, ...).
@@ -105,7 +105,6 @@ add_library(grasp_robot STATIC
 add_library(grasp::robot ALIAS grasp_robot)
 target_link_libraries(grasp_robot PUBLIC grasp_engine PRIVATE urdfdom::urdfdom_model ${orocos_kdl_LIBRARIES})
 target_include_directories(grasp_robot SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
-target_compile_definitions(grasp_robot PRIVATE GRASP_SOURCE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 grasp_set_warnings(grasp_robot)
 
 # Dispatch (engine/dispatch): a checked plan to HIRO as files (trajectory.json and a hironx_client

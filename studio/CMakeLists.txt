@@ -23,11 +23,6 @@ add_library(grasp::studio_ui ALIAS grasp_studio_ui)
 target_include_directories(grasp_studio_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(grasp_studio_ui PUBLIC grasp_engine grasp_render grasp_synth grasp_db grasp_perception grasp_pipeline grasp_robot grasp_dispatch third_party::imgui OpenGL::OpenGL glfw)
 grasp_set_warnings(grasp_studio_ui)
-# The dispatch panel's sim target, once engine/dispatch builds the simulation.
-get_target_property(_grasp_dispatch_sources grasp_dispatch SOURCES)
-if("dispatch/sim.cpp" IN_LIST _grasp_dispatch_sources)
-  target_compile_definitions(grasp_studio_ui PRIVATE GRASP_STUDIO_HAS_SIM=1)
-endif()
 
 add_executable(grasp-studio
   cli/main.cpp

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "core/errors.h"
+#include "core/format.h"
 #include "robot/gripper.h"
 
 namespace grasp::dispatch {
@@ -32,6 +33,7 @@ std::vector<std::string> robotJointNames(robot::Arm arm) {
 }
 
 std::string armGroup(robot::Arm arm) { return arm == robot::Arm::Left ? "larm" : "rarm"; }
+std::string controllerTopic(robot::Arm arm) { return "/" + armGroup(arm) + "_controller/command"; }
 std::string handGroup(robot::Arm arm) { return arm == robot::Arm::Left ? "lhand" : "rhand"; }
 
 double sentTime(const robot::Plan& plan, std::size_t i, const DispatchOptions& options) {
@@ -75,10 +77,8 @@ void checkDispatchable(const robot::Plan& plan, const DispatchOptions& options, 
             if (!std::isfinite(w.q[j])) fail(field + ".positions_rad[" + std::to_string(j) + "]", "is not finite");
         if (!std::isfinite(w.gripper_width_m) || w.gripper_width_m < 0.0 ||
             w.gripper_width_m > robot::kGripperMaxWidthM + 1e-9) {
-            char buf[96];
-            std::snprintf(buf, sizeof buf, "is %.4f m, outside the hand's 0..%.4f m", w.gripper_width_m,
-                          robot::kGripperMaxWidthM);
-            fail(field + ".gripper_width_m", buf);
+            fail(field + ".gripper_width_m", formatText("is %.4f m, outside the hand's 0..%.4f m", w.gripper_width_m,
+                                                         robot::kGripperMaxWidthM));
         }
     }
 }

@@ -63,6 +63,8 @@ std::vector<std::string> robotJointNames(robot::Arm arm);
 
 /// hironx_client's group names: "larm"/"rarm" and "lhand"/"rhand".
 std::string armGroup(robot::Arm arm);
+/// "/larm_controller/command" or "/rarm_controller/command".
+std::string controllerTopic(robot::Arm arm);
 std::string handGroup(robot::Arm arm);
 
 /// The time at which waypoint i is sent: options.lead_in_s + its time_from_start_s.

@@ -24,8 +24,6 @@ constexpr double kRadToDeg = 180.0 / M_PI;
 /// A Python string literal (JSON's escaping is valid Python for ASCII output).
 std::string pyString(const std::string& s) { return nlohmann::json(s).dump(-1, ' ', true); }
 
-std::string armWord(robot::Arm arm) { return robot::armName(arm); }
-
 struct Step {
     std::string name;
     double tm_s;
@@ -136,7 +134,7 @@ nlohmann::json trajectoryToJson(const robot::Plan& plan, const FileDispatchOptio
             {"arm", robot::armName(plan.arm)},
             {"group", armGroup(plan.arm)},
             {"hand", handGroup(plan.arm)},
-            {"controller", "/" + armGroup(plan.arm) + "_controller/command"},
+            {"controller", controllerTopic(plan.arm)},
             {"joint_names", robotJointNames(plan.arm)},
             {"lead_in_s", options.lead_in_s},
             {"points", points},
@@ -149,7 +147,7 @@ nlohmann::json trajectoryToJson(const robot::Plan& plan, const FileDispatchOptio
 
 std::string hironxScript(const robot::Plan& plan, const FileDispatchOptions& options) {
     const std::vector<Step> steps = stepsOf(plan, options);
-    const std::string arm = armWord(plan.arm);
+    const std::string arm = robot::armName(plan.arm);
     const double total_s = plan.waypoints.empty() ? 0.0 : sentTime(plan, plan.waypoints.size() - 1, options);
     std::string s;
     s += "#!/usr/bin/env python3\n# -*- coding: utf-8 -*-\n";

@@ -159,8 +159,6 @@ std::string pointLine(std::size_t i, const robot::Waypoint& w, double t_s) {
 
 }  // namespace
 
-std::string controllerTopic(robot::Arm arm) { return "/" + armGroup(arm) + "_controller/command"; }
-
 std::optional<int> rosMasterPid(const std::string& uri, double timeout_s, std::string* why) {
     std::string host, port, reason;
     if (!parseMasterUri(uri, host, port)) {

@@ -21,9 +21,6 @@ struct RosDispatchOptions : DispatchOptions {
     double linger_s = 0.5;              ///< stays up this long after publishing (latched), so it is delivered
 };
 
-/// "/larm_controller/command" or "/rarm_controller/command".
-std::string controllerTopic(robot::Arm arm);
-
 /// Whether a ROS master answers an XML-RPC getPid at `uri` (http://HOST:PORT) within timeout_s.
 /// Returns the master's process id; no value when it does not answer, with the reason in *why.
 /// Needs no roscpp and no ros::init (tests use it to wait for a roscore they started).

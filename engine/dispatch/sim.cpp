@@ -5,18 +5,16 @@
 #include <cstdio>
 #include <limits>
 
+#include "core/assets.h"
 #include "core/errors.h"
 #include "core/format.h"
 #include "geometry/triangle_mesh.h"
 #include "robot/gripper.h"
 
 namespace grasp::dispatch {
-namespace {
-
-}  // namespace
 
 std::vector<Eigen::Vector3d> objectSurfaceSamples(const std::string& object, double spacing_m) {
-    const auto path = robot::robotAssetsDir().parent_path() / "objects" / (object + ".ply");
+    const auto path = objectAssetsDir() / (object + ".ply");
     std::vector<Eigen::Vector3d> out = geometry::sampleSurface(geometry::loadMesh(path), spacing_m);
     if (out.empty()) throw InputError(path.string() + ": the mesh has no surface to sample");
     return out;

@@ -138,11 +138,6 @@ double reprojectionRms(const Eigen::Isometry3d& X_CM, double size_m, const std::
 
 }  // namespace
 
-fs::path objectAssetsDir() {
-    if (const char* env = std::getenv("GRASP_ASSETS"); env && *env) return fs::path(env) / "objects";
-    return fs::path(GRASP_SOURCE_ASSETS_DIR) / "objects";
-}
-
 std::vector<MarkerObject> loadMarkerCatalogue(const fs::path& objects_dir) {
     const fs::path dir = objects_dir.empty() ? objectAssetsDir() : objects_dir;
     std::error_code ec;

@@ -19,13 +19,12 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "core/assets.h"
 #include "rgbd/recording.h"
 
 namespace grasp::perception {
 
-/// Where object assets are: $GRASP_ASSETS/objects, else the source tree's assets/objects
-/// (the same rule as robotAssetsDir and synth::objectAssetsDir).
-std::filesystem::path objectAssetsDir();
+using grasp::objectAssetsDir;  // core/assets.h
 
 /// One object's marker, from assets/objects/NAME.json (format "grasp-studio-object", field `marker`).
 struct MarkerObject {

@@ -158,11 +158,11 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
 
         // Depth for the pixels without one: that of the nearest pixel with a reading, in a blob that
         // has enough of them.
-        m.known.create(roi.size(), CV_8UC1);
-        m.known.setTo(255);
-        for (int p : m.cand_pixel) m.known.at<std::uint8_t>(p / K.width - roi.y, p % K.width - roi.x) = 0;
         m.nearest_z.clear();
         if (!m.fill_pixel.empty()) {
+            m.known.create(roi.size(), CV_8UC1);
+            m.known.setTo(255);
+            for (int p : m.cand_pixel) m.known.at<std::uint8_t>(p / K.width - roi.y, p % K.width - roi.x) = 0;
             cv::distanceTransform(m.known, m.distance, m.nearest, cv::DIST_L1, 3, cv::DIST_LABEL_PIXEL);
             // DIST_LABEL_PIXEL numbers the zero pixels in scan order.
             m.nearest_z.push_back(0.0f);
@@ -302,29 +302,33 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
         m.cand_pixel.clear();
     }
 
-    if (hidden) {
-        // Hidden reference object points: the hand or something else now in front of them, or a
-        // missing reading right next to that (the shadow band at an occluding edge).
-        const cv::Rect& r = m.object_roi;
-        m.front_roi.create(r.size(), CV_8UC1);
-        for (int v = 0; v < r.height; ++v) {
-            const auto* depth = frame.depth_mm.ptr<std::uint16_t>(v + r.y) + r.x;
-            const auto* limit = scene_.front_limit_mm.ptr<std::uint16_t>(v + r.y) + r.x;
-            const auto* hand = mask_.ptr<std::uint8_t>(v + r.y) + r.x;
-            auto* f = m.front_roi.ptr<std::uint8_t>(v);
-            for (int u = 0; u < r.width; ++u) f[u] = hand[u] || (depth[u] && limit[u] && depth[u] < limit[u]) ? 255 : 0;
-        }
-        const int k = 2 * options_.hidden_near_px + 1;
-        cv::dilate(m.front_roi, m.near_roi, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
-        hidden->resize(scene_.object_pixels.size());
-        for (size_t i = 0; i < scene_.object_pixels.size(); ++i) {
-            const int p = scene_.object_pixels[i];
-            const int u = p % K.width - r.x, v = p / K.width - r.y;
-            const bool missing = frame.depth_mm.at<std::uint16_t>(v + r.y, u + r.x) == 0;
-            (*hidden)[i] = m.front_roi.at<std::uint8_t>(v, u) || (missing && m.near_roi.at<std::uint8_t>(v, u));
-        }
-    }
+    if (hidden) markHidden(frame, *hidden);
     return h;
+}
+
+void FrameObserver::markHidden(const rgbd::RgbdFrame& frame, std::vector<std::uint8_t>& hidden) {
+    Impl& m = *impl_;
+    const auto& K = scene_.info.intrinsics;
+    // Hidden reference object points: the hand or something else now in front of them, or a
+    // missing reading right next to that (the shadow band at an occluding edge).
+    const cv::Rect& r = m.object_roi;
+    m.front_roi.create(r.size(), CV_8UC1);
+    for (int v = 0; v < r.height; ++v) {
+        const auto* depth = frame.depth_mm.ptr<std::uint16_t>(v + r.y) + r.x;
+        const auto* limit = scene_.front_limit_mm.ptr<std::uint16_t>(v + r.y) + r.x;
+        const auto* hand = mask_.ptr<std::uint8_t>(v + r.y) + r.x;
+        auto* f = m.front_roi.ptr<std::uint8_t>(v);
+        for (int u = 0; u < r.width; ++u) f[u] = hand[u] || (depth[u] && limit[u] && depth[u] < limit[u]) ? 255 : 0;
+    }
+    const int k = 2 * options_.hidden_near_px + 1;
+    cv::dilate(m.front_roi, m.near_roi, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
+    hidden.resize(scene_.object_pixels.size());
+    for (size_t i = 0; i < scene_.object_pixels.size(); ++i) {
+        const int p = scene_.object_pixels[i];
+        const int u = p % K.width - r.x, v = p / K.width - r.y;
+        const bool missing = frame.depth_mm.at<std::uint16_t>(v + r.y, u + r.x) == 0;
+        hidden[i] = m.front_roi.at<std::uint8_t>(v, u) || (missing && m.near_roi.at<std::uint8_t>(v, u));
+    }
 }
 
 std::string statusName(ObservationStatus s) {
@@ -390,7 +394,7 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
     const HandObservation* previous = nullptr;
     for (int i = 0; i < reader.frameCount(); ++i) {
         const rgbd::RgbdFrame frame = reader.readFrame(i);
-        HandObservation h = observer.observe(frame, &hidden);
+        HandObservation h = observer.observe(frame);
         if (h.seen) {
             // Speed over a few frames: one frame's step is mostly the centroid's jitter where part
             // of the hand has no reading.
@@ -404,6 +408,7 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
                 if (run_length == 0) run_begin = i - 1;
                 ++run_length;
                 run_distances.push_back(h.object_distance_m);
+                observer.markHidden(frame, hidden);  // only still frames can make the final stage
                 window.push_back(hidden);
                 if (static_cast<int>(window.size()) > options.contact_window) window.pop_front();
             } else if (run_length > 0) {

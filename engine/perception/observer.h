@@ -69,6 +69,9 @@ public:
     /// scene.object_pixels order) that is hidden now (1) or not (0). Throws InputError when the
     /// frame's images are not of the recording's size and type.
     HandObservation observe(const rgbd::RgbdFrame& frame, std::vector<std::uint8_t>* hidden = nullptr);
+    /// Marks each reference object point (in scene.object_pixels order) that `frame` hides (1) or
+    /// not (0), with the hand mask of the last observe() call, which must have been on `frame`.
+    void markHidden(const rgbd::RgbdFrame& frame, std::vector<std::uint8_t>& hidden);
     /// The hand mask of the last observe() call (CV_8UC1, 255 = hand).
     const cv::Mat& handMask() const { return mask_; }
 

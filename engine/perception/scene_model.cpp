@@ -143,13 +143,8 @@ SceneModel buildSceneModel(const std::vector<rgbd::RgbdFrame>& frames, const rgb
 
     m.reference_skin = cv::Mat::zeros(K.height, K.width, CV_8UC1);
     for (const auto& f : frames) {
-        if (f.color.type() != CV_8UC3 || f.color.size() != f.depth_mm.size()) continue;
-        for (int v = 0; v < K.height; ++v) {
-            const auto* c = f.color.ptr<cv::Vec3b>(v);
-            auto* s = m.reference_skin.ptr<std::uint8_t>(v);
-            for (int u = 0; u < K.width; ++u)
-                if (o.skin(c[u][0], c[u][1], c[u][2])) s[u] = 255;
-        }
+        if (f.color.type() != CV_8UC3 || f.color.size() != m.reference_skin.size()) continue;
+        m.reference_skin |= skinMask(f.color, o.skin);
     }
     cv::dilate(m.reference_skin, m.reference_skin, cv::Mat());
 

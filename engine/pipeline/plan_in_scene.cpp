@@ -2,25 +2,38 @@
 
 #include <algorithm>
 
+#include "core/json_fields.h"
 #include "dispatch/sim.h"
 #include "perception/scene_model.h"
 #include "rgbd/recording.h"
 
 namespace grasp::pipeline {
 
+namespace {
+
+SceneObservation sceneAt(const std::filesystem::path& recording, int reference_frame, const perception::Plane& table) {
+    SceneObservation scene;
+    scene.recording = recording.string();
+    scene.reference_frame = reference_frame;
+    scene.table.normal_W = table.normal;
+    scene.table.offset_m = table.offset;
+    perception::ObjectPoseOptions pose_options;
+    pose_options.first_frame = reference_frame;
+    scene.object = perception::findObjectPose(recording, pose_options, &scene.no_object_reason);
+    return scene;
+}
+
+}  // namespace
+
 SceneObservation observeScene(const std::filesystem::path& recording) {
     const rgbd::RecordingReader reader(recording);
     const perception::SceneModelOptions options;
-    SceneObservation scene;
-    scene.recording = recording.string();
-    scene.reference_frame = perception::chooseReferenceFrame(reader, options);
-    const perception::SceneModel model = perception::buildSceneModel(reader, scene.reference_frame, options);
-    scene.table.normal_W = model.table_W.normal;
-    scene.table.offset_m = model.table_W.offset;
-    perception::ObjectPoseOptions pose_options;
-    pose_options.first_frame = scene.reference_frame;
-    scene.object = perception::findObjectPose(recording, pose_options, &scene.no_object_reason);
-    return scene;
+    const int reference = perception::chooseReferenceFrame(reader, options);
+    return sceneAt(recording, reference, perception::buildSceneModel(reader, reference, options).table_W);
+}
+
+SceneObservation observeScene(const std::filesystem::path& recording, const perception::Observation& observation) {
+    return sceneAt(recording, observation.reference_frame, observation.table_W);
 }
 
 std::optional<perception::ObjectPose> objectPoseOfDemonstration(const std::filesystem::path& recording,
@@ -30,6 +43,11 @@ std::optional<perception::ObjectPose> objectPoseOfDemonstration(const std::files
     const int hand_free_end = o.track.empty() ? options.first_frame + options.max_frames : o.track.front().frame;
     options.max_frames = std::clamp(hand_free_end - options.first_frame, 1, options.max_frames);
     return perception::findObjectPose(recording, options, why);
+}
+
+void addObjectPoseToJson(const std::optional<perception::ObjectPose>& pose, nlohmann::json& j) {
+    j["X_WO"] = pose ? poseToJson(pose->X_WO) : nlohmann::json();
+    j["object_pose"] = pose ? perception::objectPoseToJson(*pose) : nlohmann::json();
 }
 
 std::optional<robot::GraspGoal> goalInScene(const grasping::GraspMapping& grasp, const SceneObservation* scene,

@@ -26,6 +26,9 @@ struct SceneObservation {
 /// Finds the reference frame, the table plane and the object's pose. Throws InputError for an
 /// unreadable recording or one with no table (perception's errors name the file and frame).
 SceneObservation observeScene(const std::filesystem::path& recording);
+/// The same from an observation of the recording already made (its reference frame and table):
+/// only the marker is looked for.
+SceneObservation observeScene(const std::filesystem::path& recording, const perception::Observation& observation);
 
 /// The object's pose in a demonstration: from the marker in the hand-free frames between the
 /// reference frame and the first frame with a hand (at most ObjectPoseOptions' max_frames).
@@ -33,6 +36,9 @@ SceneObservation observeScene(const std::filesystem::path& recording);
 std::optional<perception::ObjectPose> objectPoseOfDemonstration(const std::filesystem::path& recording,
                                                                const perception::Observation& observation,
                                                                std::string* why);
+
+/// Fills observation.json's X_WO and object_pose (null without a pose).
+void addObjectPoseToJson(const std::optional<perception::ObjectPose>& pose, nlohmann::json& observation_json);
 
 /// The planner's goal: the grasp where it was demonstrated, or, with a scene, carried to the object's
 /// pose there. No goal (nullopt, `why` set) when the grasp or the scene lacks the object pose that

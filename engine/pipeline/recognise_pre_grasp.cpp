@@ -50,6 +50,14 @@ std::optional<std::int64_t> importRecordingRoi(db::Database& database, const std
 std::optional<PreGraspRecognition> recognisePreGrasp(const std::filesystem::path& recording,
                                                      const perception::Observation& o, db::Database& database,
                                                      const RecognitionOptions& options) {
+    const handpose::Recogniser recogniser(options.recogniser, database.examples(options.recogniser.features));
+    return recognisePreGrasp(recording, o, recogniser, options);
+}
+
+std::optional<PreGraspRecognition> recognisePreGrasp(const std::filesystem::path& recording,
+                                                     const perception::Observation& o,
+                                                     const handpose::Recogniser& recogniser,
+                                                     const RecognitionOptions& options) {
     const auto roi = observedHandRoi(recording, o, options);
     if (!roi) return std::nullopt;
     PreGraspRecognition r;
@@ -59,7 +67,6 @@ std::optional<PreGraspRecognition> recognisePreGrasp(const std::filesystem::path
     r.hlac = handpose::FeatureSet{}.compute(roi->binary);
     const handpose::ApproachGroup group =
         o.approach_group.empty() ? handpose::ApproachGroup::None : handpose::parseApproachGroup(o.approach_group);
-    const handpose::Recogniser recogniser(options.recogniser, database.examples(options.recogniser.features));
     const auto result = recogniser.recognise(options.recogniser.features.compute(r.binary), group);
     if (!result || result->neighbours.empty()) return std::nullopt;
     r.label = result->label;

@@ -63,6 +63,12 @@ std::optional<PreGraspRecognition> recognisePreGrasp(const std::filesystem::path
                                                      const perception::Observation& observation,
                                                      db::Database& database, const RecognitionOptions& options = {});
 
+/// The same with a recogniser already built from the database (for many observations).
+std::optional<PreGraspRecognition> recognisePreGrasp(const std::filesystem::path& recording,
+                                                     const perception::Observation& observation,
+                                                     const handpose::Recogniser& recogniser,
+                                                     const RecognitionOptions& options = {});
+
 /// Fills observation.json's roi, hlac and recognition fields.
 void addRecognitionToJson(const PreGraspRecognition& r, nlohmann::json& observation_json);
 

@@ -163,7 +163,7 @@ TeachReport teachProject(const project::Project& project, const fs::path& out_di
         try {
             perception::Observation o = perception::observeRecording(e.path, observe);
             if (o.status == perception::ObservationStatus::NoHandSeen) {
-                SceneObservation s = observeScene(e.path);
+                SceneObservation s = observeScene(e.path, o);
                 report.scenes.push_back(e.name);
                 if (s.object && !scenes.count(s.object->object)) scenes.emplace(s.object->object, std::move(s));
                 continue;
@@ -182,6 +182,9 @@ TeachReport teachProject(const project::Project& project, const fs::path& out_di
 
     RecognitionOptions recognition;
     if (options.method == "paper") recognition.recogniser = handpose::RecogniserOptions::paper();
+    // One recogniser for all demonstrations: the database does not change while teaching.
+    std::optional<handpose::Recogniser> recogniser;
+    if (!demos.empty()) recogniser.emplace(recognition.recogniser, database.examples(recognition.recogniser.features));
     for (const Demo& d : demos) {
         const auto tc = std::chrono::steady_clock::now();
         TeachCase c;
@@ -202,18 +205,18 @@ TeachReport teachProject(const project::Project& project, const fs::path& out_di
         nlohmann::json obs = perception::observationToJson(d.observation);
         std::string why;
         const auto pose = objectPoseOfDemonstration(d.entry->path, d.observation, &why);
-        obs["X_WO"] = pose ? poseToJson(pose->X_WO) : nlohmann::json();
-        obs["object_pose"] = pose ? perception::objectPoseToJson(*pose) : nlohmann::json();
+        addObjectPoseToJson(pose, obs);
         if (pose) c.object = pose->object;
-        const auto rec = recognisePreGrasp(d.entry->path, d.observation, database, recognition);
+        const auto rec = recognisePreGrasp(d.entry->path, d.observation, *recogniser, recognition);
         if (rec) addRecognitionToJson(*rec, obs);
         writeJsonFileAtomic(dir / "observation.json", obs);
         c.files["observation"] = c.demonstration + "/observation.json";
 
         const rgbd::RecordingReader reader(d.entry->path);
         const int shown = std::clamp(d.observation.approach_end_frame, 0, reader.frameCount() - 1);
+        const cv::Mat shown_color = reader.readFrame(shown).color;
         {
-            Overlay img(reader.info(), reader.readFrame(shown).color.clone());
+            Overlay img(reader.info(), shown_color.clone());
             for (size_t i = 1; i < d.observation.track.size(); ++i) {
                 const auto &a = d.observation.track[i - 1], &b = d.observation.track[i];
                 img.line(a.centroid_W, b.centroid_W,
@@ -234,7 +237,6 @@ TeachReport teachProject(const project::Project& project, const fs::path& out_di
         }
         c.human_type = rec->human_type;
         c.robot_type = rec->robot_type;
-        c.recognition_distance = rec->distance;
 
         // Map.
         const grasping::MappingInput in = grasping::mappingInputFromObservation(obs, (dir / "observation.json").string());
@@ -249,7 +251,7 @@ TeachReport teachProject(const project::Project& project, const fs::path& out_di
         c.files["grasp"] = c.demonstration + "/grasp.json";
         {
             const grasping::GraspMapping& g = *mapped.grasp;
-            Overlay img(reader.info(), reader.readFrame(shown).color.clone());
+            Overlay img(reader.info(), shown_color.clone());
             img.line(g.line.point_W - 0.15 * g.line.direction_W, g.line.point_W + 0.15 * g.line.direction_W, {255, 255, 0});
             img.box(in.candidates_W.min, in.candidates_W.max, {0, 255, 0});
             img.triad(g.X_WA);

@@ -33,7 +33,6 @@ struct TeachCase {
     std::string reason;          ///< why it stopped
     int approach_end_frame = -1, approach_end_truth = -1;
     int human_type = 0, human_type_truth = 0, robot_type = 0;
-    double recognition_distance = std::numeric_limits<double>::quiet_NaN();
     double direction_error_deg = std::numeric_limits<double>::quiet_NaN();  ///< at the scene, vs truth
     double target_error_m = std::numeric_limits<double>::quiet_NaN();
     double width_error_m = std::numeric_limits<double>::quiet_NaN();

@@ -33,14 +33,14 @@ Eigen::Isometry3d X_LG() {
 Eigen::Vector3d padCentreL(double width_m, int finger) {
     const double w = std::min(std::max(width_m, 0.0), kGripperMaxWidthM);
     const double theta = fingerAngleForWidth(w).value_or(0.0);
-    const double x = -0.0299 - kProximalM * std::cos(theta) - 0.5 * kDistalM;
+    const double x = kFingerPivotXM - kProximalM * std::cos(theta) - 0.5 * kDistalM;
     return {x, (finger == 0 ? -0.5 : 0.5) * w, 0.0};
 }
 
 std::array<FingerSegments, 2> fingerSegmentsL(double width_m, double radius_m) {
     const double w = std::min(std::max(width_m, 0.0), kGripperMaxWidthM);
     const double theta = fingerAngleForWidth(w).value_or(0.0);
-    const double x_pivot = -0.0299, x_knuckle = x_pivot - kProximalM * std::cos(theta);
+    const double x_pivot = kFingerPivotXM, x_knuckle = x_pivot - kProximalM * std::cos(theta);
     const double y_pivot = std::max(kDistalM - kSafetyM, radius_m), y_pad = 0.5 * w + radius_m;
     std::array<FingerSegments, 2> f;
     for (int i = 0; i < 2; ++i) {
@@ -65,8 +65,8 @@ Eigen::Isometry3d X_LGForWidth(double closed_width_m) {
 
 std::array<Eigen::Vector3d, 4> fingerTipPointsL(double width_m) {
     const double theta = fingerAngleForWidth(std::min(std::max(width_m, 0.0), kGripperMaxWidthM)).value_or(0.0);
-    // Proximal segment from the pivot (x = -0.0299) rotated by theta, then the distal pad along -x.
-    const double x_joint = -0.0299 - kProximalM * std::cos(theta);
+    // Proximal segment from the pivot rotated by theta, then the distal pad along -x.
+    const double x_joint = kFingerPivotXM - kProximalM * std::cos(theta);
     const double y = 0.5 * width_m;
     return {Eigen::Vector3d(x_joint, -y, 0.0), Eigen::Vector3d(x_joint - kDistalM - 0.001, -y, 0.0),
             Eigen::Vector3d(x_joint, y, 0.0), Eigen::Vector3d(x_joint - kDistalM - 0.001, y, 0.0)};

@@ -12,6 +12,9 @@ namespace grasp::robot {
 constexpr double kGripperMaxWidthM = 0.1158;   ///< 2 (41.9 + 19 - 3) mm
 constexpr double kHandOpenWidthM = 0.100;      ///< HandOpen
 constexpr double kProximalM = 0.0419, kDistalM = 0.019, kSafetyM = 0.003;
+constexpr double kFingerPivotXM = -0.0299;  ///< x of the fingers' pivots in xARM_JOINT5_Link
+/// A finger as a capsule of this radius, for the planner's and the simulation's collision tests.
+constexpr double kFingerRadiusM = 0.006;
 
 /// Per-finger servo angle for a width: theta = asin((w/2 + 3 - 19) / 41.9), w in mm (hironx_client's
 /// hand_width2angles). No value (nullopt) outside 0..115.8 mm, as the client returns None.
@@ -27,7 +30,7 @@ double widthForFingerAngle(double theta_rad);
 /// pivots (0.0299 m) + the proximal segment (0.0419 m) + half the distal pad (0.010 m) along -x_L.
 /// Written here once; every conversion between grasp frames and the wrist link uses it.
 Eigen::Isometry3d X_LG();
-constexpr double kGraspFrameDepthM = 0.0299 + 0.0419 + 0.010;
+constexpr double kGraspFrameDepthM = -kFingerPivotXM + kProximalM + 0.010;
 
 /// The centre of a pad's face in L at a width: finger 0 on -y_L (it takes C1), finger 1 on +y_L (C2).
 /// The pads sit shallower than X_LG()'s origin as the fingers open (the proximal segment swings by

@@ -1,5 +1,7 @@
 #include "robot/hiro_model.h"
 
+#include "core/assets.h"
+
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -45,10 +47,7 @@ ArmJoints mirrored(const ArmJoints& left) {
 std::string armName(Arm arm) { return arm == Arm::Left ? "left" : "right"; }
 std::string armPrefix(Arm arm) { return arm == Arm::Left ? "LARM" : "RARM"; }
 
-fs::path robotAssetsDir() {
-    if (const char* env = std::getenv("GRASP_ASSETS"); env && *env) return fs::path(env) / "robots";
-    return fs::path(GRASP_SOURCE_ASSETS_DIR) / "robots";
-}
+fs::path robotAssetsDir() { return assetsDir("robots"); }
 
 ArmJoints initPose(Arm arm) {
     ArmJoints l;

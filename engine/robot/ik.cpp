@@ -28,16 +28,6 @@ ArmJoints clampToLimits(const ArmJoints& q, const std::array<JointInfo, 6>& join
     return out;
 }
 
-std::pair<double, int> limitMargin(const ArmJoints& q, const std::array<JointInfo, 6>& joints) {
-    double best = std::numeric_limits<double>::infinity();
-    int which = 0;
-    for (int k = 0; k < 6; ++k) {
-        const double m = std::min(q[k] - joints[k].lower_rad, joints[k].upper_rad - q[k]);
-        if (m < best) best = m, which = k;
-    }
-    return {best, which};
-}
-
 struct Attempt {
     ArmJoints q;
     double pos = 0.0, rot = 0.0;
@@ -78,6 +68,16 @@ Attempt descend(const HiroModel& model, Arm arm, const Eigen::Isometry3d& target
 }
 
 }  // namespace
+
+std::pair<double, int> limitMargin(const ArmJoints& q, const std::array<JointInfo, 6>& joints) {
+    double best = std::numeric_limits<double>::infinity();
+    int which = 0;
+    for (int k = 0; k < 6; ++k) {
+        const double m = std::min(q[k] - joints[k].lower_rad, joints[k].upper_rad - q[k]);
+        if (m < best) best = m, which = k;
+    }
+    return {best, which};
+}
 
 IkResult solveIk(const HiroModel& model, Arm arm, const Eigen::Isometry3d& X_WL, const IkOptions& o,
                  const std::optional<ArmJoints>& reference) {

@@ -6,6 +6,7 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -49,5 +50,8 @@ std::vector<IkResult> solveIkSequence(const HiroModel& model, Arm arm, const std
 enum class ArmChoice { Auto, Left, Right };
 /// "auto", "left" or "right"; InputError naming `where` otherwise.
 ArmChoice parseArmChoice(const std::string& name, const std::string& where = "--arm");
+
+/// The smallest distance from q to a joint limit (negative outside one) and that joint's index.
+std::pair<double, int> limitMargin(const ArmJoints& q, const std::array<JointInfo, 6>& joints);
 
 }  // namespace grasp::robot

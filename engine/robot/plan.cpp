@@ -60,10 +60,7 @@ ArmPlan solveArm(const HiroModel& model, Arm arm, const std::vector<KeyPose>& ke
     IkResult start_result;
     start_result.ok = true;
     start_result.q = start;
-    start_result.margin_rad = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < 6; ++k)
-        start_result.margin_rad =
-            std::min({start_result.margin_rad, start[k] - joints[k].lower_rad, joints[k].upper_rad - start[k]});
+    start_result.margin_rad = limitMargin(start, joints).first;
     add("start", start_result, keys.front().width_m, false);
 
     for (const KeyPose& key : keys) {
@@ -135,11 +132,10 @@ void runChecks(Plan& plan, const HiroModel& model, const ArmPlan& solved, const 
     // Joint limits over every waypoint (the interpolation between them stays inside: the limits are a box).
     double margin = std::numeric_limits<double>::infinity();
     std::string where;
-    for (const Waypoint& w : plan.waypoints)
-        for (int k = 0; k < 6; ++k) {
-            const double m = std::min(w.q[k] - joints[k].lower_rad, joints[k].upper_rad - w.q[k]);
-            if (m < margin) margin = m, where = joints[k].name + " at " + w.name;
-        }
+    for (const Waypoint& w : plan.waypoints) {
+        const auto [m, k] = limitMargin(w.q, joints);
+        if (m < margin) margin = m, where = joints[k].name + " at " + w.name;
+    }
     addCheck(plan, "joint_limits", margin >= 0.0, margin, 0.0, "rad margin", where);
 
     double speed = 0.0;

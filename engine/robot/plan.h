@@ -15,6 +15,7 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
+#include "robot/gripper.h"
 #include "robot/hiro_model.h"
 #include "robot/ik.h"
 
@@ -70,7 +71,7 @@ struct PlanOptions {
     /// puts the target at the candidates' far extreme, deeper than the fingers reach on a tall object.
     /// Never further back than the approach frame.
     double max_retreat_m = 0.05;
-    double finger_radius_m = 0.006;  ///< a finger as a capsule of this radius (as the sim has it)
+    double finger_radius_m = kFingerRadiusM;  ///< a finger as a capsule of this radius (as the sim has it)
     double max_tilt_deg = 30.0;
     double link_clearance_m = 0.03;       ///< arm link axes stay this far above it (the links' half thickness)
 };

@@ -131,11 +131,6 @@ TableArea demonstrationArea(int human_type) {
     return {0.32, 0.40, -0.08, 0.08};
 }
 
-fs::path objectAssetsDir() {
-    if (const char* env = std::getenv("GRASP_ASSETS"); env && *env) return fs::path(env) / "objects";
-    return fs::path(GRASP_SOURCE_ASSETS_DIR) / "objects";
-}
-
 Eigen::Isometry3d objectPoseW(const Eigen::Vector3d& pose, const TableScene& scene) {
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     X.translation() = Vector3d(pose.x(), pose.y(), scene.table_top_z);

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "core/assets.h"
 #include "rgbd/recording.h"
 #include "synth/hand_model.h"
 #include "synth/kinect_model.h"
@@ -139,7 +140,6 @@ Eigen::Isometry3d objectPoseW(const Eigen::Vector3d& pose_xy_yaw_deg, const Tabl
 /// frames, variation, noise, left_hand, with_hand); errors name `file` and `where`.
 DemoOptions demoOptionsFromJson(const nlohmann::json& j, const std::string& file, const std::string& where);
 
-/// Where object meshes are loaded from: $GRASP_ASSETS/objects, else the source tree's assets/objects.
-std::filesystem::path objectAssetsDir();
+using grasp::objectAssetsDir;  // core/assets.h: where object meshes are loaded from
 
 }  // namespace grasp::synth

@@ -167,6 +167,7 @@ public:
 
 private:
     void frameCamera();
+    void resetPlan();
     void resetGrasp(bool keep_settings);
     void applyMappingSettings(const MappingSettings& settings);
 

@@ -7,12 +7,11 @@
 
 #include "app/document.h"
 #include "core/errors.h"
+#include "core/format.h"
 #include "dispatch/dispatch.h"
 #include "dispatch/file_dispatch.h"
 #include "dispatch/ros_dispatch.h"
-#ifdef GRASP_STUDIO_HAS_SIM
 #include "dispatch/sim.h"
-#endif
 #include "pipeline/plan_in_scene.h"
 
 namespace fs = std::filesystem;
@@ -20,26 +19,22 @@ namespace fs = std::filesystem;
 namespace grasp::studio {
 namespace {
 
-std::string vec3(const Eigen::Vector3d& v, double scale = 1.0, const char* fmt = "%.3f") {
-    std::string s = "[";
-    char buf[32];
-    for (int i = 0; i < 3; ++i) {
-        std::snprintf(buf, sizeof buf, fmt, scale * v[i]);
-        s += (i ? " " : "") + std::string(buf);
-    }
-    return s + "]";
-}
+std::string vec3(const Eigen::Vector3d& v) { return formatText("[%.3f %.3f %.3f]", v.x(), v.y(), v.z()); }
 
 }  // namespace
 
-void Document::resetGrasp(bool keep_settings) {
-    mapping_.reset();
-    mapping_reason_.clear();
+void Document::resetPlan() {
     plan_.reset();
     plan_reason_.clear();
     plan_attempts_.clear();
     plan_time_s_ = 0.0;
     plan_playing_ = false;
+}
+
+void Document::resetGrasp(bool keep_settings) {
+    mapping_.reset();
+    mapping_reason_.clear();
+    resetPlan();
     if (!keep_settings) {
         mapping_settings_ = {};
         mapping_undo_.clear();
@@ -81,10 +76,9 @@ void Document::mapObservation() {
         g.c1_W += d_W;
         g.c2_W += d_W;
         mapping_ = g;
-        char buf[160];
-        std::snprintf(buf, sizeof buf, "mapped (%s mode): human type %d -> robot type %d, width %.1f mm, target ",
-                      grasping::modeName(g.mode).c_str(), g.human_type, g.robot_type, 1000.0 * g.width_m);
-        log.info(buf + vec3(g.X_WT.translation()) + " m, approach " + vec3(g.X_WA.linear().col(0)));
+        log.info(formatText("mapped (%s mode): human type %d -> robot type %d, width %.1f mm, target ",
+                            grasping::modeName(g.mode).c_str(), g.human_type, g.robot_type, 1000.0 * g.width_m) +
+                 vec3(g.X_WT.translation()) + " m, approach " + vec3(g.X_WA.linear().col(0)));
     } catch (const InputError& e) {
         fail(e.what());
     }
@@ -116,10 +110,8 @@ void Document::nudgeTarget(int axis, double step_mm) {
     if (axis < 0 || axis > 2) throw InputError("axis " + std::to_string(axis) + " is not 0, 1 or 2 (x, y, z)");
     MappingSettings s = mapping_settings_;
     s.target_nudge_mm[axis] += step_mm;
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "target nudged %+.0f mm along its %c (now %+.0f, %+.0f, %+.0f mm)", step_mm, "xyz"[axis],
-                  s.target_nudge_mm.x(), s.target_nudge_mm.y(), s.target_nudge_mm.z());
-    editMapping(s, buf);
+    editMapping(s, formatText("target nudged %+.0f mm along its %c (now %+.0f, %+.0f, %+.0f mm)", step_mm, "xyz"[axis],
+                              s.target_nudge_mm.x(), s.target_nudge_mm.y(), s.target_nudge_mm.z()));
 }
 
 void Document::setMappingMode(grasping::MappingMode mode) {
@@ -157,11 +149,7 @@ void Document::redoMapping() {
 namespace grasp::studio {
 
 void Document::planMapped(robot::ArmChoice arm) {
-    plan_.reset();
-    plan_reason_.clear();
-    plan_attempts_.clear();
-    plan_time_s_ = 0.0;
-    plan_playing_ = false;
+    resetPlan();
     if (!mapping_) {
         plan_reason_ = "map the observation first";
         log.warning("no plan: " + plan_reason_);
@@ -170,19 +158,13 @@ void Document::planMapped(robot::ArmChoice arm) {
     try {
         if (!robot_model_) robot_model_ = robot::HiroModel::load();
         // The grasp where it was demonstrated (no other scene): the pipeline's goal, with the
-        // observed table top when the mapping did not carry one.
+        // observed table top the mapping carries.
         std::string why;
         std::optional<robot::GraspGoal> goal = pipeline::goalInScene(*mapping_, nullptr, &why);
         if (!goal) {
             plan_reason_ = why;
             log.warning("no plan: " + why);
             return;
-        }
-        if (!mapping_->table_plane_W && observation_) {
-            perception::Plane table = observation_->table_W;  // n . p + d = 0, n up
-            if (table.normal.z() < 0) table.normal = -table.normal, table.offset = -table.offset;
-            goal->table.normal_W = table.normal;
-            goal->table.offset_m = table.offset;
         }
         robot::PlanOptions options;
         options.arm = arm;
@@ -194,11 +176,9 @@ void Document::planMapped(robot::ArmChoice arm) {
             return;
         }
         plan_ = std::move(*r.plan);
-        char buf[160];
-        std::snprintf(buf, sizeof buf, "planned for the %s arm: %zu waypoints, %.2f s, closing to %.1f mm",
-                      robot::armName(plan_->arm).c_str(), plan_->waypoints.size(), plan_->duration_s(),
-                      1000.0 * plan_->close_width_m);
-        log.info(buf);
+        log.info(formatText("planned for the %s arm: %zu waypoints, %.2f s, closing to %.1f mm",
+                            robot::armName(plan_->arm).c_str(), plan_->waypoints.size(), plan_->duration_s(),
+                            1000.0 * plan_->close_width_m));
         if (!plan_->safe()) log.warning("the plan is unsafe and will not be dispatched: " + plan_->refusal());
     } catch (const InputError& e) {
         plan_reason_ = e.what();
@@ -255,15 +235,10 @@ void Document::dispatchPlan(const std::string& target) {
     try {
         dispatch::DispatchReport report;
         if (sim) {
-#ifdef GRASP_STUDIO_HAS_SIM
             const dispatch::SimResult r = dispatch::simulatePlan(*robot_model_, *plan_);
             record.sent = r.ok;
             record.message = r.summary;
             return finish();
-#else
-            record.message = "the simulation is not in this build yet";
-            return finish();
-#endif
         } else if (target == "ros") {
             report = dispatch::dispatchToRos(*plan_);
         } else {

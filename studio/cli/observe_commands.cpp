@@ -38,15 +38,13 @@ struct Options {
 // (and a warning) when no marker is seen, which is not a failure.
 void addObjectPose(const std::string& recording, const perception::Observation& o, nlohmann::json& j) {
     std::string why;
-    if (const auto pose = pipeline::objectPoseOfDemonstration(recording, o, &why)) {
-        j["X_WO"] = poseToJson(pose->X_WO);
-        j["object_pose"] = perception::objectPoseToJson(*pose);
+    const auto pose = pipeline::objectPoseOfDemonstration(recording, o, &why);
+    pipeline::addObjectPoseToJson(pose, j);
+    if (pose) {
         std::printf("%s: object %s (marker %d) at [%.3f %.3f %.3f] m, yaw %.1f deg, from %d frames\n", recording.c_str(),
                     pose->object.c_str(), pose->marker_id, pose->X_WO.translation().x(), pose->X_WO.translation().y(),
                     pose->X_WO.translation().z(), pose->yaw_deg, pose->frames_used);
     } else {
-        j["X_WO"] = nullptr;
-        j["object_pose"] = nullptr;
         std::fprintf(stderr, "warning: no object pose: %s\n", why.c_str());
     }
 }

@@ -19,16 +19,14 @@ void drawSegmentBox(render::Renderer& renderer, const Eigen::Vector3d& p_W, cons
 
 void drawGripper(render::Renderer& renderer, const Eigen::Isometry3d& X_WL, double width_m, const Eigen::Vector3f& color) {
     // In L the fingers point along -x and close along y; their pivots sit 0.0299 m down -x.
-    constexpr double kPivotX = -0.0299, kPivotY = 0.016;
     Eigen::Isometry3d X_WPalm = X_WL;
-    X_WPalm.translation() = X_WL * Eigen::Vector3d(0.5 * kPivotX, 0.0, 0.0);
-    renderer.drawBoxSolid(X_WPalm, Eigen::Vector3f(float(-kPivotX), 0.07f, 0.05f), color);
+    X_WPalm.translation() = X_WL * Eigen::Vector3d(0.5 * robot::kFingerPivotXM, 0.0, 0.0);
+    renderer.drawBoxSolid(X_WPalm, Eigen::Vector3f(float(-robot::kFingerPivotXM), 0.07f, 0.05f), color);
     const double w = std::clamp(width_m, 0.0, robot::kGripperMaxWidthM);
     const auto tips = robot::fingerTipPointsL(w);  // per finger: distal joint, pad end
+    const auto fingers = robot::fingerSegmentsL(w, 0.0);
     for (int f = 0; f < 2; ++f) {
-        const double side = f == 0 ? -1.0 : 1.0;
-        const Eigen::Vector3d pivot_L(kPivotX, side * kPivotY, 0.0);
-        drawSegmentBox(renderer, X_WL * pivot_L, X_WL * tips[2 * f], 0.012, color);
+        drawSegmentBox(renderer, X_WL * fingers[f].pivot, X_WL * tips[2 * f], 0.012, color);
         // The pad: a thin plate on the closing side, from the distal joint to the tip.
         const Eigen::Vector3d a = X_WL * tips[2 * f], b = X_WL * tips[2 * f + 1];
         Eigen::Isometry3d X_WPad = X_WL;
