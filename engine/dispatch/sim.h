@@ -21,8 +21,8 @@ struct SimOptions {
     double contact_tolerance_m = 0.010;  ///< a pad centre this close to its contact point "ends at" it
     double grip_tolerance_m = 0.004;     ///< the object must reach this close to each closed pad's face
     double finger_radius_m = robot::kFingerRadiusM;  ///< a finger as a capsule (collision on the way in)
-    double pad_half_length_m = 0.5 * robot::kDistalM;  ///< the distal pad along the fingers
-    double pad_half_width_m = 0.010;     ///< ... and across them
+    double pad_half_length_m = robot::kPadHalfLengthM;  ///< the distal pad along the fingers
+    double pad_half_width_m = robot::kPadHalfWidthM;    ///< ... and across them
     double sample_spacing_m = 0.002;     ///< object surface sampled this densely
     double time_step_s = 0.02;           ///< the trajectory is checked this often
 };

@@ -45,7 +45,7 @@ struct FrameObserver::Impl {
     cv::Mat labels, stats, centroids;
     cv::Rect object_roi;               // the reference object's pixels' bounding box, with a margin
     cv::Mat object_depth_mm;           // the reference depth at the object's pixels, 0 elsewhere
-    cv::Mat front_roi, near_roi;
+    cv::Mat near_roi;  // the hand mask, dilated, over the object's ROI
 };
 
 FrameObserver::FrameObserver(const SceneModel& scene, const ObserveOptions& options)
@@ -309,25 +309,24 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
 void FrameObserver::markHidden(const rgbd::RgbdFrame& frame, std::vector<std::uint8_t>& hidden) {
     Impl& m = *impl_;
     const auto& K = scene_.info.intrinsics;
-    // Hidden reference object points: the hand or something else now in front of them, or a
-    // missing reading right next to that (the shadow band at an occluding edge).
+    // Hidden reference object points: the hand in front of them, or, right next to the hand,
+    // something else in front (skin the colour rule missed) or a missing reading (the shadow band
+    // at its occluding edge). Only the hand counts: where the sleeve hides the object, nothing
+    // touches it.
     const cv::Rect& r = m.object_roi;
-    m.front_roi.create(r.size(), CV_8UC1);
-    for (int v = 0; v < r.height; ++v) {
-        const auto* depth = frame.depth_mm.ptr<std::uint16_t>(v + r.y) + r.x;
-        const auto* limit = scene_.front_limit_mm.ptr<std::uint16_t>(v + r.y) + r.x;
-        const auto* hand = mask_.ptr<std::uint8_t>(v + r.y) + r.x;
-        auto* f = m.front_roi.ptr<std::uint8_t>(v);
-        for (int u = 0; u < r.width; ++u) f[u] = hand[u] || (depth[u] && limit[u] && depth[u] < limit[u]) ? 255 : 0;
-    }
     const int k = 2 * options_.hidden_near_px + 1;
-    cv::dilate(m.front_roi, m.near_roi, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
+    cv::dilate(mask_(r), m.near_roi, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
     hidden.resize(scene_.object_pixels.size());
     for (size_t i = 0; i < scene_.object_pixels.size(); ++i) {
         const int p = scene_.object_pixels[i];
-        const int u = p % K.width - r.x, v = p / K.width - r.y;
-        const bool missing = frame.depth_mm.at<std::uint16_t>(v + r.y, u + r.x) == 0;
-        hidden[i] = m.front_roi.at<std::uint8_t>(v, u) || (missing && m.near_roi.at<std::uint8_t>(v, u));
+        const int u = p % K.width, v = p / K.width;
+        if (mask_.at<std::uint8_t>(v, u)) {
+            hidden[i] = 1;
+            continue;
+        }
+        const std::uint16_t depth = frame.depth_mm.at<std::uint16_t>(v, u), limit = scene_.front_limit_mm.at<std::uint16_t>(v, u);
+        const bool covered = depth == 0 || (limit && depth < limit);
+        hidden[i] = covered && m.near_roi.at<std::uint8_t>(v - r.y, u - r.x);
     }
 }
 

@@ -15,6 +15,8 @@ constexpr double kProximalM = 0.0419, kDistalM = 0.019, kSafetyM = 0.003;
 constexpr double kFingerPivotXM = -0.0299;  ///< x of the fingers' pivots in xARM_JOINT5_Link
 /// A finger as a capsule of this radius, for the planner's and the simulation's collision tests.
 constexpr double kFingerRadiusM = 0.006;
+/// A distal pad's face: half its length along the finger and half its width across it.
+constexpr double kPadHalfLengthM = 0.5 * kDistalM, kPadHalfWidthM = 0.010;
 
 /// Per-finger servo angle for a width: theta = asin((w/2 + 3 - 19) / 41.9), w in mm (hironx_client's
 /// hand_width2angles). No value (nullopt) outside 0..115.8 mm, as the client returns None.

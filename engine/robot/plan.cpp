@@ -211,25 +211,87 @@ std::string Plan::refusal() const {
 }
 
 namespace {
+// Where the object's surface is known and the mapped pads would not grip it, they close on what lies
+// between them: the target slides along the closing axis to the middle of that material and the
+// width becomes its thickness. A real hand closes until it meets the object; the mapped contacts
+// come from the hidden candidates' box, which beside a thin tilted wall (a dish's rim pinched at an
+// angle) holds more air than dish.
+struct Pinch {
+    double slide_m = 0.0;  ///< along the target frame's y (the closing axis)
+    double width_m = 0.0;  ///< the material's thickness between the pads
+};
+std::optional<Pinch> pinchOnSurface(const Eigen::Isometry3d& X_WT, double width_m, const std::vector<Eigen::Vector3d>& points_W,
+                                    const PlanOptions& o) {
+    const double window = 0.5 * width_m + o.pinch_search_m;
+    const Eigen::Isometry3d X_TW = X_WT.inverse();
+    double y_min = std::numeric_limits<double>::infinity(), y_max = -y_min;
+    for (const Eigen::Vector3d& p_W : points_W) {
+        const Eigen::Vector3d p = X_TW * p_W;
+        if (std::abs(p.x()) > o.pad_half_length_m || std::abs(p.z()) > o.pad_half_width_m || std::abs(p.y()) > window) continue;
+        y_min = std::min(y_min, p.y()), y_max = std::max(y_max, p.y());
+    }
+    // Nothing there, or material reaching out of the window (the object is wider than the mapped
+    // grasp suggests): the mapping stands.
+    if (!(y_min <= y_max)) return std::nullopt;
+    // The mapped pads already close on it: each face within the grip tolerance of the material, and
+    // pressed into it no deeper than the squeeze.
+    const double half_closed = 0.5 * std::max(0.0, width_m - o.squeeze_m);
+    auto near_face = [&](double y_face, double y_material) {
+        return std::abs(y_material) <= std::abs(y_face) + o.squeeze_m && std::abs(y_material) >= std::abs(y_face) - o.grip_tolerance_m;
+    };
+    if (near_face(-half_closed, y_min) && near_face(half_closed, y_max)) return Pinch{0.0, width_m};
+    const double edge = window - 0.002;
+    if (y_min < -edge || y_max > edge) return std::nullopt;
+    return Pinch{0.5 * (y_min + y_max), y_max - y_min};
+}
+
+// The lowest of the pads' tips over the table with the gripper frame at X_WG, the hand at `width_m`
+// and the wrist placed for `closed_width_m`.
+double lowestTipHeight(const GraspGoal& goal, const Eigen::Isometry3d& X_WG, double width_m, double closed_width_m) {
+    double lowest = std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector3d& p_L : fingerTipPointsL(width_m))
+        lowest = std::min(lowest, goal.table.heightOf(wristFor(X_WG, closed_width_m) * p_L));
+    return lowest;
+}
+
 PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const PlanOptions& o) {
     if (!(goal.width_m >= 0.0 && goal.width_m <= kGripperMaxWidthM))
         throw InputError(formatText("grasp width %.1f mm: the gripper opens 0 to %.1f mm", 1000.0 * goal.width_m,
                              1000.0 * kGripperMaxWidthM));
-    const double close = std::clamp(goal.width_m - o.squeeze_m, 0.0, kGripperMaxWidthM);
     std::vector<std::string> notes;
     const Eigen::Vector3d n = goal.table.normal_W;
-    Eigen::Isometry3d X_WT = goal.X_WT;
+    const Eigen::Vector3d x_G = goal.X_WT.linear().col(0), y_G = goal.X_WT.linear().col(1);
+    std::vector<Eigen::Vector3d> near;  // the object's surface within reach of the fingers
+    for (const auto& p : goal.object_points_W)
+        if ((p - goal.X_WT.translation()).norm() < 0.2) near.push_back(p);
+
+    // The target at a depth `back` behind the mapped one, closed on the object's surface there.
+    struct Fit {
+        Eigen::Isometry3d X_WT;
+        double width_m, close_m, slide_m;
+        bool on_surface;  ///< the pads close on material found between them
+        Eigen::Isometry3d X_WA;  ///< where the last straight stretch to the target starts
+    };
+    auto fitAt = [&](const Eigen::Isometry3d& X_WT_mapped, double back) {
+        Fit f{translated(X_WT_mapped, -back * x_G), goal.width_m, 0.0, 0.0, false, goal.X_WA};
+        if (const auto pinch = pinchOnSurface(f.X_WT, goal.width_m, near, o)) {
+            f.X_WT.translation() += pinch->slide_m * y_G;
+            f.width_m = pinch->width_m, f.slide_m = pinch->slide_m, f.on_surface = true;
+        }
+        f.close_m = std::clamp(f.width_m - o.squeeze_m, 0.0, kGripperMaxWidthM);
+        return f;
+    };
+    Fit fit = fitAt(goal.X_WT, 0.0);
 
     // The closed fingertips must clear the table; along a downward approach the target can move
     // back (a shallower grasp) instead.
-    const Eigen::Vector3d x_G = goal.X_WT.linear().col(0);
-    double lowest = std::numeric_limits<double>::infinity();
-    for (const Eigen::Vector3d& p_L : fingerTipPointsL(close))
-        lowest = std::min(lowest, goal.table.heightOf(wristFor(goal.X_WT, close) * p_L));
+    const double lowest = lowestTipHeight(goal, fit.X_WT, fit.close_m, fit.close_m);
     double raised = 0.0;
+    Eigen::Isometry3d X_WT_mapped = goal.X_WT;
     if (lowest < o.finger_clearance_m && x_G.dot(n) < -0.5) {
         raised = (o.finger_clearance_m + 1e-4 - lowest) / -x_G.dot(n);
-        X_WT.translation() -= raised * x_G;
+        X_WT_mapped.translation() -= raised * x_G;
+        fit = fitAt(X_WT_mapped, 0.0);
         notes.push_back(formatText("target moved back %.1f mm along the approach so the closed fingertips stay %.0f mm above the table",
                             1000.0 * raised, 1000.0 * o.finger_clearance_m));
     }
@@ -237,12 +299,12 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
     // Open wide for the reach, but where the hand closes across the table's normal the lower finger
     // must stay above the table: open no wider than the target's height allows.
     double open = std::min(kGripperMaxWidthM, std::max(o.open_width_m, goal.width_m + 0.02));
-    const double tilt = std::abs(X_WT.linear().col(1).dot(n));
+    const double tilt = std::abs(y_G.dot(n));
     if (tilt > 0.1) {
-        const double height = goal.table.heightOf(X_WT.translation());
-        const double fit = 2.0 * (height - o.finger_clearance_m - o.finger_half_thickness_m) / tilt;
-        if (fit < open) {
-            open = std::max(fit, goal.width_m + 2.0 * o.min_open_gap_m);
+        const double height = goal.table.heightOf(fit.X_WT.translation());
+        const double fits = 2.0 * (height - o.finger_clearance_m - o.finger_half_thickness_m) / tilt;
+        if (fits < open) {
+            open = std::max(fits, goal.width_m + 2.0 * o.min_open_gap_m);
             notes.push_back(formatText("the hand opens only to %.1f mm: it closes across the table %.1f mm below the target",
                                 1000.0 * open, 1000.0 * height));
         }
@@ -250,17 +312,14 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
     open = std::min(open, kGripperMaxWidthM);
 
     // Stop short where the open fingers, sliding in along the approach, would pass through the object.
-    if (!goal.object_points_W.empty()) {
-        const Eigen::Isometry3d X_GL = X_LGForWidth(close).inverse();
+    {
         const auto fingers = fingerSegmentsL(open, o.finger_radius_m);
-        std::vector<Eigen::Vector3d> near;
-        for (const auto& p : goal.object_points_W)
-            if ((p - X_WT.translation()).norm() < 0.2) near.push_back(p);
-        auto collides = [&](const Eigen::Isometry3d& X_WG_end) {
-            const Eigen::Vector3d from = goal.X_WA.translation(), to = X_WG_end.translation();
+        auto collides = [&](const Fit& f) {
+            const Eigen::Isometry3d X_GL = X_LGForWidth(f.close_m).inverse();
+            const Eigen::Vector3d from = f.X_WA.translation(), to = f.X_WT.translation();
             const int steps = std::max(1, static_cast<int>((to - from).norm() / 0.005));
             for (int i = 0; i <= steps; ++i) {
-                Eigen::Isometry3d X = X_WG_end;
+                Eigen::Isometry3d X = f.X_WT;
                 X.translation() = from + (to - from) * (double(i) / steps);
                 const Eigen::Isometry3d X_LW = (X * X_GL).inverse();
                 for (const auto& p : near)
@@ -269,26 +328,59 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
             return false;
         };
         // No further back than the approach frame: the last stretch still moves towards the object.
-        const double room = std::max(0.0, (X_WT.translation() - goal.X_WA.translation()).dot(x_G));
-        for (double back = 0.0; back <= std::min(o.max_retreat_m, room) + 1e-9; back += 0.0025) {
-            Eigen::Isometry3d X = X_WT;
-            X.translation() -= back * x_G;
-            if (collides(X)) continue;
-            if (back > 0.0) {
-                X_WT = X;
-                raised += back;
-                notes.push_back(formatText("target moved back %.1f mm along the approach: deeper, a finger would pass through the object",
-                                    1000.0 * back));
+        // The deepest depth where the fingers slide in freely and close on material; where none
+        // has material between the pads (the candidates' far extreme lies over a dish's hollow,
+        // say, and the rim is further back than the search), the deepest free one.
+        // Where the stretch from the approach frame comes down across the object (it starts off
+        // the target's approach line), the fingers may instead come straight in along the approach
+        // axis from as far back.
+        const double room = std::max(0.0, (X_WT_mapped.translation() - goal.X_WA.translation()).dot(x_G));
+        const double run_in = std::max(room, o.min_pre_approach_m);
+        std::optional<std::pair<double, Fit>> free, gripping;
+        for (double back = 0.0; back <= std::min(o.max_retreat_m, room) + 1e-9 && !gripping; back += 0.0025) {
+            Fit f = fitAt(X_WT_mapped, back);
+            if (near.empty()) continue;
+            if (collides(f)) {
+                f.X_WA = translated(f.X_WT, -run_in * x_G);
+                if (collides(f)) continue;
             }
-            break;
+            const bool tips_clear = std::min(lowestTipHeight(goal, f.X_WT, open, f.close_m),
+                                             lowestTipHeight(goal, f.X_WT, f.close_m, f.close_m)) >= o.finger_clearance_m;
+            if (!tips_clear) continue;
+            if (!free) free.emplace(back, f);
+            if (f.on_surface) gripping.emplace(back, f);
         }
+        const auto& chosen = gripping ? gripping : free;
+        if (chosen && chosen->first > 0.0) {
+            fit = chosen->second;
+            raised += chosen->first;
+            const bool deeper_is_free = gripping && free && free->first < gripping->first;
+            notes.push_back(formatText("target moved back %.1f mm along the approach: ", 1000.0 * chosen->first) +
+                            (deeper_is_free ? "deeper, the pads would close on air" : "deeper, a finger would pass through the object"));
+        } else if (chosen) {
+            fit = chosen->second;
+        }
+        if (!fit.X_WA.isApprox(goal.X_WA))
+            notes.push_back(formatText("the fingers come straight in along the approach axis from %.0f mm back: from the approach "
+                                       "frame they would come down across the object",
+                                       1000.0 * run_in));
     }
+    if (std::abs(fit.slide_m) > 0.0005 || std::abs(fit.width_m - goal.width_m) > 0.0005)
+        notes.push_back(formatText("the pads close on the object's surface: the target slides %+.1f mm along the closing axis, "
+                                   "the width is %.1f mm (mapped %.1f mm)",
+                                   1000.0 * fit.slide_m, 1000.0 * fit.width_m, 1000.0 * goal.width_m));
+    const Eigen::Isometry3d X_WT = fit.X_WT, X_WA = fit.X_WA;
+    const double close = fit.close_m;
+    // How far the closed pads end from C1 and C2 (moved back with the target), as the sim measures.
+    const Eigen::Vector3d moved_back = -raised * x_G;
+    const double contact_miss = std::max((X_WT * Eigen::Vector3d(0, -0.5 * close, 0) - (goal.c1_W + moved_back)).norm(),
+                                         (X_WT * Eigen::Vector3d(0, 0.5 * close, 0) - (goal.c2_W + moved_back)).norm());
     const Eigen::Vector3d up = o.lift_m * n;
     auto keysFor = [&](double back_m) {
-        const Eigen::Vector3d back = -back_m * goal.X_WA.linear().col(0);
+        const Eigen::Vector3d back = -back_m * X_WA.linear().col(0);
         return std::vector<KeyPose>{
-            {"pre_approach", translated(goal.X_WA, back), open, false},
-            {"approach", goal.X_WA, open, true},
+            {"pre_approach", translated(X_WA, back), open, false},
+            {"approach", X_WA, open, true},
             {"target", X_WT, open, true},
             {"close", X_WT, close, false},
             {"lift", translated(X_WT, up), close, true},
@@ -323,6 +415,9 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
         plan.open_width_m = open;
         plan.pre_approach_m = back;
         plan.target_raised_m = raised;
+        plan.target_slide_m = fit.slide_m;
+        plan.closes_on_surface = fit.on_surface;
+        plan.contact_miss_m = contact_miss;
         plan.notes = notes;
         if (back < o.pre_approach_m - 1e-9)
             plan.notes.push_back(formatText("pre-approach %.0f mm back instead of %.0f mm: ", 1000.0 * back,
@@ -344,12 +439,29 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
     return result;
 }
 
-// The goal turned by `deg` about the horizontal axis across its approach, through the target.
-GraspGoal tilted(const GraspGoal& goal, double deg) {
+// Where along the approach, from the target back, the pads first find material to close on (the
+// tilt's pivot: turned about a target in the air over a dish's hollow, the approach would miss the
+// rim it is meant to pinch). The target itself where nothing is found or the surface is unknown.
+Eigen::Vector3d surfacePivot(const GraspGoal& goal, const PlanOptions& o) {
+    const Eigen::Vector3d x_G = goal.X_WT.linear().col(0);
+    const double room = std::max(0.0, (goal.X_WT.translation() - goal.X_WA.translation()).dot(x_G));
+    for (double back = 0.0; !goal.object_points_W.empty() && back <= std::min(o.max_retreat_m, room) + 1e-9; back += 0.0025) {
+        const Eigen::Isometry3d X = translated(goal.X_WT, -back * x_G);
+        const auto pinch = pinchOnSurface(X, goal.width_m, goal.object_points_W, o);
+        if (!pinch) continue;
+        Eigen::Isometry3d X_pinch = X;
+        X_pinch.translation() += pinch->slide_m * goal.X_WT.linear().col(1);
+        const double close = std::clamp(pinch->width_m - o.squeeze_m, 0.0, kGripperMaxWidthM);
+        if (lowestTipHeight(goal, X_pinch, close, close) >= o.finger_clearance_m) return X_pinch.translation();
+    }
+    return goal.X_WT.translation();
+}
+
+// The goal turned by `deg` about the horizontal axis across its approach, through `pivot`.
+GraspGoal tilted(const GraspGoal& goal, double deg, const Eigen::Vector3d& pivot) {
     const Eigen::Vector3d x = goal.X_WT.linear().col(0);
     Eigen::Vector3d axis = x.cross(goal.table.normal_W);
     if (axis.norm() < 0.3) axis = goal.X_WT.linear().col(1);  // a vertical approach tilts about the closing axis
-    const Eigen::Vector3d pivot = goal.X_WT.translation();
     Eigen::Isometry3d R = Eigen::Isometry3d::Identity();
     R.linear() = Eigen::AngleAxisd(deg * M_PI / 180.0, axis.normalized()).toRotationMatrix();
     R.translation() = pivot - R.linear() * pivot;
@@ -363,20 +475,43 @@ GraspGoal tilted(const GraspGoal& goal, double deg) {
 }  // namespace
 
 PlanResult planGrasp(const HiroModel& model, const GraspGoal& goal, const PlanOptions& o) {
+    // Good: safe, and where the object's surface is known, closing on it with the pads near C1, C2.
+    const bool surface_known = !goal.object_points_W.empty();
+    auto good = [&](const Plan& p) {
+        return p.safe() && (!surface_known || (p.closes_on_surface && p.contact_miss_m <= o.contact_tolerance_m));
+    };
+    // Among safe plans that are not good: closing on the surface first, then nearer the contacts.
+    auto better = [](const Plan& a, const Plan& b) {
+        if (a.closes_on_surface != b.closes_on_surface) return a.closes_on_surface;
+        return a.contact_miss_m < b.contact_miss_m;
+    };
     PlanResult first = planAsGiven(model, goal, o);
-    if ((first.plan && first.plan->safe()) || o.tilt_step_deg <= 0.0) return first;
-    // Tilt the approach: downward (negative about x cross n) first, then upward, growing.
+    if ((first.plan && good(*first.plan)) || o.tilt_step_deg <= 0.0) return first;
+    std::string as_mapped = "is out of reach (" + first.reason + ")";
+    if (first.plan && !first.plan->safe()) as_mapped = "is unsafe (" + first.plan->refusal() + ")";
+    else if (first.plan && !first.plan->closes_on_surface) as_mapped = "closes on air";
+    else if (first.plan) as_mapped = formatText("ends %.1f mm from the contacts", 1000.0 * first.plan->contact_miss_m);
+
+    // Tilt the approach: downward (negative about x cross n) first, then upward, growing. The
+    // first good plan wins; failing that, the best safe one.
+    std::optional<PlanResult> safe;
+    if (first.plan && first.plan->safe()) safe = first;
+    const Eigen::Vector3d pivot = surfacePivot(goal, o);
     for (double step = o.tilt_step_deg; step <= o.max_tilt_deg + 1e-9; step += o.tilt_step_deg)
         for (double deg : {-step, step}) {
-            PlanResult r = planAsGiven(model, tilted(goal, deg), o);
+            PlanResult r = planAsGiven(model, tilted(goal, deg, pivot), o);
             if (!r.plan || !r.plan->safe()) continue;
             r.plan->tilt_deg = deg;
             r.plan->notes.push_back(formatText("approach tilted %.0f deg ", std::abs(deg)) +
-                                    (deg < 0 ? "downward" : "upward") + " about the target: as mapped, the grasp " +
-                                    (first.plan ? "is unsafe (" + first.plan->refusal() + ")" : "is out of reach (" + first.reason + ")"));
-            return r;
+                                    (deg < 0 ? "downward" : "upward") +
+                                    (pivot.isApprox(goal.X_WT.translation()) ? std::string(" about the target")
+                                                                             : formatText(" about where the pads meet the object, %.0f mm from the target",
+                                                                                          1000.0 * (pivot - goal.X_WT.translation()).norm())) +
+                                    ": as mapped, the grasp " + as_mapped);
+            if (good(*r.plan)) return r;
+            if (!safe || better(*r.plan, *safe->plan)) safe = std::move(r);
         }
-    return first;
+    return safe ? *safe : first;
 }
 
 namespace {
@@ -451,6 +586,9 @@ nlohmann::json planToJson(const Plan& plan) {
         {"open_width_m", plan.open_width_m},
         {"pre_approach_m", plan.pre_approach_m},
         {"target_raised_m", plan.target_raised_m},
+        {"target_slide_m", plan.target_slide_m},
+        {"closes_on_surface", plan.closes_on_surface},
+        {"contact_miss_m", plan.contact_miss_m},
         {"tilt_deg", plan.tilt_deg},
         {"notes", plan.notes},
     };
@@ -522,6 +660,9 @@ Plan planFromJson(const nlohmann::json& doc, const std::string& file) {
     if (r.has("open_width_m")) plan.open_width_m = r.number("open_width_m");
     if (r.has("pre_approach_m")) plan.pre_approach_m = r.number("pre_approach_m");
     if (r.has("target_raised_m")) plan.target_raised_m = r.number("target_raised_m");
+    if (r.has("target_slide_m")) plan.target_slide_m = r.number("target_slide_m");
+    if (r.has("closes_on_surface")) plan.closes_on_surface = r.field("closes_on_surface").get<bool>();
+    if (r.has("contact_miss_m")) plan.contact_miss_m = r.number("contact_miss_m");
     if (r.has("tilt_deg")) plan.tilt_deg = r.number("tilt_deg");
     if (r.has("notes"))
         for (const auto& note : r.field("notes"))

@@ -73,6 +73,15 @@ struct PlanOptions {
     double max_retreat_m = 0.05;
     double finger_radius_m = kFingerRadiusM;  ///< a finger as a capsule of this radius (as the sim has it)
     double max_tilt_deg = 30.0;
+    /// With the object's surface known, the pads close on the material found between them (the
+    /// pad's extent as the sim has it), searched this far beyond the mapped width on each side.
+    double pinch_search_m = 0.010;
+    /// A plan whose closed pads end further than this from C1, C2 is not taken while tilting the
+    /// approach finds one that does (the sim's tolerance).
+    double contact_tolerance_m = 0.010;
+    double grip_tolerance_m = 0.004;  ///< mapped pads this near the material on both sides already grip it (the sim's)
+    double pad_half_length_m = kPadHalfLengthM;
+    double pad_half_width_m = kPadHalfWidthM;
     double link_clearance_m = 0.03;       ///< arm link axes stay this far above it (the links' half thickness)
 };
 
@@ -114,6 +123,12 @@ struct Plan {
     double open_width_m = 0.0;               ///< the hand's width while reaching
     double pre_approach_m = 0.0;             ///< the pre-approach distance used
     double target_raised_m = 0.0;            ///< how far the target was moved back so the fingers clear the table
+    /// How far the target slid along the closing axis so the pads close on the object's surface.
+    double target_slide_m = 0.0;
+    /// The pads close on object material found between them (false: no surface known, or none there).
+    bool closes_on_surface = false;
+    /// The larger distance of the closed pads from C1 and C2 (moved back with the target), m.
+    double contact_miss_m = 0.0;
     double tilt_deg = 0.0;                   ///< the approach tilt applied (negative: downward)
     std::vector<std::string> notes;          ///< what the planner changed from the request, and why
 

@@ -4,7 +4,9 @@
 #include <cstdlib>
 
 #include "core/errors.h"
+#include "core/format.h"
 #include "db/import_export.h"
+#include "pipeline/plan_in_scene.h"
 #include "synth/demonstration.h"
 
 namespace fs = std::filesystem;
@@ -221,6 +223,7 @@ void Document::observeRecording(int reference_frame) {
         if (reference_frame >= 0) options.reference_frame = reference_frame;
         observation_ = perception::observeRecording(recording_->path(), options);
         recognition_.reset();
+        object_pose_.reset();
         resetGrasp(true);
         const auto& o = *observation_;
         if (o.status != perception::ObservationStatus::Ok) {
@@ -230,6 +233,15 @@ void Document::observeRecording(int reference_frame) {
         log.info("observed '" + recording_name_ + "': reference frame " + std::to_string(o.reference_frame) +
                  ", approach ends at frame " + std::to_string(o.approach_end_frame) + ", " +
                  std::to_string(o.contact_count) + " contact candidates");
+        std::string why;
+        object_pose_ = pipeline::objectPoseOfDemonstration(recording_->path(), o, &why);
+        if (object_pose_)
+            log.info("the " + object_pose_->object + " at " +
+                     formatText("[%.3f %.3f %.3f] m", object_pose_->X_WO.translation().x(),
+                                object_pose_->X_WO.translation().y(), object_pose_->X_WO.translation().z()) +
+                     " (marker " + std::to_string(object_pose_->marker_id) + ")");
+        else
+            log.warning("no object pose: " + why);
         if (database_) {
             recognition_ = pipeline::recognisePreGrasp(recording_->path(), o, *database_);
             if (recognition_)
@@ -241,6 +253,7 @@ void Document::observeRecording(int reference_frame) {
         }
     } catch (const InputError& e) {
         observation_.reset();
+        object_pose_.reset();
         resetGrasp(true);
         log.error(e.what());
     }

@@ -17,6 +17,7 @@
 #include "app/log_buffer.h"
 #include "db/database.h"
 #include "grasp/mapping.h"
+#include "perception/object_pose.h"
 #include "perception/observer.h"
 #include "pipeline/recognise_pre_grasp.h"
 #include "project/project.h"
@@ -108,6 +109,9 @@ public:
     void observeRecording(int reference_frame = -1);
     const std::optional<perception::Observation>& observation() const { return observation_; }
     const std::optional<pipeline::PreGraspRecognition>& recognition() const { return recognition_; }
+    /// The object's pose from its marker in the observation's hand-free frames; none when no marker
+    /// was seen (the mapping then has no object for the planner and sim).
+    const std::optional<perception::ObjectPose>& objectPose() const { return object_pose_; }
     /// Adds the recognised ROI to the database with `label` (its approach group from the observation).
     void addRoiToDatabase(const std::string& label);
 
@@ -183,6 +187,7 @@ private:
 
     std::optional<perception::Observation> observation_;
     std::optional<pipeline::PreGraspRecognition> recognition_;
+    std::optional<perception::ObjectPose> object_pose_;
     std::optional<db::Database> database_;
     std::uint64_t database_revision_ = 0;
 

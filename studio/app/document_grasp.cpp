@@ -63,6 +63,7 @@ void Document::mapObservation() {
                                  : "no pre-grasp type: open a database and observe again, or override the type");
     try {
         nlohmann::json obs = perception::observationToJson(*observation_);
+        pipeline::addObjectPoseToJson(object_pose_, obs);  // the planner and sim need the object
         const std::string file = (recording_ ? recording_->path().string() : std::string("recording")) + " (observation)";
         const grasping::MappingInput input = grasping::mappingInputFromObservation(obs, file, human_type);
         grasping::MappingOptions options;

@@ -494,6 +494,13 @@ TEST_F(GraspReviewTest, DispatchesSafePlansAndRefusesUnsafeOnes) {
     EXPECT_TRUE(fs::exists(out / "trajectory.json"));
     doc.dispatchPlan("usb");
     EXPECT_FALSE(doc.dispatchLog().back().sent);
+    // sim knows the box from its marker in the demonstration: the grasp is held where it was shown.
+    ASSERT_TRUE(doc.objectPose());
+    EXPECT_EQ(doc.objectPose()->object, "box");
+    ASSERT_TRUE(doc.plan()->goal.X_WO);
+    doc.dispatchPlan("sim");
+    EXPECT_TRUE(doc.dispatchLog().back().sent) << doc.dispatchLog().back().message;
+    EXPECT_NE(doc.dispatchLog().back().message.find("grasp held"), std::string::npos) << doc.dispatchLog().back().message;
 
     // The panel: the checks in green, the playback, the targets and what was sent.
     doc.focus_request = "dispatch";
