@@ -1,5 +1,6 @@
 #include "grasp/mapping.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <cstdio>
@@ -151,15 +152,40 @@ Eigen::Matrix3d gripperRotation(const Vector3d& approach_W, int robot_type) {
 MappingResult mapGrasp(const MappingInput& in, const MappingOptions& options) {
     const int robot_type = robotType(in.human_type);  // throws for a type outside 1..9
     std::vector<Vector3d> pts;
-    for (const auto& tp : in.track_W)
-        if (in.approach_end_frame < 0 || tp.frame <= in.approach_end_frame) pts.push_back(tp.p_W);
+    std::optional<Vector3d> last_approach;  // the approach frame's origin: the stage's last point
+    for (const auto& tp : in.track_W) {
+        const bool in_stage = in.approach_end_frame < 0 || tp.frame <= in.approach_end_frame;
+        if (in_stage) last_approach = tp.p_W;
+        const bool on_line = in.line_frames.empty() ? in_stage
+                                                    : std::binary_search(in.line_frames.begin(), in.line_frames.end(), tp.frame);
+        if (on_line) pts.push_back(tp.p_W);
+    }
     MappingResult result;
     const std::string who = in.source.empty() ? "" : in.source + ": ";
     if (!(in.candidates_W.min.array() <= in.candidates_W.max.array()).all()) {
         result.reason = who + "no contact candidates (their box is empty)";
         return result;
     }
-    const std::optional<LineFit> line = fitLine(pts, options.line);
+    const Vector3d axis = approachDirectionW(approachGroup(in.human_type));
+    std::optional<LineFit> line = fitLine(pts, options.line);
+    bool line_from_type = false;
+    if (!line && in.track_unreliable && options.mode == MappingMode::Paper && pts.size() >= 2) {
+        // The observation had too few reliable frames for a line (a hand that stayed nearer than
+        // the sensor's minimum range until just above the object): paper mode takes the type's
+        // axis, which it uses for the frames anyway, unless what motion there is goes elsewhere.
+        const Vector3d moved = pts.back() - pts.front();
+        const double off_axis_deg = std::acos(std::clamp(moved.normalized().dot(axis), -1.0, 1.0)) * 180.0 / M_PI;
+        if (moved.norm() < 0.01 || off_axis_deg <= options.paper_max_axis_deviation_deg) {
+            LineFit f;
+            f.point_W = pts.back();
+            f.direction_W = axis;
+            f.inlier.assign(pts.size(), true);
+            f.inliers = static_cast<int>(pts.size());
+            f.extent_m = std::abs(moved.dot(axis));
+            line = f;
+            line_from_type = true;
+        }
+    }
     if (!line) {
         result.reason = who + "the approach-stage track (" + std::to_string(pts.size()) +
                         " points) gives no line: too few points or too little motion";
@@ -181,7 +207,7 @@ MappingResult mapGrasp(const MappingInput& in, const MappingOptions& options) {
     g.X_WO = in.X_WO;
     g.object = in.object;
     g.table_plane_W = in.table_plane_W;
-    const Vector3d axis = approachDirectionW(approachGroup(in.human_type));
+    g.line_from_type = line_from_type;
     g.line_axis_deviation_deg = std::acos(std::min(1.0, line->direction_W.dot(axis))) * 180.0 / M_PI;
     if (options.mode == MappingMode::Paper && g.line_axis_deviation_deg > options.paper_max_axis_deviation_deg) {
         char buf[160];
@@ -193,7 +219,7 @@ MappingResult mapGrasp(const MappingInput& in, const MappingOptions& options) {
     }
     const Eigen::Matrix3d R_WA =
         gripperRotation(options.mode == MappingMode::Paper ? axis : line->direction_W, robot_type);
-    g.X_WA = frame(R_WA, pts.back());  // the approach frame sits at the last approach-stage point
+    g.X_WA = frame(R_WA, last_approach ? *last_approach : pts.back());  // at the last approach-stage point
 
     TableOneResult t;
     if (options.mode == MappingMode::Paper) {
@@ -232,6 +258,16 @@ MappingInput mappingInputFromObservation(const nlohmann::json& doc, const std::s
     }
     if (r.field("approach_end_frame").is_null()) r.fail("approach_end_frame", "is null: the approach never ended");
     in.approach_end_frame = r.integer("approach_end_frame");
+    if (r.has("approach_line_frames")) {
+        const auto& frames = r.field("approach_line_frames");
+        if (!frames.is_array()) r.fail("approach_line_frames", "must be an array of frame numbers");
+        for (const auto& f : frames) {
+            if (!f.is_number_integer()) r.fail("approach_line_frames", "must hold frame numbers only");
+            in.line_frames.push_back(f.get<int>());
+        }
+        std::sort(in.line_frames.begin(), in.line_frames.end());
+    }
+    if (r.has("approach_track_reliable")) in.track_unreliable = !r.field("approach_track_reliable").get<bool>();
     if (override_type > 0) {
         checkHumanType(override_type);
         in.human_type = override_type;
@@ -298,7 +334,7 @@ nlohmann::json graspToJson(const GraspMapping& g) {
         {"approach_line_W", {{"point", vec(g.line.point_W)}, {"direction", vec(g.line.direction_W)},
                              {"inliers", g.line.inliers}, {"track_points", g.track_points},
                              {"rms_m", g.line.rms_m}, {"extent_m", g.line.extent_m},
-                             {"axis_deviation_deg", g.line_axis_deviation_deg}}},
+                             {"axis_deviation_deg", g.line_axis_deviation_deg}, {"from_type", g.line_from_type}}},
         {"frames", "gripper frame: x approach (towards the object), y closing (C1 -> C2), z = x cross y"},
     };
     if (!g.object.empty()) j["object"] = g.object;

@@ -30,6 +30,12 @@ struct MappingInput {
     std::string source;              ///< the file it came from, for messages
     std::vector<TrackPoint> track_W; ///< hand centroids in frame order (any frames; see approach_end_frame)
     int approach_end_frame = -1;     ///< last frame of the approach stage; -1: use the whole track
+    /// The frames the line is fitted to, where the observation chose them (its reliable frames);
+    /// empty: every track point up to approach_end_frame.
+    std::vector<int> line_frames;
+    /// The observation found too few reliable frames in the approach stage for a line (see
+    /// perception's Observation::approach_track_unreliable).
+    bool track_unreliable = false;
     int human_type = 0;              ///< the recognised human pre-grasp type, 1..9
     Extremes candidates_W;           ///< axis-aligned box of the contact candidates, metres, W
     /// The candidates themselves, when known (oriented mode then takes their extremes in A; without
@@ -94,6 +100,8 @@ struct GraspMapping {
     std::string object;                                      ///< its name, where known
     std::optional<Eigen::Vector4d> table_plane_W;            ///< n (xyz) and offset (w): n . p + w = 0 on the table top
     LineFit line;                                            ///< the fitted approach line
+    /// The track's reliable part was too short for a line: paper mode took the type's axis.
+    bool line_from_type = false;
     double line_axis_deviation_deg = 0.0;                    ///< angle of the line from the type's axis
     int track_points = 0;                                    ///< approach-stage points the fit saw
 };

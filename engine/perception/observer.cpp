@@ -428,27 +428,49 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
     // under the back of the hand); the threshold grows by that much.
     o.hidden_offset_m = o.final_begin >= 0 ? std::min(final_distance, options.max_hidden_offset_m) : 0.0;
     const double threshold = options.contact_distance_m + o.hidden_offset_m;
+    // Frames whose hand has its own readings about as much as the resting hand's are reliable.
+    double resting_read = 0.0;
+    {
+        std::vector<double> reads;
+        for (const auto& h : o.track)
+            if (o.final_begin >= 0 && h.frame >= o.final_begin && h.frame <= o.final_end) reads.push_back(h.read_fraction);
+        if (!reads.empty()) {
+            std::nth_element(reads.begin(), reads.begin() + reads.size() / 2, reads.end());
+            resting_read = reads[reads.size() / 2];
+        }
+    }
+    auto reliable = [&](const HandObservation& h) { return h.read_fraction >= options.reliable_read_share * resting_read; };
     for (const auto& h : o.track) {
         if (o.final_begin >= 0 && h.frame > o.final_begin) break;
-        if (h.object_distance_m < threshold) {
+        if (h.object_distance_m < threshold && reliable(h)) {
             o.approach_end_frame = h.frame;
             break;
         }
     }
     if (o.final_begin >= 0 && o.approach_end_frame < 0) o.approach_end_frame = o.final_begin;
+    for (const auto& h : o.track)
+        if (reliable(h) && (o.approach_end_frame < 0 || h.frame <= o.approach_end_frame)) o.approach_line_frames.push_back(h.frame);
+    o.approach_track_unreliable = static_cast<int>(o.approach_line_frames.size()) < options.min_line_frames;
+    if (o.approach_track_unreliable && o.final_begin >= 0)
+        for (const auto& h : o.track)
+            if (reliable(h) && h.frame > o.approach_end_frame && h.frame <= o.final_begin) o.approach_line_frames.push_back(h.frame);
 
     if (o.track.empty()) {
         o.status = ObservationStatus::NoHandSeen;
         o.message = recording.string() + ": no hand seen in " + std::to_string(o.frame_count) + " frames";
         return o;
     }
-    // The approach group from the track's chord over the second half of the approach stage: early
-    // on the hand is entering the view (or nearer than the sensor's minimum range), and its visible
-    // centroid moves with what comes into sight more than with the hand.
+    // The approach group from the track's chord over the second half of the approach line's frames:
+    // early on the hand is entering the view (or nearer than the sensor's minimum range), and its
+    // visible centroid moves with what comes into sight more than with the hand.
     {
         std::vector<Eigen::Vector3d> approach;
+        size_t next = 0;
         for (const auto& h : o.track)
-            if (o.approach_end_frame < 0 || h.frame <= o.approach_end_frame) approach.push_back(h.centroid_W);
+            if (next < o.approach_line_frames.size() && h.frame == o.approach_line_frames[next]) {
+                approach.push_back(h.centroid_W);
+                ++next;
+            }
         if (approach.size() >= 2) {
             const Eigen::Vector3d chord = approach.back() - approach[approach.size() / 2];
             if (chord.norm() > 0.02) {
@@ -508,6 +530,8 @@ nlohmann::json observationToJson(const Observation& o) {
         {"hand_track_W", track},
         {"hand_object_distance_m", distance},
         {"approach_group", o.approach_group.empty() ? nlohmann::json() : nlohmann::json(o.approach_group)},
+        {"approach_line_frames", o.approach_line_frames},
+        {"approach_track_reliable", !o.approach_track_unreliable},
         {"roi", nullptr},
         {"hlac", nullptr},
         {"recognition", nullptr},

@@ -43,6 +43,13 @@ struct ObserveOptions {
     double contact_stable_fraction = 0.75;  ///< hidden in at least this fraction of them
     int hidden_near_px = 4;              ///< a missing reading this close to something in front counts as hidden
     int max_distance_queries = 3000;     ///< hand points sent to the kd-tree per frame, at most
+    /// A frame whose hand has fewer own readings than this share of the resting hand's (the final
+    /// stage's median read fraction) is a guess: the approach does not end on it and the approach
+    /// line does not use it (a hand nearer than the sensor's minimum range shows only its far edge).
+    double reliable_read_share = 0.5;
+    /// Fewer reliable frames than this in the approach stage: the approach line takes the reliable
+    /// frames after it too, up to the final stage (the hand still settles along its approach).
+    int min_line_frames = 6;
 };
 
 /// One frame's hand.
@@ -101,6 +108,12 @@ struct Observation {
     int final_begin = -1, final_end = -1;  ///< the final grasp stage, frames (inclusive)
     std::vector<HandObservation> track;    ///< frames with a hand, in order
     std::string approach_group;            ///< "x", "y" or "z" from the track's chord; "" when unknown
+    /// The frames the approach line is fitted to (and the group's chord taken over): the approach
+    /// stage's reliable frames (ObserveOptions::reliable_read_share), in order.
+    std::vector<int> approach_line_frames;
+    /// Fewer reliable frames in the approach stage than ObserveOptions::min_line_frames: the
+    /// approach line is a guess (paper-mode mapping then takes the recognised type's axis).
+    bool approach_track_unreliable = false;
     int contact_count = 0;
     Eigen::Vector3d contact_min_W = Eigen::Vector3d::Zero(), contact_max_W = Eigen::Vector3d::Zero();
     Plane table_W;

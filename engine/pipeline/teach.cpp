@@ -1,11 +1,14 @@
 #include "pipeline/teach.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -151,32 +154,56 @@ TeachReport teachProject(const project::Project& project, const fs::path& out_di
     const int total = static_cast<int>(project.recordings.size());
     int done = 0;
 
-    // Observe everything first: recordings with no hand are scenes to reproduce grasps in.
+    // Observe everything first: recordings with no hand are scenes to reproduce grasps in. The
+    // recordings are independent, so they are observed on all cores; the results are taken in the
+    // project's order.
+    struct Observed {
+        std::optional<perception::Observation> observation;
+        std::optional<SceneObservation> scene;  // a recording with no hand
+        std::string error;
+    };
+    std::vector<Observed> observed(project.recordings.size());
+    {
+        std::atomic<size_t> next{0};
+        std::mutex progress_mutex;
+        auto work = [&]() {
+            for (size_t i = next++; i < observed.size(); i = next++) {
+                const project::RecordingEntry& e = project.recordings[i];
+                if (progress) {
+                    const std::lock_guard<std::mutex> lock(progress_mutex);
+                    progress(done++, total, "observing " + e.name);
+                }
+                try {
+                    perception::Observation o = perception::observeRecording(e.path, observe);
+                    if (o.status == perception::ObservationStatus::NoHandSeen) observed[i].scene = observeScene(e.path, o);
+                    else observed[i].observation = std::move(o);
+                } catch (const InputError& err) {
+                    observed[i].error = err.what();
+                }
+            }
+        };
+        const unsigned workers = std::clamp(std::thread::hardware_concurrency(), 1u, 8u);
+        std::vector<std::thread> pool;
+        for (unsigned k = 1; k < workers; ++k) pool.emplace_back(work);
+        work();
+        for (auto& t : pool) t.join();
+    }
     std::vector<Demo> demos;
     std::map<std::string, SceneObservation> scenes;  // object -> its first scene
     std::vector<TeachCase> failed_observations;
-    for (const project::RecordingEntry& e : project.recordings) {
-        if (progress) progress(done, total, "observing " + e.name);
-        ++done;
+    for (size_t i = 0; i < observed.size(); ++i) {
+        const project::RecordingEntry& e = project.recordings[i];
+        Observed& r = observed[i];
         TeachCase c;
         c.demonstration = e.name;
-        try {
-            perception::Observation o = perception::observeRecording(e.path, observe);
-            if (o.status == perception::ObservationStatus::NoHandSeen) {
-                SceneObservation s = observeScene(e.path, o);
-                report.scenes.push_back(e.name);
-                if (s.object && !scenes.count(s.object->object)) scenes.emplace(s.object->object, std::move(s));
-                continue;
-            }
-            if (o.status != perception::ObservationStatus::Ok) {
-                c.stopped_at = "observe", c.reason = o.message;
-                failed_observations.push_back(c);
-                continue;
-            }
-            demos.push_back({&e, std::move(o)});
-        } catch (const InputError& err) {
-            c.stopped_at = "observe", c.reason = err.what();
+        if (r.scene) {
+            report.scenes.push_back(e.name);
+            if (r.scene->object && !scenes.count(r.scene->object->object)) scenes.emplace(r.scene->object->object, std::move(*r.scene));
+        } else if (!r.error.empty() || r.observation->status != perception::ObservationStatus::Ok) {
+            c.stopped_at = "observe", c.reason = r.error.empty() ? r.observation->message : r.error;
             failed_observations.push_back(c);
+        } else {
+            demos.push_back({&e, std::move(*r.observation)});
         }
     }
 

@@ -169,6 +169,17 @@ TEST(Mapping, NoResultWithAReason) {
     EXPECT_FALSE(r.grasp);
     EXPECT_NE(r.reason.find("gives no line"), std::string::npos) << r.reason;
     EXPECT_NE(r.reason.find("obs.json"), std::string::npos) << r.reason;
+    // The same short track where the observation found its frames unreliable (a hand nearer than
+    // the sensor's range): paper mode takes the type's axis; not when the motion goes elsewhere.
+    in.track_unreliable = true;
+    const auto from_type = mapGrasp(in);
+    ASSERT_TRUE(from_type.grasp) << from_type.reason;
+    EXPECT_TRUE(from_type.grasp->line_from_type);
+    EXPECT_NEAR(from_type.grasp->X_WA.linear().col(0).dot(Vector3d::UnitY()), 1.0, 1e-9);
+    in.track_W = track(Vector3d(0.3, -0.3, 0), Vector3d(0.315, -0.3, 0), 10, 0.0005, 0);  // 1.5 cm along +x
+    EXPECT_FALSE(mapGrasp(in).grasp);
+    EXPECT_FALSE(mapGrasp(in, MappingOptions{MappingMode::Oriented}).grasp);
+    in.track_unreliable = false;
     // A type-1 grasp (along +x) whose hand came down (-z): paper mode refuses, oriented mode maps.
     in.human_type = 1;
     in.track_W = track(Vector3d(0.3, -0.07, 0.15), Vector3d(0.3, -0.07, -0.05), 20, 0.0005, 0);
