@@ -88,6 +88,14 @@ def write_round(exe, work, index, rng, database, moved):
     return folder
 
 
+def run_round(exe, folder):
+    for args in (["prepare", folder], ["teach", folder, "--out", os.path.join(folder, "teach")]):
+        p = subprocess.run([exe] + args, capture_output=True, text=True)
+        if p.returncode != 0:
+            return folder, None, (p.stderr.strip().splitlines() or ["?"])[-1]
+    return folder, json.load(open(os.path.join(folder, "teach", "report.json"))), ""
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--exe", default="build/grasp-studio")

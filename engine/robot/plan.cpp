@@ -255,9 +255,14 @@ double lowestTipHeight(const GraspGoal& goal, const Eigen::Isometry3d& X_WG, dou
 }
 
 PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const PlanOptions& o) {
-    if (!(goal.width_m >= 0.0 && goal.width_m <= kGripperMaxWidthM))
-        throw InputError(formatText("grasp width %.1f mm: the gripper opens 0 to %.1f mm", 1000.0 * goal.width_m,
-                             1000.0 * kGripperMaxWidthM));
+    if (!std::isfinite(goal.width_m)) throw InputError("the grasp width is not a number");
+    if (goal.width_m < 0.0 || goal.width_m > kGripperMaxWidthM) {
+        // A grasp HIRO's hand cannot make: refused like one no arm reaches.
+        PlanResult refused;
+        refused.reason = formatText("the grasp is %.1f mm wide: HIRO's gripper opens 0 to %.1f mm", 1000.0 * goal.width_m,
+                                    1000.0 * kGripperMaxWidthM);
+        return refused;
+    }
     std::vector<std::string> notes;
     const Eigen::Vector3d n = goal.table.normal_W;
     const Eigen::Vector3d x_G = goal.X_WT.linear().col(0), y_G = goal.X_WT.linear().col(1);
@@ -475,6 +480,7 @@ GraspGoal tilted(const GraspGoal& goal, double deg, const Eigen::Vector3d& pivot
 }  // namespace
 
 PlanResult planGrasp(const HiroModel& model, const GraspGoal& goal, const PlanOptions& o) {
+    if (goal.width_m > kGripperMaxWidthM) return planAsGiven(model, goal, o);  // refused: no tilt makes it narrower
     // Good: safe, and where the object's surface is known, closing on it with the pads near C1, C2.
     const bool surface_known = !goal.object_points_W.empty();
     auto good = [&](const Plan& p) {

@@ -4,6 +4,7 @@
 // against the synthetic truth carried by the true object poses.
 #include <cmath>
 #include <filesystem>
+#include <set>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -113,7 +114,12 @@ TEST(Plan, AFailedCheckIsRefusedWithItsFigure) {
     ASSERT_TRUE(r.plan) << r.reason;
     EXPECT_FALSE(r.plan->safe());
     EXPECT_NE(r.plan->refusal().find("speed_limits failed: 3"), std::string::npos) << r.plan->refusal();
-    EXPECT_THROW(robot::planGrasp(model, topGrasp({0.36, 0.0, -0.05}, 0.2)), InputError) << "wider than the gripper opens";
+    const robot::PlanResult too_wide = robot::planGrasp(model, topGrasp({0.36, 0.0, -0.05}, 0.2));
+    EXPECT_FALSE(too_wide.plan) << "wider than the gripper opens";
+    EXPECT_NE(too_wide.reason.find("200.0 mm wide"), std::string::npos) << too_wide.reason;
+    robot::GraspGoal nan_width = topGrasp({0.36, 0.0, -0.05}, 0.05);
+    nan_width.width_m = std::nan("");
+    EXPECT_THROW(robot::planGrasp(model, nan_width), InputError);
 }
 
 TEST(Plan, CliSaysWhyAndDispatchRefusesAnUnsafePlan) {
@@ -256,4 +262,54 @@ TEST_F(Reproduce, TeachWritesTheReportAndHoldsTheGrasp) {
     for (const char* f : {"observation.json", "grasp.json", "plan.json", "sim.json", "observe.png", "map.png", "plan.png"})
         EXPECT_TRUE(fs::exists(tmp / "out" / "bottle_4" / f)) << f;
     EXPECT_TRUE(fs::exists(tmp / "out" / "report.html"));
+}
+
+// The paper's eleven cases as the demo project has them (the README's main job): teach observes each
+// demonstration, recognises its type, maps it, carries it to its object's moved and turned pose,
+// plans and simulates; the figures against the synthetic truth carried by the true object poses.
+// This is issue 6's fixed set. Where the demo project is not rendered here (a fresh clone), it is
+// prepared in a temporary folder first (about a minute).
+TEST_F(Reproduce, DemoProjectCasesReproducedAtTheMovedPoses) {
+    const fs::path demo = fs::path(GRASP_SOURCE_DIR) / "projects" / "demo";
+    const char* cases[] = {"box_7", "box_8", "box_9", "dish_2", "dish_3", "dish_5",
+                           "dish_6", "bottle_1", "bottle_4", "kettle_7", "mug_4"};
+    test::TempDir tmp;
+    fs::path project = demo;
+    bool rendered = fs::exists(demo / "hand_poses.sqlite");
+    for (const char* object : {"box", "dish", "bottle", "kettle", "mug"})
+        rendered = rendered && fs::exists(demo / "recordings" / (std::string(object) + "_moved") / "truth.json");
+    for (const char* c : cases) rendered = rendered && fs::exists(demo / "recordings" / c / "truth.json");
+    if (!rendered) {
+        project = tmp / "demo";
+        fs::create_directories(project);
+        fs::copy_file(demo / "project.json", project / "project.json");
+        const auto prepared = test::runCli("prepare " + project.string());
+        ASSERT_EQ(prepared.exit_code, 0) << prepared.output;
+    }
+    const auto teach = test::runCli("teach " + project.string() + " --out " + (tmp / "out").string());
+    ASSERT_EQ(teach.exit_code, 0) << teach.output;
+    const nlohmann::json report = readJsonFile(tmp / "out" / "report.json");
+    ASSERT_EQ(report["cases"].size(), std::size(cases)) << teach.output;
+
+    // Open, and said so in the issue's note: the kettle's hand stays nearer than the Kinect's 0.5 m
+    // minimum range until just above the handle, and Table I over what it hides puts the contacts
+    // 6 cm apart across a 2 cm handle (the pads cannot end within 1 cm of both). The widths of these
+    // four come from candidate boxes 3 to 12 mm off the true contacts' extent (issue 4).
+    const std::set<std::string> not_reproduced = {"kettle_7"};
+    const std::set<std::string> width_open = {"box_9", "bottle_1", "dish_2", "dish_5"};
+    std::vector<double> directions;
+    for (const nlohmann::json& c : report["cases"]) {
+        const std::string name = c["demonstration"];
+        SCOPED_TRACE(name);
+        EXPECT_EQ(c["human_type"], c["human_type_truth"]) << "recognised through observe";
+        if (not_reproduced.count(name)) continue;
+        ASSERT_TRUE(c["sim_ok"].get<bool>()) << c.dump(2);
+        EXPECT_NE(c["scene"], name) << "planned at another pose of the object";
+        directions.push_back(c["direction_error_deg"].get<double>());
+        EXPECT_LE(c["target_error_m"].get<double>(), 0.01);
+        EXPECT_LE(c["width_error_m"].get<double>(), width_open.count(name) ? 0.015 : 0.003);
+    }
+    ASSERT_FALSE(directions.empty());
+    std::nth_element(directions.begin(), directions.begin() + directions.size() / 2, directions.end());
+    EXPECT_LE(directions[directions.size() / 2], 3.0) << "median approach direction error, degrees";
 }
