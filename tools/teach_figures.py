@@ -23,15 +23,12 @@ import subprocess
 import sys
 import tempfile
 
+from recognition_figures import area  # the demonstration areas, as synth::demonstrationArea has them
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 DEMO = os.path.join(HERE, "..", "projects", "demo")
 CASES = [("box", 7), ("box", 8), ("box", 9), ("dish", 2), ("dish", 3), ("dish", 5), ("dish", 6),
          ("bottle", 1), ("bottle", 4), ("kettle", 7), ("mug", 4)]
-
-
-def area(human_type):
-    # From above the operator shows the grasp further out, beyond the Kinect's minimum range.
-    return (0.48, 0.56, -0.08, 0.08) if human_type >= 7 else (0.32, 0.40, -0.08, 0.08)
 
 
 def moved_poses():
