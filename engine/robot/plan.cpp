@@ -215,7 +215,7 @@ namespace {
 // between them: the target slides along the closing axis to the middle of that material and the
 // width becomes its thickness. A real hand closes until it meets the object; the mapped contacts
 // come from the hidden candidates' box, which beside a thin tilted wall (a dish's rim pinched at an
-// angle) holds more air than dish.
+// angle) holds more air than dish. No pinch (nullopt): the pads would close on air.
 struct Pinch {
     double slide_m = 0.0;  ///< along the target frame's y (the closing axis)
     double width_m = 0.0;  ///< the material's thickness between the pads
@@ -230,16 +230,12 @@ std::optional<Pinch> pinchOnSurface(const Eigen::Isometry3d& X_WT, double width_
         if (std::abs(p.x()) > o.pad_half_length_m || std::abs(p.z()) > o.pad_half_width_m || std::abs(p.y()) > window) continue;
         y_min = std::min(y_min, p.y()), y_max = std::max(y_max, p.y());
     }
-    // Nothing there, or material reaching out of the window (the object is wider than the mapped
-    // grasp suggests): the mapping stands.
-    if (!(y_min <= y_max)) return std::nullopt;
-    // The mapped pads already close on it: each face within the grip tolerance of the material, and
-    // pressed into it no deeper than the squeeze.
+    if (!(y_min <= y_max)) return std::nullopt;  // nothing there: the pads would close on air
+    // As mapped where the mapped pads already close on it: material reaches within the grip
+    // tolerance of each closed pad's face, or past it (pressed, as the sim has it).
     const double half_closed = 0.5 * std::max(0.0, width_m - o.squeeze_m);
-    auto near_face = [&](double y_face, double y_material) {
-        return std::abs(y_material) <= std::abs(y_face) + o.squeeze_m && std::abs(y_material) >= std::abs(y_face) - o.grip_tolerance_m;
-    };
-    if (near_face(-half_closed, y_min) && near_face(half_closed, y_max)) return Pinch{0.0, width_m};
+    if (y_min <= -half_closed + o.grip_tolerance_m && y_max >= half_closed - o.grip_tolerance_m) return Pinch{0.0, width_m};
+    // Material that runs out of the window goes on further than the pads could close around.
     const double edge = window - 0.002;
     if (y_min < -edge || y_max > edge) return std::nullopt;
     return Pinch{0.5 * (y_min + y_max), y_max - y_min};
@@ -317,7 +313,7 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
     open = std::min(open, kGripperMaxWidthM);
 
     // Stop short where the open fingers, sliding in along the approach, would pass through the object.
-    {
+    if (!near.empty()) {
         const auto fingers = fingerSegmentsL(open, o.finger_radius_m);
         auto collides = [&](const Fit& f) {
             const Eigen::Isometry3d X_GL = X_LGForWidth(f.close_m).inverse();
@@ -332,19 +328,18 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
             }
             return false;
         };
-        // No further back than the approach frame: the last stretch still moves towards the object.
-        // The deepest depth where the fingers slide in freely and close on material; where none
-        // has material between the pads (the candidates' far extreme lies over a dish's hollow,
-        // say, and the rim is further back than the search), the deepest free one.
-        // Where the stretch from the approach frame comes down across the object (it starts off
-        // the target's approach line), the fingers may instead come straight in along the approach
-        // axis from as far back.
+        // The least retreat at which the open fingers slide in freely, the fingertips clear the
+        // table and the pads meet material; where the pads meet none at any (the candidates' far
+        // extreme lies over a dish's hollow, and the rim is further back than the search), the
+        // least free one. No further back than the approach frame: the last stretch still moves
+        // towards the object. Where the stretch from the approach frame comes down across the
+        // object (it starts off the target's approach line), the fingers may come straight in
+        // along the approach axis from as far back instead.
         const double room = std::max(0.0, (X_WT_mapped.translation() - goal.X_WA.translation()).dot(x_G));
         const double run_in = std::max(room, o.min_pre_approach_m);
-        std::optional<std::pair<double, Fit>> free, gripping;
+        std::optional<std::pair<double, Fit>> free, gripping;  // (retreat, fit)
         for (double back = 0.0; back <= std::min(o.max_retreat_m, room) + 1e-9 && !gripping; back += 0.0025) {
             Fit f = fitAt(X_WT_mapped, back);
-            if (near.empty()) continue;
             if (collides(f)) {
                 f.X_WA = translated(f.X_WT, -run_in * x_G);
                 if (collides(f)) continue;

@@ -96,6 +96,41 @@ TEST(Plan, ReachesATopGraspAlongItsWaypointsWithinTheSpeedLimits) {
     EXPECT_EQ(back.arm, plan.arm);
 }
 
+// A thin plate standing on the table under a top grasp, 4 mm thick and off the mapped target's middle
+// (C1, C2 8 mm either side of it): the mapped pads would grip air on one side, so the pads close on
+// the plate (the target slides to its middle, the width is its thickness). A plate as thick as the
+// mapped width, centred, is gripped as mapped.
+TEST(Plan, PadsCloseOnTheObjectsSurfaceWhereTheMappedPadsWouldGripAir) {
+    const robot::HiroModel model = robot::HiroModel::load();
+    auto plate = [](double y0, double y1) {
+        std::vector<Eigen::Vector3d> points;  // its two faces, sampled every 2 mm
+        for (double x = 0.34; x <= 0.38 + 1e-9; x += 0.002)
+            for (double z = -0.12; z <= -0.04 + 1e-9; z += 0.002)
+                for (double y : {y0, y1}) points.emplace_back(x, y, z);
+        return points;
+    };
+    robot::GraspGoal goal = topGrasp({0.36, 0.05, -0.05}, 0.016);
+    goal.object_points_W = plate(0.049, 0.053);
+    const robot::PlanResult r = robot::planGrasp(model, goal);
+    ASSERT_TRUE(r.plan) << r.reason;
+    const robot::Plan& plan = *r.plan;
+    ASSERT_TRUE(plan.safe()) << plan.refusal();
+    EXPECT_TRUE(plan.closes_on_surface);
+    EXPECT_NEAR(plan.target_slide_m, 0.001, 1e-6) << "to the plate's middle, +1 mm along y";
+    EXPECT_NEAR(plan.close_width_m, 0.0, 1e-9) << "its 4 mm less the 5 mm squeeze";
+    const Eigen::Isometry3d X = model.forward(plan.arm, waypoint(plan, "close").q);
+    const Eigen::Vector3d pads = 0.5 * (X * robot::padCentreL(plan.close_width_m, 0) + X * robot::padCentreL(plan.close_width_m, 1));
+    EXPECT_NEAR(pads.y(), 0.051, 1e-4);
+    EXPECT_NEAR(plan.contact_miss_m, 0.009, 1e-4) << "the pads 9 mm from C1 at y = 0.042";
+
+    goal.object_points_W = plate(0.0445, 0.0555);  // 11 mm, centred: the mapped pads (16 - 5 mm) grip it
+    const robot::PlanResult as_mapped = robot::planGrasp(model, goal);
+    ASSERT_TRUE(as_mapped.plan) << as_mapped.reason;
+    EXPECT_TRUE(as_mapped.plan->closes_on_surface);
+    EXPECT_DOUBLE_EQ(as_mapped.plan->target_slide_m, 0.0);
+    EXPECT_NEAR(as_mapped.plan->close_width_m, 0.011, 1e-9) << "W less the 5 mm squeeze";
+}
+
 TEST(Plan, OutOfReachIsNoPlanWithTheDistance) {
     const robot::HiroModel model = robot::HiroModel::load();
     const robot::PlanResult r = robot::planGrasp(model, topGrasp({1.2, 0.0, 0.0}, 0.05));
