@@ -250,6 +250,25 @@ double lowestTipHeight(const GraspGoal& goal, const Eigen::Isometry3d& X_WG, dou
     return lowest;
 }
 
+// The target `back` behind X_WT_mapped along the approach, its pads closed on the object's surface
+// there (pinchOnSurface over `points_W`).
+struct Fit {
+    Eigen::Isometry3d X_WT;
+    double width_m, close_m, slide_m;
+    bool on_surface;         ///< the pads close on material found between them
+    Eigen::Isometry3d X_WA;  ///< where the last straight stretch to the target starts
+};
+Fit fitOnSurface(const GraspGoal& goal, const Eigen::Isometry3d& X_WT_mapped, double back,
+                 const std::vector<Eigen::Vector3d>& points_W, const PlanOptions& o) {
+    Fit f{translated(X_WT_mapped, -back * goal.X_WT.linear().col(0)), goal.width_m, 0.0, 0.0, false, goal.X_WA};
+    if (const auto pinch = pinchOnSurface(f.X_WT, goal.width_m, points_W, o)) {
+        f.X_WT.translation() += pinch->slide_m * goal.X_WT.linear().col(1);
+        f.width_m = pinch->width_m, f.slide_m = pinch->slide_m, f.on_surface = true;
+    }
+    f.close_m = std::clamp(f.width_m - o.squeeze_m, 0.0, kGripperMaxWidthM);
+    return f;
+}
+
 PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const PlanOptions& o) {
     if (!std::isfinite(goal.width_m)) throw InputError("the grasp width is not a number");
     if (goal.width_m < 0.0 || goal.width_m > kGripperMaxWidthM) {
@@ -266,21 +285,8 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
     for (const auto& p : goal.object_points_W)
         if ((p - goal.X_WT.translation()).norm() < 0.2) near.push_back(p);
 
-    // The target at a depth `back` behind the mapped one, closed on the object's surface there.
-    struct Fit {
-        Eigen::Isometry3d X_WT;
-        double width_m, close_m, slide_m;
-        bool on_surface;  ///< the pads close on material found between them
-        Eigen::Isometry3d X_WA;  ///< where the last straight stretch to the target starts
-    };
     auto fitAt = [&](const Eigen::Isometry3d& X_WT_mapped, double back) {
-        Fit f{translated(X_WT_mapped, -back * x_G), goal.width_m, 0.0, 0.0, false, goal.X_WA};
-        if (const auto pinch = pinchOnSurface(f.X_WT, goal.width_m, near, o)) {
-            f.X_WT.translation() += pinch->slide_m * y_G;
-            f.width_m = pinch->width_m, f.slide_m = pinch->slide_m, f.on_surface = true;
-        }
-        f.close_m = std::clamp(f.width_m - o.squeeze_m, 0.0, kGripperMaxWidthM);
-        return f;
+        return fitOnSurface(goal, X_WT_mapped, back, near, o);
     };
     Fit fit = fitAt(goal.X_WT, 0.0);
 
@@ -446,13 +452,9 @@ Eigen::Vector3d surfacePivot(const GraspGoal& goal, const PlanOptions& o) {
     const Eigen::Vector3d x_G = goal.X_WT.linear().col(0);
     const double room = std::max(0.0, (goal.X_WT.translation() - goal.X_WA.translation()).dot(x_G));
     for (double back = 0.0; !goal.object_points_W.empty() && back <= std::min(o.max_retreat_m, room) + 1e-9; back += 0.0025) {
-        const Eigen::Isometry3d X = translated(goal.X_WT, -back * x_G);
-        const auto pinch = pinchOnSurface(X, goal.width_m, goal.object_points_W, o);
-        if (!pinch) continue;
-        Eigen::Isometry3d X_pinch = X;
-        X_pinch.translation() += pinch->slide_m * goal.X_WT.linear().col(1);
-        const double close = std::clamp(pinch->width_m - o.squeeze_m, 0.0, kGripperMaxWidthM);
-        if (lowestTipHeight(goal, X_pinch, close, close) >= o.finger_clearance_m) return X_pinch.translation();
+        const Fit f = fitOnSurface(goal, goal.X_WT, back, goal.object_points_W, o);
+        if (f.on_surface && lowestTipHeight(goal, f.X_WT, f.close_m, f.close_m) >= o.finger_clearance_m)
+            return f.X_WT.translation();
     }
     return goal.X_WT.translation();
 }
@@ -475,7 +477,6 @@ GraspGoal tilted(const GraspGoal& goal, double deg, const Eigen::Vector3d& pivot
 }  // namespace
 
 PlanResult planGrasp(const HiroModel& model, const GraspGoal& goal, const PlanOptions& o) {
-    if (goal.width_m > kGripperMaxWidthM) return planAsGiven(model, goal, o);  // refused: no tilt makes it narrower
     // Good: safe, and where the object's surface is known, closing on it with the pads near C1, C2.
     const bool surface_known = !goal.object_points_W.empty();
     auto good = [&](const Plan& p) {
