@@ -268,7 +268,23 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
         }
         h.read_fraction = static_cast<double>(read) / h.pixels;
         Eigen::Vector3d c = Eigen::Vector3d::Zero();
-        for (const auto& p : m.cand_W) c += p.cast<double>();
+        // Within a few pixels of the image's border: the rows and columns there back-project out of
+        // the work area or have no reading, so a hand reaching them is cut by the edge of the view.
+        const int edge = options_.view_edge_px;
+        for (int p : m.cand_pixel) {
+            const int u = p % K.width, v = p / K.width;
+            if (u < edge || v < edge || u >= K.width - edge || v >= K.height - edge) {
+                h.at_view_edge = true;
+                break;
+            }
+        }
+        const Eigen::RowVector3f view_axis = R.col(2).transpose();
+        const double pixel_area = 1.0 / (K.fx * K.fy);  // a pixel's footprint at depth z is z^2 times this
+        for (const auto& p : m.cand_W) {
+            c += p.cast<double>();
+            const double z = view_axis * (p - t);
+            h.area_m2 += z * z * pixel_area;
+        }
         h.centroid_W = c / h.pixels;
         // Closest distance to the object: skip points whose distance to the object's box already
         // exceeds the best found; at most max_distance_queries points, evenly strided.
@@ -314,7 +330,7 @@ void FrameObserver::markHidden(const rgbd::RgbdFrame& frame, std::vector<std::ui
     // at its occluding edge). Only the hand counts: where the sleeve hides the object, nothing
     // touches it.
     const cv::Rect& r = m.object_roi;
-    const int k = 2 * options_.hidden_near_px + 1;
+    const int k = 2 * (std::getenv("GRASP_NEAR") ? std::atoi(std::getenv("GRASP_NEAR")) : options_.hidden_near_px) + 1;
     cv::dilate(mask_(r), m.near_roi, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
     hidden.resize(scene_.object_pixels.size());
     for (size_t i = 0; i < scene_.object_pixels.size(); ++i) {
@@ -440,6 +456,23 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
         }
     }
     auto reliable = [&](const HandObservation& h) { return h.read_fraction >= options.reliable_read_share * resting_read; };
+    // A hand at the edge of the view that shows much less of itself than at rest is partly out of
+    // it: entering from below the image (a dish near the robot), its visible centroid moved with
+    // what came into sight, 6 cm sideways while the wrist went straight. (A hand in full view may
+    // show half its resting area as it turns: the mug's, coming in from the side.)
+    double resting_area = 0.0;
+    {
+        std::vector<double> areas;
+        for (const auto& h : o.track)
+            if (o.final_begin >= 0 && h.frame >= o.final_begin && h.frame <= o.final_end) areas.push_back(h.area_m2);
+        if (!areas.empty()) {
+            std::nth_element(areas.begin(), areas.begin() + areas.size() / 2, areas.end());
+            resting_area = areas[areas.size() / 2];
+        }
+    }
+    auto inFullView = [&](const HandObservation& h) {
+        return !h.at_view_edge || h.area_m2 >= options.full_view_area_share * resting_area;
+    };
     for (const auto& h : o.track) {
         if (o.final_begin >= 0 && h.frame > o.final_begin) break;
         if (h.object_distance_m < threshold && reliable(h)) {
@@ -448,12 +481,13 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
         }
     }
     if (o.final_begin >= 0 && o.approach_end_frame < 0) o.approach_end_frame = o.final_begin;
+    auto lineFrame = [&](const HandObservation& h) { return reliable(h) && inFullView(h); };
     for (const auto& h : o.track)
-        if (reliable(h) && (o.approach_end_frame < 0 || h.frame <= o.approach_end_frame)) o.approach_line_frames.push_back(h.frame);
+        if (lineFrame(h) && (o.approach_end_frame < 0 || h.frame <= o.approach_end_frame)) o.approach_line_frames.push_back(h.frame);
     o.approach_track_unreliable = static_cast<int>(o.approach_line_frames.size()) < options.min_line_frames;
     if (o.approach_track_unreliable && o.final_begin >= 0)
         for (const auto& h : o.track)
-            if (reliable(h) && h.frame > o.approach_end_frame && h.frame <= o.final_begin) o.approach_line_frames.push_back(h.frame);
+            if (lineFrame(h) && h.frame > o.approach_end_frame && h.frame <= o.final_begin) o.approach_line_frames.push_back(h.frame);
 
     if (o.track.empty()) {
         o.status = ObservationStatus::NoHandSeen;
@@ -510,10 +544,12 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
 
 nlohmann::json observationToJson(const Observation& o) {
     auto vec = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
-    nlohmann::json track = nlohmann::json::array(), distance = nlohmann::json::array(), read = nlohmann::json::array();
+    nlohmann::json track = nlohmann::json::array(), distance = nlohmann::json::array(), read = nlohmann::json::array(),
+                   area = nlohmann::json::array();
     for (const auto& h : o.track) {
         track.push_back({h.frame, h.centroid_W.x(), h.centroid_W.y(), h.centroid_W.z()});
         read.push_back({h.frame, h.read_fraction});
+        area.push_back({h.frame, h.area_m2});
         distance.push_back({h.frame, std::isfinite(h.object_distance_m) ? nlohmann::json(h.object_distance_m) : nlohmann::json()});
     }
     nlohmann::json j = {
@@ -526,6 +562,7 @@ nlohmann::json observationToJson(const Observation& o) {
         {"approach_end_frame", o.approach_end_frame >= 0 ? nlohmann::json(o.approach_end_frame) : nlohmann::json()},
         {"hidden_offset_m", o.hidden_offset_m},
         {"hand_read_fraction", read},
+        {"hand_area_m2", area},
         {"final_grasp_frames", o.final_begin >= 0 ? nlohmann::json({o.final_begin, o.final_end}) : nlohmann::json()},
         {"hand_track_W", track},
         {"hand_object_distance_m", distance},

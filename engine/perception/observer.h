@@ -50,6 +50,10 @@ struct ObserveOptions {
     /// Fewer reliable frames than this in the approach stage: the approach line takes the reliable
     /// frames after it too, up to the final stage (the hand still settles along its approach).
     int min_line_frames = 6;
+    /// A frame whose hand is at the edge of the view and shows less than this share of the resting
+    /// hand's area is partly out of view: the approach line leaves it out.
+    double full_view_area_share = 0.5;
+    int view_edge_px = 8;
 };
 
 /// One frame's hand.
@@ -60,6 +64,10 @@ struct HandObservation {
     /// The share of them with a depth reading of their own (the rest took a neighbour's): low when
     /// the hand is nearer than the sensor's minimum range, and its centroid is then only a guess.
     double read_fraction = 1.0;
+    /// The hand's visible area (each pixel's footprint at its depth), perspective aside the same
+    /// wherever the hand is: much smaller than at rest, the hand is partly out of view.
+    double area_m2 = 0.0;
+    bool at_view_edge = false;  ///< some of it within ObserveOptions::view_edge_px of the image's border
     Eigen::Vector3d centroid_W = Eigen::Vector3d::Zero();
     double object_distance_m = std::numeric_limits<double>::infinity();  ///< closest hand-object distance
 };
@@ -109,7 +117,8 @@ struct Observation {
     std::vector<HandObservation> track;    ///< frames with a hand, in order
     std::string approach_group;            ///< "x", "y" or "z" from the track's chord; "" when unknown
     /// The frames the approach line is fitted to (and the group's chord taken over): the approach
-    /// stage's reliable frames (ObserveOptions::reliable_read_share), in order.
+    /// stage's reliable frames (ObserveOptions::reliable_read_share) whose hand is in full view
+    /// (ObserveOptions::full_view_area_share), in order.
     std::vector<int> approach_line_frames;
     /// Fewer reliable frames in the approach stage than ObserveOptions::min_line_frames: the
     /// approach line is a guess (paper-mode mapping then takes the recognised type's axis).

@@ -283,6 +283,7 @@ struct DemonstrationJob::State {
 
     int next_frame = 0;
     nlohmann::json centroids = nlohmann::json::array();
+    nlohmann::json distances = nlohmann::json::array();  // [frame, hand-item distance], what the approach end is judged by
     int approach_end = -1;
     cv::Mat final_clean_depth;
     cv::Mat final_labels;
@@ -485,6 +486,7 @@ void DemonstrationJob::step() {
         // Truth: the approach ends at the first frame the hand comes within 2 cm of the item.
         const double distance_m = -penetration(*hand, st.object, st.X_WO.inverse(), -2, false);
         if (st.approach_end < 0 && distance_m < 0.02) st.approach_end = i;
+        st.distances.push_back({i, distance_m});
         if (i == st.o.frames - 1) {
             st.final_clean_depth = clean_depth.clone();
             st.final_labels = labels;
@@ -548,6 +550,7 @@ nlohmann::json DemonstrationJob::finish() {
             {"approach_direction_W", vec((st.end_W - st.start_W).normalized())},
             {"approach_end_frame", st.approach_end},
             {"hand_centroids_W", st.centroids},
+            {"hand_object_distance_m", st.distances},
             {"contact_points_W", {vec(table.c1), vec(table.c2)}},
             {"target_position_W", vec(table.target)},
             {"grasp_width_m", table.width_m},
