@@ -105,6 +105,7 @@ void StudioUi::drawFrame() {
         doc_.advancePlayback(ImGui::GetIO().DeltaTime);
         doc_.advancePlanPlayback(ImGui::GetIO().DeltaTime);
         doc_.stepGeneration();  // one rendered frame per UI frame keeps the window responsive
+        doc_.pollTasks();       // an observation or a ros dispatch that finished off the UI thread
     } catch (const InputError& e) {
         doc_.setPlaying(false);
         doc_.log.error(e.what());

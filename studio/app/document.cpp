@@ -14,12 +14,13 @@ namespace fs = std::filesystem;
 namespace grasp::studio {
 
 Document::Document() = default;
-Document::~Document() = default;
+Document::~Document() = default;  // the tasks' destructors cancel them and wait
 
 void Document::openProject(const fs::path& dir) {
     project::Project p = project::Project::load(dir);
     log.info("opened project '" + p.name + "' (" + std::to_string(p.recordings.size()) + " recordings)");
     project_ = std::move(p);
+    dropTasks();
     recording_.reset();
     recording_name_.clear();
     frame_.reset();
@@ -52,6 +53,7 @@ void Document::openRecording(const std::string& name_or_path) {
         }
     }
     auto reader = std::make_unique<rgbd::RecordingReader>(path);
+    dropTasks();
     recording_ = std::move(reader);
     recording_name_ = name;
     observation_.reset();
@@ -212,50 +214,113 @@ void Document::redoLabel() {
 
 namespace grasp::studio {
 
-void Document::observeRecording(int reference_frame) {
+void Document::startObservation(int reference_frame) {
     if (!recording_) {
         log.warning("open a recording to observe it");
         return;
     }
-    try {
-        perception::ObserveOptions options;
-        if (project_) options.scene.work_area = project_->work_area;
-        if (reference_frame >= 0) options.reference_frame = reference_frame;
-        observation_ = perception::observeRecording(recording_->path(), options);
-        recognition_.reset();
-        object_pose_.reset();
-        resetGrasp(true);
-        const auto& o = *observation_;
-        if (o.status != perception::ObservationStatus::Ok) {
-            log.warning(o.message);
+    if (observing_) {
+        log.warning("already observing '" + recording_name_ + "'");
+        return;
+    }
+    perception::ObserveOptions options;
+    if (project_) options.scene.work_area = project_->work_area;
+    if (reference_frame >= 0) options.reference_frame = reference_frame;
+    const fs::path path = recording_->path();
+    // Only copies go to the worker: it reads the recording through a reader of its own.
+    observing_ = std::make_unique<BackgroundTask<ObservationOutcome>>(
+        recording_name_, [path, options](const BackgroundTask<ObservationOutcome>::Progress& progress) {
+            ObservationOutcome out;
+            out.observation = perception::observeRecording(path, options, progress);
+            if (out.observation.status == perception::ObservationStatus::Ok)
+                out.object_pose = pipeline::objectPoseOfDemonstration(path, out.observation, &out.object_pose_why);
+            return out;
+        });
+}
+
+bool Document::observing() const { return observing_ != nullptr; }
+
+std::pair<int, int> Document::observationProgress() const {
+    return observing_ ? observing_->progress() : std::pair<int, int>{0, 0};
+}
+
+void Document::cancelObservation() {
+    if (observing_) observing_->cancel();
+}
+
+void Document::observeRecording(int reference_frame) {
+    startObservation(reference_frame);
+    waitForTasks();
+}
+
+void Document::pollTasks() {
+    if (observing_ && observing_->done()) {
+        const auto task = std::move(observing_);
+        try {
+            ObservationOutcome outcome = task->take();
+            if (task->cancelled()) log.warning("observation of '" + task->what() + "' cancelled");
+            else applyObservation(std::move(outcome));
+        } catch (const InputError& e) {
+            observation_.reset();
+            object_pose_.reset();
+            recognition_.reset();
+            resetGrasp(true);
+            log.error(e.what());
+        }
+    }
+    if (dispatching_ && dispatching_->done()) {
+        const auto task = std::move(dispatching_);
+        finishDispatch(task->take());
+    }
+}
+
+void Document::waitForTasks() {
+    if (observing_) observing_->wait();
+    if (dispatching_) dispatching_->wait();
+    pollTasks();
+}
+
+void Document::dropTasks() {
+    // What a running observation finds belongs to the recording it was started on.
+    if (observing_) log.warning("observation of '" + observing_->what() + "' cancelled");
+    observing_.reset();  // cancels and waits
+}
+
+void Document::applyObservation(ObservationOutcome outcome) {
+    observation_ = std::move(outcome.observation);
+    recognition_.reset();
+    object_pose_.reset();
+    resetGrasp(true);
+    const auto& o = *observation_;
+    if (o.status != perception::ObservationStatus::Ok) {
+        log.warning(o.message);
+        return;
+    }
+    log.info("observed '" + recording_name_ + "': reference frame " + std::to_string(o.reference_frame) +
+             ", approach ends at frame " + std::to_string(o.approach_end_frame) + ", " +
+             std::to_string(o.contact_count) + " contact candidates");
+    object_pose_ = std::move(outcome.object_pose);
+    if (object_pose_)
+        log.info("the " + object_pose_->object + " at " +
+                 formatText("[%.3f %.3f %.3f] m", object_pose_->X_WO.translation().x(),
+                            object_pose_->X_WO.translation().y(), object_pose_->X_WO.translation().z()) +
+                 " (marker " + std::to_string(object_pose_->marker_id) + ")");
+    else
+        log.warning("no object pose: " + outcome.object_pose_why);
+    // On the UI thread: the database is the panels' too.
+    if (database_) {
+        try {
+            recognition_ = pipeline::recognisePreGrasp(recording_->path(), o, *database_);
+        } catch (const InputError& e) {
+            log.error(e.what());
             return;
         }
-        log.info("observed '" + recording_name_ + "': reference frame " + std::to_string(o.reference_frame) +
-                 ", approach ends at frame " + std::to_string(o.approach_end_frame) + ", " +
-                 std::to_string(o.contact_count) + " contact candidates");
-        std::string why;
-        object_pose_ = pipeline::objectPoseOfDemonstration(recording_->path(), o, &why);
-        if (object_pose_)
-            log.info("the " + object_pose_->object + " at " +
-                     formatText("[%.3f %.3f %.3f] m", object_pose_->X_WO.translation().x(),
-                                object_pose_->X_WO.translation().y(), object_pose_->X_WO.translation().z()) +
-                     " (marker " + std::to_string(object_pose_->marker_id) + ")");
+        if (recognition_)
+            log.info("pre-grasp type " + recognition_->label + " (nearest sample " +
+                     std::to_string(recognition_->neighbour_id) + ")");
         else
-            log.warning("no object pose: " + why);
-        if (database_) {
-            recognition_ = pipeline::recognisePreGrasp(recording_->path(), o, *database_);
-            if (recognition_)
-                log.info("pre-grasp type " + recognition_->label + " (nearest sample " +
-                         std::to_string(recognition_->neighbour_id) + ")");
-            else
-                log.warning("no pre-grasp recognition: too little skin in the ROI, or no example in group " +
-                            o.approach_group);
-        }
-    } catch (const InputError& e) {
-        observation_.reset();
-        object_pose_.reset();
-        resetGrasp(true);
-        log.error(e.what());
+            log.warning("no pre-grasp recognition: too little skin in the ROI, or no example in group " +
+                        o.approach_group);
     }
 }
 

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/background_task.h"
 #include "app/log_buffer.h"
 #include "db/database.h"
 #include "grasp/mapping.h"
@@ -52,6 +53,7 @@ struct DispatchRecord {
     std::string target;  ///< "sim", "file:DIR" or "ros"
     bool sent = false;   ///< false: refused or failed, nothing went out (sim: the simulated grasp failed)
     std::string message;
+    std::vector<std::string> details;  ///< the report's further lines (each point, the hand's widths), for the log
 };
 
 class Document {
@@ -103,10 +105,21 @@ public:
     void undoLabel();
     void redoLabel();
 
-    /// Runs the observation (hand track, stages, contact candidates) on the open recording and, when
-    /// a database is open, recognises the pre-grasp type. The result stays with the recording.
-    /// `reference_frame` < 0 picks it automatically. Errors go to the log.
+    /// Starts the observation (hand track, stages, contact candidates, the object's marker) of the
+    /// open recording off the UI thread; pollTasks() takes its result and, when a database is open,
+    /// recognises the pre-grasp type. The result stays with the recording; opening another one
+    /// cancels it. `reference_frame` < 0 picks it automatically. Errors go to the log.
+    void startObservation(int reference_frame = -1);
+    bool observing() const;
+    std::pair<int, int> observationProgress() const;  ///< frames observed, of all; {0, 0} when idle
+    void cancelObservation();
+    /// startObservation, then waits for it (headless scripts, tests).
     void observeRecording(int reference_frame = -1);
+    /// Takes the results of finished background work (observation, ros dispatch); the UI calls it
+    /// every frame.
+    void pollTasks();
+    /// Waits for the background work running now, then polls.
+    void waitForTasks();
     const std::optional<perception::Observation>& observation() const { return observation_; }
     const std::optional<pipeline::PreGraspRecognition>& recognition() const { return recognition_; }
     /// The object's pose from its marker in the observation's hand-free frames; none when no marker
@@ -154,8 +167,10 @@ public:
     void advancePlanPlayback(double dt_s);
     /// Sends the plan to `target` ("sim", "file:DIR" or "ros"); the studio asks for confirmation
     /// before anything but sim. Unsafe plans are refused for every target but sim. The outcome goes
-    /// to dispatchLog() and the log.
+    /// to dispatchLog() and the log: at once, but for ros, which runs off the UI thread (it waits
+    /// seconds for the master and the controller) and lands with pollTasks().
     void dispatchPlan(const std::string& target);
+    bool dispatching() const;  ///< a ros dispatch is under way
     const std::vector<DispatchRecord>& dispatchLog() const { return dispatch_log_; }
     /// The folder file: dispatch writes to by default: the project's dispatch/<recording>, or
     /// dispatch/<recording> in the working directory when no project is open.
@@ -170,6 +185,15 @@ public:
     LogBuffer log;
 
 private:
+    /// What the observation worker finds: all of it from the recording alone.
+    struct ObservationOutcome {
+        perception::Observation observation;
+        std::optional<perception::ObjectPose> object_pose;
+        std::string object_pose_why;
+    };
+    void applyObservation(ObservationOutcome outcome);
+    void dropTasks();
+    void finishDispatch(DispatchRecord record);
     void frameCamera();
     void resetPlan();
     void resetGrasp(bool keep_settings);
@@ -202,6 +226,9 @@ private:
     double plan_time_s_ = 0.0;
     bool plan_playing_ = false;
     std::vector<DispatchRecord> dispatch_log_;
+
+    std::unique_ptr<BackgroundTask<ObservationOutcome>> observing_;
+    std::unique_ptr<BackgroundTask<DispatchRecord>> dispatching_;
 
     std::unique_ptr<synth::DemonstrationJob> generation_;
     std::string generation_name_;

@@ -212,42 +212,25 @@ fs::path Document::defaultDispatchDir() const {
     return fs::path("dispatch") / name;  // no project: beside where the studio was started
 }
 
-void Document::dispatchPlan(const std::string& target) {
+void Document::finishDispatch(DispatchRecord record) {
+    if (record.sent) log.info("dispatched to " + record.target + ": " + record.message);
+    else log.warning("not dispatched to " + record.target + ": " + record.message);
+    for (const auto& line : record.details) log.info("  " + line);
+    dispatch_log_.push_back(std::move(record));
+}
+
+namespace {
+
+// Sends a plan to ros or file:DIR (sim is not a send); what came back, or why nothing went out.
+DispatchRecord sendPlan(const robot::Plan& plan, const std::string& target) {
     DispatchRecord record;
     record.target = target;
-    auto finish = [&]() {
-        if (record.sent) log.info("dispatched to " + target + ": " + record.message);
-        else log.warning("not dispatched to " + target + ": " + record.message);
-        dispatch_log_.push_back(record);
-    };
-    const bool sim = target == "sim";
-    if (!sim && target != "ros" && target.rfind("file:", 0) != 0) {
-        record.message = "'" + target + "' is not a target (sim, file:DIR, ros)";
-        return finish();
-    }
-    if (!plan_) {
-        record.message = "there is no plan" + (plan_reason_.empty() ? std::string() : ": " + plan_reason_);
-        return finish();
-    }
-    if (!sim && !plan_->safe()) {
-        record.message = "the plan is unsafe: " + plan_->refusal();
-        return finish();
-    }
     try {
-        dispatch::DispatchReport report;
-        if (sim) {
-            const dispatch::SimResult r = dispatch::simulatePlan(*robot_model_, *plan_);
-            record.sent = r.ok;
-            record.message = r.summary;
-            return finish();
-        } else if (target == "ros") {
-            report = dispatch::dispatchToRos(*plan_);
-        } else {
-            report = dispatch::dispatchToFiles(*plan_, target.substr(5));
-        }
+        const dispatch::DispatchReport report =
+            target == "ros" ? dispatch::dispatchToRos(plan) : dispatch::dispatchToFiles(plan, target.substr(5));
         record.sent = true;
         record.message = report.lines.empty() ? std::string("done") : report.lines.front();
-        for (size_t i = 1; i < report.lines.size(); ++i) log.info("  " + report.lines[i]);
+        record.details.assign(report.lines.size() > 1 ? report.lines.begin() + 1 : report.lines.end(), report.lines.end());
     } catch (const dispatch::PlanRefusedError& e) {
         record.message = std::string("refused: ") + e.what();
     } catch (const InputError& e) {
@@ -255,7 +238,54 @@ void Document::dispatchPlan(const std::string& target) {
     } catch (const UnavailableError& e) {
         record.message = e.what();
     }
-    finish();
+    return record;
 }
+
+}  // namespace
+
+void Document::dispatchPlan(const std::string& target) {
+    DispatchRecord record;
+    record.target = target;
+    const bool sim = target == "sim";
+    if (!sim && target != "ros" && target.rfind("file:", 0) != 0) {
+        record.message = "'" + target + "' is not a target (sim, file:DIR, ros)";
+        return finishDispatch(record);
+    }
+    if (dispatching_) {
+        record.message = "still sending to " + dispatching_->what();
+        return finishDispatch(record);
+    }
+    if (!plan_) {
+        record.message = "there is no plan" + (plan_reason_.empty() ? std::string() : ": " + plan_reason_);
+        return finishDispatch(record);
+    }
+    if (!sim && !plan_->safe()) {
+        record.message = "the plan is unsafe: " + plan_->refusal();
+        return finishDispatch(record);
+    }
+    if (sim) {
+        try {
+            const dispatch::SimResult r = dispatch::simulatePlan(*robot_model_, *plan_);
+            record.sent = r.ok;
+            record.message = r.summary;
+        } catch (const InputError& e) {
+            record.message = e.what();
+        }
+        return finishDispatch(record);
+    }
+    if (target == "ros") {
+        // Waiting for the master and the controller's subscriber takes seconds: off the UI thread,
+        // with a copy of the plan (the operator may plan again meanwhile).
+        log.info("sending to ros...");
+        dispatching_ = std::make_unique<BackgroundTask<DispatchRecord>>(
+            target, [plan = *plan_, target](const BackgroundTask<DispatchRecord>::Progress&) {
+                return sendPlan(plan, target);
+            });
+        return;
+    }
+    finishDispatch(sendPlan(*plan_, target));
+}
+
+bool Document::dispatching() const { return dispatching_ != nullptr; }
 
 }  // namespace grasp::studio

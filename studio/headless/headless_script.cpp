@@ -88,7 +88,11 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
             } else if (what == "click") {
                 studio.click(static_cast<float>(a.number("x")), static_cast<float>(a.number("y")));
             } else if (what == "observe") {
-                d.observeRecording(a.has("reference_frame") ? a.integer("reference_frame") : -1);
+                // As the Observation tab's button: off the UI thread, the window drawing meanwhile
+                // (wait_until_done: false leaves it running, e.g. to screenshot its progress).
+                d.startObservation(a.has("reference_frame") ? a.integer("reference_frame") : -1);
+                const bool wait = !a.has("wait_until_done") || a.field("wait_until_done").get<bool>();
+                while (wait && d.observing()) studio.renderFrames(1);
             } else if (what == "map") {
                 // As the Mapping panel does; "type" and "mode" are edits made first (undoable).
                 if (a.has("type")) {
@@ -115,6 +119,7 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                 std::string to = a.string("to");
                 if (to.rfind("file:", 0) == 0 && fs::path(to.substr(5)).is_relative()) to = "file:" + (out_dir / to.substr(5)).string();
                 d.dispatchPlan(to);
+                while (d.dispatching()) studio.renderFrames(1);  // ros: until it is sent or refused
             } else if (what == "open_database") {
                 d.openDatabase(base / a.string("path"));
             } else if (what == "press_key") {

@@ -109,7 +109,11 @@ void DispatchPanel::drawSend(Document& doc) {
         folder_for_ = doc.recordingName();
     }
     ImGui::Separator();
-    if (doc.plan()) {
+    if (doc.dispatching()) {
+        // The buttons come back when ROS answers, or its timeouts say why not.
+        const char* master = std::getenv("ROS_MASTER_URI");
+        ImGui::Text("Sending to ros (%s)...", master ? master : "no ROS_MASTER_URI");
+    } else if (doc.plan()) {
         if (ImGui::Button("Sim")) doc.dispatchPlan("sim");  // harmless: no confirmation
         ImGui::SameLine();
         if (ImGui::Button("File")) pending_target_ = std::string("file:") + folder_.data();

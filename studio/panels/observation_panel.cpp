@@ -16,11 +16,18 @@ void ObservationPanel::drawContents(Document& doc) {
         ImGui::TextDisabled("Open a recording to observe it.");
         return;
     }
+    if (doc.observing()) {
+        const auto [done, total] = doc.observationProgress();
+        ImGui::Text("Observing %s: frame %d of %d", doc.recordingName().c_str(), done, total);
+        ImGui::ProgressBar(total ? float(done) / total : 0.0f, ImVec2(-1, 0));
+        if (ImGui::Button("Cancel")) doc.cancelObservation();
+        return;
+    }
     ImGui::SetNextItemWidth(110);
     ImGui::InputInt("reference frame (-1: automatic)", &reference_frame_);
     reference_frame_ = std::clamp(reference_frame_, -1, doc.frameCount() - 1);
     ImGui::SameLine();
-    if (ImGui::Button("Observe")) doc.observeRecording(reference_frame_);
+    if (ImGui::Button("Observe")) doc.startObservation(reference_frame_);
     const auto& o = doc.observation();
     if (!o) {
         ImGui::TextDisabled("Not observed yet.");

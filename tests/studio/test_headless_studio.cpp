@@ -523,6 +523,70 @@ TEST_F(GraspReviewTest, DispatchesSafePlansAndRefusesUnsafeOnes) {
     doc.undoMapping();
 }
 
+// Observing runs off the UI thread: the window keeps drawing with a progress bar, the result is
+// the same as the one the suite started with, and a cancelled run leaves the observation as it was.
+TEST_F(GraspReviewTest, ObservesOffTheUiThreadWithProgressAndCancels) {
+    Document& doc = studio_->document();
+    const perception::Observation before = *doc.observation();
+    doc.startObservation();
+    EXPECT_TRUE(doc.observing());
+    int frames_drawn = 0, last_done = 0;
+    bool progress_in_order = true;
+    while (doc.observing()) {
+        const auto [done, total] = doc.observationProgress();
+        progress_in_order = progress_in_order && done >= last_done && done <= total;
+        last_done = done;
+        doc.focus_request = "observation";
+        studio_->renderFrames(1);  // polls: takes the result once it is there
+        ++frames_drawn;
+    }
+    EXPECT_GT(frames_drawn, 0);
+    EXPECT_TRUE(progress_in_order);
+    ASSERT_TRUE(doc.observation());
+    EXPECT_EQ(doc.observation()->approach_end_frame, before.approach_end_frame);
+    EXPECT_EQ(doc.observation()->contact_count, before.contact_count);
+    EXPECT_EQ(doc.observation()->track.size(), before.track.size());
+    ASSERT_TRUE(doc.objectPose());
+
+    doc.log.clear();
+    doc.startObservation();
+    doc.cancelObservation();
+    doc.waitForTasks();
+    EXPECT_FALSE(doc.observing());
+    ASSERT_TRUE(doc.observation());
+    EXPECT_EQ(doc.observation()->track.size(), before.track.size()) << "a cancelled run changes nothing";
+    bool logged = false;
+    for (const auto& line : doc.log.lines()) logged = logged || line.text.find("cancelled") != std::string::npos;
+    EXPECT_TRUE(logged);
+}
+
+// A ros dispatch waits seconds for the master: it runs off the UI thread, and with no master there
+// it lands in the dispatch log as not sent, naming the master.
+TEST_F(GraspReviewTest, RosDispatchRunsOffTheUiThread) {
+    Document& doc = studio_->document();
+    doc.setHumanTypeOverride(7);
+    doc.mapObservation();
+    doc.planMapped(robot::ArmChoice::Auto);
+    ASSERT_TRUE(doc.plan()) << doc.planReason();
+    const char* saved = std::getenv("ROS_MASTER_URI");
+    const std::string restore = saved ? saved : "";
+    ::setenv("ROS_MASTER_URI", "http://127.0.0.1:9", 1);  // the discard port: nothing answers XML-RPC there
+    const size_t sent_before = doc.dispatchLog().size();
+    doc.dispatchPlan("ros");
+    EXPECT_TRUE(doc.dispatching());
+    EXPECT_EQ(doc.dispatchLog().size(), sent_before) << "nothing lands before the worker is done";
+    doc.dispatchPlan("sim");  // refused while ros is under way
+    EXPECT_NE(doc.dispatchLog().back().message.find("still sending"), std::string::npos) << doc.dispatchLog().back().message;
+    while (doc.dispatching()) studio_->renderFrames(1);
+    if (saved) ::setenv("ROS_MASTER_URI", restore.c_str(), 1);
+    else ::unsetenv("ROS_MASTER_URI");
+    ASSERT_EQ(doc.dispatchLog().size(), sent_before + 2);
+    EXPECT_EQ(doc.dispatchLog().back().target, "ros");
+    EXPECT_FALSE(doc.dispatchLog().back().sent);
+    EXPECT_NE(doc.dispatchLog().back().message.find("127.0.0.1:9"), std::string::npos) << doc.dispatchLog().back().message;
+    doc.setHumanTypeOverride(0);
+}
+
 TEST(HeadlessScript, MapsPlansPosesAndDispatches) {
     test::TempDir tmp;
     {
