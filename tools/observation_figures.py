@@ -3,7 +3,8 @@
 
 For each recording folder (with truth.json), runs `grasp-studio observe REC --out OUT/NAME.json`
 (or reads an existing observation with --no-run) and prints, per case:
-  approach end error (observed - truth, frames), hand track RMS against hand_centroids_W (cm, over
+  approach end error (observed - truth, frames), the true hand-object distance at the observed end
+  (where truth.json has it per frame), hand track RMS against hand_centroids_W (cm, over
   the frames both have), how far the worst true contact point lies outside the candidates' box (cm),
 and the pass counts: |error| <= 2 frames, RMS <= 1 cm, contacts within 1 cm of the box.
 
@@ -27,6 +28,10 @@ def figures(obs, truth):
     f = {"status": obs.get("status", "?")}
     end = obs.get("approach_end_frame")
     f["approach_error"] = None if end is None else end - truth["approach_end_frame"]
+    # How far the hand truly was from the object at the frame we end the approach on (truth 2 cm):
+    # a frame off where the hand moves fast is a few mm, where it creeps, less.
+    true_d = {int(d[0]): d[1] for d in truth.get("hand_object_distance_m", [])}
+    f["true_distance_at_end_m"] = None if end is None else true_d.get(int(end))
     true_c = {int(c[0]): c[1:4] for c in truth["hand_centroids_W"]}
     sq, n = 0.0, 0
     for t in obs.get("hand_track_W", []):
@@ -79,15 +84,17 @@ def main():
         rows.append((name, figures(json.load(open(path)), truth), seconds))
 
     fmt = lambda v, s="%.2f": "-" if v is None else s % v
-    print("| case | approach end error (frames) | track RMS (cm) | frames | contacts outside box (cm) | status |")
-    print("|---|---|---|---|---|---|")
+    print("| case | approach end error (frames) | true distance there (cm) | track RMS (cm) | frames | contacts outside box (cm) | status |")
+    print("|---|---|---|---|---|---|---|")
     ok_end = ok_rms = ok_box = 0
     for name, f, _ in rows:
         ok_end += f["approach_error"] is not None and abs(f["approach_error"]) <= 2
         ok_rms += f["rms_m"] is not None and f["rms_m"] <= 0.01
         ok_box += f["outside_m"] is not None and f["outside_m"] <= 0.01
-        print("| %s | %s | %s | %d/%d | %s | %s |" % (
-            name, fmt(f["approach_error"], "%+d"), fmt(None if f["rms_m"] is None else 100 * f["rms_m"]),
+        d = f.get("true_distance_at_end_m")
+        print("| %s | %s | %s | %s | %d/%d | %s | %s |" % (
+            name, fmt(f["approach_error"], "%+d"), fmt(None if d is None else 100 * d),
+            fmt(None if f["rms_m"] is None else 100 * f["rms_m"]),
             f["matched"], f["truth_frames"], fmt(None if f["outside_m"] is None else 100 * f["outside_m"]), f["status"]))
     n = len(rows)
     print("\n%d cases: approach end within +-2 frames %d (%.0f %%), track RMS <= 1 cm %d, contacts within 1 cm of the box %d"
