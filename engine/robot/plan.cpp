@@ -178,6 +178,27 @@ void runChecks(Plan& plan, const HiroModel& model, const ArmPlan& solved, const 
              finger_where);
     addCheck(plan, "link_table_clearance", link_min >= o.link_clearance_m, link_min, o.link_clearance_m, "m", link_where);
 
+    // Where the object's surface is known: the open fingers reach the target without passing
+    // through it, along the trajectory as the controller interpolates it (the sim's test). The
+    // target's retreat avoids this where it can; where it cannot (a grasp low on the sides of a box
+    // as long as the hand opens wide: the fingers' sloping proximal links meet its top edge), the
+    // plan is refused here rather than sent.
+    if (!plan.goal.object_points_W.empty()) {
+        double t_target = T;
+        for (const Waypoint& w : plan.waypoints)
+            if (w.name == "target") t_target = w.time_from_start_s;
+        int inside = 0;
+        std::string object_where;
+        for (double t = 0.0; t <= t_target + 1e-9 && inside == 0; t += 0.02) {
+            const Eigen::Isometry3d X_LW = model.forward(plan.arm, jointsAt(plan, t)).inverse();
+            const auto fingers = fingerSegmentsL(gripperWidthAt(plan, t), o.finger_radius_m);
+            for (const Eigen::Vector3d& p : plan.goal.object_points_W) inside += insideFingers(fingers, X_LW * p, o.finger_radius_m);
+            if (inside > 0) object_where = formatText("t = %.2f s", t);
+        }
+        addCheck(plan, "fingers_clear_object", inside == 0, inside, 0.0, "surface samples inside a finger",
+                 inside ? object_where : "open fingers, start to target");
+    }
+
     // The straight segments: how far the gripper strays from its line between waypoints.
     double stray = 0.0;
     where.clear();

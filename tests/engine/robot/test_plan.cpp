@@ -2,6 +2,7 @@
 // out of reach, fingers under the table), and the reproduction pipeline on rendered demonstrations:
 // observed, mapped, carried to the object's pose in another recording, planned and simulated,
 // against the synthetic truth carried by the true object poses.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -129,6 +130,36 @@ TEST(Plan, PadsCloseOnTheObjectsSurfaceWhereTheMappedPadsWouldGripAir) {
     EXPECT_TRUE(as_mapped.plan->closes_on_surface);
     EXPECT_DOUBLE_EQ(as_mapped.plan->target_slide_m, 0.0);
     EXPECT_NEAR(as_mapped.plan->close_width_m, 0.011, 1e-9) << "W less the 5 mm squeeze";
+}
+
+// A wall where one open finger comes down: no retreat clears it, so the plan fails its
+// fingers_clear_object check (the sim's test, along the interpolated trajectory) and is refused;
+// 3 cm further out the same grasp passes it.
+TEST(Plan, OpenFingersThroughTheObjectAreRefused) {
+    const robot::HiroModel model = robot::HiroModel::load();
+    auto wall = [](double y) {
+        std::vector<Eigen::Vector3d> points;  // 4 mm thick, from the table to 20 cm above it
+        for (double x = 0.30; x <= 0.42 + 1e-9; x += 0.003)
+            for (double z = -0.12; z <= 0.08 + 1e-9; z += 0.003)
+                for (double dy : {0.0, 0.004}) points.emplace_back(x, y + dy, z);
+        return points;
+    };
+    robot::PlanOptions o;
+    o.tilt_step_deg = 0.0;  // the grasp as given
+    robot::GraspGoal goal = topGrasp({0.36, 0.0, -0.05}, 0.05);  // opens to 100 mm: finger axes at y = +-56 mm
+    goal.object_points_W = wall(0.054);
+    const robot::PlanResult r = robot::planGrasp(model, goal, o);
+    ASSERT_TRUE(r.plan) << r.reason;
+    EXPECT_FALSE(r.plan->safe());
+    EXPECT_NE(r.plan->refusal().find("fingers_clear_object failed"), std::string::npos) << r.plan->refusal();
+
+    goal.object_points_W = wall(0.084);
+    const robot::PlanResult clear = robot::planGrasp(model, goal, o);
+    ASSERT_TRUE(clear.plan) << clear.reason;
+    const auto check = std::find_if(clear.plan->checks.begin(), clear.plan->checks.end(),
+                                    [](const robot::PlanCheck& c) { return c.name == "fingers_clear_object"; });
+    ASSERT_NE(check, clear.plan->checks.end());
+    EXPECT_TRUE(check->ok) << check->value << " at " << check->detail;
 }
 
 TEST(Plan, OutOfReachIsNoPlanWithTheDistance) {
