@@ -444,32 +444,23 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
     // under the back of the hand); the threshold grows by that much.
     o.hidden_offset_m = o.final_begin >= 0 ? std::min(final_distance, options.max_hidden_offset_m) : 0.0;
     const double threshold = options.contact_distance_m + o.hidden_offset_m;
-    // Frames whose hand has its own readings about as much as the resting hand's are reliable.
-    double resting_read = 0.0;
-    {
-        std::vector<double> reads;
+    // The resting hand's median of a per-frame figure, over the final grasp stage.
+    auto resting = [&](double HandObservation::*figure) {
+        std::vector<double> values;
         for (const auto& h : o.track)
-            if (o.final_begin >= 0 && h.frame >= o.final_begin && h.frame <= o.final_end) reads.push_back(h.read_fraction);
-        if (!reads.empty()) {
-            std::nth_element(reads.begin(), reads.begin() + reads.size() / 2, reads.end());
-            resting_read = reads[reads.size() / 2];
-        }
-    }
+            if (o.final_begin >= 0 && h.frame >= o.final_begin && h.frame <= o.final_end) values.push_back(h.*figure);
+        if (values.empty()) return 0.0;
+        std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+        return values[values.size() / 2];
+    };
+    // Frames whose hand has its own readings about as much as the resting hand's are reliable.
+    const double resting_read = resting(&HandObservation::read_fraction);
     auto reliable = [&](const HandObservation& h) { return h.read_fraction >= options.reliable_read_share * resting_read; };
     // A hand at the edge of the view that shows much less of itself than at rest is partly out of
     // it: entering from below the image (a dish near the robot), its visible centroid moved with
     // what came into sight, 6 cm sideways while the wrist went straight. (A hand in full view may
     // show half its resting area as it turns: the mug's, coming in from the side.)
-    double resting_area = 0.0;
-    {
-        std::vector<double> areas;
-        for (const auto& h : o.track)
-            if (o.final_begin >= 0 && h.frame >= o.final_begin && h.frame <= o.final_end) areas.push_back(h.area_m2);
-        if (!areas.empty()) {
-            std::nth_element(areas.begin(), areas.begin() + areas.size() / 2, areas.end());
-            resting_area = areas[areas.size() / 2];
-        }
-    }
+    const double resting_area = resting(&HandObservation::area_m2);
     auto inFullView = [&](const HandObservation& h) {
         return !h.at_view_edge || h.area_m2 >= options.full_view_area_share * resting_area;
     };
