@@ -190,9 +190,21 @@ void runChecks(Plan& plan, const HiroModel& model, const ArmPlan& solved, const 
         int inside = 0;
         std::string object_where;
         for (double t = 0.0; t <= t_target + 1e-9 && inside == 0; t += 0.02) {
-            const Eigen::Isometry3d X_LW = model.forward(plan.arm, jointsAt(plan, t)).inverse();
+            const Eigen::Isometry3d X_WL = model.forward(plan.arm, jointsAt(plan, t)), X_LW = X_WL.inverse();
             const auto fingers = fingerSegmentsL(gripperWidthAt(plan, t), o.finger_radius_m);
-            for (const Eigen::Vector3d& p : plan.goal.object_points_W) inside += insideFingers(fingers, X_LW * p, o.finger_radius_m);
+            // Only points in the fingers' box in W are transformed and tested (most of the object is
+            // far from them most of the time).
+            Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+            for (const FingerSegments& f : fingers)
+                for (const Eigen::Vector3d* q : {&f.pivot, &f.knuckle, &f.tip}) {
+                    const Eigen::Vector3d q_W = X_WL * *q;
+                    lo = lo.cwiseMin(q_W), hi = hi.cwiseMax(q_W);
+                }
+            lo.array() -= o.finger_radius_m, hi.array() += o.finger_radius_m;
+            for (const Eigen::Vector3d& p : plan.goal.object_points_W) {
+                if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
+                inside += insideFingers(fingers, X_LW * p, o.finger_radius_m);
+            }
             if (inside > 0) object_where = formatText("t = %.2f s", t);
         }
         addCheck(plan, "fingers_clear_object", inside == 0, inside, 0.0, "surface samples inside a finger",
