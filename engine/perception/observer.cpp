@@ -330,7 +330,7 @@ void FrameObserver::markHidden(const rgbd::RgbdFrame& frame, std::vector<std::ui
     // at its occluding edge). Only the hand counts: where the sleeve hides the object, nothing
     // touches it.
     const cv::Rect& r = m.object_roi;
-    const int k = 2 * (std::getenv("GRASP_NEAR") ? std::atoi(std::getenv("GRASP_NEAR")) : options_.hidden_near_px) + 1;
+    const int k = 2 * options_.hidden_near_px + 1;
     cv::dilate(mask_(r), m.near_roi, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
     hidden.resize(scene_.object_pixels.size());
     for (size_t i = 0; i < scene_.object_pixels.size(); ++i) {
