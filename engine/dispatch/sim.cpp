@@ -52,13 +52,10 @@ SimResult simulatePlan(const robot::HiroModel& model, const robot::Plan& plan, c
         for (auto& p : samples) p = *plan.goal.X_WO * p;
 
         // 2. On the way in (open hand), no finger passes through the object.
-        for (double t = 0.0; t < t_close_start + 1e-9 && r.collision_points == 0; t += o.time_step_s) {
-            const Eigen::Isometry3d X_WL = model.forward(plan.arm, robot::jointsAt(plan, t));
-            const auto fingers = robot::fingerSegmentsL(robot::gripperWidthAt(plan, t), o.finger_radius_m);
-            const Eigen::Isometry3d X_LW = X_WL.inverse();
-            for (const auto& p : samples) r.collision_points += robot::insideFingers(fingers, X_LW * p, o.finger_radius_m);
-            if (r.collision_points > 0) r.collision_time_s = t;
-        }
+        const robot::FingerCollision hit =
+            robot::fingersThroughObject(model, plan, samples, t_close_start, o.time_step_s, o.finger_radius_m);
+        r.collision_points = hit.points;
+        r.collision_time_s = hit.time_s;
         if (r.collision_points > 0)
             fail(formatText("a finger passes through the object at t = %.2f s (%d surface samples inside it)", r.collision_time_s,
                      r.collision_points));

@@ -187,28 +187,9 @@ void runChecks(Plan& plan, const HiroModel& model, const ArmPlan& solved, const 
         double t_target = T;
         for (const Waypoint& w : plan.waypoints)
             if (w.name == "target") t_target = w.time_from_start_s;
-        int inside = 0;
-        std::string object_where;
-        for (double t = 0.0; t <= t_target + 1e-9 && inside == 0; t += 0.02) {
-            const Eigen::Isometry3d X_WL = model.forward(plan.arm, jointsAt(plan, t)), X_LW = X_WL.inverse();
-            const auto fingers = fingerSegmentsL(gripperWidthAt(plan, t), o.finger_radius_m);
-            // Only points in the fingers' box in W are transformed and tested (most of the object is
-            // far from them most of the time).
-            Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-            for (const FingerSegments& f : fingers)
-                for (const Eigen::Vector3d* q : {&f.pivot, &f.knuckle, &f.tip}) {
-                    const Eigen::Vector3d q_W = X_WL * *q;
-                    lo = lo.cwiseMin(q_W), hi = hi.cwiseMax(q_W);
-                }
-            lo.array() -= o.finger_radius_m, hi.array() += o.finger_radius_m;
-            for (const Eigen::Vector3d& p : plan.goal.object_points_W) {
-                if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
-                inside += insideFingers(fingers, X_LW * p, o.finger_radius_m);
-            }
-            if (inside > 0) object_where = formatText("t = %.2f s", t);
-        }
-        addCheck(plan, "fingers_clear_object", inside == 0, inside, 0.0, "surface samples inside a finger",
-                 inside ? object_where : "open fingers, start to target");
+        const FingerCollision hit = fingersThroughObject(model, plan, plan.goal.object_points_W, t_target, 0.02, o.finger_radius_m);
+        addCheck(plan, "fingers_clear_object", hit.points == 0, hit.points, 0.0, "surface samples inside a finger",
+                 hit.points ? formatText("t = %.2f s", hit.time_s) : "open fingers, start to target");
     }
 
     // The straight segments: how far the gripper strays from its line between waypoints.
@@ -577,6 +558,30 @@ double gripperWidthAt(const Plan& plan, double t) {
     if (i + 1 >= plan.waypoints.size()) return plan.waypoints.back().gripper_width_m;
     const double a = plan.waypoints[i].gripper_width_m, b = plan.waypoints[i + 1].gripper_width_m;
     return a + u * (b - a);
+}
+
+FingerCollision fingersThroughObject(const HiroModel& model, const Plan& plan, const std::vector<Eigen::Vector3d>& points_W,
+                                     double t_end_s, double step_s, double finger_radius_m) {
+    FingerCollision hit;
+    for (double t = 0.0; t <= t_end_s + 1e-9 && hit.points == 0; t += step_s) {
+        const Eigen::Isometry3d X_WL = model.forward(plan.arm, jointsAt(plan, t)), X_LW = X_WL.inverse();
+        const auto fingers = fingerSegmentsL(gripperWidthAt(plan, t), finger_radius_m);
+        // Only points in the fingers' box in W are transformed and tested (most of the object is
+        // far from them most of the time).
+        Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+        for (const FingerSegments& f : fingers)
+            for (const Eigen::Vector3d* q : {&f.pivot, &f.knuckle, &f.tip}) {
+                const Eigen::Vector3d q_W = X_WL * *q;
+                lo = lo.cwiseMin(q_W), hi = hi.cwiseMax(q_W);
+            }
+        lo.array() -= finger_radius_m, hi.array() += finger_radius_m;
+        for (const Eigen::Vector3d& p : points_W) {
+            if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
+            hit.points += insideFingers(fingers, X_LW * p, finger_radius_m);
+        }
+        if (hit.points > 0) hit.time_s = t;
+    }
+    return hit;
 }
 
 nlohmann::json planToJson(const Plan& plan) {

@@ -158,6 +158,17 @@ PlanResult planGrasp(const HiroModel& model, const GraspGoal& goal, const PlanOp
 ArmJoints jointsAt(const Plan& plan, double t_s);
 double gripperWidthAt(const Plan& plan, double t_s);
 
+/// Object points (W) inside a finger (capsules of `finger_radius_m`) along the plan from its start
+/// to `t_end_s`, sampled every `step_s` as the controllers interpolate: the count at the first
+/// sample that has any, and its time. The planner's fingers_clear_object check and the sim's
+/// "a finger passes through the object" are this one test.
+struct FingerCollision {
+    int points = 0;
+    double time_s = -1.0;  ///< -1: none
+};
+FingerCollision fingersThroughObject(const HiroModel& model, const Plan& plan, const std::vector<Eigen::Vector3d>& points_W,
+                                     double t_end_s, double step_s, double finger_radius_m);
+
 /// plan.json (interfaces.md).
 nlohmann::json planToJson(const Plan& plan);
 /// Reads plan.json; InputError names the file and field.
