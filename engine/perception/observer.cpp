@@ -33,6 +33,7 @@ constexpr std::uint8_t kRead = 255, kFill = 128;  // hand mask values while a fr
 }  // namespace
 
 struct FrameObserver::Impl {
+    std::vector<Eigen::Vector3f> distance_points;
     PointsAdaptor adaptor;
     std::unique_ptr<KdTree> tree;
     Eigen::Vector3f object_lo, object_hi;
@@ -51,11 +52,18 @@ struct FrameObserver::Impl {
 FrameObserver::FrameObserver(const SceneModel& scene, const ObserveOptions& options)
     : scene_(scene), options_(options), impl_(std::make_unique<Impl>()) {
     Impl& m = *impl_;
-    m.adaptor.points = &scene_.object_points_W;
+    // The hand's distance is to the object's seen surface and to what it hides below that.
+    m.distance_points = scene_.object_points_W;
+    m.distance_points.insert(m.distance_points.end(), scene_.object_hidden_W.begin(), scene_.object_hidden_W.end());
+    m.adaptor.points = &m.distance_points;
     m.tree = std::make_unique<KdTree>(3, m.adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
     m.tree->buildIndex();
     m.object_lo = scene_.object_min_W.cast<float>();
     m.object_hi = scene_.object_max_W.cast<float>();
+    for (const auto& p : scene_.object_hidden_W) {
+        m.object_lo = m.object_lo.cwiseMin(p);
+        m.object_hi = m.object_hi.cwiseMax(p);
+    }
     const auto& K = scene_.info.intrinsics;
     m.ray_x.resize(K.width);
     m.ray_y.resize(K.height);

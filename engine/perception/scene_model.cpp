@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <unordered_set>
 
 #include <opencv2/imgproc.hpp>
 
@@ -61,6 +62,40 @@ void checkRecordingGeometry(const rgbd::RecordingInfo& info, const std::string& 
     if (!(K.fx > 0 && K.fy > 0 && std::isfinite(K.cx) && std::isfinite(K.cy)))
         throw InputError(where + ": intrinsics must have positive, finite focal lengths");
 }
+
+namespace {
+
+// Walks down from each seen object point to the table in steps of `step`, keeping the samples
+// that the reference depth puts behind what the camera sees there (so they may be material), one
+// per voxel of that size. A sample the camera sees past is free space and is dropped.
+void fillHiddenUnderObject(SceneModel& m, double step) {
+    const auto& K = m.info.intrinsics;
+    const Eigen::Isometry3f X_CW = m.info.X_WC.inverse().cast<float>();
+    const Eigen::Vector3f n = m.table_W.normal.cast<float>();
+    const float d0 = static_cast<float>(m.table_W.offset);
+    const float s = static_cast<float>(step);
+    std::unordered_set<std::uint64_t> taken;
+    auto key = [&](const Eigen::Vector3f& p) {
+        const Eigen::Vector3i c = (p / s).array().floor().cast<int>();
+        return (static_cast<std::uint64_t>(c.x() & 0x1fffff) << 42) | (static_cast<std::uint64_t>(c.y() & 0x1fffff) << 21) |
+               static_cast<std::uint64_t>(c.z() & 0x1fffff);
+    };
+    for (const auto& p : m.object_points_W) taken.insert(key(p));
+    for (const auto& top : m.object_points_W) {
+        for (Eigen::Vector3f q = top - s * n; n.dot(q) + d0 > 0.5f * s; q -= s * n) {
+            const Eigen::Vector3f c = X_CW * q;
+            if (c.z() <= 0) break;
+            const int u = static_cast<int>(std::lround(K.fx * c.x() / c.z() + K.cx));
+            const int v = static_cast<int>(std::lround(K.fy * c.y() / c.z() + K.cy));
+            if (u < 0 || v < 0 || u >= K.width || v >= K.height) continue;
+            const auto seen = m.reference_depth_mm.at<std::uint16_t>(v, u);
+            if (seen && m.info.depth_unit_m * seen > c.z() + s) continue;  // the camera sees past it
+            if (taken.insert(key(q)).second) m.object_hidden_W.push_back(q);
+        }
+    }
+}
+
+}  // namespace
 
 int chooseReferenceFrame(const rgbd::RecordingReader& reader, const SceneModelOptions& o) {
     const std::string where = reader.path().string();
@@ -166,6 +201,7 @@ SceneModel buildSceneModel(const std::vector<rgbd::RgbdFrame>& frames, const rgb
         m.object_min_W = m.object_min_W.cwiseMin(cloud_W.points[i].cast<double>());
         m.object_max_W = m.object_max_W.cwiseMax(cloud_W.points[i].cast<double>());
     }
+    fillHiddenUnderObject(m, o.hidden_step_m);
     return m;
 }
 

@@ -28,6 +28,7 @@ struct SceneModelOptions {
     SkinRule skin;
     double change_k_sigma = 3.0;    ///< depthChangeThreshold's k (kinect_noise.h)
     double change_margin_m = 0.002; ///< depthChangeThreshold's margin
+    double hidden_step_m = 0.004;   ///< object_hidden_W's spacing
 };
 
 struct SceneModel {
@@ -47,6 +48,10 @@ struct SceneModel {
     std::vector<ObjectCluster> objects;      ///< in W, largest first
     std::vector<int> object_pixels;          ///< v * width + u of every object point in the reference
     std::vector<Eigen::Vector3f> object_points_W;  ///< same order
+    /// Samples of the space under the object's seen surface, down to the table, that the object
+    /// itself hides from the camera: a box's far sides, a bottle's back. What stands on a table
+    /// fills it (a handle's arch aside), and a hand closing on those sides comes closest there.
+    std::vector<Eigen::Vector3f> object_hidden_W;
     Eigen::Vector3d object_min_W = Eigen::Vector3d::Zero(), object_max_W = Eigen::Vector3d::Zero();
 };
 

@@ -180,6 +180,35 @@ TEST(Segmentation, TableAndOneBoxOnIt) {
     EXPECT_NEAR(m.object_max_W.y(), 0.04, 0.01);
 }
 
+// The object's unseen sides: the camera, in front of the box and above it, sees its top and front
+// face; its far face and the sides it looks past must come from the hidden volume under the top.
+TEST(SceneModel, HiddenVolumeFillsTheBoxsUnseenSidesAndNothingOutside) {
+    const rgbd::RecordingInfo info = headCameraInfo();
+    const Eigen::Vector3d lo(0.32, -0.04, -0.12), hi(0.40, 0.04, -0.02);
+    const SceneModel m = buildSceneModel({renderFlatScene(info, lo, hi)}, info, SceneModelOptions{}, "flat");
+    ASSERT_FALSE(m.object_hidden_W.empty());
+    const double step = SceneModelOptions{}.hidden_step_m;
+    for (const auto& p : m.object_hidden_W) {
+        ASSERT_TRUE((p.cast<double>().array() >= lo.array() - step).all() && (p.cast<double>().array() <= hi.array() + step).all())
+            << "hidden sample outside the box: " << p.transpose();
+    }
+    auto nearest = [](const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3d& q) {
+        double best = 1e9;
+        for (const auto& p : points) best = std::min(best, (p.cast<double>() - q).norm());
+        return best;
+    };
+    // The far face (x = 0.40) below its top edge: nothing seen is near, the hidden volume is.
+    for (double y = -0.03; y <= 0.03; y += 0.015)
+        for (double z = -0.10; z <= -0.04; z += 0.02) {
+            const Eigen::Vector3d q(0.40, y, z);
+            EXPECT_GT(nearest(m.object_points_W, q), 0.015) << q.transpose();
+            EXPECT_LT(nearest(m.object_hidden_W, q), 0.007) << q.transpose();
+        }
+    // Free space the camera sees: in front of the front face and beside the box.
+    EXPECT_GT(nearest(m.object_hidden_W, {0.30, 0.0, -0.06}), 0.015);
+    EXPECT_GT(nearest(m.object_hidden_W, {0.36, 0.07, -0.10}), 0.015);
+}
+
 TEST(Segmentation, BadInputGivesClearErrors) {
     const rgbd::RecordingInfo info = headCameraInfo();
     SceneModelOptions o;
