@@ -32,17 +32,22 @@ SimResult simulatePlan(const robot::HiroModel& model, const robot::Plan& plan, c
     const double t_close_start = (close_it - 1)->time_from_start_s;
     const Eigen::Isometry3d X_WL_closed = model.forward(plan.arm, close_it->q);
 
-    // 1. The pads end at C1 and C2.
+    // 1. The pads end on the contacts: on the line from C1 to C2, within the tolerance. They stop
+    // where the object is, which is inside C1 and C2 where it is thinner than the mapped width.
     const Eigen::Vector3d pad1_W = X_WL_closed * robot::padCentreL(plan.close_width_m, 0);
     const Eigen::Vector3d pad2_W = X_WL_closed * robot::padCentreL(plan.close_width_m, 1);
     // The planner may have moved the target back along the approach (plan.target_raised_m); the
     // contacts move with it.
     const Eigen::Vector3d back = -plan.target_raised_m * plan.goal.X_WT.linear().col(0);
-    r.c1_error_m = (pad1_W - (plan.goal.c1_W + back)).norm();
-    r.c2_error_m = (pad2_W - (plan.goal.c2_W + back)).norm();
-    if (r.c1_error_m > o.contact_tolerance_m || r.c2_error_m > o.contact_tolerance_m)
-        fail(formatText("the pads end %.1f mm and %.1f mm from C1 and C2 (tolerance %.0f mm)", 1000.0 * r.c1_error_m,
-                 1000.0 * r.c2_error_m, 1000.0 * o.contact_tolerance_m));
+    // A gripper turned half a turn about its approach axis closes pad 2 on C1: the pads are alike.
+    const Eigen::Vector3d& on_c1 = plan.gripper_turned ? pad2_W : pad1_W;
+    const Eigen::Vector3d& on_c2 = plan.gripper_turned ? pad1_W : pad2_W;
+    r.c1_error_m = (on_c1 - (plan.goal.c1_W + back)).norm();
+    r.c2_error_m = (on_c2 - (plan.goal.c2_W + back)).norm();
+    r.off_contact_line_m = robot::padsOffContactLine(pad1_W, pad2_W, plan.goal.c1_W + back, plan.goal.c2_W + back);
+    if (r.off_contact_line_m > o.contact_tolerance_m)
+        fail(formatText("the pads end %.1f mm off the line from C1 to C2 (%.1f mm and %.1f mm from C1 and C2; tolerance %.0f mm)",
+                 1000.0 * r.off_contact_line_m, 1000.0 * r.c1_error_m, 1000.0 * r.c2_error_m, 1000.0 * o.contact_tolerance_m));
 
     r.object_known = !plan.goal.object.empty() && plan.goal.X_WO.has_value();
     if (!r.object_known) {
@@ -88,8 +93,8 @@ SimResult simulatePlan(const robot::HiroModel& model, const robot::Plan& plan, c
         }
     }
     r.ok = r.failures.empty();
-    r.summary = r.ok ? formatText("grasp held: pads %.1f / %.1f mm from C1 / C2, object lifted %.0f mm", 1000.0 * r.c1_error_m,
-                           1000.0 * r.c2_error_m, 1000.0 * r.lifted_m)
+    r.summary = r.ok ? formatText("grasp held: pads within %.1f mm of the line C1-C2 (%.1f / %.1f mm from C1 / C2), object lifted %.0f mm",
+                           1000.0 * r.off_contact_line_m, 1000.0 * r.c1_error_m, 1000.0 * r.c2_error_m, 1000.0 * r.lifted_m)
                      : r.failures.front();
     return r;
 }

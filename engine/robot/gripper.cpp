@@ -1,5 +1,6 @@
 #include "robot/gripper.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "geometry/segment.h"
@@ -48,6 +49,11 @@ std::array<FingerSegments, 2> fingerSegmentsL(double width_m, double radius_m) {
         f[i] = {{x_pivot, s * y_pivot, 0.0}, {x_knuckle, s * y_pad, 0.0}, {x_knuckle - kDistalM, s * y_pad, 0.0}};
     }
     return f;
+}
+
+double padsOffContactLine(const Eigen::Vector3d& pad1_W, const Eigen::Vector3d& pad2_W, const Eigen::Vector3d& c1_W,
+                          const Eigen::Vector3d& c2_W) {
+    return std::max(geometry::distanceToSegment(pad1_W, c1_W, c2_W), geometry::distanceToSegment(pad2_W, c1_W, c2_W));
 }
 
 bool insideFingers(const std::array<FingerSegments, 2>& fingers, const Eigen::Vector3d& p, double radius_m) {

@@ -48,6 +48,13 @@ struct FingerSegments {
     Eigen::Vector3d pivot, knuckle, tip;
 };
 std::array<FingerSegments, 2> fingerSegmentsL(double width_m, double radius_m);
+
+/// How far the closed pads end from the contact line C1-C2: the larger of the two pad centres'
+/// distances from that segment. Where the object is thinner than the width Table I gives (a
+/// dish's rim pinched at a tilt, a kettle's handle), the pads stop on its surface, inside the
+/// contacts: they still grip where the hand did.
+double padsOffContactLine(const Eigen::Vector3d& pad1_W, const Eigen::Vector3d& pad2_W, const Eigen::Vector3d& c1_W,
+                          const Eigen::Vector3d& c2_W);
 /// Whether p lies within `radius_m` of either finger's segments (p in L).
 bool insideFingers(const std::array<FingerSegments, 2>& fingers, const Eigen::Vector3d& p_L, double radius_m);
 

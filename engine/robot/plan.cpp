@@ -391,19 +391,23 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
                                    1000.0 * fit.slide_m, 1000.0 * fit.width_m, 1000.0 * goal.width_m));
     const Eigen::Isometry3d X_WT = fit.X_WT, X_WA = fit.X_WA;
     const double close = fit.close_m;
-    // How far the closed pads end from C1 and C2 (moved back with the target), as the sim measures.
+    // How far the closed pads end from the line C1-C2 (moved back with the target), as the sim measures.
     const Eigen::Vector3d moved_back = -raised * x_G;
-    const double contact_miss = std::max((X_WT * Eigen::Vector3d(0, -0.5 * close, 0) - (goal.c1_W + moved_back)).norm(),
-                                         (X_WT * Eigen::Vector3d(0, 0.5 * close, 0) - (goal.c2_W + moved_back)).norm());
+    const double contact_miss = padsOffContactLine(X_WT * Eigen::Vector3d(0, -0.5 * close, 0), X_WT * Eigen::Vector3d(0, 0.5 * close, 0),
+                                                   goal.c1_W + moved_back, goal.c2_W + moved_back);
     const Eigen::Vector3d up = o.lift_m * n;
-    auto keysFor = [&](double back_m) {
+    // The two fingers are alike, so the gripper turned half a turn about its approach axis makes
+    // the same grasp with the pads swapped; that wrist can put the hand where the other cannot.
+    const Eigen::Isometry3d half_turn(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+    auto keysFor = [&](double back_m, bool turned) {
         const Eigen::Vector3d back = -back_m * X_WA.linear().col(0);
+        const Eigen::Isometry3d A = turned ? X_WA * half_turn : X_WA, T = turned ? X_WT * half_turn : X_WT;
         return std::vector<KeyPose>{
-            {"pre_approach", translated(X_WA, back), open, false},
-            {"approach", X_WA, open, true},
-            {"target", X_WT, open, true},
-            {"close", X_WT, close, false},
-            {"lift", translated(X_WT, up), close, true},
+            {"pre_approach", translated(A, back), open, false},
+            {"approach", A, open, true},
+            {"target", T, open, true},
+            {"close", T, close, false},
+            {"lift", translated(T, up), close, true},
         };
     };
 
@@ -417,8 +421,14 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
         // Shorter pre-approach distances where the arm cannot reach the full one.
         ArmPlan solved;
         double back = o.pre_approach_m;
+        bool turned = false;
         for (;; back = std::max(o.min_pre_approach_m, back - 0.02)) {
-            solved = solveArm(model, arm, keysFor(back), close, o);
+            solved = solveArm(model, arm, keysFor(back, false), close, o);
+            if (!solved.reason.empty()) {
+                ArmPlan other = solveArm(model, arm, keysFor(back, true), close, o);
+                turned = other.reason.empty();
+                if (turned) solved = std::move(other);
+            }
             if (solved.reason.empty() || back <= o.min_pre_approach_m) break;
         }
         ArmAttempt attempt{arm, solved.reason.empty(), solved.reason.empty() ? solved.margin_rad : 0.0, solved.reason};
@@ -438,7 +448,11 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
         plan.target_slide_m = fit.slide_m;
         plan.closes_on_surface = fit.on_surface;
         plan.contact_miss_m = contact_miss;
+        plan.gripper_turned = turned;
         plan.notes = notes;
+        if (turned)
+            plan.notes.push_back("the gripper is turned half a turn about the approach axis (the pads swap C1 and C2): the " +
+                                 armName(arm) + " arm does not reach the grasp as mapped");
         if (back < o.pre_approach_m - 1e-9)
             plan.notes.push_back(formatText("pre-approach %.0f mm back instead of %.0f mm: ", 1000.0 * back,
                                      1000.0 * o.pre_approach_m) +
@@ -630,6 +644,7 @@ nlohmann::json planToJson(const Plan& plan) {
         {"closes_on_surface", plan.closes_on_surface},
         {"contact_miss_m", plan.contact_miss_m},
         {"tilt_deg", plan.tilt_deg},
+        {"gripper_turned", plan.gripper_turned},
         {"notes", plan.notes},
     };
 }
@@ -704,6 +719,7 @@ Plan planFromJson(const nlohmann::json& doc, const std::string& file) {
     if (r.has("closes_on_surface")) plan.closes_on_surface = r.field("closes_on_surface").get<bool>();
     if (r.has("contact_miss_m")) plan.contact_miss_m = r.number("contact_miss_m");
     if (r.has("tilt_deg")) plan.tilt_deg = r.number("tilt_deg");
+    if (r.has("gripper_turned")) plan.gripper_turned = r.field("gripper_turned").get<bool>();
     if (r.has("notes"))
         for (const auto& note : r.field("notes"))
             if (note.is_string()) plan.notes.push_back(note.get<std::string>());

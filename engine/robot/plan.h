@@ -76,8 +76,8 @@ struct PlanOptions {
     /// With the object's surface known, the pads close on the material found between them (the
     /// pad's extent as the sim has it), searched this far beyond the mapped width on each side.
     double pinch_search_m = 0.010;
-    /// A plan whose closed pads end further than this from C1, C2 is not taken while tilting the
-    /// approach finds one that does (the sim's tolerance).
+    /// A plan whose closed pads end further than this from the line C1-C2 is not taken while
+    /// tilting the approach finds one that does (the sim's tolerance).
     double contact_tolerance_m = 0.010;
     double grip_tolerance_m = 0.004;  ///< mapped pads this near the material on both sides already grip it (the sim's)
     double pad_half_length_m = kPadHalfLengthM;
@@ -127,9 +127,11 @@ struct Plan {
     double target_slide_m = 0.0;
     /// The pads close on object material found between them (false: no surface known, or none there).
     bool closes_on_surface = false;
-    /// The larger distance of the closed pads from C1 and C2 (moved back with the target), m.
+    /// The larger distance of the closed pads from the line C1-C2 (moved back with the target), m.
     double contact_miss_m = 0.0;
     double tilt_deg = 0.0;                   ///< the approach tilt applied (negative: downward)
+    /// The gripper is turned half a turn about the approach axis: pad 1 closes on C2, pad 2 on C1.
+    bool gripper_turned = false;
     std::vector<std::string> notes;          ///< what the planner changed from the request, and why
 
     bool safe() const;

@@ -122,7 +122,7 @@ TEST(Plan, PadsCloseOnTheObjectsSurfaceWhereTheMappedPadsWouldGripAir) {
     const Eigen::Isometry3d X = model.forward(plan.arm, waypoint(plan, "close").q);
     const Eigen::Vector3d pads = 0.5 * (X * robot::padCentreL(plan.close_width_m, 0) + X * robot::padCentreL(plan.close_width_m, 1));
     EXPECT_NEAR(pads.y(), 0.051, 1e-4);
-    EXPECT_NEAR(plan.contact_miss_m, 0.009, 1e-4) << "the pads 9 mm from C1 at y = 0.042";
+    EXPECT_LT(plan.contact_miss_m, 1e-4) << "the pads end between C1 (y = 0.042) and C2 (y = 0.058), on their line";
 
     goal.object_points_W = plate(0.0445, 0.0555);  // 11 mm, centred: the mapped pads (16 - 5 mm) grip it
     const robot::PlanResult as_mapped = robot::planGrasp(model, goal);
@@ -160,6 +160,35 @@ TEST(Plan, OpenFingersThroughTheObjectAreRefused) {
                                     [](const robot::PlanCheck& c) { return c.name == "fingers_clear_object"; });
     ASSERT_NE(check, clear.plan->checks.end());
     EXPECT_TRUE(check->ok) << check->value << " at " << check->detail;
+}
+
+// Approaching along +x far out on the robot's right, the right wrist does not reach the grasp as
+// mapped but does turned half a turn about the approach axis: the same grasp, the pads swapped.
+TEST(Plan, AGraspReachedOnlyWithTheGripperTurnedHalfATurnIsPlannedTurned) {
+    const robot::HiroModel model = robot::HiroModel::load();
+    robot::GraspGoal goal;
+    goal.X_WT.linear() = grasping::gripperRotation(Eigen::Vector3d::UnitX(), 1);
+    goal.X_WT.translation() = Eigen::Vector3d(0.35, -0.20, -0.06);
+    goal.X_WA = goal.X_WT;
+    goal.X_WA.translation() -= Eigen::Vector3d(0.05, 0, 0);
+    goal.width_m = 0.04;
+    goal.c1_W = goal.X_WT.translation() - 0.02 * goal.X_WT.linear().col(1);
+    goal.c2_W = goal.X_WT.translation() + 0.02 * goal.X_WT.linear().col(1);
+    robot::PlanOptions o;
+    o.arm = robot::ArmChoice::Right;
+    o.tilt_step_deg = 0.0;
+    const robot::PlanResult r = robot::planGrasp(model, goal, o);
+    ASSERT_TRUE(r.plan) << r.reason;
+    const robot::Plan& plan = *r.plan;
+    ASSERT_TRUE(plan.safe()) << plan.refusal();
+    EXPECT_TRUE(plan.gripper_turned);
+    const Eigen::Isometry3d X = model.forward(plan.arm, waypoint(plan, "close").q);
+    const Eigen::Vector3d pad1 = X * robot::padCentreL(plan.close_width_m, 0), pad2 = X * robot::padCentreL(plan.close_width_m, 1);
+    const Eigen::Vector3d y_T = goal.X_WT.linear().col(1);
+    EXPECT_GT(y_T.dot(pad1 - pad2), 0.0) << "pad 1 on C2's side";
+    EXPECT_LT(robot::padsOffContactLine(pad1, pad2, goal.c1_W, goal.c2_W), 1e-3);
+    const robot::Plan back = robot::planFromJson(robot::planToJson(plan), "plan.json");
+    EXPECT_TRUE(back.gripper_turned);
 }
 
 TEST(Plan, OutOfReachIsNoPlanWithTheDistance) {
@@ -357,22 +386,22 @@ TEST_F(Reproduce, DemoProjectCasesReproducedAtTheMovedPoses) {
     const nlohmann::json report = readJsonFile(tmp / "out" / "report.json");
     ASSERT_EQ(report["cases"].size(), std::size(cases)) << teach.output;
 
-    // Open, and said so in the issue's note: the kettle's hand stays nearer than the Kinect's 0.5 m
-    // minimum range until just above the handle, and Table I over what it hides puts the contacts
-    // 6 cm apart across a 2 cm handle (the pads cannot end within 1 cm of both). The widths of these
-    // four come from candidate boxes 3 to 12 mm off the true contacts' extent (issue 4).
-    const std::set<std::string> not_reproduced = {"kettle_7"};
+    // Open, and said so in the issue's note. The kettle is held on its handle, but its target is
+    // 7 cm off the truth's: what the hand hides includes the body below the handle, and the truth
+    // puts Table I's z_min there while the observed candidates stop at the body's shoulder. The
+    // widths of these four come from candidate boxes 3 to 12 mm off the true contacts' extent
+    // (issue 4).
+    const std::set<std::string> target_open = {"kettle_7"};
     const std::set<std::string> width_open = {"box_9", "bottle_1", "dish_2", "dish_5"};
     std::vector<double> directions;
     for (const nlohmann::json& c : report["cases"]) {
         const std::string name = c["demonstration"];
         SCOPED_TRACE(name);
         EXPECT_EQ(c["human_type"], c["human_type_truth"]) << "recognised through observe";
-        if (not_reproduced.count(name)) continue;
         ASSERT_TRUE(c["sim_ok"].get<bool>()) << c.dump(2);
         EXPECT_NE(c["scene"], name) << "planned at another pose of the object";
         directions.push_back(c["direction_error_deg"].get<double>());
-        EXPECT_LE(c["target_error_m"].get<double>(), 0.01);
+        EXPECT_LE(c["target_error_m"].get<double>(), target_open.count(name) ? 0.08 : 0.01);
         EXPECT_LE(c["width_error_m"].get<double>(), width_open.count(name) ? 0.015 : 0.003);
     }
     ASSERT_FALSE(directions.empty());
