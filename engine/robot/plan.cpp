@@ -285,6 +285,22 @@ Fit fitOnSurface(const GraspGoal& goal, const Eigen::Isometry3d& X_WT_mapped, do
 
 PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const PlanOptions& o) {
     if (!std::isfinite(goal.width_m)) throw InputError("the grasp width is not a number");
+    if (goal.width_m > kGripperMaxWidthM && !goal.object_points_W.empty()) {
+        // Table I's box spans what the hand hid, which can be wider than the object itself: where
+        // the material between the pads fits the open hand, the pads close on it.
+        if (pinchOnSurface(goal.X_WT, kGripperMaxWidthM, goal.object_points_W, o)) {
+            GraspGoal fitting = goal;
+            fitting.width_m = kGripperMaxWidthM;
+            PlanResult r = planAsGiven(model, fitting, o);
+            if (r.plan)
+                r.plan->notes.insert(r.plan->notes.begin(),
+                                     formatText("the mapped width %.1f mm is more than the gripper opens (%.1f mm); the object "
+                                                "between the pads fits the open hand, and they close on it",
+                                                1000.0 * goal.width_m, 1000.0 * kGripperMaxWidthM));
+            if (r.plan) r.plan->goal = goal;
+            return r;
+        }
+    }
     if (goal.width_m < 0.0 || goal.width_m > kGripperMaxWidthM) {
         // A grasp HIRO's hand cannot make: refused like one no arm reaches.
         PlanResult refused;

@@ -132,6 +132,28 @@ TEST(Plan, PadsCloseOnTheObjectsSurfaceWhereTheMappedPadsWouldGripAir) {
     EXPECT_NEAR(as_mapped.plan->close_width_m, 0.011, 1e-9) << "W less the 5 mm squeeze";
 }
 
+// Table I's box can be wider than the object (it spans the hidden fingers): a 118 mm mapping over
+// a 107 mm block is more than the gripper opens, but the block between the pads fits it, so the pads
+// close on the block. Without the object's surface the same mapping is refused.
+TEST(Plan, AMappingWiderThanTheGripperClosesOnAnObjectThatFits) {
+    const robot::HiroModel model = robot::HiroModel::load();
+    robot::GraspGoal goal = topGrasp({0.36, 0.0, -0.06}, 0.118);
+    for (double x = 0.34; x <= 0.38 + 1e-9; x += 0.002)
+        for (double z = -0.12; z <= -0.045 + 1e-9; z += 0.002)
+            for (double y : {-0.0535, 0.0535}) goal.object_points_W.emplace_back(x, y, z);
+    const robot::PlanResult r = robot::planGrasp(model, goal);
+    ASSERT_TRUE(r.plan) << r.reason;
+    ASSERT_TRUE(r.plan->safe()) << r.plan->refusal();
+    EXPECT_TRUE(r.plan->closes_on_surface);
+    EXPECT_NEAR(r.plan->close_width_m, robot::kGripperMaxWidthM - 0.005, 1e-9)
+        << "as wide as it opens less the squeeze: the closed pads end 1.9 mm from the block's faces, within the grip tolerance";
+    EXPECT_DOUBLE_EQ(r.plan->goal.width_m, 0.118) << "the plan keeps the mapping it was given";
+    ASSERT_FALSE(r.plan->notes.empty());
+    EXPECT_NE(r.plan->notes.front().find("more than the gripper opens"), std::string::npos) << r.plan->notes.front();
+    goal.object_points_W.clear();
+    EXPECT_FALSE(robot::planGrasp(model, goal).plan);
+}
+
 // A wall where one open finger comes down: no retreat clears it, so the plan fails its
 // fingers_clear_object check (the sim's test, along the interpolated trajectory) and is refused;
 // 3 cm further out the same grasp passes it.
