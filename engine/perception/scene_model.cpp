@@ -54,17 +54,6 @@ int skinPixelsInWorkArea(const rgbd::RgbdFrame& f, const rgbd::RecordingInfo& in
     return count;
 }
 
-}  // namespace
-
-void checkRecordingGeometry(const rgbd::RecordingInfo& info, const std::string& where) {
-    if (!info.X_WC.matrix().allFinite()) throw InputError(where + ": X_WC is not finite");
-    const auto& K = info.intrinsics;
-    if (!(K.fx > 0 && K.fy > 0 && std::isfinite(K.cx) && std::isfinite(K.cy)))
-        throw InputError(where + ": intrinsics must have positive, finite focal lengths");
-}
-
-namespace {
-
 // Walks down from each seen object point to the table in steps of `step`, keeping the samples
 // that the reference depth puts behind what the camera sees there (so they may be material), one
 // per voxel of that size. A sample the camera sees past is free space and is dropped.
@@ -96,6 +85,13 @@ void fillHiddenUnderObject(SceneModel& m, double step) {
 }
 
 }  // namespace
+
+void checkRecordingGeometry(const rgbd::RecordingInfo& info, const std::string& where) {
+    if (!info.X_WC.matrix().allFinite()) throw InputError(where + ": X_WC is not finite");
+    const auto& K = info.intrinsics;
+    if (!(K.fx > 0 && K.fy > 0 && std::isfinite(K.cx) && std::isfinite(K.cy)))
+        throw InputError(where + ": intrinsics must have positive, finite focal lengths");
+}
 
 int chooseReferenceFrame(const rgbd::RecordingReader& reader, const SceneModelOptions& o) {
     const std::string where = reader.path().string();

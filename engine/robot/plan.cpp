@@ -292,12 +292,13 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
             GraspGoal fitting = goal;
             fitting.width_m = kGripperMaxWidthM;
             PlanResult r = planAsGiven(model, fitting, o);
-            if (r.plan)
+            if (r.plan) {
+                r.plan->goal = goal;  // the plan keeps the mapping it was given
                 r.plan->notes.insert(r.plan->notes.begin(),
                                      formatText("the mapped width %.1f mm is more than the gripper opens (%.1f mm); the object "
                                                 "between the pads fits the open hand, and they close on it",
                                                 1000.0 * goal.width_m, 1000.0 * kGripperMaxWidthM));
-            if (r.plan) r.plan->goal = goal;
+            }
             return r;
         }
     }

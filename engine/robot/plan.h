@@ -69,8 +69,9 @@ struct PlanOptions {
     /// With the object's surface known, the target moves back along the approach (in 2.5 mm steps,
     /// at most this far) until the open fingers slide in without passing through the object: Table I
     /// puts the target at the candidates' far extreme, deeper than the fingers reach on a tall object.
-    /// Never further back than the approach frame. A hand holding a box low on the sides it opens
-    /// as wide as is taken up to 7 cm higher, where the sloping finger links clear its top edge.
+    /// Never further back than the approach frame. A box held low on its sides, about as long as
+    /// the hand opens, is taken up to 7 cm higher instead, where the sloping finger links clear its
+    /// top edge.
     double max_retreat_m = 0.09;
     double finger_radius_m = kFingerRadiusM;  ///< a finger as a capsule of this radius (as the sim has it)
     double max_tilt_deg = 30.0;
