@@ -218,6 +218,10 @@ TeachReport teachProject(const project::Project& project, const fs::path& out_di
         c.demonstration = d.entry->name;
         const fs::path dir = out_dir / c.demonstration;
         fs::create_directories(dir);
+        // A case that stops earlier than in a previous run into the same folder must not leave that
+        // run's later stages beside its own: they would say it was planned and held.
+        for (const char* stale : {"observation.json", "grasp.json", "plan.json", "sim.json", "observe.png", "map.png", "plan.png"})
+            fs::remove(dir / stale);
         const Truth truth = readTruth(d.entry->path);
         c.human_type_truth = truth.human_type;
         c.approach_end_truth = truth.approach_end_frame;
