@@ -93,8 +93,8 @@ SimResult simulatePlan(const robot::HiroModel& model, const robot::Plan& plan, c
         }
     }
     r.ok = r.failures.empty();
-    r.summary = r.ok ? formatText("grasp held: pads within %.1f mm of the line C1-C2 (%.1f / %.1f mm from C1 / C2), object lifted %.0f mm",
-                           1000.0 * r.off_contact_line_m, 1000.0 * r.c1_error_m, 1000.0 * r.c2_error_m, 1000.0 * r.lifted_m)
+    r.summary = r.ok ? formatText("grasp held: pads within %.1f mm of the line C1-C2, object lifted %.0f mm",
+                           1000.0 * r.off_contact_line_m, 1000.0 * r.lifted_m)
                      : r.failures.front();
     return r;
 }
