@@ -286,11 +286,11 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
                 break;
             }
         }
-        const Eigen::RowVector3f view_axis = R.col(2).transpose();
+        const Eigen::RowVector3f depth_axis = R.col(2).transpose();  // camera z of a point in W
         const double pixel_area = 1.0 / (K.fx * K.fy);  // a pixel's footprint at depth z is z^2 times this
         for (const auto& p : m.cand_W) {
             c += p.cast<double>();
-            const double z = view_axis * (p - t);
+            const double z = depth_axis * (p - t);
             h.area_m2 += z * z * pixel_area;
         }
         h.centroid_W = c / h.pixels;
@@ -301,7 +301,6 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
         // the back of the hand is all there is to see), so there the gap along the ray less that
         // thickness bounds the distance too.
         const size_t stride = std::max<size_t>(1, m.cand_W.size() / std::max(1, options_.max_distance_queries));
-        const Eigen::RowVector3f depth_axis = R.col(2).transpose();  // camera z of a point in W
         const float thickness = static_cast<float>(options_.hand_thickness_m);
         float best_sq = std::numeric_limits<float>::infinity();
         for (size_t i = 0; i < m.cand_W.size(); i += stride) {

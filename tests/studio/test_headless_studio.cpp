@@ -49,6 +49,13 @@ protected:
         studio_ = nullptr;
         tmp_ = nullptr;
     }
+    // Mapped as the demonstrated type 7 and planned, as the Mapping and Dispatch tabs do.
+    static void planAsType7(Document& doc) {
+        doc.setHumanTypeOverride(7);
+        doc.mapObservation();
+        doc.planMapped(robot::ArmChoice::Auto);
+        ASSERT_TRUE(doc.plan()) << doc.planReason();
+    }
     void SetUp() override {
         if (!studio_) GTEST_SKIP() << "no EGL device here: " << skip_reason_;
         studio_->document().openRecording((*tmp_ / "tabletop").string());
@@ -334,6 +341,13 @@ protected:
         studio_ = nullptr;
         tmp_ = nullptr;
     }
+    // Mapped as the demonstrated type 7 and planned, as the Mapping and Dispatch tabs do.
+    static void planAsType7(Document& doc) {
+        doc.setHumanTypeOverride(7);
+        doc.mapObservation();
+        doc.planMapped(robot::ArmChoice::Auto);
+        ASSERT_TRUE(doc.plan()) << doc.planReason();
+    }
     void SetUp() override {
         if (!studio_) GTEST_SKIP() << "no EGL device here: " << skip_reason_;
         Document& doc = studio_->document();
@@ -476,10 +490,7 @@ TEST_F(GraspReviewTest, PlansPosesHiroAndMatchesTheReviewGolden) {
 
 TEST_F(GraspReviewTest, DispatchesSafePlansAndRefusesUnsafeOnes) {
     Document& doc = studio_->document();
-    doc.setHumanTypeOverride(7);
-    doc.mapObservation();
-    doc.planMapped(robot::ArmChoice::Auto);
-    ASSERT_TRUE(doc.plan()) << doc.planReason();
+    ASSERT_NO_FATAL_FAILURE(planAsType7(doc));
     const size_t sent_before = doc.dispatchLog().size();
 
     // file: writes the trajectory and the script (a relative folder, so the panel's text, which the
@@ -564,10 +575,7 @@ TEST_F(GraspReviewTest, ObservesOffTheUiThreadWithProgressAndCancels) {
 // it lands in the dispatch log as not sent, naming the master.
 TEST_F(GraspReviewTest, RosDispatchRunsOffTheUiThread) {
     Document& doc = studio_->document();
-    doc.setHumanTypeOverride(7);
-    doc.mapObservation();
-    doc.planMapped(robot::ArmChoice::Auto);
-    ASSERT_TRUE(doc.plan()) << doc.planReason();
+    ASSERT_NO_FATAL_FAILURE(planAsType7(doc));
     const char* saved = std::getenv("ROS_MASTER_URI");
     const std::string restore = saved ? saved : "";
     ::setenv("ROS_MASTER_URI", "http://127.0.0.1:9", 1);  // the discard port: nothing answers XML-RPC there
