@@ -57,6 +57,29 @@ int skinPixelsInWorkArea(const rgbd::RgbdFrame& f, const rgbd::RecordingInfo& in
 // Walks down from each seen object point to the table in steps of `step`, keeping the samples
 // that the reference depth puts behind what the camera sees there (so they may be material), one
 // per voxel of that size. A sample the camera sees past is free space and is dropped.
+/// The reference point at pixel p, its depth averaged over its neighbourhood on the same surface.
+/// The contact box and the grasp width are extremes and differences of extremes: over a thousand
+/// points, the Kinect's noise and its disparity steps (about 1 mm and 1.4 mm at 0.7 m after the
+/// 5-frame median) put them 2-3 mm out. A 5 x 5 mean is a fifth as noisy; the band keeps a surface
+/// behind an edge out of it.
+Eigen::Vector3f smoothedPointW(const SceneModel& m, int p, const SceneModelOptions& o) {
+    const auto& K = m.info.intrinsics;
+    const cv::Mat& depth = m.reference_depth_mm;
+    const int u = p % K.width, v = p / K.width, r = o.object_smooth_radius_px;
+    const int own = depth.at<std::uint16_t>(v, u);
+    const int band = static_cast<int>(std::lround(o.object_smooth_band_m / m.info.depth_unit_m));
+    long sum = 0;
+    int n = 0;
+    for (int y = std::max(0, v - r); y <= std::min(K.height - 1, v + r); ++y)
+        for (int x = std::max(0, u - r); x <= std::min(K.width - 1, u + r); ++x) {
+            const int d = depth.at<std::uint16_t>(y, x);
+            if (d && std::abs(d - own) <= band) sum += d, ++n;
+        }
+    const double z = m.info.depth_unit_m * static_cast<double>(sum) / n;
+    const Eigen::Vector3d c((u - K.cx) / K.fx * z, (v - K.cy) / K.fy * z, z);
+    return (m.info.X_WC * c).cast<float>();
+}
+
 void fillHiddenUnderObject(SceneModel& m, double step) {
     const auto& K = m.info.intrinsics;
     const Eigen::Isometry3f X_CW = m.info.X_WC.inverse().cast<float>();
@@ -193,7 +216,7 @@ SceneModel buildSceneModel(const std::vector<rgbd::RgbdFrame>& frames, const rgb
     for (size_t i = 0; i < seg.labels.size(); ++i) {
         if (seg.labels[i] <= kLabelTable) continue;
         m.object_pixels.push_back(static_cast<int>(i));
-        m.object_points_W.push_back(cloud_W.points[i]);
+        m.object_points_W.push_back(smoothedPointW(m, static_cast<int>(i), o));
         m.object_min_W = m.object_min_W.cwiseMin(cloud_W.points[i].cast<double>());
         m.object_max_W = m.object_max_W.cwiseMax(cloud_W.points[i].cast<double>());
     }

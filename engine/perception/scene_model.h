@@ -29,6 +29,10 @@ struct SceneModelOptions {
     double change_k_sigma = 3.0;    ///< depthChangeThreshold's k (kinect_noise.h)
     double change_margin_m = 0.002; ///< depthChangeThreshold's margin
     double hidden_step_m = 0.004;   ///< object_hidden_W's spacing
+    /// object_points_W average the reference depth over this radius (pixels) on the same surface
+    /// (readings within smooth_band_m of the pixel's own); 0 keeps each pixel's own reading.
+    int object_smooth_radius_px = 2;
+    double object_smooth_band_m = 0.005;
 };
 
 struct SceneModel {

@@ -519,7 +519,10 @@ nlohmann::json DemonstrationJob::finish() {
     };
     if (o.with_hand) {
         // Truth: the surface of the item (not its marker board) the hand hides from the camera in
-        // the final grasp. Only the hand counts: where the sleeve hides the object, nothing touches it.
+        // the final grasp, where a Kinect could read it: the paper's hidden reference points, noise
+        // free. (A side seen at 88 degrees shows as a sliver of a pixel or two that no Kinect reads;
+        // counted, a thumb in front of it put box 7's contacts at its foot, 9 cm below the hand.)
+        // Only the hand counts: where the sleeve hides the object, nothing touches it.
         render::Renderer& r = *st.renderer;
         r.begin(st.view, {0, 0, 0});
         r.drawMesh(render::GpuMesh(object.mesh(1.0, false)), st.X_WO);
@@ -531,6 +534,7 @@ nlohmann::json DemonstrationJob::finish() {
             for (int u = 0; u < object_depth.cols; ++u) {
                 const float zo = object_depth.at<float>(v, u), zs = st.final_clean_depth.at<float>(v, u);
                 if (zo <= 0 || zs <= 0 || zs > zo - 0.003f || st.final_labels.at<std::uint8_t>(v, u) != kSkin) continue;
+                if (!kinectReadableSurface(object_depth, st.info.intrinsics, u, v, st.noise)) continue;
                 const Vector3d p = st.info.X_WC * st.info.intrinsics.backProject(u, v, zo);
                 extremes.min = extremes.min.cwiseMin(p);
                 extremes.max = extremes.max.cwiseMax(p);

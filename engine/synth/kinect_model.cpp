@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include "core/errors.h"
@@ -33,6 +34,20 @@ double axialSigmaM(double z, double theta) {
 }
 
 double disparityStepM(double z) { return 2.85e-3 * z * z; }
+
+bool kinectReadableSurface(const cv::Mat& depth_m, const rgbd::PinholeIntrinsics& K, int u, int v,
+                           const KinectNoiseOptions& o) {
+    if (u < 1 || v < 1 || u >= depth_m.cols - 1 || v >= depth_m.rows - 1) return false;
+    auto point = [&](int pu, int pv) -> std::optional<Eigen::Vector3f> {
+        const float z = depth_m.at<float>(pv, pu);
+        if (!(z > 0)) return std::nullopt;
+        return Eigen::Vector3f(static_cast<float>((pu - K.cx) / K.fx) * z, static_cast<float>((pv - K.cy) / K.fy) * z, z);
+    };
+    const auto p = point(u, v), l = point(u - 1, v), r = point(u + 1, v), up = point(u, v - 1), d = point(u, v + 1);
+    if (!p || !l || !r || !up || !d) return false;
+    if (!o.depth_noise) return true;
+    return surfaceCosToRay(*p, *l, *r, *up, *d) >= std::cos(o.grazing_limit_deg * M_PI / 180.0);
+}
 
 cv::Mat kinectDepth(const cv::Mat& depth_m, const rgbd::PinholeIntrinsics& K, const KinectNoiseOptions& o,
                     NoiseRng& rng) {
@@ -98,9 +113,8 @@ cv::Mat kinectDepth(const cv::Mat& depth_m, const rgbd::PinholeIntrinsics& K, co
                 std::abs(zu - z) > jump || std::abs(zd - z) > jump)
                 continue;
             if (shadow.at<std::uint8_t>(v, u)) continue;
-            const Eigen::Vector3f p = point(u, v);
-            const Eigen::Vector3f n = (point(u + 1, v) - point(u - 1, v)).cross(point(u, v + 1) - point(u, v - 1));
-            const double cos_theta = std::abs(n.dot(p)) / std::max(1e-12f, n.norm() * p.norm());
+            const double cos_theta =
+                surfaceCosToRay(point(u, v), point(u - 1, v), point(u + 1, v), point(u, v - 1), point(u, v + 1));
             if (cos_theta < cos_limit) continue;  // grazing: the pattern is too stretched to match
             // The grazing term of the noise model matters only past about 30 degrees.
             const double theta = cos_theta > 0.87 ? 0.0 : std::acos(cos_theta);

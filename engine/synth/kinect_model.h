@@ -2,6 +2,9 @@
 // published models of virtual-kinect.md.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
@@ -41,6 +44,20 @@ double axialSigmaM(double z_m, double theta_rad);
 
 /// Depth step of the 1/8-pixel disparity quantisation, Khoshelham and Elberink 2012: 2.85e-3 z^2.
 double disparityStepM(double z_m);
+
+/// |cos| of the angle between the ray to p (in C) and the surface normal that p's four neighbours
+/// give by central differences.
+inline double surfaceCosToRay(const Eigen::Vector3f& p, const Eigen::Vector3f& left, const Eigen::Vector3f& right,
+                              const Eigen::Vector3f& up, const Eigen::Vector3f& down) {
+    const Eigen::Vector3f n = (right - left).cross(down - up);
+    return std::abs(n.dot(p)) / std::max(1e-12f, n.norm() * p.norm());
+}
+
+/// Whether a Kinect could read the ideal surface at pixel (u, v) of `depth_m` (CV_32FC1, metres, 0 =
+/// nothing): it and its four neighbours hold surface and it faces the ray within the grazing limit
+/// (every surface when depth noise is off). Range, shadow and occlusion are not judged here.
+bool kinectReadableSurface(const cv::Mat& depth_m, const rgbd::PinholeIntrinsics& K, int u, int v,
+                           const KinectNoiseOptions& options);
 
 /// Turns an ideal metric depth image (CV_32FC1, metres, 0 = nothing) into a Kinect reading in
 /// millimetres (CV_16UC1, 0 = no reading): range limits, the shadow band beside occluding edges,

@@ -23,6 +23,7 @@
 #include "support/golden_image.h"
 #include "support/temp_dir.h"
 #include "synth/demonstration.h"
+#include "synth/kinect_model.h"
 
 namespace fs = std::filesystem;
 using namespace grasp;
@@ -271,6 +272,33 @@ TEST_F(VirtualKinect, EachObjectInItsGraspMatchesItsGolden) {
         const auto result = test::compareWithGolden(last, "synth", name + "_" + std::to_string(type) + "_final");
         EXPECT_TRUE(result.passed) << result.report;
     }
+}
+
+// The truth counts the hidden object surface a Kinect could read: facing the ray within the
+// grazing limit, with surface all round. A plane through (0, 0, 0.7) m in C, turned by theta about
+// the camera's y axis, meets the central ray at theta.
+TEST(KinectModel, ReadableSurfaceFollowsTheGrazingLimit) {
+    const rgbd::PinholeIntrinsics K;  // the Kinect default, 640 x 480
+    auto plane = [&](double theta_deg) {
+        const double t = theta_deg * M_PI / 180.0;
+        const Eigen::Vector3d n(std::sin(t), 0, std::cos(t));
+        cv::Mat depth(480, 640, CV_32FC1);
+        for (int v = 0; v < 480; ++v)
+            for (int u = 0; u < 640; ++u)
+                depth.at<float>(v, u) = static_cast<float>(0.7 * n.z() / n.dot(K.backProject(u, v, 1.0)));
+        return depth;
+    };
+    const KinectNoiseOptions o;  // grazing limit 78 degrees
+    EXPECT_TRUE(kinectReadableSurface(plane(0), K, 320, 240, o));
+    EXPECT_TRUE(kinectReadableSurface(plane(75), K, 320, 240, o));
+    EXPECT_FALSE(kinectReadableSurface(plane(81), K, 320, 240, o));
+    KinectNoiseOptions ideal;
+    ideal.depth_noise = false;
+    EXPECT_TRUE(kinectReadableSurface(plane(81), K, 320, 240, ideal)) << "a noise-free Kinect reads every surface";
+    cv::Mat edge = plane(0);
+    edge.at<float>(240, 321) = 0;
+    EXPECT_FALSE(kinectReadableSurface(edge, K, 320, 240, o)) << "next to a pixel without surface";
+    EXPECT_FALSE(kinectReadableSurface(plane(0), K, 0, 240, o)) << "on the image border";
 }
 
 TEST(SynthCli, SameSeedSameBytesAndTheRecordingValidates) {

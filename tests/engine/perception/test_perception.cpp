@@ -209,6 +209,45 @@ TEST(SceneModel, HiddenVolumeFillsTheBoxsUnseenSidesAndNothingOutside) {
     EXPECT_GT(nearest(m.object_hidden_W, {0.36, 0.07, -0.10}), 0.015);
 }
 
+// The contact box is made of extremes of the object's points, and the extremes of a thousand noisy
+// readings lie well out of the surface: the box's flat top, read through 2 mm of depth noise, must
+// still top out within 1.5 mm of its true height once the points are averaged over the surface.
+TEST(SceneModel, ObjectPointsAreSmoothedSoTheirExtremesStayOnTheSurface) {
+    const rgbd::RecordingInfo info = headCameraInfo();
+    const Eigen::Vector3d lo(0.32, -0.04, -0.12), hi(0.40, 0.04, -0.02);
+    std::mt19937 rng(5);
+    std::normal_distribution<double> noise(0.0, 2.0);
+    std::vector<rgbd::RgbdFrame> frames;
+    for (int i = 0; i < 5; ++i) {
+        rgbd::RgbdFrame f = renderFlatScene(info, lo, hi, i);
+        f.depth_mm.forEach<std::uint16_t>([&](std::uint16_t& d, const int*) {
+            if (d) d = static_cast<std::uint16_t>(std::lround(d + noise(rng)));
+        });
+        frames.push_back(f);
+    }
+    auto topExtremes = [&](const SceneModelOptions& o) {
+        const SceneModel m = buildSceneModel(frames, info, o, "noisy");
+        double z_max = -1e9;
+        int top = 0;
+        for (const auto& p : m.object_points_W) {
+            // The top's inside, away from its edges.
+            if (p.x() < lo.x() + 0.01 || p.x() > hi.x() - 0.01 || std::abs(p.y()) > hi.y() - 0.01 || p.z() < hi.z() - 0.01) continue;
+            z_max = std::max(z_max, static_cast<double>(p.z()));
+            ++top;
+        }
+        EXPECT_GT(top, 1000);
+        return std::make_pair(z_max, m);
+    };
+    const auto [z_smoothed, m] = topExtremes(SceneModelOptions{});
+    EXPECT_LT(z_smoothed - hi.z(), 0.0015) << "the top's highest point above the true top, m";
+    // The box keeps its extent: the band keeps the table out of the points at its edges.
+    EXPECT_NEAR(m.object_max_W.y(), hi.y(), 0.005);
+    EXPECT_NEAR(m.object_min_W.y(), lo.y(), 0.005);
+    SceneModelOptions raw;
+    raw.object_smooth_radius_px = 0;
+    EXPECT_GT(topExtremes(raw).first - hi.z(), 0.002) << "each pixel's own reading: the noise this undoes";
+}
+
 TEST(Segmentation, BadInputGivesClearErrors) {
     const rgbd::RecordingInfo info = headCameraInfo();
     SceneModelOptions o;
