@@ -329,13 +329,25 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
     return h;
 }
 
+namespace {
+
+// Bluer than red: skin of every tone is redder than it is blue, a shaded edge of it too.
+bool sleeveColoured(const rgbd::RgbdFrame& frame, int u, int v) {
+    if (frame.color.type() != CV_8UC3) return false;
+    const cv::Vec3b& bgr = frame.color.at<cv::Vec3b>(v, u);
+    return bgr[0] > bgr[2];
+}
+
+}  // namespace
+
 void FrameObserver::markHidden(const rgbd::RgbdFrame& frame, std::vector<std::uint8_t>& hidden) {
     Impl& m = *impl_;
     const auto& K = scene_.info.intrinsics;
     // Hidden reference object points: the hand in front of them, or, right next to the hand,
-    // something else in front (skin the colour rule missed) or a missing reading (the shadow band
-    // at its occluding edge). Only the hand counts: where the sleeve hides the object, nothing
-    // touches it.
+    // something else in front that is not sleeve-coloured (skin the colour rule missed) or a
+    // missing reading (the shadow band at its occluding edge). Only the hand counts: where the
+    // sleeve hides the object, nothing touches it (box 9's wrist, turned under the sleeve, put the
+    // sleeve's edge over the box's far edge and its width 7-13 mm over the truth's).
     const cv::Rect& r = m.object_roi;
     const int k = 2 * options_.hidden_near_px + 1;
     cv::dilate(mask_(r), m.near_roi, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
@@ -348,7 +360,7 @@ void FrameObserver::markHidden(const rgbd::RgbdFrame& frame, std::vector<std::ui
             continue;
         }
         const std::uint16_t depth = frame.depth_mm.at<std::uint16_t>(v, u), limit = scene_.front_limit_mm.at<std::uint16_t>(v, u);
-        const bool covered = depth == 0 || (limit && depth < limit);
+        const bool covered = depth == 0 || (limit && depth < limit && !sleeveColoured(frame, u, v));
         hidden[i] = covered && m.near_roi.at<std::uint8_t>(v - r.y, u - r.x);
     }
 }

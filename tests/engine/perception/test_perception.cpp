@@ -321,6 +321,46 @@ TEST(Observer, FlatSceneWithAnOccluderInFrontGivesNoSkinHandButHiddenPoints) {
     EXPECT_GT(std::count(hidden.begin(), hidden.end(), 1), 100);
 }
 
+// Next to the hand, something in front of the object hides it when it is skin the colour rule
+// missed (a shaded edge), not when it is the sleeve: only the hand counts, as in truth. A slab in
+// front of the box, skin on its left, the rest either navy (a sleeve) or a pale reddish grey that
+// the skin rule rejects.
+TEST(Observer, NextToTheHandTheSleeveHidesNothingButMissedSkinDoes) {
+    const rgbd::RecordingInfo info = headCameraInfo();
+    const rgbd::RgbdFrame ref = renderFlatScene(info, {0.32, -0.04, -0.12}, {0.40, 0.04, -0.02});
+    ObserveOptions o;
+    const SceneModel m = buildSceneModel({ref}, info, o.scene, "flat");
+    FrameObserver obs(m, o);
+    const rgbd::RgbdFrame slab = renderFlatScene(info, {0.30, -0.02, 0.03}, {0.36, 0.02, 0.05}, 1);
+    int u_lo = 640, u_hi = 0;
+    for (int v = 0; v < 480; ++v)
+        for (int u = 0; u < 640; ++u) {
+            const auto a = slab.depth_mm.at<std::uint16_t>(v, u), b = ref.depth_mm.at<std::uint16_t>(v, u);
+            if (a && b && a + 20 < b) u_lo = std::min(u_lo, u), u_hi = std::max(u_hi, u);
+        }
+    ASSERT_LT(u_lo, u_hi);
+    const int u_mid = (u_lo + u_hi) / 2;
+    auto hiddenBesideTheHand = [&](const cv::Vec3b& rest) {
+        rgbd::RgbdFrame f = slab;
+        for (int v = 0; v < 480; ++v)
+            for (int u = 0; u < 640; ++u) {
+                const auto a = f.depth_mm.at<std::uint16_t>(v, u), b = ref.depth_mm.at<std::uint16_t>(v, u);
+                if (a && b && a + 20 < b) f.color.at<cv::Vec3b>(v, u) = u < u_mid ? cv::Vec3b(115, 148, 204) : rest;
+                else f.depth_mm.at<std::uint16_t>(v, u) = b, f.color.at<cv::Vec3b>(v, u) = ref.color.at<cv::Vec3b>(v, u);
+            }
+        std::vector<std::uint8_t> hidden;
+        EXPECT_TRUE(obs.observe(f, &hidden).seen);
+        int n = 0;
+        for (size_t i = 0; i < m.object_pixels.size(); ++i) {
+            const int u = m.object_pixels[i] % 640;
+            n += hidden[i] && u >= u_mid + 1 && u <= u_mid + o.hidden_near_px;
+        }
+        return n;
+    };
+    EXPECT_GT(hiddenBesideTheHand(cv::Vec3b(150, 150, 165)), 20) << "skin the colour rule missed";
+    EXPECT_EQ(hiddenBesideTheHand(cv::Vec3b(90, 30, 20)), 0) << "a navy sleeve";
+}
+
 TEST(Observer, SkinWithoutAReadingJoinsTheHandAtItsNeighboursDepth) {
     const rgbd::RecordingInfo info = headCameraInfo();
     const rgbd::RgbdFrame ref = renderFlatScene(info, {0.32, -0.04, -0.12}, {0.40, 0.04, -0.02});

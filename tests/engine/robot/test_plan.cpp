@@ -411,7 +411,7 @@ TEST_F(Reproduce, DemoProjectCasesReproducedAtTheMovedPoses) {
     // Open, and said so in the issue's note. The kettle is held on its handle, but its target is
     // 6 cm off the truth's: what the hand hides includes the body beyond and below the handle, and
     // the truth puts Table I's z_min there while the observed candidates stop at the body's
-    // shoulder. The widths of these two come from candidate boxes 4 and 7.5 mm longer than the
+    // shoulder. The widths of these two come from candidate boxes 4 and 7 mm longer than the
     // true contacts' extent on the closing axis (issue 4).
     const std::set<std::string> target_open = {"kettle_7"};
     const std::set<std::string> width_open = {"box_9", "bottle_1"};
