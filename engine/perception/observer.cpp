@@ -338,6 +338,15 @@ bool sleeveColoured(const rgbd::RgbdFrame& frame, int u, int v) {
     return bgr[0] > bgr[2];
 }
 
+// Whether the colour at (u, v) differs from the reference's by more than `threshold` (the sum of
+// the channels' differences): a pixel that still shows the object is not hidden, whatever its
+// depth says (a reading lost in the projector's shadow beside a finger).
+bool colourChanged(const rgbd::RgbdFrame& frame, const cv::Mat& reference, int u, int v, int threshold) {
+    if (frame.color.type() != CV_8UC3 || reference.empty() || frame.color.size() != reference.size()) return true;
+    const cv::Vec3b &a = frame.color.at<cv::Vec3b>(v, u), &b = reference.at<cv::Vec3b>(v, u);
+    return std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]) > threshold;
+}
+
 }  // namespace
 
 void FrameObserver::markHidden(const rgbd::RgbdFrame& frame, std::vector<std::uint8_t>& hidden) {
@@ -345,7 +354,7 @@ void FrameObserver::markHidden(const rgbd::RgbdFrame& frame, std::vector<std::ui
     const auto& K = scene_.info.intrinsics;
     // Hidden reference object points: the hand in front of them, or, right next to the hand,
     // something else in front that is not sleeve-coloured (skin the colour rule missed) or a
-    // missing reading (the shadow band at its occluding edge). Only the hand counts: where the
+    // missing reading (the hand's mixed edge pixels), either where the colour has changed too. Only the hand counts: where the
     // sleeve hides the object, nothing touches it (box 9's wrist, turned under the sleeve, put the
     // sleeve's edge over the box's far edge and its width 7-13 mm over the truth's).
     const cv::Rect& r = m.object_roi;
@@ -360,7 +369,8 @@ void FrameObserver::markHidden(const rgbd::RgbdFrame& frame, std::vector<std::ui
             continue;
         }
         const std::uint16_t depth = frame.depth_mm.at<std::uint16_t>(v, u), limit = scene_.front_limit_mm.at<std::uint16_t>(v, u);
-        const bool covered = depth == 0 || (limit && depth < limit && !sleeveColoured(frame, u, v));
+        const bool covered = (depth == 0 || (limit && depth < limit && !sleeveColoured(frame, u, v))) &&
+                             colourChanged(frame, scene_.reference_color, u, v, options_.colour_change);
         hidden[i] = covered && m.near_roi.at<std::uint8_t>(v - r.y, u - r.x);
     }
 }

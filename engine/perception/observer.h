@@ -42,6 +42,7 @@ struct ObserveOptions {
     int contact_window = 8;              ///< candidates are judged over the stage's last frames
     double contact_stable_fraction = 0.75;  ///< hidden in at least this fraction of them
     int hidden_near_px = 4;              ///< a missing reading this close to something in front counts as hidden
+    int colour_change = 30;              ///< ... where the colour differs from the reference's by more (sum over B, G, R)
     int max_distance_queries = 3000;     ///< hand points sent to the kd-tree per frame, at most
     /// A frame whose hand has fewer own readings than this share of the resting hand's (the final
     /// stage's median read fraction) is a guess: the approach does not end on it and the approach

@@ -198,6 +198,7 @@ SceneModel buildSceneModel(const std::vector<rgbd::RgbdFrame>& frames, const rgb
     m.reference_skin = cv::Mat::zeros(K.height, K.width, CV_8UC1);
     for (const auto& f : frames) {
         if (f.color.type() != CV_8UC3 || f.color.size() != m.reference_skin.size()) continue;
+        if (m.reference_color.empty()) m.reference_color = f.color.clone();
         m.reference_skin |= skinMask(f.color, o.skin);
     }
     cv::dilate(m.reference_skin, m.reference_skin, cv::Mat());

@@ -46,6 +46,7 @@ struct SceneModel {
     /// CV_8UC1, 255 where any reference frame (or a neighbour pixel) is skin-coloured: a skin pixel
     /// there is not evidence of the hand unless its depth says so.
     cv::Mat reference_skin;
+    cv::Mat reference_color;     ///< CV_8UC3, the first reference frame's colour; empty when it has none
     Plane table_W;               ///< normal up (towards the camera)
     int table_inliers = 0;
     int work_area_points = 0;

@@ -322,15 +322,16 @@ TEST(Observer, FlatSceneWithAnOccluderInFrontGivesNoSkinHandButHiddenPoints) {
 }
 
 // Next to the hand, something in front of the object hides it when it is skin the colour rule
-// missed (a shaded edge), not when it is the sleeve: only the hand counts, as in truth. A slab in
-// front of the box, skin on its left, the rest either navy (a sleeve) or a pale reddish grey that
-// the skin rule rejects.
-TEST(Observer, NextToTheHandTheSleeveHidesNothingButMissedSkinDoes) {
+// missed (a shaded edge), not when it is the sleeve: only the hand counts, as in truth. A missing
+// reading there hides it only where the colour has changed too: in the projector's shadow beside a
+// finger the camera still sees the object. A slab in front of the box, skin on its left, the rest
+// either navy (a sleeve) or a pale reddish grey that the skin rule rejects, or, with no reading,
+// either that grey or the object's own colour.
+TEST(Observer, NextToTheHandOnlyMissedSkinHidesTheObject) {
     const rgbd::RecordingInfo info = headCameraInfo();
     const rgbd::RgbdFrame ref = renderFlatScene(info, {0.32, -0.04, -0.12}, {0.40, 0.04, -0.02});
     ObserveOptions o;
     const SceneModel m = buildSceneModel({ref}, info, o.scene, "flat");
-    FrameObserver obs(m, o);
     const rgbd::RgbdFrame slab = renderFlatScene(info, {0.30, -0.02, 0.03}, {0.36, 0.02, 0.05}, 1);
     int u_lo = 640, u_hi = 0;
     for (int v = 0; v < 480; ++v)
@@ -340,13 +341,25 @@ TEST(Observer, NextToTheHandTheSleeveHidesNothingButMissedSkinDoes) {
         }
     ASSERT_LT(u_lo, u_hi);
     const int u_mid = (u_lo + u_hi) / 2;
-    auto hiddenBesideTheHand = [&](const cv::Vec3b& rest) {
-        rgbd::RgbdFrame f = slab;
+    const cv::Vec3b missed_skin(150, 150, 165), navy(90, 30, 20), object_colour(0, 0, 0);
+    auto hiddenBesideTheHand = [&](const cv::Vec3b& rest, bool reading, int colour_change = ObserveOptions{}.colour_change) {
+        ObserveOptions with = o;
+        with.colour_change = colour_change;
+        FrameObserver obs(m, with);
+        rgbd::RgbdFrame f = slab;  // its images are shared: copy them before changing them
+        f.depth_mm = slab.depth_mm.clone();
+        f.color = slab.color.clone();
         for (int v = 0; v < 480; ++v)
             for (int u = 0; u < 640; ++u) {
                 const auto a = f.depth_mm.at<std::uint16_t>(v, u), b = ref.depth_mm.at<std::uint16_t>(v, u);
-                if (a && b && a + 20 < b) f.color.at<cv::Vec3b>(v, u) = u < u_mid ? cv::Vec3b(115, 148, 204) : rest;
-                else f.depth_mm.at<std::uint16_t>(v, u) = b, f.color.at<cv::Vec3b>(v, u) = ref.color.at<cv::Vec3b>(v, u);
+                if (a && b && a + 20 < b && u < u_mid) {
+                    f.color.at<cv::Vec3b>(v, u) = cv::Vec3b(115, 148, 204);
+                } else if (a && b && a + 20 < b) {
+                    f.color.at<cv::Vec3b>(v, u) = rest == object_colour ? ref.color.at<cv::Vec3b>(v, u) : rest;
+                    if (!reading) f.depth_mm.at<std::uint16_t>(v, u) = 0;
+                } else {
+                    f.depth_mm.at<std::uint16_t>(v, u) = b, f.color.at<cv::Vec3b>(v, u) = ref.color.at<cv::Vec3b>(v, u);
+                }
             }
         std::vector<std::uint8_t> hidden;
         EXPECT_TRUE(obs.observe(f, &hidden).seen);
@@ -357,8 +370,11 @@ TEST(Observer, NextToTheHandTheSleeveHidesNothingButMissedSkinDoes) {
         }
         return n;
     };
-    EXPECT_GT(hiddenBesideTheHand(cv::Vec3b(150, 150, 165)), 20) << "skin the colour rule missed";
-    EXPECT_EQ(hiddenBesideTheHand(cv::Vec3b(90, 30, 20)), 0) << "a navy sleeve";
+    EXPECT_GT(hiddenBesideTheHand(missed_skin, true), 20) << "skin the colour rule missed";
+    EXPECT_EQ(hiddenBesideTheHand(navy, true), 0) << "a navy sleeve";
+    EXPECT_GT(hiddenBesideTheHand(missed_skin, false), 20) << "skin without a reading";
+    EXPECT_EQ(hiddenBesideTheHand(object_colour, false), 0) << "no reading, the object in sight";
+    EXPECT_GT(hiddenBesideTheHand(object_colour, false, -1), 20) << "the same, were the colour not looked at";
 }
 
 TEST(Observer, SkinWithoutAReadingJoinsTheHandAtItsNeighboursDepth) {
