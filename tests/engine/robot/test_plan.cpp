@@ -411,10 +411,10 @@ TEST_F(Reproduce, DemoProjectCasesReproducedAtTheMovedPoses) {
     // Open, and said so in the issue's note. The kettle is held on its handle, but its target is
     // 6 cm off the truth's: what the hand hides includes the body beyond and below the handle, and
     // the truth puts Table I's z_min there while the observed candidates stop at the body's
-    // shoulder. The widths of these two come from candidate boxes 4 and 7 mm longer than the
-    // true contacts' extent on the closing axis (issue 4).
+    // shoulder. Every width is within 3 mm; box 9's, at 2.9 mm, is given 5 so that a tenth of a
+    // millimetre does not decide the suite.
     const std::set<std::string> target_open = {"kettle_7"};
-    const std::set<std::string> width_open = {"box_9", "bottle_1"};
+    const std::set<std::string> width_open = {"box_9"};
     std::vector<double> directions;
     for (const nlohmann::json& c : report["cases"]) {
         const std::string name = c["demonstration"];
@@ -424,7 +424,7 @@ TEST_F(Reproduce, DemoProjectCasesReproducedAtTheMovedPoses) {
         EXPECT_NE(c["scene"], name) << "planned at another pose of the object";
         directions.push_back(c["direction_error_deg"].get<double>());
         EXPECT_LE(c["target_error_m"].get<double>(), target_open.count(name) ? 0.08 : 0.01);
-        EXPECT_LE(c["width_error_m"].get<double>(), width_open.count(name) ? 0.015 : 0.003);
+        EXPECT_LE(c["width_error_m"].get<double>(), width_open.count(name) ? 0.005 : 0.003);
     }
     ASSERT_FALSE(directions.empty());
     std::nth_element(directions.begin(), directions.begin() + directions.size() / 2, directions.end());
