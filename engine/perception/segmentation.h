@@ -32,8 +32,9 @@ struct SegmentOptions {
     /// Kinect loses the grazing lower part of faces seen from above (a box seen from HIRO's head).
     double support_gap_m = 0.07;
     /// A cluster that does not reach down to the table joins an object whose box is at most this
-    /// far from its own (a part whose ends the sensor lost); else it is dropped.
-    double attach_gap_m = 0.04;
+    /// far from its own (a part whose ends the sensor lost: the kettle's handle; its spout's tip,
+    /// 7 cm beyond the body's seen box, the spout's root hidden behind the body); else it is dropped.
+    double attach_gap_m = 0.07;
     double cluster_cell_m = 0.01;        ///< clusters connect through occupied cells of this size
     int min_object_points = 150;         ///< smaller clusters are noise
 };

@@ -408,12 +408,8 @@ TEST_F(Reproduce, DemoProjectCasesReproducedAtTheMovedPoses) {
     const nlohmann::json report = readJsonFile(tmp / "out" / "report.json");
     ASSERT_EQ(report["cases"].size(), std::size(cases)) << teach.output;
 
-    // Open, and said so in the note. The kettle is held on its handle, but its target is
-    // 6 cm off the truth's: what the hand hides includes the body beyond and below the handle, and
-    // the truth puts Table I's z_min there while the observed candidates stop at the body's
-    // shoulder. Every width is within 3 mm; box 9's, at 2.9 mm, is given 5 so that a tenth of a
-    // millimetre does not decide the suite.
-    const std::set<std::string> target_open = {"kettle_7"};
+    // Every target is within 1 cm and every width within 3 mm; box 9's width, at 2.9 mm, is given
+    // 5 so that a tenth of a millimetre does not decide the suite.
     const std::set<std::string> width_open = {"box_9"};
     std::vector<double> directions;
     for (const nlohmann::json& c : report["cases"]) {
@@ -423,7 +419,7 @@ TEST_F(Reproduce, DemoProjectCasesReproducedAtTheMovedPoses) {
         ASSERT_TRUE(c["sim_ok"].get<bool>()) << c.dump(2);
         EXPECT_NE(c["scene"], name) << "planned at another pose of the object";
         directions.push_back(c["direction_error_deg"].get<double>());
-        EXPECT_LE(c["target_error_m"].get<double>(), target_open.count(name) ? 0.08 : 0.01);
+        EXPECT_LE(c["target_error_m"].get<double>(), 0.01);
         EXPECT_LE(c["width_error_m"].get<double>(), width_open.count(name) ? 0.005 : 0.003);
     }
     ASSERT_FALSE(directions.empty());
