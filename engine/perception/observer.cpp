@@ -354,9 +354,10 @@ void FrameObserver::markHidden(const rgbd::RgbdFrame& frame, std::vector<std::ui
     const auto& K = scene_.info.intrinsics;
     // Hidden reference object points: the hand in front of them, or, right next to the hand,
     // something else in front that is not sleeve-coloured (skin the colour rule missed) or a
-    // missing reading (the hand's mixed edge pixels), either where the colour has changed too. Only the hand counts: where the
-    // sleeve hides the object, nothing touches it (box 9's wrist, turned under the sleeve, put the
-    // sleeve's edge over the box's far edge and its width 7-13 mm over the truth's).
+    // missing reading (the hand's mixed edge pixels), either only where the colour has changed.
+    // Only the hand counts: where the sleeve hides the object, nothing touches it (box 9's wrist,
+    // turned under the sleeve, put the sleeve's edge over the box's far edge and its width 7-13 mm
+    // over the truth's).
     const cv::Rect& r = m.object_roi;
     const int k = 2 * options_.hidden_near_px + 1;
     cv::dilate(mask_(r), m.near_roi, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));

@@ -54,14 +54,11 @@ int skinPixelsInWorkArea(const rgbd::RgbdFrame& f, const rgbd::RecordingInfo& in
     return count;
 }
 
-// Walks down from each seen object point to the table in steps of `step`, keeping the samples
-// that the reference depth puts behind what the camera sees there (so they may be material), one
-// per voxel of that size. A sample the camera sees past is free space and is dropped.
-/// The reference point at pixel p, its depth averaged over its neighbourhood on the same surface.
-/// The contact box and the grasp width are extremes and differences of extremes: over a thousand
-/// points, the Kinect's noise and its disparity steps (about 1 mm and 1.4 mm at 0.7 m after the
-/// 5-frame median) put them 2-3 mm out. A 5 x 5 mean is a fifth as noisy; the band keeps a surface
-/// behind an edge out of it.
+// The reference point at pixel p, its depth averaged over its neighbourhood on the same surface.
+// The contact box and the grasp width are extremes and differences of extremes: over a thousand
+// points, the Kinect's noise and its disparity steps (about 1 mm and 1.4 mm at 0.7 m after the
+// 5-frame median) put them 2-3 mm out. A 5 x 5 mean is a fifth as noisy; the band keeps a surface
+// behind an edge out of it.
 Eigen::Vector3f smoothedPointW(const SceneModel& m, int p, const SceneModelOptions& o) {
     const auto& K = m.info.intrinsics;
     const cv::Mat& depth = m.reference_depth_mm;
@@ -80,6 +77,9 @@ Eigen::Vector3f smoothedPointW(const SceneModel& m, int p, const SceneModelOptio
     return (m.info.X_WC * c).cast<float>();
 }
 
+// Walks down from each seen object point to the table in steps of `step`, keeping the samples
+// that the reference depth puts behind what the camera sees there (so they may be material), one
+// per voxel of that size. A sample the camera sees past is free space and is dropped.
 void fillHiddenUnderObject(SceneModel& m, double step) {
     const auto& K = m.info.intrinsics;
     const Eigen::Isometry3f X_CW = m.info.X_WC.inverse().cast<float>();
