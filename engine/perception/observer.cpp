@@ -332,19 +332,11 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
 namespace {
 
 // Bluer than red: skin of every tone is redder than it is blue, a shaded edge of it too.
-bool sleeveColoured(const rgbd::RgbdFrame& frame, int u, int v) {
-    if (frame.color.type() != CV_8UC3) return false;
-    const cv::Vec3b& bgr = frame.color.at<cv::Vec3b>(v, u);
-    return bgr[0] > bgr[2];
-}
+bool sleeveColoured(const cv::Vec3b& bgr) { return bgr[0] > bgr[2]; }
 
-// Whether the colour at (u, v) differs from the reference's by more than `threshold` (the sum of
-// the channels' differences): a pixel that still shows the object is not hidden, whatever its
-// depth says (a reading lost in the projector's shadow beside a finger).
-bool colourChanged(const rgbd::RgbdFrame& frame, const cv::Mat& reference, int u, int v, int threshold) {
-    if (frame.color.type() != CV_8UC3 || reference.empty() || frame.color.size() != reference.size()) return true;
-    const cv::Vec3b &a = frame.color.at<cv::Vec3b>(v, u), &b = reference.at<cv::Vec3b>(v, u);
-    return std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]) > threshold;
+// The sum of the channels' differences.
+int colourDifference(const cv::Vec3b& a, const cv::Vec3b& b) {
+    return std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]);
 }
 
 }  // namespace
@@ -361,6 +353,11 @@ void FrameObserver::markHidden(const rgbd::RgbdFrame& frame, std::vector<std::ui
     const cv::Rect& r = m.object_roi;
     const int k = 2 * options_.hidden_near_px + 1;
     cv::dilate(mask_(r), m.near_roi, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
+    // Without colour, depth alone decides. A pixel whose colour is still the reference's (within
+    // colour_change) still shows the object, whatever its depth says (a reading lost in the
+    // projector's shadow beside a finger).
+    const bool colour = frame.color.type() == CV_8UC3 && frame.color.size() == mask_.size();
+    const bool reference_colour = colour && scene_.reference_color.size() == frame.color.size();
     hidden.resize(scene_.object_pixels.size());
     for (size_t i = 0; i < scene_.object_pixels.size(); ++i) {
         const int p = scene_.object_pixels[i];
@@ -369,10 +366,13 @@ void FrameObserver::markHidden(const rgbd::RgbdFrame& frame, std::vector<std::ui
             hidden[i] = 1;
             continue;
         }
+        hidden[i] = 0;
+        if (!m.near_roi.at<std::uint8_t>(v - r.y, u - r.x)) continue;
         const std::uint16_t depth = frame.depth_mm.at<std::uint16_t>(v, u), limit = scene_.front_limit_mm.at<std::uint16_t>(v, u);
-        const bool covered = (depth == 0 || (limit && depth < limit && !sleeveColoured(frame, u, v))) &&
-                             colourChanged(frame, scene_.reference_color, u, v, options_.colour_change);
-        hidden[i] = covered && m.near_roi.at<std::uint8_t>(v - r.y, u - r.x);
+        const bool in_front = limit && depth && depth < limit && !(colour && sleeveColoured(frame.color.at<cv::Vec3b>(v, u)));
+        if (depth != 0 && !in_front) continue;
+        hidden[i] = !reference_colour || colourDifference(frame.color.at<cv::Vec3b>(v, u), scene_.reference_color.at<cv::Vec3b>(v, u)) >
+                                             options_.colour_change;
     }
 }
 
