@@ -117,12 +117,25 @@ nlohmann::json vec(const Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 }  // namespace
 
+Eigen::Vector3d withinWristBend(const Eigen::Vector3d& forearm_W, const Eigen::Matrix3d& R_WH, double max_bend_rad) {
+    const Vector3d straight = -R_WH.col(0);  // a straight wrist: the forearm continues the hand backwards
+    const Vector3d f = forearm_W.normalized();
+    const double bend = std::acos(std::clamp(f.dot(straight), -1.0, 1.0));
+    if (bend <= max_bend_rad) return f;
+    // Turn it back towards straight in the plane of the two, keeping the side it bends to; folded
+    // exactly back, bend it towards the back of the hand (extension).
+    Vector3d side = f - f.dot(straight) * straight;
+    if (side.norm() < 1e-9) side = R_WH.col(2);
+    return (std::cos(max_bend_rad) * straight + std::sin(max_bend_rad) * side.normalized()).normalized();
+}
+
 Eigen::Vector3d forearmDirection(int human_type) {
     const ApproachGroup group = grasping::approachGroup(human_type);
     // From above, the forearm goes out to the operator's side and a little up, so that it does not
     // come between the head camera and the hand.
-    if (group == ApproachGroup::Z) return Vector3d(0.0, -0.9, 0.45).normalized();
-    return (-grasping::approachDirectionW(group) + Vector3d(0.25, -0.8, 0.35)).normalized();
+    const Vector3d wanted = group == ApproachGroup::Z ? Vector3d(0.0, -0.9, 0.45)
+                                                      : Vector3d(-grasping::approachDirectionW(group) + Vector3d(0.25, -0.8, 0.35));
+    return withinWristBend(wanted, handOrientation(human_type), kMaxWristBendRad);
 }
 
 TableArea demonstrationArea(int human_type) {
@@ -194,7 +207,8 @@ FinalGrasp planFinalGrasp(const ObjectModel& object, const Eigen::Isometry3d& X_
     pose.X_WH.linear() = R;
     const Vector3d f = forearmDirection(human_type);
     const Vector3d jitter_axis = f.normalized().unitOrthogonal();
-    pose.forearm_dir_W = Eigen::AngleAxisd(15.0 * M_PI / 180.0 * variation * sym(rng), jitter_axis) * f.normalized();
+    pose.forearm_dir_W = withinWristBend(Eigen::AngleAxisd(15.0 * M_PI / 180.0 * variation * sym(rng), jitter_axis) * f, R,
+                                         kMaxWristBendRad);
 
     // Put the grasp centre on the region, then back off along the approach until the open hand
     // clears the object by 2 mm.

@@ -129,8 +129,18 @@ Eigen::Matrix3d handOrientation(int human_type);
 /// The pre-grasp hand shape of a human type (joint angles, before any jitter).
 HandPose preGraspAngles(int human_type);
 
+/// How far a wrist bends from straight, at most: extension reaches about 70 degrees and flexion
+/// 80, with some deviation on top; past a right angle the hand would fold back over the forearm.
+inline constexpr double kMaxWristBendRad = M_PI / 2;
+
+/// `forearm_W` (wrist to elbow), turned back towards the hand's own axis (-x of R_WH) where it
+/// bends more than `max_bend_rad` from it; unit.
+Eigen::Vector3d withinWristBend(const Eigen::Vector3d& forearm_W, const Eigen::Matrix3d& R_WH, double max_bend_rad);
+
 /// The nominal forearm direction (wrist to elbow, unit, W) for a human type: the operator stands
-/// beside the robot on its right (-y) and a little in front.
+/// beside the robot on its right (-y) and a little in front, and the wrist bends at most
+/// kMaxWristBendRad (from above with the fingers turned towards the operator, types 3 and 9, the
+/// forearm rises instead of lying back over the hand).
 Eigen::Vector3d forearmDirection(int human_type);
 
 /// The object pose of a demonstration: X_WO = translation(x, y, table top) * Rz(yaw).

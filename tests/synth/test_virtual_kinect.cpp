@@ -234,6 +234,37 @@ TEST_F(VirtualKinect, FinalGraspsDoNotInterpenetrate) {
     }
 }
 
+TEST(VirtualHand, NoWristBendsPastARightAngle) {
+    // Analytic: a forearm folded back over the hand (fingers along +x, palm down) is turned to a
+    // right angle in the same plane; one within reach is left alone.
+    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+    const Eigen::Vector3d folded = withinWristBend(Eigen::Vector3d(0.9, 0.0, 0.45), R, M_PI / 2);
+    EXPECT_NEAR(folded.x(), 0.0, 1e-9);
+    EXPECT_NEAR(folded.z(), 1.0, 1e-9);
+    const Eigen::Vector3d fine = Eigen::Vector3d(-0.8, 0.3, 0.5).normalized();
+    EXPECT_LT((withinWristBend(fine, R, M_PI / 2) - fine).norm(), 1e-12);
+    // Exactly back along the fingers: bent towards the back of the hand (+z of R_WH).
+    EXPECT_NEAR(withinWristBend(Eigen::Vector3d::UnitX(), R, M_PI / 3).dot(Eigen::Vector3d::UnitZ()), std::sin(M_PI / 3), 1e-9);
+
+    // Every type, nominal and in planned grasps with full jitter: the angle between the forearm
+    // and the hand's own axis backwards stays within a right angle (types 3 and 9 used to fold
+    // the sleeve back over the hand, 134 and 153 degrees).
+    const TableScene scene;
+    for (int type = 1; type <= 9; ++type) {
+        const Eigen::Vector3d straight = -handOrientation(type).col(0);
+        EXPECT_GE(forearmDirection(type).dot(straight), -1e-9) << "type " << type;
+    }
+    for (const auto& [name, type] : paperCases()) {
+        const ObjectModel object = makeObject(name);
+        const Eigen::Isometry3d X_WO = objectPoseW({0.36, 0.0, 15.0}, scene);
+        for (std::uint64_t seed : {1, 2, 3, 4}) {
+            const FinalGrasp grasp = planFinalGrasp(object, X_WO, type, HandShape{}, seed, 1.0);
+            const Eigen::Vector3d straight = -grasp.final_pose.X_WH.linear().col(0);
+            EXPECT_GE(grasp.final_pose.forearm_dir_W.normalized().dot(straight), -1e-9) << name << " type " << type << " seed " << seed;
+        }
+    }
+}
+
 TEST_F(VirtualKinect, ObjectDistancesMatchTheirMeshes) {
     // The exact distances the planner uses are zero on the surfaces the renderer draws.
     for (const std::string& name : objectNames()) {

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <set>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -408,9 +407,7 @@ TEST_F(Reproduce, DemoProjectCasesReproducedAtTheMovedPoses) {
     const nlohmann::json report = readJsonFile(tmp / "out" / "report.json");
     ASSERT_EQ(report["cases"].size(), std::size(cases)) << teach.output;
 
-    // Every target is within 1 cm and every width within 3 mm; box 9's width, at 2.9 mm, is given
-    // 5 so that a tenth of a millimetre does not decide the suite.
-    const std::set<std::string> width_open = {"box_9"};
+    // Every target is within 1 cm and every width within 3 mm: the bounds, for every case.
     std::vector<double> directions;
     for (const nlohmann::json& c : report["cases"]) {
         const std::string name = c["demonstration"];
@@ -420,7 +417,7 @@ TEST_F(Reproduce, DemoProjectCasesReproducedAtTheMovedPoses) {
         EXPECT_NE(c["scene"], name) << "planned at another pose of the object";
         directions.push_back(c["direction_error_deg"].get<double>());
         EXPECT_LE(c["target_error_m"].get<double>(), 0.01);
-        EXPECT_LE(c["width_error_m"].get<double>(), width_open.count(name) ? 0.005 : 0.003);
+        EXPECT_LE(c["width_error_m"].get<double>(), 0.003);
     }
     ASSERT_FALSE(directions.empty());
     std::nth_element(directions.begin(), directions.begin() + directions.size() / 2, directions.end());
