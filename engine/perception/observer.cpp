@@ -180,6 +180,8 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
                     if (!k[u]) m.nearest_z.push_back(unit * frame.depth_mm.at<std::uint16_t>(v + roi.y, u + roi.x));
             }
         }
+        const float near_readings = static_cast<float>(options_.sensor_min_range_m + options_.near_range_band_m);
+        const float too_near = static_cast<float>(options_.sensor_min_range_m - 0.01);
         for (int p : m.fill_pixel) {
             const int u = p % K.width, v = p / K.width;
             const int l = m.labels.at<int>(v - roi.y, u - roi.x);
@@ -187,7 +189,14 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
                 mask_.data[p] = 0;
                 continue;
             }
-            const float z = m.nearest_z[m.nearest.at<int>(v - roi.y, u - roi.x)];
+            float z = m.nearest_z[m.nearest.at<int>(v - roi.y, u - roi.x)];
+            // Deep inside skin without readings whose nearest readings are near the sensor's minimum
+            // range, the skin is nearer than that range: a projector shadow or a mixed edge is a few
+            // pixels wide. It is put just inside the range instead of at the far readings beside it
+            // (bottle 1's fingers, raised towards the camera, and the kettle's wrist came out 3-8 cm
+            // too deep, and so too close to the object).
+            if (z < near_readings && m.distance.at<float>(v - roi.y, u - roi.x) > options_.deep_unread_px)
+                z = std::min(z, too_near);
             // Behind the surface it hides: the neighbour belongs to another part of the hand.
             const std::uint16_t r = scene_.reference_depth_mm.at<std::uint16_t>(v, u);
             if (r && z >= unit * r) {

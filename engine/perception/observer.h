@@ -26,6 +26,12 @@ struct ObserveOptions {
     int min_read_pixels = 10;            ///< a blob needs this many pixels with a depth reading
     int fill_margin_px = 60;             ///< skin without a reading is looked for this far around those with one
     double blob_join_m = 0.15;           ///< blobs whose centroid is this close to the largest one's join it
+    /// Skin without a reading more than deep_unread_px (L1) from any with one, whose nearest reading
+    /// is within near_range_band_m of the sensor's minimum range, is taken as nearer than that range
+    /// (1 cm inside it) rather than at its neighbour's depth.
+    double sensor_min_range_m = 0.5;     ///< the Kinect's (virtual-kinect.md)
+    double near_range_band_m = 0.10;
+    int deep_unread_px = 4;
     /// Hand/forearm separation: when the skin region is longer than this along its main axis (a bare
     /// forearm), only the part within this length of its end nearest the object is kept. Metres.
     double max_hand_length_m = 0.24;

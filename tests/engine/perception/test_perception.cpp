@@ -383,8 +383,8 @@ TEST(Observer, SkinWithoutAReadingJoinsTheHandAtItsNeighboursDepth) {
     ObserveOptions o;
     const SceneModel m = buildSceneModel({ref}, info, o.scene, "flat");
     FrameObserver obs(m, o);
-    // The skin slab of the test above, seen whole.
-    rgbd::RgbdFrame f = renderFlatScene(info, {0.30, -0.02, 0.03}, {0.36, 0.02, 0.05}, 1);
+    // A skin slab beside the box, 0.65 m from the camera, seen whole.
+    rgbd::RgbdFrame f = renderFlatScene(info, {0.30, 0.06, -0.09}, {0.36, 0.10, -0.07}, 1);
     const rgbd::RgbdFrame ref_again = renderFlatScene(info, {0.32, -0.04, -0.12}, {0.40, 0.04, -0.02}, 1);
     int u_lo = 640, u_hi = 0;
     for (int v = 0; v < 480; ++v)
@@ -399,8 +399,8 @@ TEST(Observer, SkinWithoutAReadingJoinsTheHandAtItsNeighboursDepth) {
         }
     const HandObservation whole = obs.observe(f);
     ASSERT_TRUE(whole.seen);
-    // The Kinect loses the slab's right half (as it loses fingers and skin nearer than 0.5 m): the
-    // hand keeps its pixels and nearly its centroid.
+    // The Kinect loses the slab's right half (as it loses thin fingers and grazing skin): the hand
+    // keeps its pixels and nearly its centroid.
     rgbd::RgbdFrame lost = f;
     lost.depth_mm = f.depth_mm.clone();
     const int u_mid = (u_lo + u_hi) / 2;
@@ -416,6 +416,49 @@ TEST(Observer, SkinWithoutAReadingJoinsTheHandAtItsNeighboursDepth) {
         for (int u = u_lo; u <= u_hi; ++u)
             if (lost.color.at<cv::Vec3b>(v, u) == cv::Vec3b(115, 148, 204)) lost.depth_mm.at<std::uint16_t>(v, u) = 0;
     EXPECT_FALSE(obs.observe(lost).seen);
+}
+
+TEST(Observer, SkinDeepInsideWhatTheSensorCannotReadIsNearerThanItsRange) {
+    const rgbd::RecordingInfo info = headCameraInfo();
+    const rgbd::RgbdFrame ref = renderFlatScene(info, {0.32, -0.04, -0.12}, {0.40, 0.04, -0.02});
+    ObserveOptions o;
+    const SceneModel m = buildSceneModel({ref}, info, o.scene, "flat");
+    // A skin column (a hand raised towards the camera, its top seen whole), 0.43 m away at the top.
+    rgbd::RgbdFrame f = renderFlatScene(info, {0.26, -0.02, -0.04}, {0.30, 0.02, 0.12}, 1);
+    int nearer = 0, skin = 0;
+    for (int v = 0; v < 480; ++v)
+        for (int u = 0; u < 640; ++u) {
+            const auto a = f.depth_mm.at<std::uint16_t>(v, u), b = ref.depth_mm.at<std::uint16_t>(v, u);
+            if (a && b && a + 20 < b) {
+                f.color.at<cv::Vec3b>(v, u) = cv::Vec3b(115, 148, 204);
+                ++skin;
+                nearer += a < 500;
+            } else {
+                f.depth_mm.at<std::uint16_t>(v, u) = b, f.color.at<cv::Vec3b>(v, u) = ref.color.at<cv::Vec3b>(v, u);
+            }
+        }
+    ASSERT_GT(nearer, skin / 4) << "a good part of the column is nearer than the 0.5 m range";
+    FrameObserver obs(m, o);
+    const HandObservation whole = obs.observe(f);
+    ASSERT_TRUE(whole.seen);
+    // The Kinect reads nothing nearer than 0.5 m.
+    rgbd::RgbdFrame kinect = f;
+    kinect.depth_mm = f.depth_mm.clone();
+    for (int v = 0; v < 480; ++v)
+        for (int u = 0; u < 640; ++u)
+            if (kinect.depth_mm.at<std::uint16_t>(v, u) < 500) kinect.depth_mm.at<std::uint16_t>(v, u) = 0;
+    const HandObservation h = obs.observe(kinect);
+    ASSERT_TRUE(h.seen);
+    // At the nearest readings' depth, the unread top lies 5-7 cm too deep along its rays; just
+    // inside the range it is still too deep, but less (the top is 0.43-0.47 m away).
+    ObserveOptions off = o;
+    off.near_range_band_m = -1.0;
+    FrameObserver obs_off(m, off);
+    const HandObservation h_off = obs_off.observe(kinect);
+    ASSERT_TRUE(h_off.seen);
+    const double error = (h.centroid_W - whole.centroid_W).norm(), error_off = (h_off.centroid_W - whole.centroid_W).norm();
+    std::printf("centroid error %.1f mm with the range rule, %.1f mm without\n", 1000 * error, 1000 * error_off);
+    EXPECT_LT(error, 0.8 * error_off);
 }
 
 TEST(RealClouds, PlaneAgreesWithPclRansacAndTheMugIsOneObject) {
