@@ -101,6 +101,23 @@ rgbd::RgbdFrame renderFlatScene(const rgbd::RecordingInfo& info, const Eigen::Ve
     return f;
 }
 
+// Makes `f` a skin-coloured occluder over `ref`: skin where f lies more than 2 cm in front of the
+// reference, the reference's depth and colour elsewhere. Calls skin_pixel(u, v, depth_mm) for each
+// skin pixel.
+template <typename SkinPixel>
+void paintSkinInFrontOf(rgbd::RgbdFrame& f, const rgbd::RgbdFrame& ref, SkinPixel skin_pixel) {
+    for (int v = 0; v < 480; ++v)
+        for (int u = 0; u < 640; ++u) {
+            const auto a = f.depth_mm.at<std::uint16_t>(v, u), b = ref.depth_mm.at<std::uint16_t>(v, u);
+            if (a && b && a + 20 < b) {
+                f.color.at<cv::Vec3b>(v, u) = cv::Vec3b(115, 148, 204);
+                skin_pixel(u, v, a);
+            } else {
+                f.depth_mm.at<std::uint16_t>(v, u) = b, f.color.at<cv::Vec3b>(v, u) = ref.color.at<cv::Vec3b>(v, u);
+            }
+        }
+}
+
 }  // namespace
 
 TEST(KinectNoise, PublishedFigures) {
@@ -387,16 +404,7 @@ TEST(Observer, SkinWithoutAReadingJoinsTheHandAtItsNeighboursDepth) {
     rgbd::RgbdFrame f = renderFlatScene(info, {0.30, 0.06, -0.09}, {0.36, 0.10, -0.07}, 1);
     const rgbd::RgbdFrame ref_again = renderFlatScene(info, {0.32, -0.04, -0.12}, {0.40, 0.04, -0.02}, 1);
     int u_lo = 640, u_hi = 0;
-    for (int v = 0; v < 480; ++v)
-        for (int u = 0; u < 640; ++u) {
-            const auto a = f.depth_mm.at<std::uint16_t>(v, u), b = ref_again.depth_mm.at<std::uint16_t>(v, u);
-            if (a && b && a + 20 < b) {
-                f.color.at<cv::Vec3b>(v, u) = cv::Vec3b(115, 148, 204);
-                u_lo = std::min(u_lo, u), u_hi = std::max(u_hi, u);
-            } else {
-                f.depth_mm.at<std::uint16_t>(v, u) = b, f.color.at<cv::Vec3b>(v, u) = ref_again.color.at<cv::Vec3b>(v, u);
-            }
-        }
+    paintSkinInFrontOf(f, ref_again, [&](int u, int, std::uint16_t) { u_lo = std::min(u_lo, u), u_hi = std::max(u_hi, u); });
     const HandObservation whole = obs.observe(f);
     ASSERT_TRUE(whole.seen);
     // The Kinect loses the slab's right half (as it loses thin fingers and grazing skin): the hand
@@ -426,17 +434,7 @@ TEST(Observer, SkinDeepInsideWhatTheSensorCannotReadIsNearerThanItsRange) {
     // A skin column (a hand raised towards the camera, its top seen whole), 0.43 m away at the top.
     rgbd::RgbdFrame f = renderFlatScene(info, {0.26, -0.02, -0.04}, {0.30, 0.02, 0.12}, 1);
     int nearer = 0, skin = 0;
-    for (int v = 0; v < 480; ++v)
-        for (int u = 0; u < 640; ++u) {
-            const auto a = f.depth_mm.at<std::uint16_t>(v, u), b = ref.depth_mm.at<std::uint16_t>(v, u);
-            if (a && b && a + 20 < b) {
-                f.color.at<cv::Vec3b>(v, u) = cv::Vec3b(115, 148, 204);
-                ++skin;
-                nearer += a < 500;
-            } else {
-                f.depth_mm.at<std::uint16_t>(v, u) = b, f.color.at<cv::Vec3b>(v, u) = ref.color.at<cv::Vec3b>(v, u);
-            }
-        }
+    paintSkinInFrontOf(f, ref, [&](int, int, std::uint16_t depth_mm) { ++skin, nearer += depth_mm < 500; });
     ASSERT_GT(nearer, skin / 4) << "a good part of the column is nearer than the 0.5 m range";
     FrameObserver obs(m, o);
     const HandObservation whole = obs.observe(f);
