@@ -5,6 +5,7 @@
 // rendered scene, not restated from the inputs.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
