@@ -322,13 +322,7 @@ TEST(Observer, FlatSceneWithAnOccluderInFrontGivesNoSkinHandButHiddenPoints) {
     EXPECT_EQ(std::count(hidden.begin(), hidden.end(), 1), 0);
     // A skin-coloured slab 5 cm above the box: a hand, close to the object, hiding part of it.
     rgbd::RgbdFrame f = renderFlatScene(info, {0.30, -0.02, 0.03}, {0.36, 0.02, 0.05}, 1);
-    const rgbd::RgbdFrame ref_again = renderFlatScene(info, {0.32, -0.04, -0.12}, {0.40, 0.04, -0.02}, 1);
-    for (int v = 0; v < 480; ++v)
-        for (int u = 0; u < 640; ++u) {
-            const auto a = f.depth_mm.at<std::uint16_t>(v, u), b = ref_again.depth_mm.at<std::uint16_t>(v, u);
-            if (a && b && a + 20 < b) f.color.at<cv::Vec3b>(v, u) = cv::Vec3b(115, 148, 204);  // skin
-            else f.depth_mm.at<std::uint16_t>(v, u) = b, f.color.at<cv::Vec3b>(v, u) = ref_again.color.at<cv::Vec3b>(v, u);
-        }
+    paintSkinInFrontOf(f, ref, [](int, int, std::uint16_t) {});
     const HandObservation h = obs.observe(f, &hidden);
     ASSERT_TRUE(h.seen);
     EXPECT_NEAR(h.centroid_W.x(), 0.33, 0.01);
@@ -402,9 +396,8 @@ TEST(Observer, SkinWithoutAReadingJoinsTheHandAtItsNeighboursDepth) {
     FrameObserver obs(m, o);
     // A skin slab beside the box, 0.65 m from the camera, seen whole.
     rgbd::RgbdFrame f = renderFlatScene(info, {0.30, 0.06, -0.09}, {0.36, 0.10, -0.07}, 1);
-    const rgbd::RgbdFrame ref_again = renderFlatScene(info, {0.32, -0.04, -0.12}, {0.40, 0.04, -0.02}, 1);
     int u_lo = 640, u_hi = 0;
-    paintSkinInFrontOf(f, ref_again, [&](int u, int, std::uint16_t) { u_lo = std::min(u_lo, u), u_hi = std::max(u_hi, u); });
+    paintSkinInFrontOf(f, ref, [&](int u, int, std::uint16_t) { u_lo = std::min(u_lo, u), u_hi = std::max(u_hi, u); });
     const HandObservation whole = obs.observe(f);
     ASSERT_TRUE(whole.seen);
     // The Kinect loses the slab's right half (as it loses thin fingers and grazing skin): the hand
