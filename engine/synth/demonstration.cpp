@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <random>
@@ -43,6 +44,26 @@ double penetration(const PosedHand& hand, const ObjectModel& object, const Eigen
     for (const auto& s : hand.spheres(chain))
         worst = std::max(worst, s.radius - object.signedDistance(X_OW * s.center, with_support));
     return worst;
+}
+
+// The point of the hand's surface (not the sleeve's) nearest the item, in W: on the nearest
+// collision sphere, towards the item (along the item's distance gradient).
+Vector3d closestHandPointW(const PosedHand& hand, const ObjectModel& object, const Eigen::Isometry3d& X_OW) {
+    double best = 1e9;
+    CollisionSphere nearest{Vector3d::Zero(), 0.0};
+    for (const auto& s : hand.spheres()) {
+        const double d = object.signedDistance(X_OW * s.center, false) - s.radius;
+        if (d < best) best = d, nearest = s;
+    }
+    const Vector3d c_O = X_OW * nearest.center;
+    const double h = 1e-4;
+    Vector3d gradient_O;
+    for (int k = 0; k < 3; ++k) {
+        const Vector3d e = h * Vector3d::Unit(k);
+        gradient_O[k] = object.signedDistance(c_O + e, false) - object.signedDistance(c_O - e, false);
+    }
+    if (gradient_O.norm() < 1e-12) return nearest.center;
+    return nearest.center - nearest.radius * (X_OW.linear().transpose() * gradient_O.normalized());
 }
 
 // The fully closed angles the fingers move towards while grasping.
@@ -298,6 +319,7 @@ struct DemonstrationJob::State {
     int next_frame = 0;
     nlohmann::json centroids = nlohmann::json::array();
     nlohmann::json distances = nlohmann::json::array();  // [frame, hand-item distance], what the approach end is judged by
+    nlohmann::json closest = nlohmann::json::array();    // [frame, x, y, z, behind_m]: the hand's point nearest the item
     int approach_end = -1;
     cv::Mat final_clean_depth;
     cv::Mat final_labels;
@@ -501,6 +523,17 @@ void DemonstrationJob::step() {
         const double distance_m = -penetration(*hand, st.object, st.X_WO.inverse(), -2, false);
         if (st.approach_end < 0 && distance_m < 0.02) st.approach_end = i;
         st.distances.push_back({i, distance_m});
+        // Whether the camera sees that point: how far it lies behind the surface seen at its pixel (a
+        // finger's far side, the thumb under the hand), which no observer can measure.
+        const Vector3d p_W = closestHandPointW(*hand, st.object, st.X_WO.inverse());
+        const Vector3d p_C = st.info.X_WC.inverse() * p_W;
+        const auto& K = st.info.intrinsics;
+        const int u = static_cast<int>(std::lround(K.fx * p_C.x() / p_C.z() + K.cx)),
+                  v = static_cast<int>(std::lround(K.fy * p_C.y() / p_C.z() + K.cy));
+        double behind_m = std::numeric_limits<double>::quiet_NaN();  // out of the image: null in the JSON
+        if (p_C.z() > 0 && u >= 0 && v >= 0 && u < K.width && v < K.height && clean_depth.at<float>(v, u) > 0)
+            behind_m = std::max(0.0, p_C.z() - clean_depth.at<float>(v, u));
+        st.closest.push_back({i, p_W.x(), p_W.y(), p_W.z(), std::isnan(behind_m) ? nlohmann::json() : nlohmann::json(behind_m)});
         if (i == st.o.frames - 1) {
             st.final_clean_depth = clean_depth.clone();
             st.final_labels = labels;
@@ -569,6 +602,7 @@ nlohmann::json DemonstrationJob::finish() {
             {"approach_end_frame", st.approach_end},
             {"hand_centroids_W", st.centroids},
             {"hand_object_distance_m", st.distances},
+            {"closest_hand_point_W", st.closest},
             {"contact_points_W", {vec(table.c1), vec(table.c2)}},
             {"target_position_W", vec(table.target)},
             {"grasp_width_m", table.width_m},

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <tuple>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -24,6 +25,7 @@
 #include "support/temp_dir.h"
 #include "synth/demonstration.h"
 #include "synth/kinect_model.h"
+#include "synth/objects.h"
 
 namespace fs = std::filesystem;
 using namespace grasp;
@@ -76,10 +78,38 @@ TEST_F(VirtualKinect, NoiseFreeTruthAgreesWithTheRenderedFrames) {
         centroids[row[0].get<int>()] = {row[1].get<double>(), row[2].get<double>(), row[3].get<double>()};
     ASSERT_GT(centroids.size(), 20u);
 
+    // The hand's point nearest the mug, frame by frame: [frame, x, y, z, behind_m].
+    std::map<int, nlohmann::json> nearest;
+    for (const auto& row : truth["closest_hand_point_W"]) nearest[row[0].get<int>()] = row;
+    std::map<int, double> distances;
+    for (const auto& row : truth["hand_object_distance_m"]) distances[row[0].get<int>()] = row[1].get<double>();
+    ASSERT_EQ(nearest.size(), distances.size());
+    const ObjectModel mug = makeObject("mug");
+    const Eigen::Isometry3d X_OW = JsonReader(truth, "truth.json").pose("X_WO").inverse();
+    int nearest_checked = 0;
+
     int compared = 0;
     double worst = 0.0;
     for (int i = 0; i < info.frame_count; ++i) {
         const rgbd::RgbdFrame f = reader.readFrame(i);
+        if (nearest.count(i)) {
+            // The point lies on the hand's surface as far from the mug as the truth's distance, and
+            // how far it lies behind what the camera sees matches the frame's depth at its pixel.
+            const nlohmann::json& row = nearest[i];
+            const Eigen::Vector3d p_W(row[1].get<double>(), row[2].get<double>(), row[3].get<double>());
+            EXPECT_NEAR(mug.signedDistance(X_OW * p_W, false), distances[i], 0.001) << "frame " << i;
+            const Eigen::Vector3d p_C = info.X_WC.inverse() * p_W;
+            const auto& K = info.intrinsics;
+            const int u = static_cast<int>(std::lround(K.fx * p_C.x() / p_C.z() + K.cx)),
+                      v = static_cast<int>(std::lround(K.fy * p_C.y() / p_C.z() + K.cy));
+            if (!row[4].is_null() && u >= 1 && v >= 1 && u < K.width - 1 && v < K.height - 1) {
+                const std::uint16_t depth = f.depth_mm.at<std::uint16_t>(v, u);
+                if (depth) {
+                    EXPECT_NEAR(row[4].get<double>(), std::max(0.0, p_C.z() - 0.001 * depth), 0.003) << "frame " << i;
+                    ++nearest_checked;
+                }
+            }
+        }
         const rgbd::OrganizedCloud cloud = rgbd::depthToCloudW(f.depth_mm, info.intrinsics, 0.001, info.X_WC);
         Eigen::Vector3d sum = Eigen::Vector3d::Zero();
         int n = 0, skin_pixels = 0;
@@ -103,6 +133,7 @@ TEST_F(VirtualKinect, NoiseFreeTruthAgreesWithTheRenderedFrames) {
     }
     EXPECT_GT(compared, 15);
     EXPECT_LE(worst, 0.005) << "largest distance between the skin pixels' centroid and hand_centroids_W, m";
+    EXPECT_GT(nearest_checked, 20);
 
     // The approach ends before the hand comes to rest, with the hand in view.
     const int end = truth["approach_end_frame"].get<int>();
@@ -213,6 +244,33 @@ TEST_F(VirtualKinect, TableDepthNoiseFollowsTheKinectModel) {
         ++bins;
     }
     EXPECT_GE(bins, 3);
+}
+
+// Box 9 (from above, wrist turned) closes its thumb on the box's far side, under the back of the hand
+// the camera sees; box 8's thumb comes to the near side in sight, its underside within a finger's
+// thickness of the top seen. The truth says which, so a late approach end can be told from one no
+// observer of the visible hand could get right.
+TEST_F(VirtualKinect, TruthSaysWhetherTheCameraSeesTheHandsNearestPoint) {
+    for (const auto& [type, seed, hidden] : {std::tuple{9, 102, true}, std::tuple{8, 101, false}}) {
+        test::TempDir tmp;
+        DemoOptions o;
+        o.object = "box";
+        o.human_type = type;
+        o.seed = seed;
+        o.object_pose = {0.52, 0.0, 0.0};
+        o.noise = false;
+        const nlohmann::json truth = generateDemonstration(o, tmp / "rec");
+        const int end = truth["approach_end_frame"].get<int>();
+        double behind = -1.0;
+        for (const auto& row : truth["closest_hand_point_W"])
+            if (row[0].get<int>() == end) behind = row[4].get<double>();
+        std::printf("box type %d: the hand's nearest point lies %.1f mm behind what the camera sees at frame %d\n", type,
+                    1000 * behind, end);
+        if (hidden)
+            EXPECT_GT(behind, 0.05) << "type " << type << ": the thumb under the hand, at frame " << end;
+        else
+            EXPECT_LT(behind, 0.025) << "type " << type << ": the thumb in sight, at frame " << end;
+    }
 }
 
 TEST_F(VirtualKinect, FinalGraspsDoNotInterpenetrate) {
