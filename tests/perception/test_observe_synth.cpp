@@ -67,15 +67,19 @@ TEST_F(ObserveSynthetic, DemonstrationsAgreeWithTheirTruth) {
         Eigen::Vector3d pose;
         int frames;
     };
-    // A fixed set where today's observer meets the figures. Known gaps (docs/observation.md):
-    // z-group (box, kettle) demonstrations put the hand inside the Kinect's 0.5 m minimum range, so
-    // depth has no reading there; on some x/y demonstrations the approach end comes 4-5 frames late.
-    // bottle 4 (seed 108, the demo's) needs the depth of the fingers the Kinect loses.
+    // A fixed set where today's observer meets the figures, one of each approach group and
+    // more (box 8 is the demo's, from above). Known gaps (docs/observation.md): where the hand's
+    // nearest point lies far behind what the camera sees (box 9's thumb under the hand, the kettle's
+    // fingers under the back of the hand, 5-11 cm; truth.json's closest_hand_point_W) the approach end
+    // comes 4-23 frames off; where the hand is nearer than the Kinect's 0.5 m (bottle 1's raised
+    // fingers, the kettle's wrist) the track is 1-4 cm off. bottle 4 (seed 108, the demo's) needs
+    // the depth of the fingers the Kinect loses.
     const Case cases[] = {
         {"mug", 4, 11, {0.36, 0.0, 0.0}, 75},
         {"dish", 2, 12, {0.40, 0.06, 25.0}, 75},
         {"dish", 5, 14, {0.38, 0.03, -20.0}, 75},
         {"bottle", 4, 108, {0.36, 0.0, 0.0}, 90},
+        {"box", 8, 101, {0.52, 0.0, 0.0}, 90},
     };
     for (const Case& c : cases) {
         test::TempDir dir("observe");
