@@ -503,14 +503,25 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
     auto inFullView = [&](const HandObservation& h) {
         return !h.at_view_edge || h.area_m2 >= options.full_view_area_share * resting_area;
     };
-    for (const auto& h : o.track) {
-        if (o.final_begin >= 0 && h.frame > o.final_begin) break;
-        if (h.object_distance_m < threshold && reliable(h)) {
-            o.approach_end_frame = h.frame;
-            break;
+    if (options.approach_end_frame) {
+        const int end = *options.approach_end_frame;
+        const std::string chosen = recording.string() + ": the approach end chosen, frame " + std::to_string(end);
+        if (std::none_of(o.track.begin(), o.track.end(), [&](const HandObservation& h) { return h.frame == end; }))
+            throw InputError(chosen + ", shows no hand");
+        if (o.final_begin >= 0 && end > o.final_begin)
+            throw InputError(chosen + ", is after the final grasp stage begins (frame " + std::to_string(o.final_begin) + ")");
+        o.approach_end_frame = end;
+        o.approach_end_by_operator = true;
+    } else {
+        for (const auto& h : o.track) {
+            if (o.final_begin >= 0 && h.frame > o.final_begin) break;
+            if (h.object_distance_m < threshold && reliable(h)) {
+                o.approach_end_frame = h.frame;
+                break;
+            }
         }
+        if (o.final_begin >= 0 && o.approach_end_frame < 0) o.approach_end_frame = o.final_begin;
     }
-    if (o.final_begin >= 0 && o.approach_end_frame < 0) o.approach_end_frame = o.final_begin;
     auto lineFrame = [&](const HandObservation& h) { return reliable(h) && inFullView(h); };
     for (const auto& h : o.track)
         if (lineFrame(h) && (o.approach_end_frame < 0 || h.frame <= o.approach_end_frame)) o.approach_line_frames.push_back(h.frame);
@@ -590,6 +601,7 @@ nlohmann::json observationToJson(const Observation& o) {
         {"frame_count", o.frame_count},
         {"reference_frame", o.reference_frame},
         {"approach_end_frame", o.approach_end_frame >= 0 ? nlohmann::json(o.approach_end_frame) : nlohmann::json()},
+        {"approach_end_by", o.approach_end_by_operator ? "operator" : "distance"},
         {"hidden_offset_m", o.hidden_offset_m},
         {"hand_read_fraction", read},
         {"hand_area_m2", area},

@@ -20,6 +20,10 @@ namespace grasp::perception {
 struct ObserveOptions {
     SceneModelOptions scene;
     std::optional<int> reference_frame;  ///< unset: chooseReferenceFrame
+    /// Set: the operator's approach end, taken instead of the hand-object distance rule (where the
+    /// part of the hand that comes closest is hidden from the camera, the rule ends it late). It must
+    /// show the hand and come no later than the final grasp stage's first frame.
+    std::optional<int> approach_end_frame;
     double hand_min_height_m = 0.012;    ///< hand points lie at least this high above the table
     int min_blob_pixels = 40;            ///< smaller skin blobs are rejected
     int min_hand_pixels = 150;           ///< fewer hand pixels in all: no hand in this frame
@@ -119,6 +123,7 @@ struct Observation {
     int frame_count = 0;
     int reference_frame = 0;
     int approach_end_frame = -1;
+    bool approach_end_by_operator = false;  ///< ObserveOptions::approach_end_frame, not the distance rule
     double hidden_offset_m = 0.0;  ///< added to the approach end's threshold: the unseen part of the resting hand
     int final_begin = -1, final_end = -1;  ///< the final grasp stage, frames (inclusive)
     std::vector<HandObservation> track;    ///< frames with a hand, in order

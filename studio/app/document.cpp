@@ -214,7 +214,7 @@ void Document::redoLabel() {
 
 namespace grasp::studio {
 
-void Document::startObservation(int reference_frame) {
+void Document::startObservation(int reference_frame, int approach_end) {
     if (!recording_) {
         log.warning("open a recording to observe it");
         return;
@@ -226,6 +226,7 @@ void Document::startObservation(int reference_frame) {
     perception::ObserveOptions options;
     if (project_) options.scene.work_area = project_->work_area;
     if (reference_frame >= 0) options.reference_frame = reference_frame;
+    if (approach_end >= 0) options.approach_end_frame = approach_end;
     const fs::path path = recording_->path();
     // Only copies go to the worker: it reads the recording through a reader of its own.
     observing_ = std::make_unique<BackgroundTask<ObservationOutcome>>(
@@ -248,8 +249,8 @@ void Document::cancelObservation() {
     if (observing_) observing_->cancel();
 }
 
-void Document::observeRecording(int reference_frame) {
-    startObservation(reference_frame);
+void Document::observeRecording(int reference_frame, int approach_end) {
+    startObservation(reference_frame, approach_end);
     waitForTasks();
 }
 

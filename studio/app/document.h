@@ -108,13 +108,14 @@ public:
     /// Starts the observation (hand track, stages, contact candidates, the object's marker) of the
     /// open recording off the UI thread; pollTasks() takes its result and, when a database is open,
     /// recognises the pre-grasp type. The result stays with the recording; opening another one
-    /// cancels it. `reference_frame` < 0 picks it automatically. Errors go to the log.
-    void startObservation(int reference_frame = -1);
+    /// cancels it. `reference_frame` < 0 picks it automatically; `approach_end` >= 0 is the
+    /// operator's approach end instead of the hand-object distance rule's. Errors go to the log.
+    void startObservation(int reference_frame = -1, int approach_end = -1);
     bool observing() const;
     std::pair<int, int> observationProgress() const;  ///< frames observed, of all; {0, 0} when idle
     void cancelObservation();
     /// startObservation, then waits for it (headless scripts, tests).
-    void observeRecording(int reference_frame = -1);
+    void observeRecording(int reference_frame = -1, int approach_end = -1);
     /// Takes the results of finished background work (observation, ros dispatch); the UI calls it
     /// every frame.
     void pollTasks();

@@ -27,6 +27,7 @@ namespace {
 struct Options {
     std::string recording, out, db, cloud, out_dir, project, method = "best";
     int reference = -1;
+    int approach_end = -1;
     double contact_distance_m = 0.02;
     // object-pose
     std::string object;
@@ -72,6 +73,7 @@ int runObserve(const Options& a) {
     perception::ObserveOptions options;
     if (!a.project.empty()) options.scene.work_area = project::Project::load(a.project).work_area;
     if (a.reference >= 0) options.reference_frame = a.reference;
+    if (a.approach_end >= 0) options.approach_end_frame = a.approach_end;
     options.contact_distance_m = a.contact_distance_m;
     const perception::Observation o = perception::observeRecording(a.recording, options, progressLine("observing"));
     const fs::path out = a.out.empty() ? fs::path(a.recording) / "observation.json" : fs::path(a.out);
@@ -156,6 +158,9 @@ CommandFamily addObserveCommands(CLI::App& app) {
         ->check(CLI::IsMember({"paper", "best"}));
     observe->add_option("--out", a->out, "output file (default REC/observation.json)");
     observe->add_option("--reference", a->reference, "reference frame (object only); default: chosen automatically");
+    observe->add_option("--approach-end", a->approach_end,
+                        "the frame the approach ends on, as the operator sees it (a frame with the hand, no later than "
+                        "the final grasp stage); default: where hand and object come within the contact distance");
     observe->add_option("--project", a->project, "project folder whose work area to use (default: the built-in box)");
     observe->add_option("--contact-distance", a->contact_distance_m, "approach end distance, metres (default 0.02)");
     auto* segment = app.add_subcommand(

@@ -90,7 +90,8 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
             } else if (what == "observe") {
                 // As the Observation tab's button: off the UI thread, the window drawing meanwhile
                 // (wait_until_done: false leaves it running, e.g. to screenshot its progress).
-                d.startObservation(a.has("reference_frame") ? a.integer("reference_frame") : -1);
+                d.startObservation(a.has("reference_frame") ? a.integer("reference_frame") : -1,
+                                   a.has("approach_end") ? a.integer("approach_end") : -1);
                 const bool wait = !a.has("wait_until_done") || a.field("wait_until_done").get<bool>();
                 while (wait && d.observing()) studio.renderFrames(1);
             } else if (what == "map") {

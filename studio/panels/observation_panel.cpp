@@ -26,8 +26,16 @@ void ObservationPanel::drawContents(Document& doc) {
     ImGui::SetNextItemWidth(110);
     ImGui::InputInt("reference frame (-1: automatic)", &reference_frame_);
     reference_frame_ = std::clamp(reference_frame_, -1, doc.frameCount() - 1);
+    // Where the part of the hand that comes closest is hidden from the camera (a thumb under the
+    // hand), the distance rule ends the approach late; the operator, scrubbing the timeline, can
+    // tell the frame the hand reaches the object.
+    ImGui::SetNextItemWidth(110);
+    ImGui::InputInt("approach end (-1: hand-object distance)", &approach_end_);
+    approach_end_ = std::clamp(approach_end_, -1, doc.frameCount() - 1);
     ImGui::SameLine();
-    if (ImGui::Button("Observe")) doc.startObservation(reference_frame_);
+    if (ImGui::Button("This frame") && doc.frameIndex() >= 0) approach_end_ = doc.frameIndex();
+    ImGui::SameLine();
+    if (ImGui::Button("Observe")) doc.startObservation(reference_frame_, approach_end_);
     const auto& o = doc.observation();
     if (!o) {
         ImGui::TextDisabled("Not observed yet.");
@@ -39,7 +47,8 @@ void ObservationPanel::drawContents(Document& doc) {
     }
     ImGui::Text("reference frame %d, hand in %zu frames, approach group %s", o->reference_frame, o->track.size(),
                 o->approach_group.c_str());
-    ImGui::Text("approach ends at frame %d; final grasp %d..%d", o->approach_end_frame, o->final_begin, o->final_end);
+    ImGui::Text("approach ends at frame %d (%s); final grasp %d..%d", o->approach_end_frame,
+                o->approach_end_by_operator ? "the operator's" : "hand-object distance", o->final_begin, o->final_end);
     ImGui::Text("%d contact candidates in [%.3f %.3f %.3f] .. [%.3f %.3f %.3f] m", o->contact_count, o->contact_min_W.x(),
                 o->contact_min_W.y(), o->contact_min_W.z(), o->contact_max_W.x(), o->contact_max_W.y(), o->contact_max_W.z());
     ImGui::Separator();

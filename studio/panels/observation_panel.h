@@ -7,9 +7,10 @@
 
 namespace grasp::studio {
 
-/// The observation of the open recording: run it (with an automatic or chosen reference frame), its
-/// stages and contact candidates, and the ROI strip: the colour ROI, its binary hand image and the
-/// nearest database samples with their distances; one click adds the ROI to the database.
+/// The observation of the open recording: run it (with an automatic or chosen reference frame, and
+/// the distance rule's or the operator's approach end), its stages and contact candidates, and the
+/// ROI strip: the colour ROI, its binary hand image and the nearest database samples with their
+/// distances; one click adds the ROI to the database.
 class ObservationPanel : public Panel {
 public:
     std::string id() const override { return "observation"; }
@@ -22,6 +23,7 @@ private:
     render::Texture2D roi_color_, roi_binary_;
     std::vector<render::Texture2D> neighbours_;
     int reference_frame_ = -1;
+    int approach_end_ = -1;  ///< the operator's approach end, -1: the distance rule's
     int add_label_ = 1;
 };
 

@@ -3,6 +3,7 @@
 // candidates' box containing the true contact points within 1 cm; and the "no result" cases.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 
@@ -173,4 +174,53 @@ TEST_F(ObserveSynthetic, AHandFromTheFirstFrameLeavesNoReferenceFrame) {
     } catch (const InputError& e) {
         EXPECT_NE(std::string(e.what()).find("no reference frame"), std::string::npos) << e.what();
     }
+}
+
+// The operator's approach end replaces the distance rule's: the approach line stops there and
+// observation.json says whose end it is. A frame without the hand, or one after the final grasp stage
+// has begun, is bad input, named.
+TEST_F(ObserveSynthetic, TheOperatorCanNameTheApproachEnd) {
+    test::TempDir dir("observe");
+    synth::DemoOptions d;
+    d.frames = 60;
+    synth::generateDemonstration(d, dir.path() / "rec");
+    const Observation automatic = observeRecording(dir.path() / "rec");
+    ASSERT_EQ(automatic.status, ObservationStatus::Ok) << automatic.message;
+    EXPECT_FALSE(automatic.approach_end_by_operator);
+    EXPECT_EQ(observationToJson(automatic)["approach_end_by"], "distance");
+
+    ObserveOptions options;
+    const int chosen = automatic.approach_end_frame - 5;
+    options.approach_end_frame = chosen;
+    const Observation named = observeRecording(dir.path() / "rec", options);
+    ASSERT_EQ(named.status, ObservationStatus::Ok) << named.message;
+    EXPECT_EQ(named.approach_end_frame, chosen);
+    EXPECT_TRUE(named.approach_end_by_operator);
+    ASSERT_FALSE(named.approach_line_frames.empty());
+    EXPECT_LE(named.approach_line_frames.back(), chosen);
+    EXPECT_LT(named.approach_line_frames.size(), automatic.approach_line_frames.size());
+    EXPECT_EQ(named.final_begin, automatic.final_begin);  // the final stage does not depend on it
+    EXPECT_EQ(observationToJson(named)["approach_end_by"], "operator");
+
+    auto refused = [&](int frame, const std::string& why) {
+        ObserveOptions bad;
+        bad.approach_end_frame = frame;
+        try {
+            observeRecording(dir.path() / "rec", bad);
+            ADD_FAILURE() << "frame " << frame << " was taken";
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find("frame " + std::to_string(frame) + ", " + why), std::string::npos) << e.what();
+        }
+    };
+    refused(0, "shows no hand");
+    refused(automatic.final_begin + 1, "is after the final grasp stage begins");
+
+    // The CLI's --approach-end.
+    const fs::path out = dir.path() / "named.json";
+    const std::string cmd = std::string(GRASP_STUDIO_EXE) + " observe " + (dir.path() / "rec").string() +
+                            " --approach-end " + std::to_string(chosen) + " --out " + out.string() + " > /dev/null 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    const nlohmann::json j = readJsonFile(out);
+    EXPECT_EQ(j["approach_end_frame"], chosen);
+    EXPECT_EQ(j["approach_end_by"], "operator");
 }
