@@ -23,6 +23,11 @@ void ObservationPanel::drawContents(Document& doc) {
         if (ImGui::Button("Cancel")) doc.cancelObservation();
         return;
     }
+    // Frames chosen for one recording mean nothing for the next.
+    if (doc.recordingName() != chosen_for_) {
+        chosen_for_ = doc.recordingName();
+        reference_frame_ = approach_end_ = -1;
+    }
     ImGui::SetNextItemWidth(110);
     ImGui::InputInt("reference frame (-1: automatic)", &reference_frame_);
     reference_frame_ = std::clamp(reference_frame_, -1, doc.frameCount() - 1);

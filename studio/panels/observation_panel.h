@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 #include "panels/panel.h"
 #include "render/texture.h"
@@ -24,6 +25,7 @@ private:
     std::vector<render::Texture2D> neighbours_;
     int reference_frame_ = -1;
     int approach_end_ = -1;  ///< the operator's approach end, -1: the distance rule's
+    std::string chosen_for_;  ///< the recording the two frames above were chosen for
     int add_label_ = 1;
 };
 
