@@ -262,10 +262,8 @@ void Document::pollTasks() {
             if (task->cancelled()) log.warning("observation of '" + task->what() + "' cancelled");
             else applyObservation(std::move(outcome));
         } catch (const InputError& e) {
-            observation_.reset();
-            object_pose_.reset();
-            recognition_.reset();
-            resetGrasp(true);
+            // A refused run (a frame the operator chose that does not fit, a frame that will not
+            // read) loses nothing: what the last run found, and the edits made on it, stay.
             log.error(e.what());
         }
     }

@@ -571,6 +571,30 @@ TEST_F(GraspReviewTest, ObservesOffTheUiThreadWithProgressAndCancels) {
     EXPECT_TRUE(logged);
 }
 
+// The operator's approach end goes through the document to the observation; a frame without the
+// hand is refused in the log, naming it, and leaves the observation as it was.
+TEST_F(GraspReviewTest, TakesTheOperatorsApproachEnd) {
+    Document& doc = studio_->document();
+    const perception::Observation before = *doc.observation();
+    const int chosen = before.approach_end_frame - 3;
+    doc.observeRecording(-1, chosen);
+    ASSERT_TRUE(doc.observation());
+    EXPECT_EQ(doc.observation()->approach_end_frame, chosen);
+    EXPECT_TRUE(doc.observation()->approach_end_by_operator);
+
+    doc.log.clear();
+    doc.observeRecording(-1, 0);
+    ASSERT_TRUE(doc.observation());
+    EXPECT_EQ(doc.observation()->approach_end_frame, chosen) << "a refused frame changes nothing";
+    bool named = false;
+    for (const auto& line : doc.log.lines()) named = named || line.text.find("frame 0, shows no hand") != std::string::npos;
+    EXPECT_TRUE(named);
+
+    doc.observeRecording();  // as the suite found it
+    EXPECT_EQ(doc.observation()->approach_end_frame, before.approach_end_frame);
+    EXPECT_FALSE(doc.observation()->approach_end_by_operator);
+}
+
 // A ros dispatch waits seconds for the master: it runs off the UI thread, and with no master there
 // it lands in the dispatch log as not sent, naming the master.
 TEST_F(GraspReviewTest, RosDispatchRunsOffTheUiThread) {
