@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <limits>
 #include <memory>
 #include <optional>
 #include <random>
@@ -46,14 +45,18 @@ double penetration(const PosedHand& hand, const ObjectModel& object, const Eigen
     return worst;
 }
 
-// The point of the hand's surface (not the sleeve's) nearest the item, in W: on the nearest
-// collision sphere, towards the item (along the item's distance gradient).
-Vector3d closestHandPointW(const PosedHand& hand, const ObjectModel& object, const Eigen::Isometry3d& X_OW) {
-    double best = 1e9;
+// The hand's (not the sleeve's) point nearest the item, in W, and its distance to it (negative:
+// inside): on the nearest collision sphere, towards the item (along the item's distance gradient).
+struct NearestHandPoint {
+    double distance_m;
+    Vector3d point_W;
+};
+NearestHandPoint nearestHandPoint(const PosedHand& hand, const ObjectModel& object, const Eigen::Isometry3d& X_OW) {
+    NearestHandPoint out{1e9, Vector3d::Zero()};
     CollisionSphere nearest{Vector3d::Zero(), 0.0};
     for (const auto& s : hand.spheres()) {
         const double d = object.signedDistance(X_OW * s.center, false) - s.radius;
-        if (d < best) best = d, nearest = s;
+        if (d < out.distance_m) out.distance_m = d, nearest = s;
     }
     const Vector3d c_O = X_OW * nearest.center;
     const double h = 1e-4;
@@ -62,8 +65,10 @@ Vector3d closestHandPointW(const PosedHand& hand, const ObjectModel& object, con
         const Vector3d e = h * Vector3d::Unit(k);
         gradient_O[k] = object.signedDistance(c_O + e, false) - object.signedDistance(c_O - e, false);
     }
-    if (gradient_O.norm() < 1e-12) return nearest.center;
-    return nearest.center - nearest.radius * (X_OW.linear().transpose() * gradient_O.normalized());
+    out.point_W = gradient_O.norm() < 1e-12
+                      ? nearest.center
+                      : Vector3d(nearest.center - nearest.radius * (X_OW.linear().transpose() * gradient_O.normalized()));
+    return out;
 }
 
 // The fully closed angles the fingers move towards while grasping.
@@ -520,20 +525,23 @@ void DemonstrationJob::step() {
         // Truth: the centroid of the visible skin surface, in W.
         if (const auto c = skinCentroidW(st, labels, clean_depth)) st.centroids.push_back({i, c->x(), c->y(), c->z()});
         // Truth: the approach ends at the first frame the hand comes within 2 cm of the item.
-        const double distance_m = -penetration(*hand, st.object, st.X_WO.inverse(), -2, false);
+        const NearestHandPoint nearest = nearestHandPoint(*hand, st.object, st.X_WO.inverse());
+        const double distance_m = nearest.distance_m;
         if (st.approach_end < 0 && distance_m < 0.02) st.approach_end = i;
         st.distances.push_back({i, distance_m});
         // Whether the camera sees that point: how far it lies behind the surface seen at its pixel (a
         // finger's far side, the thumb under the hand), which no observer can measure.
-        const Vector3d p_W = closestHandPointW(*hand, st.object, st.X_WO.inverse());
+        const Vector3d& p_W = nearest.point_W;
         const Vector3d p_C = st.info.X_WC.inverse() * p_W;
         const auto& K = st.info.intrinsics;
-        const int u = static_cast<int>(std::lround(K.fx * p_C.x() / p_C.z() + K.cx)),
-                  v = static_cast<int>(std::lround(K.fy * p_C.y() / p_C.z() + K.cy));
-        double behind_m = std::numeric_limits<double>::quiet_NaN();  // out of the image: null in the JSON
-        if (p_C.z() > 0 && u >= 0 && v >= 0 && u < K.width && v < K.height && clean_depth.at<float>(v, u) > 0)
-            behind_m = std::max(0.0, p_C.z() - clean_depth.at<float>(v, u));
-        st.closest.push_back({i, p_W.x(), p_W.y(), p_W.z(), std::isnan(behind_m) ? nlohmann::json() : nlohmann::json(behind_m)});
+        nlohmann::json behind_m;  // null: out of the image
+        if (p_C.z() > 0) {
+            const Eigen::Vector2d px = K.project(p_C);
+            const int u = static_cast<int>(std::lround(px.x())), v = static_cast<int>(std::lround(px.y()));
+            if (u >= 0 && v >= 0 && u < K.width && v < K.height && clean_depth.at<float>(v, u) > 0)
+                behind_m = std::max(0.0, p_C.z() - clean_depth.at<float>(v, u));
+        }
+        st.closest.push_back({i, p_W.x(), p_W.y(), p_W.z(), behind_m});
         if (i == st.o.frames - 1) {
             st.final_clean_depth = clean_depth.clone();
             st.final_labels = labels;

@@ -100,8 +100,8 @@ TEST_F(VirtualKinect, NoiseFreeTruthAgreesWithTheRenderedFrames) {
             EXPECT_NEAR(mug.signedDistance(X_OW * p_W, false), distances[i], 0.001) << "frame " << i;
             const Eigen::Vector3d p_C = info.X_WC.inverse() * p_W;
             const auto& K = info.intrinsics;
-            const int u = static_cast<int>(std::lround(K.fx * p_C.x() / p_C.z() + K.cx)),
-                      v = static_cast<int>(std::lround(K.fy * p_C.y() / p_C.z() + K.cy));
+            const Eigen::Vector2d px = K.project(p_C);
+            const int u = static_cast<int>(std::lround(px.x())), v = static_cast<int>(std::lround(px.y()));
             if (!row[4].is_null() && u >= 1 && v >= 1 && u < K.width - 1 && v < K.height - 1) {
                 const std::uint16_t depth = f.depth_mm.at<std::uint16_t>(v, u);
                 if (depth) {
