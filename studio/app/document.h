@@ -181,6 +181,8 @@ public:
     ~Document();
 
     render::OrbitCamera camera;
+    /// Aims the review camera at the work area, as when a recording opens.
+    void frameCamera();
     /// The panel the next frame focuses ("3d", "timeline", "info", "log"); cleared once done.
     std::string focus_request;
     LogBuffer log;
@@ -195,7 +197,6 @@ private:
     void applyObservation(ObservationOutcome outcome);
     void dropTasks();
     void finishDispatch(DispatchRecord record);
-    void frameCamera();
     void resetPlan();
     void resetGrasp(bool keep_settings);
     void applyMappingSettings(const MappingSettings& settings);
