@@ -482,6 +482,7 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
     // measures in the final stage is the part of the hand it cannot see (from above: the fingers
     // under the back of the hand); the threshold grows by that much.
     o.hidden_offset_m = o.final_begin >= 0 ? std::min(final_distance, options.max_hidden_offset_m) : 0.0;
+    o.contact_distance_m = options.contact_distance_m;
     const double threshold = options.contact_distance_m + o.hidden_offset_m;
     // The resting hand's median of a per-frame figure, over the final grasp stage.
     auto resting = [&](double HandObservation::*figure) {

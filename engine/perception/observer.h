@@ -125,6 +125,7 @@ struct Observation {
     int approach_end_frame = -1;
     bool approach_end_by_operator = false;  ///< ObserveOptions::approach_end_frame, not the distance rule
     double hidden_offset_m = 0.0;  ///< added to the approach end's threshold: the unseen part of the resting hand
+    double contact_distance_m = 0.02;  ///< ObserveOptions::contact_distance_m the approach end was judged by
     int final_begin = -1, final_end = -1;  ///< the final grasp stage, frames (inclusive)
     std::vector<HandObservation> track;    ///< frames with a hand, in order
     std::string approach_group;            ///< "x", "y" or "z" from the track's chord; "" when unknown

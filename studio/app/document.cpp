@@ -5,6 +5,7 @@
 
 #include "core/errors.h"
 #include "core/format.h"
+#include "core/json_fields.h"
 #include "db/import_export.h"
 #include "pipeline/plan_in_scene.h"
 #include "synth/demonstration.h"
@@ -56,6 +57,17 @@ void Document::openRecording(const std::string& name_or_path) {
     dropTasks();
     recording_ = std::move(reader);
     recording_name_ = name;
+    truth_distances_.clear();
+    if (const fs::path truth = path / "truth.json"; fs::exists(truth)) {
+        // Only for the plot beside the observation's: a truth without the field leaves it empty.
+        try {
+            for (const auto& d : readJsonFile(truth).value("hand_object_distance_m", nlohmann::json::array()))
+                truth_distances_.emplace_back(d.at(0).get<int>(), d.at(1).get<double>());
+        } catch (const std::exception& e) {
+            truth_distances_.clear();
+            log.warning(truth.string() + ": hand_object_distance_m unreadable (" + e.what() + "); no truth in the plot");
+        }
+    }
     observation_.reset();
     recognition_.reset();
     resetGrasp(false);

@@ -123,6 +123,9 @@ public:
     void waitForTasks();
     const std::optional<perception::Observation>& observation() const { return observation_; }
     const std::optional<pipeline::PreGraspRecognition>& recognition() const { return recognition_; }
+    /// A synthetic recording's true hand-object distance per frame ([frame, metres], truth.json's
+    /// hand_object_distance_m), for comparing with the observation's; empty for a real recording.
+    const std::vector<std::pair<int, double>>& truthDistances() const { return truth_distances_; }
     /// The object's pose from its marker in the observation's hand-free frames; none when no marker
     /// was seen (the mapping then has no object for the planner and sim).
     const std::optional<perception::ObjectPose>& objectPose() const { return object_pose_; }
@@ -203,6 +206,7 @@ private:
 
     std::optional<project::Project> project_;
     std::unique_ptr<rgbd::RecordingReader> recording_;
+    std::vector<std::pair<int, double>> truth_distances_;
     std::string recording_name_;
     int frame_index_ = -1;
     std::optional<rgbd::RgbdFrame> frame_;

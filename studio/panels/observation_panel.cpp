@@ -1,6 +1,10 @@
 #include "panels/observation_panel.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
 
 #include <imgui.h>
 
@@ -9,6 +13,95 @@
 namespace grasp::studio {
 namespace {
 ImTextureID textureId(const render::Texture2D& t) { return reinterpret_cast<ImTextureID>(static_cast<intptr_t>(t.id())); }
+
+// Frame -> metres as polylines, broken where frames are missing (no hand seen there).
+template <class Samples, class X, class Y>
+void drawSeries(ImDrawList* draw, const Samples& samples, X x_of, Y y_of, ImU32 colour, float thickness) {
+    std::vector<ImVec2> run;
+    int last = -2;
+    auto flush = [&] {
+        if (run.size() > 1) draw->AddPolyline(run.data(), static_cast<int>(run.size()), colour, 0, thickness);
+        run.clear();
+    };
+    for (const auto& [frame, metres] : samples) {
+        if (!std::isfinite(metres)) continue;
+        if (frame != last + 1) flush();
+        run.emplace_back(x_of(frame), y_of(metres));
+        last = frame;
+    }
+    flush();
+}
+
+// The closest hand-object distance per frame, as measured (and, for a synthetic recording, as
+// the truth has it), against the threshold that ended the approach: what the operator looks at
+// before naming the approach end by hand. A click goes to that frame.
+void drawDistancePlot(Document& doc, const perception::Observation& o) {
+    constexpr double kTopM = 0.10;  // higher distances sit on the top edge: only the approach's end matters
+    const int count = doc.frameCount();
+    if (count < 2 || o.track.empty()) return;
+    const ImU32 measured = IM_COL32(90, 170, 255, 255), truth = IM_COL32(170, 170, 170, 255),
+                green = IM_COL32(80, 240, 100, 255), orange = IM_COL32(255, 150, 50, 255);
+    const double threshold = o.contact_distance_m + o.hidden_offset_m;
+    ImGui::Text("closest hand-object distance, 0..%.0f cm:", kTopM * 100);
+    ImGui::SameLine();
+    ImGui::TextColored(ImColor(measured), "measured");
+    if (!doc.truthDistances().empty()) {
+        ImGui::SameLine();
+        ImGui::TextColored(ImColor(truth), "truth");
+    }
+    ImGui::SameLine();
+    ImGui::TextColored(ImColor(green), "threshold %.1f cm (%.1f + hidden %.1f)", threshold * 100,
+                       o.contact_distance_m * 100, o.hidden_offset_m * 100);
+
+    const ImVec2 size(ImGui::GetContentRegionAvail().x, 130.0f);
+    const ImVec2 lo = ImGui::GetCursorScreenPos(), hi(lo.x + size.x, lo.y + size.y);
+    ImGui::InvisibleButton("##distance_plot", size);
+    const bool hovered = ImGui::IsItemHovered();
+    auto x_of = [&](double frame) { return lo.x + 4.0f + (size.x - 8.0f) * float(frame / (count - 1)); };
+    auto y_of = [&](double m) { return hi.y - 6.0f - (size.y - 10.0f) * float(std::clamp(m, 0.0, kTopM) / kTopM); };
+    ImDrawList* draw = ImGui::GetWindowDrawList();
+    draw->AddRectFilled(lo, hi, IM_COL32(22, 25, 31, 255));
+    for (double m = 0.02; m < kTopM + 1e-9; m += 0.02) {  // a grid line every 2 cm
+        draw->AddLine(ImVec2(lo.x, y_of(m)), ImVec2(hi.x, y_of(m)), IM_COL32(48, 53, 63, 255));
+        char label[16];
+        std::snprintf(label, sizeof label, "%.0f cm", m * 100);
+        draw->AddText(ImVec2(lo.x + 4.0f, y_of(m) + 1.0f), IM_COL32(110, 115, 125, 255), label);
+    }
+    if (o.final_begin >= 0)
+        draw->AddRectFilled(ImVec2(x_of(o.final_begin), hi.y - 4), ImVec2(x_of(o.final_end), hi.y), orange);
+    draw->AddLine(ImVec2(lo.x, y_of(threshold)), ImVec2(hi.x, y_of(threshold)), green);
+    drawSeries(draw, doc.truthDistances(), x_of, y_of, truth, 1.5f);
+    std::vector<std::pair<int, double>> seen;
+    for (const auto& h : o.track) seen.emplace_back(h.frame, h.object_distance_m);
+    drawSeries(draw, seen, x_of, y_of, measured, 2.0f);
+    if (o.approach_end_frame >= 0)
+        draw->AddLine(ImVec2(x_of(o.approach_end_frame), lo.y), ImVec2(x_of(o.approach_end_frame), hi.y), green, 2.0f);
+    if (doc.frameIndex() >= 0)
+        draw->AddLine(ImVec2(x_of(doc.frameIndex()), lo.y), ImVec2(x_of(doc.frameIndex()), hi.y),
+                      IM_COL32(235, 235, 235, 200));
+
+    if (!hovered) return;
+    const int frame = std::clamp(
+        static_cast<int>(std::lround((ImGui::GetIO().MousePos.x - lo.x - 4.0f) / (size.x - 8.0f) * (count - 1))), 0,
+        count - 1);
+    if (ImGui::IsItemClicked()) doc.goToFrame(frame);
+    std::string tip = "frame " + std::to_string(frame) + ":";
+    const auto h = std::find_if(o.track.begin(), o.track.end(), [&](const auto& t) { return t.frame == frame; });
+    char text[96];
+    if (h == o.track.end() || !std::isfinite(h->object_distance_m)) {
+        tip += " no hand";
+    } else {
+        std::snprintf(text, sizeof text, " measured %.1f cm (%.0f %% of the hand read)", h->object_distance_m * 100,
+                      h->read_fraction * 100);
+        tip += text;
+    }
+    for (const auto& [f, m] : doc.truthDistances()) {
+        if (f != frame) continue;
+        std::snprintf(text, sizeof text, ", truth %.1f cm", m * 100);
+        tip += text;
+    }
+    ImGui::SetTooltip("%s", tip.c_str());
+}
 }  // namespace
 
 void ObservationPanel::drawContents(Document& doc) {
@@ -56,6 +149,7 @@ void ObservationPanel::drawContents(Document& doc) {
                 o->approach_end_by_operator ? "the operator's" : "hand-object distance", o->final_begin, o->final_end);
     ImGui::Text("%d contact candidates in [%.3f %.3f %.3f] .. [%.3f %.3f %.3f] m", o->contact_count, o->contact_min_W.x(),
                 o->contact_min_W.y(), o->contact_min_W.z(), o->contact_max_W.x(), o->contact_max_W.y(), o->contact_max_W.z());
+    drawDistancePlot(doc, *o);
     ImGui::Separator();
     const auto& r = doc.recognition();
     if (!r) {

@@ -268,7 +268,7 @@ TEST(DatabasePanel, CuratesWithClicksKeysAndUndo) {
     EXPECT_TRUE(result.passed) << result.report;
 }
 
-TEST(ObservationPanel, ObservesRecognisesAndShowsTheRoiStrip) {
+TEST(ObservationPanel, ObservesRecognisesAndShowsTheDistancePlotAndTheRoiStrip) {
     test::TempDir tmp;
     HeadlessStudio studio(HeadlessOptions{1280, 800, 1.0 / 30.0});
     {
@@ -290,6 +290,10 @@ TEST(ObservationPanel, ObservesRecognisesAndShowsTheRoiStrip) {
     ASSERT_EQ(doc.observation()->status, perception::ObservationStatus::Ok) << doc.observation()->message;
     ASSERT_TRUE(doc.recognition());
     EXPECT_EQ((doc.recognition()->human_type - 1) / 3, 1) << "a y-group type for a y approach";
+    // The plot's truth curve is the recording's own, frame for frame.
+    const auto truth_distances = readJsonFile(tmp / "mug_4" / "truth.json").at("hand_object_distance_m");
+    ASSERT_EQ(doc.truthDistances().size(), truth_distances.size());
+    EXPECT_EQ(doc.truthDistances().back().first, truth_distances.back().at(0).get<int>());
     doc.goToFrame(doc.recognition()->frame);
     doc.focus_request = "observation";
     studio.renderFrames(4);
@@ -301,6 +305,12 @@ TEST(ObservationPanel, ObservesRecognisesAndShowsTheRoiStrip) {
     studio.renderFrames(4);
     const auto overlays = test::compareWithGolden(studio.screenshotView(), "studio", "observation_overlays_3d");
     EXPECT_TRUE(overlays.passed) << overlays.report;
+    // A click on the distance plot goes to that frame: the plot spans the panel's width (x 6..940
+    // for frames 0..89), so x 322 is frame 30.
+    doc.focus_request = "observation";
+    studio.renderFrames(2);
+    studio.click(322, 200);
+    EXPECT_NEAR(doc.frameIndex(), 30, 1);
     // One click adds the ROI to the database.
     const size_t before = doc.database()->samples().size();
     doc.addRoiToDatabase("4");
