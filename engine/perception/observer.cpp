@@ -494,8 +494,8 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
         return values[values.size() / 2];
     };
     // Frames whose hand has its own readings about as much as the resting hand's are reliable.
-    const double resting_read = resting(&HandObservation::read_fraction);
-    auto reliable = [&](const HandObservation& h) { return h.read_fraction >= options.reliable_read_share * resting_read; };
+    o.min_reliable_read_fraction = options.reliable_read_share * resting(&HandObservation::read_fraction);
+    auto reliable = [&](const HandObservation& h) { return h.read_fraction >= o.min_reliable_read_fraction; };
     // A hand at the edge of the view that shows much less of itself than at rest is partly out of
     // it: entering from below the image (a dish near the robot), its visible centroid moved with
     // what came into sight, 6 cm sideways while the wrist went straight. (A hand in full view may

@@ -126,6 +126,9 @@ struct Observation {
     bool approach_end_by_operator = false;  ///< ObserveOptions::approach_end_frame, not the distance rule
     double hidden_offset_m = 0.0;  ///< added to the approach end's threshold: the unseen part of the resting hand
     double contact_distance_m = 0.02;  ///< ObserveOptions::contact_distance_m the approach end was judged by
+    /// A frame whose hand has a smaller share of its own readings is a guess (ObserveOptions::
+    /// reliable_read_share of the resting hand's): the approach does not end on it, nor does its line use it.
+    double min_reliable_read_fraction = 0.0;
     int final_begin = -1, final_end = -1;  ///< the final grasp stage, frames (inclusive)
     std::vector<HandObservation> track;    ///< frames with a hand, in order
     std::string approach_group;            ///< "x", "y" or "z" from the track's chord; "" when unknown

@@ -52,6 +52,8 @@ void drawDistancePlot(Document& doc, const perception::Observation& o) {
     ImGui::SameLine();
     ImGui::TextColored(ImColor(green), "threshold %.1f cm (%.1f + hidden %.1f)", threshold * 100,
                        o.contact_distance_m * 100, o.hidden_offset_m * 100);
+    ImGui::SameLine();
+    ImGui::TextColored(ImColor(IM_COL32(150, 110, 110, 255)), "shaded: too few readings");
 
     const ImVec2 size(ImGui::GetContentRegionAvail().x, 130.0f);
     const ImVec2 lo = ImGui::GetCursorScreenPos(), hi(lo.x + size.x, lo.y + size.y);
@@ -67,6 +69,10 @@ void drawDistancePlot(Document& doc, const perception::Observation& o) {
         std::snprintf(label, sizeof label, "%.0f cm", m * 100);
         draw->AddText(ImVec2(lo.x + 4.0f, y_of(m) + 1.0f), IM_COL32(110, 115, 125, 255), label);
     }
+    // Frames whose distance is a guess from borrowed depths (the approach does not end on them) are shaded.
+    for (const auto& h : o.track)
+        if (h.read_fraction < o.min_reliable_read_fraction)
+            draw->AddRectFilled(ImVec2(x_of(h.frame - 0.5), lo.y), ImVec2(x_of(h.frame + 0.5), hi.y), IM_COL32(60, 45, 45, 255));
     if (o.final_begin >= 0)
         draw->AddRectFilled(ImVec2(x_of(o.final_begin), hi.y - 4), ImVec2(x_of(o.final_end), hi.y), orange);
     draw->AddLine(ImVec2(lo.x, y_of(threshold)), ImVec2(hi.x, y_of(threshold)), green);
@@ -91,8 +97,8 @@ void drawDistancePlot(Document& doc, const perception::Observation& o) {
     if (h == o.track.end() || !std::isfinite(h->object_distance_m)) {
         tip += " no hand";
     } else {
-        std::snprintf(text, sizeof text, " measured %.1f cm (%.0f %% of the hand read)", h->object_distance_m * 100,
-                      h->read_fraction * 100);
+        std::snprintf(text, sizeof text, " measured %.1f cm (%.0f %% of the hand read%s)", h->object_distance_m * 100,
+                      h->read_fraction * 100, h->read_fraction < o.min_reliable_read_fraction ? ": a guess" : "");
         tip += text;
     }
     for (const auto& [f, m] : doc.truthDistances()) {
@@ -144,7 +150,7 @@ void ObservationPanel::drawContents(Document& doc) {
         return;
     }
     ImGui::Text("reference frame %d, hand in %zu frames, approach group %s", o->reference_frame, o->track.size(),
-                o->approach_group.c_str());
+                o->approach_group.empty() ? "unknown (too little reliable travel)" : o->approach_group.c_str());
     ImGui::Text("approach ends at frame %d (%s); final grasp %d..%d", o->approach_end_frame,
                 o->approach_end_by_operator ? "the operator's" : "hand-object distance", o->final_begin, o->final_end);
     ImGui::Text("%d contact candidates in [%.3f %.3f %.3f] .. [%.3f %.3f %.3f] m", o->contact_count, o->contact_min_W.x(),

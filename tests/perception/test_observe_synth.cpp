@@ -1,6 +1,7 @@
 // Observation on synthetic demonstrations rendered by the virtual Kinect (EGL), against their
 // truth.json: the approach end within +-2 frames, the hand track within 1 cm RMS, the contact
 // candidates' box containing the true contact points within 1 cm; and the "no result" cases.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -105,6 +106,18 @@ TEST_F(ObserveSynthetic, DemonstrationsAgreeWithTheirTruth) {
         EXPECT_LE(f.contact_outside_m, 0.01) << name;
         EXPECT_EQ(o.approach_group, truth["approach_group"].get<std::string>()) << name;
         EXPECT_LT(o.reference_frame, truth["object_only_frames"].get<int>()) << name;
+        // A frame is reliable with at least half the resting hand's share of own readings, and the
+        // approach ends on one.
+        std::vector<double> resting_read;
+        for (const auto& h : o.track)
+            if (h.frame >= o.final_begin && h.frame <= o.final_end) resting_read.push_back(h.read_fraction);
+        ASSERT_FALSE(resting_read.empty()) << name;
+        std::nth_element(resting_read.begin(), resting_read.begin() + resting_read.size() / 2, resting_read.end());
+        EXPECT_NEAR(o.min_reliable_read_fraction, 0.5 * resting_read[resting_read.size() / 2], 1e-12) << name;
+        const auto end = std::find_if(o.track.begin(), o.track.end(),
+                                      [&](const HandObservation& h) { return h.frame == o.approach_end_frame; });
+        ASSERT_NE(end, o.track.end()) << name;
+        EXPECT_GE(end->read_fraction, o.min_reliable_read_fraction) << name;
         // observation.json carries the interfaces.md fields.
         const nlohmann::json j = observationToJson(o);
         for (const char* key : {"recording", "reference_frame", "approach_end_frame", "hand_track_W", "approach_group",
