@@ -11,8 +11,9 @@ namespace grasp::studio {
 /// The observation of the open recording: run it (with an automatic or chosen reference frame, and
 /// the distance rule's or the operator's approach end), its stages and contact candidates, a plot
 /// of the hand-object distance per frame against the threshold (with the truth's for a synthetic
-/// recording; a click goes to that frame), and the ROI strip: the colour ROI, its binary hand image and the nearest database samples with their
-/// distances; one click adds the ROI to the database.
+/// recording; a click goes to that frame), and the ROI strip: the colour ROI, its binary hand
+/// image and the nearest database samples with their distances; one click adds the ROI to the
+/// database.
 class ObservationPanel : public Panel {
 public:
     std::string id() const override { return "observation"; }

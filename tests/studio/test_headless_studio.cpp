@@ -364,8 +364,8 @@ protected:
         ASSERT_TRUE(doc.observation());
         ASSERT_EQ(doc.observation()->status, perception::ObservationStatus::Ok) << doc.observation()->message;
         doc.editMapping(MappingSettings{}, "test: start from the observation alone");
-        // Each test's screenshots start from the same view and keyboard focus (the log's, as on
-        // the first frame), whichever tests ran before it in this process.
+        // Each test's screenshots start from the same view and keyboard focus (a click in the
+        // log), whichever tests ran before it in this process.
         doc.frameCamera();
         studio_->click(640, 770);
         doc.log.clear();  // each test's screenshots show only its own log lines
