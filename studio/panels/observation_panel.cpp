@@ -164,7 +164,13 @@ void ObservationPanel::drawContents(Document& doc) {
         return;
     }
     // (Re)make the strip's textures when the recognition changes.
-    if (shown_ != &*r || shown_revision_ != doc.databaseRevision()) {
+    // By what the strip shows, not by address: a new recognition (another recording observed) can
+    // take the old one's place in memory, and the strip then kept the first recording's images.
+    std::string key = doc.recordingName() + "|" + std::to_string(r->frame) + "|" + std::to_string(r->roi.x) + "," +
+                      std::to_string(r->roi.y) + "," + std::to_string(r->roi.width) + "," +
+                      std::to_string(r->roi.height) + "|" + std::to_string(doc.databaseRevision());
+    for (const auto& n : r->neighbours) key += "|" + std::to_string(n.id);
+    if (key != shown_key_) {
         const rgbd::RgbdFrame frame = doc.recording()->readFrame(r->frame);
         const cv::Rect inside = r->roi & cv::Rect(0, 0, frame.color.cols, frame.color.rows);
         cv::Mat crop(r->roi.size(), CV_8UC3, cv::Scalar(0, 0, 0));
@@ -173,8 +179,7 @@ void ObservationPanel::drawContents(Document& doc) {
         roi_binary_.upload(r->binary);
         neighbours_.clear();
         for (const auto& n : r->neighbours) neighbours_.emplace_back(doc.database()->image(n.id));
-        shown_ = &*r;
-        shown_revision_ = doc.databaseRevision();
+        shown_key_ = key;
     }
     ImGui::Text("Pre-grasp type %s (robot type %d) from frame %d", r->label.c_str(), r->robot_type, r->frame);
     ImGui::Image(textureId(roi_color_), ImVec2(128, 128));

@@ -21,8 +21,7 @@ public:
     void drawContents(Document& doc) override;
 
 private:
-    const void* shown_ = nullptr;  ///< the recognition the textures were made for
-    std::uint64_t shown_revision_ = 0;
+    std::string shown_key_;  ///< recording, frame, ROI, database revision and neighbours the textures show
     render::Texture2D roi_color_, roi_binary_;
     std::vector<render::Texture2D> neighbours_;
     int reference_frame_ = -1;

@@ -315,6 +315,28 @@ TEST(ObservationPanel, ObservesRecognisesAndShowsTheDistancePlotAndTheRoiStrip) 
     const size_t before = doc.database()->samples().size();
     doc.addRoiToDatabase("4");
     EXPECT_EQ(doc.database()->samples().size(), before + 1);
+
+    // Observing another recording shows its own ROI: the strip's colour image (x 2..130, y 294..422
+    // in this layout) is the dish's now, not the mug's.
+    const cv::Rect roi_image(6, 298, 120, 120);
+    doc.goToFrame(doc.recognition()->frame);
+    studio.renderFrames(2);
+    const cv::Mat mug_roi = studio.screenshotWindow()(roi_image).clone();
+    synth::DemoOptions dish;
+    dish.object = "dish";
+    dish.human_type = 5;
+    dish.seed = 14;
+    dish.object_pose = Eigen::Vector3d(0.38, 0.03, -20.0);
+    dish.frames = 75;
+    synth::generateDemonstration(dish, tmp / "dish_5");
+    doc.openRecording((tmp / "dish_5").string());
+    doc.observeRecording();
+    ASSERT_TRUE(doc.recognition());
+    doc.goToFrame(doc.recognition()->frame);
+    studio.renderFrames(2);
+    cv::Mat difference;
+    cv::absdiff(studio.screenshotWindow()(roi_image), mug_roi, difference);
+    EXPECT_GT(cv::countNonZero(difference.reshape(1) > 30), 1000) << "the strip still shows the mug's ROI";
 }
 
 namespace {
