@@ -483,7 +483,7 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
     // under the back of the hand); the threshold grows by that much.
     o.hidden_offset_m = o.final_begin >= 0 ? std::min(final_distance, options.max_hidden_offset_m) : 0.0;
     o.contact_distance_m = options.contact_distance_m;
-    const double threshold = options.contact_distance_m + o.hidden_offset_m;
+    const double threshold = o.approachThreshold();
     // The resting hand's median of a per-frame figure, over the final grasp stage.
     auto resting = [&](double HandObservation::*figure) {
         std::vector<double> values;
@@ -495,7 +495,7 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
     };
     // Frames whose hand has its own readings about as much as the resting hand's are reliable.
     o.min_reliable_read_fraction = options.reliable_read_share * resting(&HandObservation::read_fraction);
-    auto reliable = [&](const HandObservation& h) { return h.read_fraction >= o.min_reliable_read_fraction; };
+    auto reliable = [&](const HandObservation& h) { return o.reliable(h); };
     // A hand at the edge of the view that shows much less of itself than at rest is partly out of
     // it: entering from below the image (a dish near the robot), its visible centroid moved with
     // what came into sight, 6 cm sideways while the wrist went straight. (A hand in full view may

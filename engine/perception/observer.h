@@ -129,6 +129,10 @@ struct Observation {
     /// A frame whose hand has a smaller share of its own readings is a guess (ObserveOptions::
     /// reliable_read_share of the resting hand's): the approach does not end on it, nor does its line use it.
     double min_reliable_read_fraction = 0.0;
+    /// The distance the approach end is judged by: the contact distance plus the hidden offset.
+    double approachThreshold() const { return contact_distance_m + hidden_offset_m; }
+    /// Whether frame `h`'s distance is a measurement rather than a guess (min_reliable_read_fraction).
+    bool reliable(const HandObservation& h) const { return h.read_fraction >= min_reliable_read_fraction; }
     int final_begin = -1, final_end = -1;  ///< the final grasp stage, frames (inclusive)
     std::vector<HandObservation> track;    ///< frames with a hand, in order
     std::string approach_group;            ///< "x", "y" or "z" from the track's chord; "" when unknown

@@ -14,16 +14,18 @@ namespace grasp::studio {
 namespace {
 ImTextureID textureId(const render::Texture2D& t) { return reinterpret_cast<ImTextureID>(static_cast<intptr_t>(t.id())); }
 
-// Frame -> metres as polylines, broken where frames are missing (no hand seen there).
-template <class Samples, class X, class Y>
-void drawSeries(ImDrawList* draw, const Samples& samples, X x_of, Y y_of, ImU32 colour, float thickness) {
+// Frame -> metres (`sample` gives the pair of each item) as polylines, broken where frames are
+// missing (no hand seen there).
+template <class Items, class Sample, class X, class Y>
+void drawSeries(ImDrawList* draw, const Items& items, Sample sample, X x_of, Y y_of, ImU32 colour, float thickness) {
     std::vector<ImVec2> run;
     int last = -2;
     auto flush = [&] {
         if (run.size() > 1) draw->AddPolyline(run.data(), static_cast<int>(run.size()), colour, 0, thickness);
         run.clear();
     };
-    for (const auto& [frame, metres] : samples) {
+    for (const auto& item : items) {
+        const auto [frame, metres] = sample(item);
         if (!std::isfinite(metres)) continue;
         if (frame != last + 1) flush();
         run.emplace_back(x_of(frame), y_of(metres));
@@ -41,7 +43,7 @@ void drawDistancePlot(Document& doc, const perception::Observation& o) {
     if (count < 2 || o.track.empty()) return;
     const ImU32 measured = IM_COL32(90, 170, 255, 255), truth = IM_COL32(170, 170, 170, 255),
                 green = IM_COL32(80, 240, 100, 255), orange = IM_COL32(255, 150, 50, 255);
-    const double threshold = o.contact_distance_m + o.hidden_offset_m;
+    const double threshold = o.approachThreshold();
     ImGui::Text("closest hand-object distance, 0..%.0f cm:", kTopM * 100);
     ImGui::SameLine();
     ImGui::TextColored(ImColor(measured), "measured");
@@ -71,15 +73,14 @@ void drawDistancePlot(Document& doc, const perception::Observation& o) {
     }
     // Frames whose distance is a guess from borrowed depths (the approach does not end on them) are shaded.
     for (const auto& h : o.track)
-        if (h.read_fraction < o.min_reliable_read_fraction)
+        if (!o.reliable(h))
             draw->AddRectFilled(ImVec2(x_of(h.frame - 0.5), lo.y), ImVec2(x_of(h.frame + 0.5), hi.y), IM_COL32(60, 45, 45, 255));
     if (o.final_begin >= 0)
         draw->AddRectFilled(ImVec2(x_of(o.final_begin), hi.y - 4), ImVec2(x_of(o.final_end), hi.y), orange);
     draw->AddLine(ImVec2(lo.x, y_of(threshold)), ImVec2(hi.x, y_of(threshold)), green);
-    drawSeries(draw, doc.truthDistances(), x_of, y_of, truth, 1.5f);
-    std::vector<std::pair<int, double>> seen;
-    for (const auto& h : o.track) seen.emplace_back(h.frame, h.object_distance_m);
-    drawSeries(draw, seen, x_of, y_of, measured, 2.0f);
+    drawSeries(draw, doc.truthDistances(), [](const std::pair<int, double>& d) { return d; }, x_of, y_of, truth, 1.5f);
+    drawSeries(draw, o.track, [](const perception::HandObservation& h) { return std::pair(h.frame, h.object_distance_m); },
+               x_of, y_of, measured, 2.0f);
     if (o.approach_end_frame >= 0)
         draw->AddLine(ImVec2(x_of(o.approach_end_frame), lo.y), ImVec2(x_of(o.approach_end_frame), hi.y), green, 2.0f);
     if (doc.frameIndex() >= 0)
@@ -98,12 +99,14 @@ void drawDistancePlot(Document& doc, const perception::Observation& o) {
         tip += " no hand";
     } else {
         std::snprintf(text, sizeof text, " measured %.1f cm (%.0f %% of the hand read%s)", h->object_distance_m * 100,
-                      h->read_fraction * 100, h->read_fraction < o.min_reliable_read_fraction ? ": a guess" : "");
+                      h->read_fraction * 100, o.reliable(*h) ? "" : ": a guess");
         tip += text;
     }
-    for (const auto& [f, m] : doc.truthDistances()) {
-        if (f != frame) continue;
-        std::snprintf(text, sizeof text, ", truth %.1f cm", m * 100);
+    const auto& truth_distances = doc.truthDistances();
+    if (const auto t = std::find_if(truth_distances.begin(), truth_distances.end(),
+                                    [&](const auto& d) { return d.first == frame; });
+        t != truth_distances.end()) {
+        std::snprintf(text, sizeof text, ", truth %.1f cm", t->second * 100);
         tip += text;
     }
     ImGui::SetTooltip("%s", tip.c_str());
