@@ -88,6 +88,7 @@ grasp_set_warnings(grasp_perception)
 add_library(grasp_pipeline STATIC
   pipeline/seed_database.cpp
   pipeline/recognise_pre_grasp.cpp
+  pipeline/hand_model_approach.cpp
   pipeline/plan_in_scene.cpp
   pipeline/teach.cpp
 )

@@ -395,6 +395,59 @@ std::string statusName(ObservationStatus s) {
     return "?";
 }
 
+namespace {
+
+// The resting hand's median of a per-frame figure, over the final grasp stage (0 without one).
+double restingMedian(const Observation& o, double HandObservation::*figure) {
+    std::vector<double> values;
+    for (const auto& h : o.track)
+        if (o.final_begin >= 0 && h.frame >= o.final_begin && h.frame <= o.final_end) values.push_back(h.*figure);
+    if (values.empty()) return 0.0;
+    std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+    return values[values.size() / 2];
+}
+
+}  // namespace
+
+void fillApproachLine(Observation& o, const ObserveOptions& options) {
+    // A hand at the edge of the view that shows much less of itself than at rest is partly out of
+    // it: entering from below the image (a dish near the robot), its visible centroid moved with
+    // what came into sight, 6 cm sideways while the wrist went straight. (A hand in full view may
+    // show half its resting area as it turns: the mug's, coming in from the side.)
+    const double resting_area = restingMedian(o, &HandObservation::area_m2);
+    auto inFullView = [&](const HandObservation& h) {
+        return !h.at_view_edge || h.area_m2 >= options.full_view_area_share * resting_area;
+    };
+    auto lineFrame = [&](const HandObservation& h) { return o.reliable(h) && inFullView(h); };
+    o.approach_line_frames.clear();
+    o.approach_group.clear();
+    for (const auto& h : o.track)
+        if (lineFrame(h) && (o.approach_end_frame < 0 || h.frame <= o.approach_end_frame)) o.approach_line_frames.push_back(h.frame);
+    o.approach_track_unreliable = static_cast<int>(o.approach_line_frames.size()) < options.min_line_frames;
+    if (o.approach_track_unreliable && o.final_begin >= 0)
+        for (const auto& h : o.track)
+            if (lineFrame(h) && h.frame > o.approach_end_frame && h.frame <= o.final_begin) o.approach_line_frames.push_back(h.frame);
+
+    // The approach group from the track's chord over the second half of the approach line's frames:
+    // early on the hand is entering the view (or nearer than the sensor's minimum range), and its
+    // visible centroid moves with what comes into sight more than with the hand.
+    std::vector<Eigen::Vector3d> approach;
+    size_t next = 0;
+    for (const auto& h : o.track)
+        if (next < o.approach_line_frames.size() && h.frame == o.approach_line_frames[next]) {
+            approach.push_back(h.centroid_W);
+            ++next;
+        }
+    if (approach.size() >= 2) {
+        const Eigen::Vector3d chord = approach.back() - approach[approach.size() / 2];
+        if (chord.norm() > 0.02) {
+            int axis = 0;
+            chord.cwiseAbs().maxCoeff(&axis);
+            o.approach_group = grasping::groupName(static_cast<grasping::ApproachGroup>(axis));
+        }
+    }
+}
+
 Observation observeRecording(const std::filesystem::path& recording, const ObserveOptions& options,
                              const rgbd::ProgressFn& progress) {
     const rgbd::RecordingReader reader(recording);
@@ -484,26 +537,9 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
     o.hidden_offset_m = o.final_begin >= 0 ? std::min(final_distance, options.max_hidden_offset_m) : 0.0;
     o.contact_distance_m = options.contact_distance_m;
     const double threshold = o.approachThreshold();
-    // The resting hand's median of a per-frame figure, over the final grasp stage.
-    auto resting = [&](double HandObservation::*figure) {
-        std::vector<double> values;
-        for (const auto& h : o.track)
-            if (o.final_begin >= 0 && h.frame >= o.final_begin && h.frame <= o.final_end) values.push_back(h.*figure);
-        if (values.empty()) return 0.0;
-        std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-        return values[values.size() / 2];
-    };
     // Frames whose hand has its own readings about as much as the resting hand's are reliable.
-    o.min_reliable_read_fraction = options.reliable_read_share * resting(&HandObservation::read_fraction);
+    o.min_reliable_read_fraction = options.reliable_read_share * restingMedian(o, &HandObservation::read_fraction);
     auto reliable = [&](const HandObservation& h) { return o.reliable(h); };
-    // A hand at the edge of the view that shows much less of itself than at rest is partly out of
-    // it: entering from below the image (a dish near the robot), its visible centroid moved with
-    // what came into sight, 6 cm sideways while the wrist went straight. (A hand in full view may
-    // show half its resting area as it turns: the mug's, coming in from the side.)
-    const double resting_area = resting(&HandObservation::area_m2);
-    auto inFullView = [&](const HandObservation& h) {
-        return !h.at_view_edge || h.area_m2 >= options.full_view_area_share * resting_area;
-    };
     if (options.approach_end_frame) {
         const int end = *options.approach_end_frame;
         const std::string chosen = recording.string() + ": the approach end chosen, frame " + std::to_string(end);
@@ -523,39 +559,12 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
         }
         if (o.final_begin >= 0 && o.approach_end_frame < 0) o.approach_end_frame = o.final_begin;
     }
-    auto lineFrame = [&](const HandObservation& h) { return reliable(h) && inFullView(h); };
-    for (const auto& h : o.track)
-        if (lineFrame(h) && (o.approach_end_frame < 0 || h.frame <= o.approach_end_frame)) o.approach_line_frames.push_back(h.frame);
-    o.approach_track_unreliable = static_cast<int>(o.approach_line_frames.size()) < options.min_line_frames;
-    if (o.approach_track_unreliable && o.final_begin >= 0)
-        for (const auto& h : o.track)
-            if (lineFrame(h) && h.frame > o.approach_end_frame && h.frame <= o.final_begin) o.approach_line_frames.push_back(h.frame);
-
     if (o.track.empty()) {
         o.status = ObservationStatus::NoHandSeen;
         o.message = recording.string() + ": no hand seen in " + std::to_string(o.frame_count) + " frames";
         return o;
     }
-    // The approach group from the track's chord over the second half of the approach line's frames:
-    // early on the hand is entering the view (or nearer than the sensor's minimum range), and its
-    // visible centroid moves with what comes into sight more than with the hand.
-    {
-        std::vector<Eigen::Vector3d> approach;
-        size_t next = 0;
-        for (const auto& h : o.track)
-            if (next < o.approach_line_frames.size() && h.frame == o.approach_line_frames[next]) {
-                approach.push_back(h.centroid_W);
-                ++next;
-            }
-        if (approach.size() >= 2) {
-            const Eigen::Vector3d chord = approach.back() - approach[approach.size() / 2];
-            if (chord.norm() > 0.02) {
-                int axis = 0;
-                chord.cwiseAbs().maxCoeff(&axis);
-                o.approach_group = grasping::groupName(static_cast<grasping::ApproachGroup>(axis));
-            }
-        }
-    }
+    fillApproachLine(o, options);
     if (o.approach_end_frame < 0) {
         double closest = std::numeric_limits<double>::infinity();
         for (const auto& h : o.track) closest = std::min(closest, h.object_distance_m);
@@ -602,7 +611,7 @@ nlohmann::json observationToJson(const Observation& o) {
         {"frame_count", o.frame_count},
         {"reference_frame", o.reference_frame},
         {"approach_end_frame", o.approach_end_frame >= 0 ? nlohmann::json(o.approach_end_frame) : nlohmann::json()},
-        {"approach_end_by", o.approach_end_by_operator ? "operator" : "distance"},
+        {"approach_end_by", o.approach_end_by_operator ? "operator" : (o.approach_end_by_hand_model ? "hand model" : "distance")},
         {"hidden_offset_m", o.hidden_offset_m},
         {"hand_read_fraction", read},
         {"hand_area_m2", area},

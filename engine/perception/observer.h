@@ -124,6 +124,9 @@ struct Observation {
     int reference_frame = 0;
     int approach_end_frame = -1;
     bool approach_end_by_operator = false;  ///< ObserveOptions::approach_end_frame, not the distance rule
+    /// Taken from the recognised type's hand model (pipeline/hand_model_approach.h), where the
+    /// camera cannot see the hand's part nearest the object.
+    bool approach_end_by_hand_model = false;
     double hidden_offset_m = 0.0;  ///< added to the approach end's threshold: the unseen part of the resting hand
     double contact_distance_m = 0.02;  ///< ObserveOptions::contact_distance_m the approach end was judged by
     /// A frame whose hand has a smaller share of its own readings is a guess (ObserveOptions::
@@ -154,6 +157,10 @@ struct Observation {
 /// frames, no reference frame, no table or object); an expected "no result" is in `status`.
 Observation observeRecording(const std::filesystem::path& recording, const ObserveOptions& options = {},
                              const rgbd::ProgressFn& progress = {});
+
+/// Fills approach_line_frames, approach_track_unreliable and approach_group from the track, the
+/// final stage and approach_end_frame (after observeRecording, again when the approach end moves).
+void fillApproachLine(Observation& observation, const ObserveOptions& options = {});
 
 /// observation.json (interfaces.md); recognition, roi and hlac stay null until the hand-pose step.
 nlohmann::json observationToJson(const Observation& observation);

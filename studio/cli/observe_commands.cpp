@@ -11,6 +11,7 @@
 #include "core/json_fields.h"
 #include "db/database.h"
 #include "pipeline/plan_in_scene.h"
+#include "pipeline/hand_model_approach.h"
 #include "pipeline/recognise_pre_grasp.h"
 #include "perception/object_pose.h"
 #include "perception/observer.h"
@@ -75,27 +76,42 @@ int runObserve(const Options& a) {
     if (a.reference >= 0) options.reference_frame = a.reference;
     if (a.approach_end >= 0) options.approach_end_frame = a.approach_end;
     options.contact_distance_m = a.contact_distance_m;
-    const perception::Observation o = perception::observeRecording(a.recording, options, progressLine("observing"));
+    perception::Observation o = perception::observeRecording(a.recording, options, progressLine("observing"));
     const fs::path out = a.out.empty() ? fs::path(a.recording) / "observation.json" : fs::path(a.out);
     if (o.status != perception::ObservationStatus::Ok) {
         std::fprintf(stderr, "%s\n", o.message.c_str());
         return 3;
     }
-    nlohmann::json j = perception::observationToJson(o);
-    addObjectPose(a.recording, o, j);
+    std::optional<pipeline::PreGraspRecognition> recognition;
+    std::optional<pipeline::HandModelApproach> hand_model;
     if (!a.db.empty()) {
         db::Database database = db::Database::open(a.db);
-        pipeline::RecognitionOptions options;
-        if (a.method == "paper") options.recogniser = handpose::RecogniserOptions::paper();
-        if (const auto r = pipeline::recognisePreGrasp(a.recording, o, database, options)) {
-            pipeline::addRecognitionToJson(*r, j);
+        pipeline::RecognitionOptions recognition_options;
+        if (a.method == "paper") recognition_options.recogniser = handpose::RecogniserOptions::paper();
+        recognition = pipeline::recognisePreGrasp(a.recording, o, database, recognition_options);
+        if (recognition) {
             std::printf("%s: pre-grasp type %s (robot type %d), nearest sample %lld at %.3f\n", a.recording.c_str(),
-                        r->label.c_str(), r->robot_type, static_cast<long long>(r->neighbour_id), r->distance);
+                        recognition->label.c_str(), recognition->robot_type,
+                        static_cast<long long>(recognition->neighbour_id), recognition->distance);
+            if (recognition->human_type > 0) {
+                pipeline::HandModelApproachOptions model_options;
+                model_options.observe = options;
+                hand_model = pipeline::fitHandModelApproach(a.recording, o, recognition->human_type, model_options);
+                if (hand_model && pipeline::applyHandModelApproach(o, *hand_model, options))
+                    std::printf("%s: the hand's nearest part is hidden (%.0f mm behind what the camera sees); the type %d "
+                                "hand model ends the approach at frame %d\n",
+                                a.recording.c_str(), hand_model->nearest_behind_m * 1000, hand_model->human_type,
+                                o.approach_end_frame);
+            }
         } else {
             std::fprintf(stderr, "warning: no pre-grasp recognition (too little skin in the ROI, or no example in group %s)\n",
                          o.approach_group.c_str());
         }
     }
+    nlohmann::json j = perception::observationToJson(o);
+    addObjectPose(a.recording, o, j);
+    if (recognition) pipeline::addRecognitionToJson(*recognition, j);
+    if (hand_model) j["hand_model"] = pipeline::handModelApproachToJson(*hand_model);
     writeJsonFileAtomic(out, j);
     std::printf("%s: reference frame %d, hand in %zu frames, approach ends at frame %d, final grasp %d..%d, "
                 "%d contact candidates in [%.3f %.3f %.3f]..[%.3f %.3f %.3f] m -> %s\n",

@@ -1,0 +1,288 @@
+#include "pipeline/hand_model_approach.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <opencv2/imgproc.hpp>
+
+#include "core/errors.h"
+#include "grasp/grasp_types.h"
+#include "perception/scene_model.h"
+#include "rgbd/recording.h"
+#include "synth/demonstration.h"
+#include "synth/hand_model.h"
+
+namespace grasp::pipeline {
+namespace {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+
+struct Capsule {
+    Vector3d a, b;
+    double ra = 0.0, rb = 0.0;
+};
+
+// A point's distance to a tapered capsule's surface (negative inside) and the unit direction from
+// its axis towards the point: the distance to the axis less the radius there. (Exact for equal
+// radii; the hand's taper is a few millimetres over a phalanx.)
+double capsuleDistance(const Vector3d& p, const Capsule& c, Vector3d* normal = nullptr) {
+    const Vector3d ab = c.b - c.a;
+    const double t = std::clamp((p - c.a).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
+    const Vector3d axis = c.a + t * ab;
+    const Vector3d d = p - axis;
+    const double n = d.norm();
+    if (normal) *normal = n > 1e-9 ? Vector3d(d / n) : Vector3d::UnitZ();
+    return n - (c.ra + t * (c.rb - c.ra));
+}
+
+// The skin capsules (hand and bare wrist, not the sleeve) of the type's nominal pre-shape at
+// `scale`, turned by `turn` about the palm normal, in W up to a translation.
+std::vector<Capsule> modelCapsules(int human_type, double scale, double turn) {
+    const Matrix3d R_nominal = synth::handOrientation(human_type);
+    synth::HandShape shape;
+    shape.scale = scale;
+    synth::HandPose pose = synth::preGraspAngles(human_type);
+    pose.X_WH.linear() = Eigen::AngleAxisd(turn, R_nominal.col(2)) * R_nominal;
+    pose.forearm_dir_W = synth::forearmDirection(human_type);
+    std::vector<Capsule> out;
+    const synth::PosedHand hand(shape, pose);
+    for (const auto& c : hand.capsules())
+        if (c.part != synth::HandPart::Sleeve) out.push_back({c.a, c.b, c.ra, c.rb});
+    return out;
+}
+
+double surfaceDistance(const Vector3d& p, const std::vector<Capsule>& model, Vector3d* normal) {
+    double best = std::numeric_limits<double>::infinity();
+    Vector3d n;
+    for (const auto& c : model) {
+        const double d = capsuleDistance(p, c, normal ? &n : nullptr);
+        if (d < best) {
+            best = d;
+            if (normal) *normal = n;
+        }
+    }
+    return best;
+}
+
+double huber(double r, double k) { return std::abs(r) <= k ? 0.5 * r * r : k * (std::abs(r) - 0.5 * k); }
+
+// The read hand points of the fitted frames, each moved by its frame's centroid offset from their
+// mean centroid: the hand arrives rigid (pre-shaped), so one pose fits them all.
+struct FitData {
+    std::vector<Vector3d> points;
+};
+
+struct Fit {
+    Vector3d t = Vector3d::Zero();
+    double cost = std::numeric_limits<double>::infinity();
+    double rms = 0.0;
+};
+
+// Translation by Gauss-Newton on Huber-weighted point-to-surface residuals, from `t`.
+Fit fitTranslation(const FitData& data, const std::vector<Capsule>& model, Vector3d t, double k) {
+    Fit f;
+    for (int it = 0; it < 20; ++it) {
+        Matrix3d A = Matrix3d::Identity() * 1e-6;
+        Vector3d b = Vector3d::Zero();
+        for (const auto& p : data.points) {
+            Vector3d n;
+            const double r = surfaceDistance(p - t, model, &n);
+            const double w = std::abs(r) <= k ? 1.0 : k / std::abs(r);
+            A += w * n * n.transpose();
+            b += w * n * r;
+        }
+        const Vector3d step = A.ldlt().solve(b);
+        t += step;
+        if (step.norm() < 1e-5) break;
+    }
+    f.t = t;
+    f.cost = 0.0;
+    double sq = 0.0;
+    for (const auto& p : data.points) {
+        const double r = surfaceDistance(p - t, model, nullptr);
+        f.cost += huber(r, k);
+        sq += r * r;
+    }
+    f.rms = data.points.empty() ? 0.0 : std::sqrt(sq / data.points.size());
+    return f;
+}
+
+Vector3d modelCentre(const std::vector<Capsule>& model) {
+    Vector3d sum = Vector3d::Zero();
+    for (const auto& c : model) sum += 0.5 * (c.a + c.b);
+    return sum / std::max<size_t>(1, model.size());
+}
+
+const perception::HandObservation* trackAt(const perception::Observation& o, int frame) {
+    for (const auto& h : o.track)
+        if (h.frame == frame) return &h;
+    return nullptr;
+}
+
+}  // namespace
+
+std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::path& recording,
+                                                      const perception::Observation& o, int human_type,
+                                                      const HandModelApproachOptions& options) {
+    grasping::checkHumanType(human_type);
+    if (o.final_begin < 0 || o.track.empty()) return std::nullopt;
+    const rgbd::RecordingReader reader(recording);
+    const rgbd::RecordingInfo& info = reader.info();
+    const perception::SceneModel scene = perception::buildSceneModel(reader, o.reference_frame, options.observe.scene);
+    perception::FrameObserver observer(scene, options.observe);
+    const Eigen::Isometry3d X_CW = info.X_WC.inverse();
+
+    // The read hand points of the frames just before the final stage, without the mask's outer
+    // pixel: there the Kinect mixes hand and background depths, and the hand came out wider.
+    FitData data;
+    std::vector<std::pair<int, Vector3d>> fitted;  // frame, centroid
+    for (int f = o.final_begin - options.fit_from_before_final; f <= o.final_begin - options.fit_to_before_final; ++f) {
+        const perception::HandObservation* h = trackAt(o, f);
+        if (f < 0 || !h || !o.reliable(*h)) continue;
+        const rgbd::RgbdFrame frame = reader.readFrame(f);
+        observer.observe(frame);
+        cv::Mat inner;
+        cv::erode(observer.handMask(), inner, cv::Mat::ones(3, 3, CV_8U));
+        std::vector<Vector3d> points;
+        for (int v = 0; v < inner.rows; ++v)
+            for (int u = 0; u < inner.cols; ++u) {
+                const std::uint16_t z = frame.depth_mm.at<std::uint16_t>(v, u);
+                if (!inner.at<std::uint8_t>(v, u) || z == 0) continue;
+                points.push_back(info.X_WC * info.intrinsics.backProject(u, v, z * 1e-3));
+            }
+        if (points.size() < 30) continue;
+        fitted.push_back({f, h->centroid_W});
+        const size_t step = std::max<size_t>(1, points.size() / options.max_points_per_frame);
+        for (size_t i = 0; i < points.size(); i += step) data.points.push_back(points[i] - h->centroid_W);
+    }
+    if (fitted.size() < 3) return std::nullopt;
+    Vector3d mean_centroid = Vector3d::Zero();
+    for (const auto& f : fitted) mean_centroid += f.second;
+    mean_centroid /= fitted.size();
+    for (auto& p : data.points) p += mean_centroid;
+
+    // Turn and scale over the operator's range (15 degrees of wrist jitter, hands 15 % either side),
+    // then halved steps about the best; the translation is solved for each.
+    HandModelApproach m;
+    m.human_type = human_type;
+    Fit best;
+    const double k = options.huber_m;
+    Vector3d mean_point = Vector3d::Zero();
+    for (const auto& p : data.points) mean_point += p;
+    mean_point /= data.points.size();
+    auto tryPose = [&](double scale, double turn, const Vector3d& start) {
+        const std::vector<Capsule> model = modelCapsules(human_type, scale, turn);
+        const Fit f = fitTranslation(data, model, start, k);
+        if (f.cost < best.cost) {
+            best = f;
+            m.scale = scale;
+            m.turn_rad = turn;
+        }
+    };
+    const double deg = M_PI / 180.0;
+    for (double turn : {-15.0, -7.5, 0.0, 7.5, 15.0})
+        for (double scale : {0.88, 1.0, 1.12})
+            tryPose(scale, turn * deg, mean_point - modelCentre(modelCapsules(human_type, scale, turn * deg)));
+    double turn_step = 3.75 * deg, scale_step = 0.03;
+    for (int round = 0; round < 4; ++round, turn_step /= 2, scale_step /= 2) {
+        const double s0 = m.scale, r0 = m.turn_rad;
+        const Vector3d t0 = best.t;
+        for (double ds : {-scale_step, 0.0, scale_step})
+            for (double dr : {-turn_step, 0.0, turn_step})
+                if (ds != 0.0 || dr != 0.0) tryPose(s0 + ds, r0 + dr, t0);
+    }
+    m.fit_rms_m = best.rms;
+    m.fitted_frames = static_cast<int>(fitted.size());
+    const std::vector<Capsule> model = modelCapsules(human_type, m.scale, m.turn_rad);
+
+    // The model at a frame: moved by that frame's centroid offset. Its distance to the object (the
+    // seen points and the volume they hide, as the observer measures) and its nearest point.
+    std::vector<Vector3d> object;
+    object.reserve(scene.object_points_W.size() + scene.object_hidden_W.size());
+    for (const auto& p : scene.object_points_W) object.push_back(p.cast<double>());
+    for (const auto& p : scene.object_hidden_W) object.push_back(p.cast<double>());
+    auto distanceAt = [&](const Vector3d& centroid, Vector3d* nearest) {
+        const Vector3d shift = best.t + centroid - mean_centroid;
+        double d_best = std::numeric_limits<double>::infinity();
+        for (const auto& c : model) {
+            const Capsule moved{c.a + shift, c.b + shift, c.ra, c.rb};
+            const Vector3d lo = moved.a.cwiseMin(moved.b).array() - std::max(c.ra, c.rb);
+            const Vector3d hi = moved.a.cwiseMax(moved.b).array() + std::max(c.ra, c.rb);
+            for (const auto& q : object) {
+                // Outside the capsule's box by more than the best so far: not nearer.
+                const Vector3d out = (lo - q).cwiseMax(q - hi).cwiseMax(0.0);
+                if (out.squaredNorm() >= d_best * d_best && d_best > 0) continue;
+                Vector3d n;
+                const double d = capsuleDistance(q, moved, &n);
+                if (d < d_best) {
+                    d_best = d;
+                    if (nearest) *nearest = q - d * n;
+                }
+            }
+        }
+        return d_best;
+    };
+    // What the model measures at rest, over the final stage's first frames (the hand has arrived,
+    // its fingers closing; a grasping hand touches the object): its offset, as the distance rule's.
+    std::vector<double> resting;
+    Vector3d nearest_at_end = Vector3d::Zero();
+    for (const auto& h : o.track) {
+        Vector3d nearest;
+        const double d = distanceAt(h.centroid_W, &nearest);
+        m.distances_m.push_back({h.frame, d});
+        if (h.frame >= o.final_begin && h.frame < o.final_begin + options.resting_frames) resting.push_back(d);
+    }
+    if (resting.empty()) return m;
+    std::nth_element(resting.begin(), resting.begin() + resting.size() / 2, resting.end());
+    m.resting_distance_m = std::clamp(resting[resting.size() / 2], 0.0, options.observe.max_hidden_offset_m);
+    const double threshold = o.contact_distance_m + m.resting_distance_m;
+    for (size_t i = 0; i < o.track.size() && o.track[i].frame <= o.final_begin; ++i)
+        if (m.distances_m[i].second < threshold && o.reliable(o.track[i])) {
+            m.approach_end_frame = o.track[i].frame;
+            distanceAt(o.track[i].centroid_W, &nearest_at_end);
+            break;
+        }
+    if (m.approach_end_frame < 0) return m;
+
+    // Is that part hidden? Its depth against the nearest surface the camera reads around its pixel.
+    const Vector3d p_C = X_CW * nearest_at_end;
+    const Eigen::Vector2d px = info.intrinsics.project(p_C);
+    const rgbd::RgbdFrame frame = reader.readFrame(m.approach_end_frame);
+    const int u0 = static_cast<int>(std::lround(px.x())), v0 = static_cast<int>(std::lround(px.y()));
+    double seen = std::numeric_limits<double>::infinity();
+    for (int v = v0 - 2; v <= v0 + 2; ++v)
+        for (int u = u0 - 2; u <= u0 + 2; ++u)
+            if (u >= 0 && v >= 0 && u < frame.depth_mm.cols && v < frame.depth_mm.rows && frame.depth_mm.at<std::uint16_t>(v, u) > 0)
+                seen = std::min(seen, frame.depth_mm.at<std::uint16_t>(v, u) * 1e-3);
+    m.nearest_behind_m = std::isfinite(seen) ? std::max(0.0, p_C.z() - seen) : 0.0;
+    m.taken = m.nearest_behind_m > options.hidden_behind_m && m.fit_rms_m <= options.max_fit_rms_m;
+    return m;
+}
+
+bool applyHandModelApproach(perception::Observation& o, const HandModelApproach& model,
+                            const perception::ObserveOptions& options) {
+    if (!model.taken || o.approach_end_by_operator || model.approach_end_frame < 0) return false;
+    o.approach_end_frame = model.approach_end_frame;
+    o.approach_end_by_hand_model = true;
+    perception::fillApproachLine(o, options);
+    return true;
+}
+
+nlohmann::json handModelApproachToJson(const HandModelApproach& m) {
+    nlohmann::json distances = nlohmann::json::array();
+    for (const auto& [frame, d] : m.distances_m) distances.push_back({frame, d});
+    return {{"human_type", m.human_type},
+            {"scale", m.scale},
+            {"turn_deg", m.turn_rad * 180.0 / M_PI},
+            {"fit_rms_m", m.fit_rms_m},
+            {"fitted_frames", m.fitted_frames},
+            {"resting_distance_m", m.resting_distance_m},
+            {"approach_end_frame", m.approach_end_frame >= 0 ? nlohmann::json(m.approach_end_frame) : nlohmann::json()},
+            {"nearest_behind_m", m.nearest_behind_m},
+            {"taken", m.taken},
+            {"model_object_distance_m", distances}};
+}
+
+}  // namespace grasp::pipeline

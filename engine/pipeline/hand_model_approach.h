@@ -1,0 +1,75 @@
+// The approach end where the camera cannot see the part of the hand that comes closest to the
+// object (paper III.B's distance rule, with the recognised pre-grasp type filling in what is hidden).
+//
+// From above, a hand closing on a box's far side hides its thumb under its own back: the camera
+// measures the back of the hand, which still descends while the thumb is already at the box, and
+// the distance rule ends the approach 6 to 23 frames late. The recognised type says what the hand
+// looks like then (its nominal pre-shape, synth::preGraspAngles): fitted to the hand's read points
+// just before the final stage and moved back along the measured centroid track, the model says
+// when its nearest part came within the contact distance.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "perception/observer.h"
+
+namespace grasp::pipeline {
+
+struct HandModelApproachOptions {
+    perception::ObserveOptions observe;  ///< the options the observation was made with
+    /// The frames the model is fitted on: from this many before the final grasp stage ...
+    int fit_from_before_final = 12;
+    /// ... to this many before it (the hand has arrived pre-shaped, its fingers not yet closing).
+    int fit_to_before_final = 4;
+    int max_points_per_frame = 300;  ///< read hand points per fitted frame, evenly subsampled
+    double huber_m = 0.01;           ///< residuals beyond this count linearly (mixed edges, the wrist)
+    /// The model's end replaces the distance rule's only where its nearest part, at that frame, lies
+    /// this far behind what the camera sees along its ray: nearer, the camera sees that part itself
+    /// (or the finger in front of it), and the measured distance is the better figure.
+    double hidden_behind_m = 0.06;
+    /// ... and only where the model fits the seen hand this well (RMS, read points to its surface):
+    /// a model of another type (a misrecognition) or a hand it cannot take fits 8-10 mm.
+    double max_fit_rms_m = 0.005;
+    /// What the model measures at rest: the median over the final stage's first frames.
+    int resting_frames = 8;
+};
+
+/// The fitted model and the approach end it gives.
+struct HandModelApproach {
+    int human_type = 0;
+    double scale = 1.0;          ///< hand length / 18.5 cm
+    double turn_rad = 0.0;       ///< about the palm normal, from the type's nominal orientation
+    double fit_rms_m = 0.0;      ///< read points to the model's surface, over the fitted frames
+    int fitted_frames = 0;
+    /// The model's distance to the object at rest: its offset (as the distance rule's hidden
+    /// offset), added to the contact distance.
+    double resting_distance_m = 0.0;
+    int approach_end_frame = -1;  ///< the first approach frame within the threshold; -1: none
+    /// How far the model's nearest part lies behind the surface the camera sees at its pixel, at
+    /// approach_end_frame (0 when in front, or when the pixel has no reading).
+    double nearest_behind_m = 0.0;
+    bool taken = false;  ///< hidden enough to replace the distance rule's end
+    std::vector<std::pair<int, double>> distances_m;  ///< [frame, model-object distance], every tracked frame
+};
+
+/// Fits the pre-grasp model of `human_type` (1..9) to `observation` of `recording`. Nothing when
+/// the observation has no final grasp stage or too few read hand points before it. Throws
+/// InputError for an unreadable frame or a type outside 1..9.
+std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::path& recording,
+                                                      const perception::Observation& observation, int human_type,
+                                                      const HandModelApproachOptions& options = {});
+
+/// Takes the model's approach end where it is `taken` and the operator did not choose one: moves
+/// approach_end_frame, marks it as the hand model's and recomputes the approach line. Returns
+/// whether the observation changed.
+bool applyHandModelApproach(perception::Observation& observation, const HandModelApproach& model,
+                            const perception::ObserveOptions& options = {});
+
+/// observation.json's "hand_model" field.
+nlohmann::json handModelApproachToJson(const HandModelApproach& model);
+
+}  // namespace grasp::pipeline
