@@ -90,7 +90,8 @@ target_link_libraries(test_render PRIVATE grasp_render)
 grasp_test(test_synth render
   synth/test_virtual_kinect.cpp
   pipeline/test_seed_database.cpp
-  pipeline/test_recognise_pre_grasp.cpp)
+  pipeline/test_recognise_pre_grasp.cpp
+  pipeline/test_hand_model_approach.cpp)
 target_link_libraries(test_synth PRIVATE grasp_synth grasp_pipeline grasp_perception opencv_aruco opencv_calib3d)
 
 # Dispatch (engine/dispatch and `grasp-studio dispatch`): a real roscore on a free loopback port and a

@@ -270,6 +270,15 @@ bool applyHandModelApproach(perception::Observation& o, const HandModelApproach&
     return true;
 }
 
+std::optional<HandModelApproach> refineApproachEndByHandModel(const std::filesystem::path& recording,
+                                                              perception::Observation& o, int human_type,
+                                                              const HandModelApproachOptions& options) {
+    if (human_type < 1 || human_type > 9 || o.status != perception::ObservationStatus::Ok) return std::nullopt;
+    auto model = fitHandModelApproach(recording, o, human_type, options);
+    if (model) applyHandModelApproach(o, *model, options.observe);
+    return model;
+}
+
 nlohmann::json handModelApproachToJson(const HandModelApproach& m) {
     nlohmann::json distances = nlohmann::json::array();
     for (const auto& [frame, d] : m.distances_m) distances.push_back({frame, d});

@@ -69,6 +69,12 @@ std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::pat
 bool applyHandModelApproach(perception::Observation& observation, const HandModelApproach& model,
                             const perception::ObserveOptions& options = {});
 
+/// Both: fits the model of the recognised type (nothing for 0, a label that is no type) and takes
+/// its end where it may. Returns the model for observation.json, whether taken or not.
+std::optional<HandModelApproach> refineApproachEndByHandModel(const std::filesystem::path& recording,
+                                                              perception::Observation& observation, int human_type,
+                                                              const HandModelApproachOptions& options = {});
+
 /// observation.json's "hand_model" field.
 nlohmann::json handModelApproachToJson(const HandModelApproach& model);
 

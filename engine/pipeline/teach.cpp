@@ -19,6 +19,7 @@
 #include "dispatch/sim.h"
 #include "grasp/grasp_types.h"
 #include "perception/observer.h"
+#include "pipeline/hand_model_approach.h"
 #include "pipeline/plan_in_scene.h"
 #include "pipeline/recognise_pre_grasp.h"
 #include "rgbd/recording.h"
@@ -212,7 +213,7 @@ TeachReport teachProject(const project::Project& project, const fs::path& out_di
     // One recogniser for all demonstrations: the database does not change while teaching.
     std::optional<handpose::Recogniser> recogniser;
     if (!demos.empty()) recogniser.emplace(recognition.recogniser, database.examples(recognition.recogniser.features));
-    for (const Demo& d : demos) {
+    for (Demo& d : demos) {
         const auto tc = std::chrono::steady_clock::now();
         TeachCase c;
         c.demonstration = d.entry->name;
@@ -225,21 +226,27 @@ TeachReport teachProject(const project::Project& project, const fs::path& out_di
         const Truth truth = readTruth(d.entry->path);
         c.human_type_truth = truth.human_type;
         c.approach_end_truth = truth.approach_end_frame;
-        c.approach_end_frame = d.observation.approach_end_frame;
         auto stop = [&](const std::string& stage, const std::string& why) {
             c.stopped_at = stage, c.reason = why;
             c.seconds = seconds(tc);
             report.cases.push_back(c);
         };
 
-        // Observe (done above), the object's pose, recognise.
+        // Observe (done above), recognise, the recognised type's hand model where the camera cannot
+        // see the hand's nearest part, the object's pose.
+        const auto rec = recognisePreGrasp(d.entry->path, d.observation, *recogniser, recognition);
+        HandModelApproachOptions hand_model_options;
+        hand_model_options.observe = observe;
+        const auto hand_model =
+            rec ? refineApproachEndByHandModel(d.entry->path, d.observation, rec->human_type, hand_model_options) : std::nullopt;
+        c.approach_end_frame = d.observation.approach_end_frame;
         nlohmann::json obs = perception::observationToJson(d.observation);
         std::string why;
         const auto pose = objectPoseOfDemonstration(d.entry->path, d.observation, &why);
         addObjectPoseToJson(pose, obs);
         if (pose) c.object = pose->object;
-        const auto rec = recognisePreGrasp(d.entry->path, d.observation, *recogniser, recognition);
         if (rec) addRecognitionToJson(*rec, obs);
+        if (hand_model) obs["hand_model"] = handModelApproachToJson(*hand_model);
         writeJsonFileAtomic(dir / "observation.json", obs);
         c.files["observation"] = c.demonstration + "/observation.json";
 

@@ -70,6 +70,7 @@ void Document::openRecording(const std::string& name_or_path) {
     }
     observation_.reset();
     recognition_.reset();
+    hand_model_.reset();
     resetGrasp(false);
     playing_ = false;
     frame_index_ = -1;
@@ -244,6 +245,7 @@ void Document::startObservation(int reference_frame, int approach_end) {
     observing_ = std::make_unique<BackgroundTask<ObservationOutcome>>(
         recording_name_, [path, options](const BackgroundTask<ObservationOutcome>::Progress& progress) {
             ObservationOutcome out;
+            out.options = options;
             out.observation = perception::observeRecording(path, options, progress);
             if (out.observation.status == perception::ObservationStatus::Ok)
                 out.object_pose = pipeline::objectPoseOfDemonstration(path, out.observation, &out.object_pose_why);
@@ -300,6 +302,7 @@ void Document::dropTasks() {
 void Document::applyObservation(ObservationOutcome outcome) {
     observation_ = std::move(outcome.observation);
     recognition_.reset();
+    hand_model_.reset();
     object_pose_.reset();
     resetGrasp(true);
     const auto& o = *observation_;
@@ -326,10 +329,23 @@ void Document::applyObservation(ObservationOutcome outcome) {
             log.error(e.what());
             return;
         }
-        if (recognition_)
+        if (recognition_) {
             log.info("pre-grasp type " + recognition_->label + " (nearest sample " +
                      std::to_string(recognition_->neighbour_id) + ")");
-        else
+            pipeline::HandModelApproachOptions hand_model_options;
+            hand_model_options.observe = outcome.options;
+            try {
+                hand_model_ = pipeline::refineApproachEndByHandModel(recording_->path(), *observation_,
+                                                                     recognition_->human_type, hand_model_options);
+            } catch (const InputError& e) {
+                log.error(e.what());
+            }
+            if (observation_->approach_end_by_hand_model)
+                log.info(formatText("the hand's nearest part is hidden (%.0f mm behind what the camera sees): the type %d "
+                                    "hand model ends the approach at frame %d",
+                                    hand_model_->nearest_behind_m * 1000, hand_model_->human_type,
+                                    observation_->approach_end_frame));
+        } else
             log.warning("no pre-grasp recognition: too little skin in the ROI, or no example in group " +
                         o.approach_group);
     }

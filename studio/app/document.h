@@ -20,6 +20,7 @@
 #include "grasp/mapping.h"
 #include "perception/object_pose.h"
 #include "perception/observer.h"
+#include "pipeline/hand_model_approach.h"
 #include "pipeline/recognise_pre_grasp.h"
 #include "project/project.h"
 #include "render/camera.h"
@@ -123,6 +124,8 @@ public:
     void waitForTasks();
     const std::optional<perception::Observation>& observation() const { return observation_; }
     const std::optional<pipeline::PreGraspRecognition>& recognition() const { return recognition_; }
+    /// The recognised type's hand model fitted to the observation (whether its approach end was taken or not).
+    const std::optional<pipeline::HandModelApproach>& handModel() const { return hand_model_; }
     /// A synthetic recording's true hand-object distance per frame ([frame, metres], truth.json's
     /// hand_object_distance_m), for comparing with the observation's; empty for a real recording.
     const std::vector<std::pair<int, double>>& truthDistances() const { return truth_distances_; }
@@ -196,6 +199,7 @@ private:
         perception::Observation observation;
         std::optional<perception::ObjectPose> object_pose;
         std::string object_pose_why;
+        perception::ObserveOptions options;  // what it was observed with: the hand model fits with the same
     };
     void applyObservation(ObservationOutcome outcome);
     void dropTasks();
@@ -217,6 +221,7 @@ private:
 
     std::optional<perception::Observation> observation_;
     std::optional<pipeline::PreGraspRecognition> recognition_;
+    std::optional<pipeline::HandModelApproach> hand_model_;
     std::optional<perception::ObjectPose> object_pose_;
     std::optional<db::Database> database_;
     std::uint64_t database_revision_ = 0;

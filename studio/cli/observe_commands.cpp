@@ -10,8 +10,8 @@
 #include "core/errors.h"
 #include "core/json_fields.h"
 #include "db/database.h"
-#include "pipeline/plan_in_scene.h"
 #include "pipeline/hand_model_approach.h"
+#include "pipeline/plan_in_scene.h"
 #include "pipeline/recognise_pre_grasp.h"
 #include "perception/object_pose.h"
 #include "perception/observer.h"
@@ -93,16 +93,14 @@ int runObserve(const Options& a) {
             std::printf("%s: pre-grasp type %s (robot type %d), nearest sample %lld at %.3f\n", a.recording.c_str(),
                         recognition->label.c_str(), recognition->robot_type,
                         static_cast<long long>(recognition->neighbour_id), recognition->distance);
-            if (recognition->human_type > 0) {
-                pipeline::HandModelApproachOptions model_options;
-                model_options.observe = options;
-                hand_model = pipeline::fitHandModelApproach(a.recording, o, recognition->human_type, model_options);
-                if (hand_model && pipeline::applyHandModelApproach(o, *hand_model, options))
-                    std::printf("%s: the hand's nearest part is hidden (%.0f mm behind what the camera sees); the type %d "
-                                "hand model ends the approach at frame %d\n",
-                                a.recording.c_str(), hand_model->nearest_behind_m * 1000, hand_model->human_type,
-                                o.approach_end_frame);
-            }
+            pipeline::HandModelApproachOptions model_options;
+            model_options.observe = options;
+            hand_model = pipeline::refineApproachEndByHandModel(a.recording, o, recognition->human_type, model_options);
+            if (o.approach_end_by_hand_model)
+                std::printf("%s: the hand's nearest part is hidden (%.0f mm behind what the camera sees); the type %d "
+                            "hand model ends the approach at frame %d\n",
+                            a.recording.c_str(), hand_model->nearest_behind_m * 1000, hand_model->human_type,
+                            o.approach_end_frame);
         } else {
             std::fprintf(stderr, "warning: no pre-grasp recognition (too little skin in the ROI, or no example in group %s)\n",
                          o.approach_group.c_str());

@@ -44,6 +44,8 @@ void drawDistancePlot(Document& doc, const perception::Observation& o) {
     const ImU32 measured = IM_COL32(90, 170, 255, 255), truth = IM_COL32(170, 170, 170, 255),
                 green = IM_COL32(80, 240, 100, 255), orange = IM_COL32(255, 150, 50, 255);
     const double threshold = o.approachThreshold();
+    const auto& model = doc.handModel();
+    const ImU32 model_colour = IM_COL32(240, 200, 60, 255);
     ImGui::Text("closest hand-object distance, 0..%.0f cm:", kTopM * 100);
     ImGui::SameLine();
     ImGui::TextColored(ImColor(measured), "measured");
@@ -56,6 +58,19 @@ void drawDistancePlot(Document& doc, const perception::Observation& o) {
                        o.contact_distance_m * 100, o.hidden_offset_m * 100);
     ImGui::SameLine();
     ImGui::TextColored(ImColor(IM_COL32(150, 110, 110, 255)), "shaded: too few readings");
+    if (model) {
+        // The model's distance, with its threshold where its end was taken.
+        ImGui::TextColored(ImColor(model_colour), "type %d hand model (fit %.1f mm RMS): %s", model->human_type,
+                           model->fit_rms_m * 1000,
+                           model->taken ? "its nearest part hidden, its end taken"
+                                        : (model->approach_end_frame < 0 ? "no end" : "its nearest part in sight, not taken"));
+        if (model->taken) {
+            ImGui::SameLine();
+            ImGui::TextColored(ImColor(model_colour), "threshold %.1f cm (%.1f + model at rest %.1f)",
+                               (o.contact_distance_m + model->resting_distance_m) * 100, o.contact_distance_m * 100,
+                               model->resting_distance_m * 100);
+        }
+    }
 
     const ImVec2 size(ImGui::GetContentRegionAvail().x, 130.0f);
     const ImVec2 lo = ImGui::GetCursorScreenPos(), hi(lo.x + size.x, lo.y + size.y);
@@ -78,6 +93,13 @@ void drawDistancePlot(Document& doc, const perception::Observation& o) {
     if (o.final_begin >= 0)
         draw->AddRectFilled(ImVec2(x_of(o.final_begin), hi.y - 4), ImVec2(x_of(o.final_end), hi.y), orange);
     draw->AddLine(ImVec2(lo.x, y_of(threshold)), ImVec2(hi.x, y_of(threshold)), green);
+    if (model) {
+        if (model->taken) {
+            const double model_threshold = o.contact_distance_m + model->resting_distance_m;
+            draw->AddLine(ImVec2(lo.x, y_of(model_threshold)), ImVec2(hi.x, y_of(model_threshold)), model_colour);
+        }
+        drawSeries(draw, model->distances_m, [](const std::pair<int, double>& d) { return d; }, x_of, y_of, model_colour, 1.5f);
+    }
     drawSeries(draw, doc.truthDistances(), [](const std::pair<int, double>& d) { return d; }, x_of, y_of, truth, 1.5f);
     drawSeries(draw, o.track, [](const perception::HandObservation& h) { return std::pair(h.frame, h.object_distance_m); },
                x_of, y_of, measured, 2.0f);
@@ -108,6 +130,14 @@ void drawDistancePlot(Document& doc, const perception::Observation& o) {
         t != truth_distances.end()) {
         std::snprintf(text, sizeof text, ", truth %.1f cm", t->second * 100);
         tip += text;
+    }
+    if (model) {
+        if (const auto m = std::find_if(model->distances_m.begin(), model->distances_m.end(),
+                                        [&](const auto& d) { return d.first == frame; });
+            m != model->distances_m.end()) {
+            std::snprintf(text, sizeof text, ", hand model %.1f cm", m->second * 100);
+            tip += text;
+        }
     }
     ImGui::SetTooltip("%s", tip.c_str());
 }
@@ -155,7 +185,9 @@ void ObservationPanel::drawContents(Document& doc) {
     ImGui::Text("reference frame %d, hand in %zu frames, approach group %s", o->reference_frame, o->track.size(),
                 o->approach_group.empty() ? "unknown (too little reliable travel)" : o->approach_group.c_str());
     ImGui::Text("approach ends at frame %d (%s); final grasp %d..%d", o->approach_end_frame,
-                o->approach_end_by_operator ? "the operator's" : "hand-object distance", o->final_begin, o->final_end);
+                o->approach_end_by_operator ? "the operator's"
+                                            : (o->approach_end_by_hand_model ? "the hand model's" : "hand-object distance"),
+                o->final_begin, o->final_end);
     ImGui::Text("%d contact candidates in [%.3f %.3f %.3f] .. [%.3f %.3f %.3f] m", o->contact_count, o->contact_min_W.x(),
                 o->contact_min_W.y(), o->contact_min_W.z(), o->contact_max_W.x(), o->contact_max_W.y(), o->contact_max_W.z());
     drawDistancePlot(doc, *o);

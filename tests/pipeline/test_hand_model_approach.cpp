@@ -1,0 +1,119 @@
+// The recognised type's hand model where the camera cannot see the hand's nearest part: box 9,
+// whose thumb closes on the box's far side under the back of the hand, against truth.json's
+// approach end; and the cases it must leave alone.
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+
+#include <gtest/gtest.h>
+
+#include "core/errors.h"
+#include "perception/observer.h"
+#include "pipeline/hand_model_approach.h"
+#include "support/egl_fixture.h"
+#include "support/temp_dir.h"
+#include "synth/demonstration.h"
+
+using namespace grasp;
+
+namespace {
+
+class HandModelApproach : public test::EglTest {};
+
+struct Demo {
+    const char* object;
+    int type;
+    std::uint64_t seed;
+    Eigen::Vector3d pose;  // x, y, yaw (deg)
+};
+
+nlohmann::json renderDemo(const Demo& d, const std::filesystem::path& rec) {
+    synth::DemoOptions o;
+    o.object = d.object;
+    o.human_type = d.type;
+    o.seed = d.seed;
+    o.object_pose = d.pose;
+    o.frames = 90;
+    return synth::generateDemonstration(o, rec);
+}
+
+}  // namespace
+
+TEST_F(HandModelApproach, EndsBoxNinesApproachWhereTheHiddenThumbReachesTheBox) {
+    // The demo's box 9 and two the model was never looked at on (box turned either way, off-centre).
+    const Demo cases[] = {{"box", 9, 102, {0.52, 0.0, 0.0}}, {"box", 9, 97002, {0.508, -0.01, -9.0}},
+                          {"box", 9, 97005, {0.532, 0.05, 9.0}}};
+    for (const Demo& c : cases) {
+        test::TempDir dir("hand_model");
+        const nlohmann::json truth = renderDemo(c, dir / "rec");
+        const int truth_end = truth["approach_end_frame"].get<int>();
+        const std::string name = "box 9 seed " + std::to_string(c.seed);
+        perception::Observation o = perception::observeRecording(dir / "rec");
+        ASSERT_EQ(o.status, perception::ObservationStatus::Ok) << name << ": " << o.message;
+        const int by_distance = o.approach_end_frame;
+
+        const auto model = pipeline::fitHandModelApproach(dir / "rec", o, 9);
+        ASSERT_TRUE(model) << name;
+        std::printf("%s: distance rule %d, hand model %d (truth %d), scale %.3f (truth %.3f), turn %.1f deg, fit %.1f mm "
+                    "RMS over %d frames, nearest part %.0f mm behind what the camera sees\n",
+                    name.c_str(), by_distance, model->approach_end_frame, truth_end, model->scale,
+                    truth["hand"]["scale"].get<double>(), model->turn_rad * 180 / M_PI, model->fit_rms_m * 1000,
+                    model->fitted_frames, model->nearest_behind_m * 1000);
+        EXPECT_LE(std::abs(model->approach_end_frame - truth_end), 2) << name;
+        EXPECT_LE(model->fit_rms_m, 0.005) << name;
+        EXPECT_NEAR(model->scale, truth["hand"]["scale"].get<double>(), 0.08) << name;
+        // The thumb is far behind the back of the hand the camera sees (truth.json: 9-11 cm).
+        EXPECT_GT(model->nearest_behind_m, 0.06) << name;
+        ASSERT_TRUE(model->taken) << name;
+        // One distance per tracked frame, falling to the threshold at the end it gives.
+        ASSERT_EQ(model->distances_m.size(), o.track.size()) << name;
+        const auto at_end = std::find_if(model->distances_m.begin(), model->distances_m.end(),
+                                         [&](const auto& d) { return d.first == model->approach_end_frame; });
+        ASSERT_NE(at_end, model->distances_m.end()) << name;
+        EXPECT_LT(at_end->second, o.contact_distance_m + model->resting_distance_m) << name;
+
+        // The operator's end stands.
+        perception::Observation chosen = o;
+        chosen.approach_end_by_operator = true;
+        EXPECT_FALSE(pipeline::applyHandModelApproach(chosen, *model)) << name;
+        EXPECT_EQ(chosen.approach_end_frame, by_distance) << name;
+
+        ASSERT_TRUE(pipeline::applyHandModelApproach(o, *model)) << name;
+        EXPECT_EQ(o.approach_end_frame, model->approach_end_frame) << name;
+        EXPECT_TRUE(o.approach_end_by_hand_model) << name;
+        // The approach line now ends there too (or, too short, runs on to the final stage as marked).
+        ASSERT_FALSE(o.approach_line_frames.empty()) << name;
+        if (!o.approach_track_unreliable) {
+            EXPECT_LE(o.approach_line_frames.back(), o.approach_end_frame) << name;
+        }
+        EXPECT_EQ(o.approach_group, truth["approach_group"].get<std::string>()) << name;
+        nlohmann::json j = perception::observationToJson(o);
+        j["hand_model"] = pipeline::handModelApproachToJson(*model);
+        EXPECT_EQ(j["approach_end_by"], "hand model") << name;
+        EXPECT_EQ(j["hand_model"]["approach_end_frame"], model->approach_end_frame) << name;
+        EXPECT_EQ(j["hand_model"]["model_object_distance_m"].size(), o.track.size()) << name;
+    }
+}
+
+TEST_F(HandModelApproach, LeavesAnApproachTheCameraSeesToTheDistanceRule) {
+    // The mug's fingers, from the side, are in sight: the measured distance is the better figure.
+    test::TempDir dir("hand_model");
+    const nlohmann::json truth = renderDemo({"mug", 4, 11, {0.36, 0.0, 0.0}}, dir / "rec");
+    perception::Observation o = perception::observeRecording(dir / "rec");
+    ASSERT_EQ(o.status, perception::ObservationStatus::Ok) << o.message;
+    const int by_distance = o.approach_end_frame;
+    EXPECT_LE(std::abs(by_distance - truth["approach_end_frame"].get<int>()), 2);
+    const auto model = pipeline::refineApproachEndByHandModel(dir / "rec", o, 4);
+    ASSERT_TRUE(model);
+    std::printf("mug 4: hand model %d (distance rule %d), nearest part %.0f mm behind what the camera sees\n",
+                model->approach_end_frame, by_distance, model->nearest_behind_m * 1000);
+    EXPECT_FALSE(model->taken);
+    EXPECT_LE(model->nearest_behind_m, 0.06);
+    EXPECT_EQ(o.approach_end_frame, by_distance);
+    EXPECT_FALSE(o.approach_end_by_hand_model);
+    EXPECT_EQ(perception::observationToJson(o)["approach_end_by"], "distance");
+
+    // No type (a label that is not one) is no model; a type outside 1..9 asked for by name is an error.
+    EXPECT_FALSE(pipeline::refineApproachEndByHandModel(dir / "rec", o, 0));
+    EXPECT_THROW(pipeline::fitHandModelApproach(dir / "rec", o, 10), InputError);
+}
