@@ -2,7 +2,9 @@
 """Observation figures against the synthetic ground truth (issue 4's "Done when").
 
 For each recording folder (with truth.json), runs `grasp-studio observe REC --out OUT/NAME.json`
-(or reads an existing observation with --no-run) and prints, per case:
+(with --db DB: `observe --db DB`, which recognises the pre-grasp type and lets its hand model end
+the approach where the hand's nearest part is hidden; or reads an existing observation with
+--no-run) and prints, per case:
   approach end error (observed - truth, frames), the true hand-object distance at the observed end
   (where truth.json has it per frame), hand track RMS against hand_centroids_W (cm, over
   the frames both have), how far the worst true contact point lies outside the candidates' box (cm),
@@ -11,7 +13,7 @@ For each recording folder (with truth.json), runs `grasp-studio observe REC --ou
 and the pass counts: |error| <= 2 frames, RMS <= 1 cm, contacts within 1 cm of the box, and the
 approach end's count split by whether that nearest point was in sight.
 
-  tools/observation_figures.py --exe build/grasp-studio projects/demo/recordings/{box,dish,bottle,kettle,mug}_[0-9]
+  tools/observation_figures.py --exe build/grasp-studio --db projects/demo/hand_poses.sqlite projects/demo/recordings/{box,dish,bottle,kettle,mug}_[0-9]
 """
 import argparse
 import json
@@ -33,7 +35,7 @@ def outside(p, lo, hi):
 
 
 def figures(obs, truth):
-    f = {"status": obs.get("status", "?")}
+    f = {"status": obs.get("status", "?"), "approach_end_by": obs.get("approach_end_by")}
     end = obs.get("approach_end_frame")
     f["approach_error"] = None if end is None else end - truth["approach_end_frame"]
     # How far the hand truly was from the object at the frame we end the approach on (truth 2 cm):
@@ -69,6 +71,8 @@ def main():
     ap.add_argument("--out", help="folder for the observations (default: a temporary one)")
     ap.add_argument("--no-run", action="store_true", help="read OUT/NAME.json (or REC/observation.json) instead")
     ap.add_argument("--json", help="also write the figures here")
+    ap.add_argument("--db", help="hand-pose database: observe --db, so the recognised type's hand model can end the "
+                                 "approach where the hand's nearest part is hidden")
     a = ap.parse_args()
     out = a.out or tempfile.mkdtemp(prefix="obs-figures-")
     os.makedirs(out, exist_ok=True)
@@ -84,7 +88,8 @@ def main():
         seconds = None
         if not a.no_run:
             t0 = time.time()
-            p = subprocess.run([a.exe, "observe", rec, "--out", path], capture_output=True, text=True)
+            p = subprocess.run([a.exe, "observe", rec, "--out", path] + (["--db", a.db] if a.db else []),
+                               capture_output=True, text=True)
             seconds = time.time() - t0
             if p.returncode != 0:
                 rows.append((name, {"status": p.stderr.strip().splitlines()[-1] if p.stderr.strip() else "exit %d" % p.returncode,
@@ -96,8 +101,8 @@ def main():
         rows.append((name, figures(json.load(open(path)), truth), seconds))
 
     fmt = lambda v, s="%.2f": "-" if v is None else s % v
-    print("| case | approach end error (frames) | true distance there (cm) | nearest point hidden by (cm) | track RMS (cm) | frames | contacts outside box (cm) | status |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| case | approach end error (frames) | by | true distance there (cm) | nearest point hidden by (cm) | track RMS (cm) | frames | contacts outside box (cm) | status |")
+    print("|---|---|---|---|---|---|---|---|---|")
     ok_end = ok_rms = ok_box = 0
     seen_cases = seen_ok = 0
     for name, f, _ in rows:
@@ -110,8 +115,8 @@ def main():
             seen_cases += 1
             seen_ok += end_ok
         d = f.get("true_distance_at_end_m")
-        print("| %s | %s | %s | %s | %s | %d/%d | %s | %s |" % (
-            name, fmt(f["approach_error"], "%+d"), fmt(None if d is None else 100 * d), fmt(None if b is None else 100 * b),
+        print("| %s | %s | %s | %s | %s | %s | %d/%d | %s | %s |" % (
+            name, fmt(f["approach_error"], "%+d"), f.get("approach_end_by") or "-", fmt(None if d is None else 100 * d), fmt(None if b is None else 100 * b),
             fmt(None if f["rms_m"] is None else 100 * f["rms_m"]),
             f["matched"], f["truth_frames"], fmt(None if f["outside_m"] is None else 100 * f["outside_m"]), f["status"]))
     n = len(rows)
