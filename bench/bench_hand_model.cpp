@@ -1,0 +1,35 @@
+// The recognised type's hand model on the demo project's box_9 (the thumb hidden under the back of
+// the hand): the whole step after observing, as teach, the studio and `observe --db` run it once
+// per recording (the scene model again, the 9 fitted frames read, the fit, the model's distance
+// on every tracked frame).
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include <benchmark/benchmark.h>
+
+#include "perception/observer.h"
+#include "pipeline/hand_model_approach.h"
+
+namespace fs = std::filesystem;
+using namespace grasp;
+
+static void BM_FitHandModelApproach(benchmark::State& state) {
+    const fs::path rec = fs::path(GRASP_SOURCE_DIR) / "projects/demo/recordings/box_9";
+    if (!fs::exists(rec / "recording.json")) {
+        state.SkipWithError(("no " + rec.string() + " (run grasp-studio prepare projects/demo)").c_str());
+        return;
+    }
+    static const perception::Observation observation = perception::observeRecording(rec);
+    std::optional<pipeline::HandModelApproach> model;
+    for (auto _ : state) {
+        model = pipeline::fitHandModelApproach(rec, observation, 9);
+        benchmark::DoNotOptimize(model);
+    }
+    if (model) {
+        state.counters["approach_end_frame"] = model->approach_end_frame;
+        state.counters["fit_rms_mm"] = model->fit_rms_m * 1000;
+        state.counters["taken"] = model->taken;
+    }
+}
+BENCHMARK(BM_FitHandModelApproach)->Unit(benchmark::kMillisecond);
