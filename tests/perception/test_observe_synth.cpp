@@ -72,8 +72,9 @@ TEST_F(ObserveSynthetic, DemonstrationsAgreeWithTheirTruth) {
     // A fixed set where today's observer meets the figures, one of each approach group and
     // more (box 8 is the demo's, from above). Known gaps (docs/observation.md): where the hand's
     // nearest point lies far behind what the camera sees (box 9's thumb under the hand, the kettle's
-    // fingers under the back of the hand, 5-11 cm; truth.json's closest_hand_point_W) the approach end
-    // comes 4-23 frames off; where the hand is nearer than the Kinect's 0.5 m (bottle 1's raised
+    // fingers under the back of the hand, 5-11 cm; truth.json's closest_hand_point_W) the distance
+    // rule's approach end comes 4-23 frames off (box 9's is the recognised type's hand model's,
+    // test_hand_model_approach.cpp); where the hand is nearer than the Kinect's 0.5 m (bottle 1's raised
     // fingers, the kettle's wrist) the track is 1-4 cm off. bottle 4 (seed 108, the demo's) needs
     // the depth of the fingers the Kinect loses.
     const Case cases[] = {
