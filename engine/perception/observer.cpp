@@ -159,6 +159,50 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
                 m.fill_pixel.push_back(v * K.width + u);
             }
         }
+        // Shaded skin at the hand's edge: a finger's side turned from the light, on a dark hand
+        // most of all, keeps the hue of skin but falls under the rule's chroma, and that edge is
+        // where the hand comes closest to an object beside it (the demo's dish 6: the dark hand's
+        // fingertips at the rim). Grown from the hand, a few pixels at most, with a relaxed chroma.
+        if (options_.shaded_skin_grow_px > 0) {
+            SkinRule shaded = options_.scene.skin;
+            shaded.chroma_min = options_.shaded_skin_chroma_min;
+            std::vector<int> front, next;
+            for (int v = roi.y; v < roi.y + roi.height; ++v)
+                for (int u = roi.x; u < roi.x + roi.width; ++u)
+                    if (mask_.at<std::uint8_t>(v, u)) front.push_back(v * K.width + u);
+            for (int step = 0; step < options_.shaded_skin_grow_px && !front.empty(); ++step) {
+                next.clear();
+                for (int p0 : front) {
+                    const int u0 = p0 % K.width, v0 = p0 / K.width;
+                    for (int dv = -1; dv <= 1; ++dv)
+                        for (int du = -1; du <= 1; ++du) {
+                            const int u = u0 + du, v = v0 + dv;
+                            if (!roi.contains(cv::Point(u, v))) continue;
+                            const int p = v * K.width + u;
+                            if (mask_.data[p]) continue;
+                            const cv::Vec3b c = frame.color.at<cv::Vec3b>(v, u);
+                            if (!shaded(c[0], c[1], c[2])) continue;
+                            const std::uint16_t d = frame.depth_mm.at<std::uint16_t>(v, u);
+                            const std::uint16_t limit = scene_.front_limit_mm.at<std::uint16_t>(v, u);
+                            if (d && (!limit || d < limit)) {
+                                const float z = unit * d;
+                                const Eigen::Vector3f q = R * Eigen::Vector3f(m.ray_x[u] * z, m.ray_y[v] * z, z) + t;
+                                if ((q.array() < lo.array()).any() || (q.array() > hi.array()).any() || n.dot(q) + d0 < 0)
+                                    continue;
+                                mask_.data[p] = kRead;
+                                m.cand_pixel.push_back(p);
+                                m.cand_W.push_back(q);
+                            } else {
+                                if (scene_.reference_skin.at<std::uint8_t>(v, u)) continue;
+                                mask_.data[p] = kFill;
+                                m.fill_pixel.push_back(p);
+                            }
+                            next.push_back(p);
+                        }
+                }
+                std::swap(front, next);
+            }
+        }
         cv::Mat mask_roi = mask_(roi);
         const int count = cv::connectedComponentsWithStats(mask_roi, m.labels, m.stats, m.centroids, 8, CV_32S);
         std::vector<int> read(count, 0);

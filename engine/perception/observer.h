@@ -27,6 +27,10 @@ struct ObserveOptions {
     double hand_min_height_m = 0.012;    ///< hand points lie at least this high above the table
     int min_blob_pixels = 40;            ///< smaller skin blobs are rejected
     int min_hand_pixels = 150;           ///< fewer hand pixels in all: no hand in this frame
+    /// Skin under the rule's chroma but otherwise skin, this many pixels out from the hand at most,
+    /// joins it (shaded skin at its edge).
+    int shaded_skin_grow_px = 1;
+    double shaded_skin_chroma_min = 16.0;
     int min_read_pixels = 10;            ///< a blob needs this many pixels with a depth reading
     int fill_margin_px = 60;             ///< skin without a reading is looked for this far around those with one
     double blob_join_m = 0.15;           ///< blobs whose centroid is this close to the largest one's join it

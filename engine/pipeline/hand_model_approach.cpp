@@ -144,7 +144,7 @@ std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::pat
         const rgbd::RgbdFrame frame = reader.readFrame(f);
         observer.observe(frame);
         cv::Mat inner;
-        cv::erode(observer.handMask(), inner, cv::Mat::ones(3, 3, CV_8U));
+        cv::erode(observer.handMask(), inner, cv::Mat::ones(5, 5, CV_8U));
         std::vector<Vector3d> points;
         for (int v = 0; v < inner.rows; ++v)
             for (int u = 0; u < inner.cols; ++u) {
