@@ -150,7 +150,7 @@ std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::pat
             for (int u = 0; u < inner.cols; ++u) {
                 const std::uint16_t z = frame.depth_mm.at<std::uint16_t>(v, u);
                 if (!inner.at<std::uint8_t>(v, u) || z == 0) continue;
-                points.push_back(info.X_WC * info.intrinsics.backProject(u, v, z * 1e-3));
+                points.push_back(info.X_WC * info.intrinsics.backProject(u, v, z * info.depth_unit_m));
             }
         if (points.size() < 30) continue;
         fitted.push_back({f, h->centroid_W});
@@ -247,16 +247,24 @@ std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::pat
     if (m.approach_end_frame < 0) return m;
 
     // Is that part hidden? Its depth against the nearest surface the camera reads around its pixel.
+    // With no reading near it at all (a window grown to 17 x 17 pixels, wider than a projector
+    // shadow), what lies in front is nearer than the sensor's minimum range (the forearm over box 9),
+    // and at most that far from the camera.
     const Vector3d p_C = X_CW * nearest_at_end;
     const Eigen::Vector2d px = info.intrinsics.project(p_C);
     const rgbd::RgbdFrame frame = reader.readFrame(m.approach_end_frame);
     const int u0 = static_cast<int>(std::lround(px.x())), v0 = static_cast<int>(std::lround(px.y()));
     double seen = std::numeric_limits<double>::infinity();
-    for (int v = v0 - 2; v <= v0 + 2; ++v)
-        for (int u = u0 - 2; u <= u0 + 2; ++u)
-            if (u >= 0 && v >= 0 && u < frame.depth_mm.cols && v < frame.depth_mm.rows && frame.depth_mm.at<std::uint16_t>(v, u) > 0)
-                seen = std::min(seen, frame.depth_mm.at<std::uint16_t>(v, u) * 1e-3);
+    for (int radius = 2; radius <= 8 && !std::isfinite(seen); radius *= 2)
+        for (int v = v0 - radius; v <= v0 + radius; ++v)
+            for (int u = u0 - radius; u <= u0 + radius; ++u)
+                if (u >= 0 && v >= 0 && u < frame.depth_mm.cols && v < frame.depth_mm.rows &&
+                    frame.depth_mm.at<std::uint16_t>(v, u) > 0)
+                    seen = std::min(seen, frame.depth_mm.at<std::uint16_t>(v, u) * info.depth_unit_m);
+    const bool in_view = u0 >= 0 && v0 >= 0 && u0 < frame.depth_mm.cols && v0 < frame.depth_mm.rows;
+    if (!std::isfinite(seen) && in_view) seen = std::min(p_C.z(), options.observe.sensor_min_range_m);
     m.nearest_behind_m = std::isfinite(seen) ? std::max(0.0, p_C.z() - seen) : 0.0;
+    m.nearest_W = nearest_at_end;
     m.taken = m.nearest_behind_m > options.hidden_behind_m && m.fit_rms_m <= options.max_fit_rms_m;
     return m;
 }
@@ -290,6 +298,7 @@ nlohmann::json handModelApproachToJson(const HandModelApproach& m) {
             {"resting_distance_m", m.resting_distance_m},
             {"approach_end_frame", m.approach_end_frame >= 0 ? nlohmann::json(m.approach_end_frame) : nlohmann::json()},
             {"nearest_behind_m", m.nearest_behind_m},
+            {"nearest_W", {m.nearest_W.x(), m.nearest_W.y(), m.nearest_W.z()}},
             {"taken", m.taken},
             {"model_object_distance_m", distances}};
 }

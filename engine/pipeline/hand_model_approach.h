@@ -52,6 +52,7 @@ struct HandModelApproach {
     /// How far the model's nearest part lies behind the surface the camera sees at its pixel, at
     /// approach_end_frame (0 when in front, or when the pixel has no reading).
     double nearest_behind_m = 0.0;
+    Eigen::Vector3d nearest_W = Eigen::Vector3d::Zero();  ///< that part, at approach_end_frame
     bool taken = false;  ///< hidden enough to replace the distance rule's end
     std::vector<std::pair<int, double>> distances_m;  ///< [frame, model-object distance], every tracked frame
 };
