@@ -83,6 +83,9 @@ TEST_F(ObserveSynthetic, DemonstrationsAgreeWithTheirTruth) {
         {"dish", 5, 14, {0.38, 0.03, -20.0}, 75},
         {"bottle", 4, 108, {0.36, 0.0, 0.0}, 90},
         {"box", 8, 101, {0.52, 0.0, 0.0}, 90},
+        // The demo's dish 6: a dark hand whose shaded fingertips at the rim fall under the skin
+        // rule's chroma (it ended 3 frames late before they joined the hand).
+        {"dish", 6, 106, {0.31, 0.0, 0.0}, 90},
     };
     for (const Case& c : cases) {
         test::TempDir dir("observe");
