@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <optional>
 
 #include <Eigen/Eigenvalues>
 #include <nanoflann.hpp>
@@ -116,6 +117,14 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
     m.cand_W.clear();
     m.fill_pixel.clear();
     mask_.setTo(0);
+    // A reading in front of the reference, inside the work area and above the table: its point in W.
+    auto handPoint = [&](int u, int v, std::uint16_t d, std::uint16_t limit) -> std::optional<Eigen::Vector3f> {
+        if (!d || (limit && d >= limit)) return std::nullopt;
+        const float z = unit * d;
+        const Eigen::Vector3f p = R * Eigen::Vector3f(m.ray_x[u] * z, m.ray_y[v] * z, z) + t;
+        if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any() || n.dot(p) + d0 < 0) return std::nullopt;
+        return p;
+    };
     int u_min = K.width, v_min = K.height, u_max = -1, v_max = -1;
     for (int v = 0; v < K.height; ++v) {
         const auto* depth = frame.depth_mm.ptr<std::uint16_t>(v);
@@ -126,13 +135,11 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
             const std::uint16_t d = depth[u];
             if (!d || (limit[u] && d >= limit[u])) continue;
             if (!options_.scene.skin(color[u][0], color[u][1], color[u][2])) continue;
-            const float z = unit * d;
-            const Eigen::Vector3f p = R * Eigen::Vector3f(m.ray_x[u] * z, m.ray_y[v] * z, z) + t;
-            if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
-            if (n.dot(p) + d0 < 0) continue;
+            const auto p = handPoint(u, v, d, limit[u]);
+            if (!p) continue;
             mask[u] = kRead;
             m.cand_pixel.push_back(v * K.width + u);
-            m.cand_W.push_back(p);
+            m.cand_W.push_back(*p);
             u_min = std::min(u_min, u), u_max = std::max(u_max, u), v_min = std::min(v_min, v), v_max = std::max(v_max, v);
         }
     }
@@ -185,13 +192,11 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
                             const std::uint16_t d = frame.depth_mm.at<std::uint16_t>(v, u);
                             const std::uint16_t limit = scene_.front_limit_mm.at<std::uint16_t>(v, u);
                             if (d && (!limit || d < limit)) {
-                                const float z = unit * d;
-                                const Eigen::Vector3f q = R * Eigen::Vector3f(m.ray_x[u] * z, m.ray_y[v] * z, z) + t;
-                                if ((q.array() < lo.array()).any() || (q.array() > hi.array()).any() || n.dot(q) + d0 < 0)
-                                    continue;
+                                const auto q = handPoint(u, v, d, limit);
+                                if (!q) continue;
                                 mask_.data[p] = kRead;
                                 m.cand_pixel.push_back(p);
-                                m.cand_W.push_back(q);
+                                m.cand_W.push_back(*q);
                             } else {
                                 if (scene_.reference_skin.at<std::uint8_t>(v, u)) continue;
                                 mask_.data[p] = kFill;
