@@ -135,7 +135,8 @@ std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::pat
     const Eigen::Isometry3d X_CW = info.X_WC.inverse();
 
     // The read hand points of the frames just before the final stage, without the mask's outer
-    // pixel: there the Kinect mixes hand and background depths, and the hand came out wider.
+    // pixels: there the Kinect mixes hand and background depths and the shaded edge joins the
+    // hand, and the fitted hand came out wider (with 1 pixel off, one box 9's model 9 % too large).
     FitData data;
     std::vector<std::pair<int, Vector3d>> fitted;  // frame, centroid
     for (int f = o.final_begin - options.fit_from_before_final; f <= o.final_begin - options.fit_to_before_final; ++f) {
@@ -144,7 +145,8 @@ std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::pat
         const rgbd::RgbdFrame frame = reader.readFrame(f);
         observer.observe(frame);
         cv::Mat inner;
-        cv::erode(observer.handMask(), inner, cv::Mat::ones(5, 5, CV_8U));
+        const int kernel = 2 * options.mask_edge_px + 1;
+        cv::erode(observer.handMask(), inner, cv::Mat::ones(kernel, kernel, CV_8U));
         std::vector<Vector3d> points;
         for (int v = 0; v < inner.rows; ++v)
             for (int u = 0; u < inner.cols; ++u) {

@@ -26,6 +26,7 @@ struct HandModelApproachOptions {
     /// ... to this many before it (the hand has arrived pre-shaped, its fingers not yet closing).
     int fit_to_before_final = 4;
     int max_points_per_frame = 300;  ///< read hand points per fitted frame, evenly subsampled
+    int mask_edge_px = 2;            ///< the hand mask's outer pixels left out of the fit
     double huber_m = 0.01;           ///< residuals beyond this count linearly (mixed edges, the wrist)
     /// The model's end replaces the distance rule's only where its nearest part, at that frame, lies
     /// this far behind what the camera sees along its ray: nearer, the camera sees that part itself
