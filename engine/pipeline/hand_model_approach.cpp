@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include <opencv2/imgproc.hpp>
 
@@ -19,41 +20,28 @@ namespace {
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
-struct Capsule {
-    Vector3d a, b;
-    double ra = 0.0, rb = 0.0;
-};
+using Capsules = std::vector<synth::HandCapsule>;
 
-// A point's distance to a tapered capsule's surface (negative inside) and the unit direction from
-// its axis towards the point: the distance to the axis less the radius there. (Exact for equal
-// radii; the hand's taper is a few millimetres over a phalanx.)
-double capsuleDistance(const Vector3d& p, const Capsule& c, Vector3d* normal = nullptr) {
-    const Vector3d ab = c.b - c.a;
-    const double t = std::clamp((p - c.a).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
-    const Vector3d axis = c.a + t * ab;
-    const Vector3d d = p - axis;
-    const double n = d.norm();
-    if (normal) *normal = n > 1e-9 ? Vector3d(d / n) : Vector3d::UnitZ();
-    return n - (c.ra + t * (c.rb - c.ra));
+double capsuleDistance(const Vector3d& p, const synth::HandCapsule& c, Vector3d* normal = nullptr) {
+    return synth::capsuleDistance(p, c.a, c.b, c.ra, c.rb, normal);
 }
 
 // The skin capsules (hand and bare wrist, not the sleeve) of the type's nominal pre-shape at
 // `scale`, turned by `turn` about the palm normal, in W up to a translation.
-std::vector<Capsule> modelCapsules(int human_type, double scale, double turn) {
+Capsules modelCapsules(int human_type, double scale, double turn) {
     const Matrix3d R_nominal = synth::handOrientation(human_type);
     synth::HandShape shape;
     shape.scale = scale;
     synth::HandPose pose = synth::preGraspAngles(human_type);
     pose.X_WH.linear() = Eigen::AngleAxisd(turn, R_nominal.col(2)) * R_nominal;
     pose.forearm_dir_W = synth::forearmDirection(human_type);
-    std::vector<Capsule> out;
-    const synth::PosedHand hand(shape, pose);
-    for (const auto& c : hand.capsules())
-        if (c.part != synth::HandPart::Sleeve) out.push_back({c.a, c.b, c.ra, c.rb});
+    Capsules out = synth::PosedHand(shape, pose).capsules();
+    out.erase(std::remove_if(out.begin(), out.end(), [](const auto& c) { return c.part == synth::HandPart::Sleeve; }),
+              out.end());
     return out;
 }
 
-double surfaceDistance(const Vector3d& p, const std::vector<Capsule>& model, Vector3d* normal) {
+double surfaceDistance(const Vector3d& p, const Capsules& model, Vector3d* normal) {
     double best = std::numeric_limits<double>::infinity();
     Vector3d n;
     for (const auto& c : model) {
@@ -81,7 +69,7 @@ struct Fit {
 };
 
 // Translation by Gauss-Newton on Huber-weighted point-to-surface residuals, from `t`.
-Fit fitTranslation(const FitData& data, const std::vector<Capsule>& model, Vector3d t, double k) {
+Fit fitTranslation(const FitData& data, const Capsules& model, Vector3d t, double k) {
     Fit f;
     for (int it = 0; it < 20; ++it) {
         Matrix3d A = Matrix3d::Identity() * 1e-6;
@@ -109,7 +97,7 @@ Fit fitTranslation(const FitData& data, const std::vector<Capsule>& model, Vecto
     return f;
 }
 
-Vector3d modelCentre(const std::vector<Capsule>& model) {
+Vector3d modelCentre(const Capsules& model) {
     Vector3d sum = Vector3d::Zero();
     for (const auto& c : model) sum += 0.5 * (c.a + c.b);
     return sum / std::max<size_t>(1, model.size());
@@ -174,9 +162,10 @@ std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::pat
     Vector3d mean_point = Vector3d::Zero();
     for (const auto& p : data.points) mean_point += p;
     mean_point /= data.points.size();
-    auto tryPose = [&](double scale, double turn, const Vector3d& start) {
-        const std::vector<Capsule> model = modelCapsules(human_type, scale, turn);
-        const Fit f = fitTranslation(data, model, start, k);
+    // From `start`, or without one from the model's centre on the points' mean.
+    auto tryPose = [&](double scale, double turn, const std::optional<Vector3d>& start) {
+        const Capsules model = modelCapsules(human_type, scale, turn);
+        const Fit f = fitTranslation(data, model, start ? *start : Vector3d(mean_point - modelCentre(model)), k);
         if (f.cost < best.cost) {
             best = f;
             m.scale = scale;
@@ -186,7 +175,7 @@ std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::pat
     const double deg = M_PI / 180.0;
     for (double turn : {-15.0, -7.5, 0.0, 7.5, 15.0})
         for (double scale : {0.88, 1.0, 1.12})
-            tryPose(scale, turn * deg, mean_point - modelCentre(modelCapsules(human_type, scale, turn * deg)));
+            tryPose(scale, turn * deg, std::nullopt);
     double turn_step = 3.75 * deg, scale_step = 0.03;
     for (int round = 0; round < 4; ++round, turn_step /= 2, scale_step /= 2) {
         const double s0 = m.scale, r0 = m.turn_rad;
@@ -197,7 +186,7 @@ std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::pat
     }
     m.fit_rms_m = best.rms;
     m.fitted_frames = static_cast<int>(fitted.size());
-    const std::vector<Capsule> model = modelCapsules(human_type, m.scale, m.turn_rad);
+    const Capsules model = modelCapsules(human_type, m.scale, m.turn_rad);
 
     // The model at a frame: moved by that frame's centroid offset. Its distance to the object (the
     // seen points and the volume they hide, as the observer measures) and its nearest point.
@@ -209,7 +198,9 @@ std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::pat
         const Vector3d shift = best.t + centroid - mean_centroid;
         double d_best = std::numeric_limits<double>::infinity();
         for (const auto& c : model) {
-            const Capsule moved{c.a + shift, c.b + shift, c.ra, c.rb};
+            synth::HandCapsule moved = c;
+            moved.a += shift;
+            moved.b += shift;
             const Vector3d lo = moved.a.cwiseMin(moved.b).array() - std::max(c.ra, c.rb);
             const Vector3d hi = moved.a.cwiseMax(moved.b).array() + std::max(c.ra, c.rb);
             for (const auto& q : object) {
@@ -231,15 +222,14 @@ std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::pat
     std::vector<double> resting;
     Vector3d nearest_at_end = Vector3d::Zero();
     for (const auto& h : o.track) {
-        Vector3d nearest;
-        const double d = distanceAt(h.centroid_W, &nearest);
+        const double d = distanceAt(h.centroid_W, nullptr);
         m.distances_m.push_back({h.frame, d});
         if (h.frame >= o.final_begin && h.frame < o.final_begin + options.resting_frames) resting.push_back(d);
     }
     if (resting.empty()) return m;
     std::nth_element(resting.begin(), resting.begin() + resting.size() / 2, resting.end());
     m.resting_distance_m = std::clamp(resting[resting.size() / 2], 0.0, options.observe.max_hidden_offset_m);
-    const double threshold = o.contact_distance_m + m.resting_distance_m;
+    const double threshold = m.approachThreshold(o.contact_distance_m);
     for (size_t i = 0; i < o.track.size() && o.track[i].frame <= o.final_begin; ++i)
         if (m.distances_m[i].second < threshold && o.reliable(o.track[i])) {
             m.approach_end_frame = o.track[i].frame;
@@ -256,15 +246,14 @@ std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::pat
     const Eigen::Vector2d px = info.intrinsics.project(p_C);
     const rgbd::RgbdFrame frame = reader.readFrame(m.approach_end_frame);
     const int u0 = static_cast<int>(std::lround(px.x())), v0 = static_cast<int>(std::lround(px.y()));
+    const cv::Rect image(0, 0, frame.depth_mm.cols, frame.depth_mm.rows);
     double seen = std::numeric_limits<double>::infinity();
     for (int radius = 2; radius <= 8 && !std::isfinite(seen); radius *= 2)
         for (int v = v0 - radius; v <= v0 + radius; ++v)
             for (int u = u0 - radius; u <= u0 + radius; ++u)
-                if (u >= 0 && v >= 0 && u < frame.depth_mm.cols && v < frame.depth_mm.rows &&
-                    frame.depth_mm.at<std::uint16_t>(v, u) > 0)
+                if (image.contains(cv::Point(u, v)) && frame.depth_mm.at<std::uint16_t>(v, u) > 0)
                     seen = std::min(seen, frame.depth_mm.at<std::uint16_t>(v, u) * info.depth_unit_m);
-    const bool in_view = u0 >= 0 && v0 >= 0 && u0 < frame.depth_mm.cols && v0 < frame.depth_mm.rows;
-    if (!std::isfinite(seen) && in_view) seen = std::min(p_C.z(), options.observe.sensor_min_range_m);
+    if (!std::isfinite(seen) && image.contains(cv::Point(u0, v0))) seen = std::min(p_C.z(), options.observe.sensor_min_range_m);
     m.nearest_behind_m = std::isfinite(seen) ? std::max(0.0, p_C.z() - seen) : 0.0;
     m.nearest_W = nearest_at_end;
     m.taken = m.nearest_behind_m > options.hidden_behind_m && m.fit_rms_m <= options.max_fit_rms_m;

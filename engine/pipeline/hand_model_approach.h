@@ -49,6 +49,8 @@ struct HandModelApproach {
     /// The model's distance to the object at rest: its offset (as the distance rule's hidden
     /// offset), added to the contact distance.
     double resting_distance_m = 0.0;
+    /// The distance the model's approach end is judged by: the contact distance plus that offset.
+    double approachThreshold(double contact_distance_m) const { return contact_distance_m + resting_distance_m; }
     int approach_end_frame = -1;  ///< the first approach frame within the threshold; -1: none
     /// How far the model's nearest part lies behind the surface the camera sees at its pixel, at
     /// approach_end_frame (0 when in front, or when the pixel has no reading).

@@ -168,11 +168,17 @@ TriangleMesh TorusArcSolid::mesh(double detail) const {
     return m;
 }
 
-double CapsuleSolid::signedDistance(const Eigen::Vector3d& p) const {
-    const Eigen::Vector3d ab = b_ - a_;
-    const double t = std::clamp((p - a_).dot(ab) / std::max(ab.squaredNorm(), 1e-18), 0.0, 1.0);
-    return (p - (a_ + t * ab)).norm() - (ra_ + t * (rb_ - ra_));
+double capsuleDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double ra,
+                       double rb, Eigen::Vector3d* normal) {
+    const Eigen::Vector3d ab = b - a;
+    const double t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-18), 0.0, 1.0);
+    const Eigen::Vector3d d = p - (a + t * ab);
+    const double n = d.norm();
+    if (normal) *normal = n > 1e-9 ? Eigen::Vector3d(d / n) : Eigen::Vector3d::UnitZ();
+    return n - (ra + t * (rb - ra));
 }
+
+double CapsuleSolid::signedDistance(const Eigen::Vector3d& p) const { return capsuleDistance(p, a_, b_, ra_, rb_); }
 
 TriangleMesh CapsuleSolid::mesh(double detail) const {
     const int segments = scaled(20, detail);

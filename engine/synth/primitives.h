@@ -61,6 +61,12 @@ private:
     double ring_, tube_, from_, to_;
 };
 
+/// A point's distance to the capsule from `a` (radius `ra`) to `b` (radius `rb`): its distance to the
+/// axis less the radius there (exact for equal radii), negative inside. With `normal`, also the unit
+/// direction from the axis towards the point.
+double capsuleDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double ra,
+                       double rb, Eigen::Vector3d* normal = nullptr);
+
 /// A capsule with radii varying linearly from `ra` at `a` to `rb` at `b` (a cone between spheres).
 class CapsuleSolid : public Primitive {
 public:

@@ -67,7 +67,7 @@ void drawDistancePlot(Document& doc, const perception::Observation& o) {
         if (model->taken) {
             ImGui::SameLine();
             ImGui::TextColored(ImColor(model_colour), "threshold %.1f cm (%.1f + model at rest %.1f)",
-                               (o.contact_distance_m + model->resting_distance_m) * 100, o.contact_distance_m * 100,
+                               model->approachThreshold(o.contact_distance_m) * 100, o.contact_distance_m * 100,
                                model->resting_distance_m * 100);
         }
     }
@@ -95,7 +95,7 @@ void drawDistancePlot(Document& doc, const perception::Observation& o) {
     draw->AddLine(ImVec2(lo.x, y_of(threshold)), ImVec2(hi.x, y_of(threshold)), green);
     if (model) {
         if (model->taken) {
-            const double model_threshold = o.contact_distance_m + model->resting_distance_m;
+            const double model_threshold = model->approachThreshold(o.contact_distance_m);
             draw->AddLine(ImVec2(lo.x, y_of(model_threshold)), ImVec2(hi.x, y_of(model_threshold)), model_colour);
         }
         drawSeries(draw, model->distances_m, [](const std::pair<int, double>& d) { return d; }, x_of, y_of, model_colour, 1.5f);

@@ -70,7 +70,7 @@ TEST_F(HandModelApproach, EndsBoxNinesApproachWhereTheHiddenThumbReachesTheBox) 
         const auto at_end = std::find_if(model->distances_m.begin(), model->distances_m.end(),
                                          [&](const auto& d) { return d.first == model->approach_end_frame; });
         ASSERT_NE(at_end, model->distances_m.end()) << name;
-        EXPECT_LT(at_end->second, o.contact_distance_m + model->resting_distance_m) << name;
+        EXPECT_LT(at_end->second, model->approachThreshold(o.contact_distance_m)) << name;
 
         // The operator's end stands.
         perception::Observation chosen = o;
