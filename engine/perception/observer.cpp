@@ -4,6 +4,7 @@
 #include <cmath>
 #include <deque>
 #include <optional>
+#include <sstream>
 
 #include <Eigen/Eigenvalues>
 #include <nanoflann.hpp>
@@ -29,7 +30,9 @@ float boxDistance(const Eigen::Vector3f& p, const Eigen::Vector3f& lo, const Eig
     return (lo - p).cwiseMax(p - hi).cwiseMax(0.0f).norm();
 }
 
-constexpr std::uint8_t kRead = 255, kFill = 128;  // hand mask values while a frame is examined
+// Hand mask values while a frame is examined: a reading, skin waiting for a depth, skin put nearer
+// than the sensor's range.
+constexpr std::uint8_t kRead = 255, kFill = 128, kNearRange = 192;
 
 }  // namespace
 
@@ -244,8 +247,11 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
             // pixels wide. It is put just inside the range instead of at the far readings beside it
             // (bottle 1's fingers, raised towards the camera, and the kettle's wrist came out 3-8 cm
             // too deep, and so too close to the object).
-            if (z < near_readings && m.distance.at<float>(v - roi.y, u - roi.x) > options_.deep_unread_px)
+            bool near_range = false;
+            if (z < near_readings && m.distance.at<float>(v - roi.y, u - roi.x) > options_.deep_unread_px) {
+                near_range = true;
                 z = std::min(z, too_near);
+            }
             // Behind the surface it hides: the neighbour belongs to another part of the hand.
             const std::uint16_t r = scene_.reference_depth_mm.at<std::uint16_t>(v, u);
             if (r && z >= unit * r) {
@@ -257,7 +263,7 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
                 mask_.data[p] = 0;
                 continue;
             }
-            mask_.data[p] = kRead;
+            mask_.data[p] = near_range ? kNearRange : kRead;
             m.cand_pixel.push_back(p);
             m.cand_W.push_back(q);
         }
@@ -326,13 +332,18 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
     h.pixels = static_cast<int>(m.cand_W.size());
     if (h.pixels >= options_.min_hand_pixels) {
         h.seen = true;
-        int read = 0;
+        int read = 0, near_range = 0;
         for (int p : m.cand_pixel) {
             const std::uint16_t d = reinterpret_cast<const std::uint16_t*>(frame.depth_mm.data)[p];
             const std::uint16_t limit = reinterpret_cast<const std::uint16_t*>(scene_.front_limit_mm.data)[p];
             read += d && (!limit || d < limit);
+            if (mask_.data[p] == kNearRange) {
+                ++near_range;
+                mask_.data[p] = kRead;
+            }
         }
         h.read_fraction = static_cast<double>(read) / h.pixels;
+        h.near_range_fraction = static_cast<double>(near_range) / h.pixels;
         Eigen::Vector3d c = Eigen::Vector3d::Zero();
         // Within a few pixels of the image's border: the rows and columns there back-project out of
         // the work area or have no reading, so a hand reaching them is cut by the edge of the view.
@@ -433,6 +444,21 @@ void FrameObserver::markHidden(const rgbd::RgbdFrame& frame, std::vector<std::ui
                                              options_.colour_change;
     }
 }
+
+namespace {
+
+std::string nearRangeWarning(const Observation& o, const ObserveOptions& options) {
+    if (o.near_range_frames.empty() || static_cast<int>(o.near_range_frames.size()) < options.near_range_warn_frames)
+        return "";
+    std::ostringstream msg;
+    msg << "the hand came nearer than the sensor's " << options.sensor_min_range_m << " m minimum range in "
+        << o.near_range_frames.size() << " frames (" << o.near_range_frames.front() << "-" << o.near_range_frames.back()
+        << "): the depth of its unread part there is a guess, so its track and distance there may be centimetres "
+        << "off; show the grasp further from the camera";
+    return msg.str();
+}
+
+}  // namespace
 
 std::string statusName(ObservationStatus s) {
     switch (s) {
@@ -614,6 +640,9 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
         return o;
     }
     fillApproachLine(o, options);
+    for (const auto& h : o.track)
+        if (h.near_range_fraction >= options.near_range_warn_share) o.near_range_frames.push_back(h.frame);
+    o.near_range_warning = nearRangeWarning(o, options);
     if (o.approach_end_frame < 0) {
         double closest = std::numeric_limits<double>::infinity();
         for (const auto& h : o.track) closest = std::min(closest, h.object_distance_m);
@@ -645,10 +674,11 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
 nlohmann::json observationToJson(const Observation& o) {
     auto vec = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
     nlohmann::json track = nlohmann::json::array(), distance = nlohmann::json::array(), read = nlohmann::json::array(),
-                   area = nlohmann::json::array();
+                   area = nlohmann::json::array(), near_range = nlohmann::json::array();
     for (const auto& h : o.track) {
         track.push_back({h.frame, h.centroid_W.x(), h.centroid_W.y(), h.centroid_W.z()});
         read.push_back({h.frame, h.read_fraction});
+        near_range.push_back({h.frame, h.near_range_fraction});
         area.push_back({h.frame, h.area_m2});
         distance.push_back({h.frame, std::isfinite(h.object_distance_m) ? nlohmann::json(h.object_distance_m) : nlohmann::json()});
     }
@@ -663,6 +693,8 @@ nlohmann::json observationToJson(const Observation& o) {
         {"approach_end_by", o.approach_end_by_operator ? "operator" : (o.approach_end_by_hand_model ? "hand model" : "distance")},
         {"hidden_offset_m", o.hidden_offset_m},
         {"hand_read_fraction", read},
+        {"hand_near_range_fraction", near_range},
+        {"hand_near_range_frames", o.near_range_frames},
         {"hand_area_m2", area},
         {"final_grasp_frames", o.final_begin >= 0 ? nlohmann::json({o.final_begin, o.final_end}) : nlohmann::json()},
         {"hand_track_W", track},
@@ -682,6 +714,7 @@ nlohmann::json observationToJson(const Observation& o) {
         {"X_WO", nullptr},
     };
     if (o.status != ObservationStatus::Ok) j["message"] = o.message;
+    j["warnings"] = o.near_range_warning.empty() ? nlohmann::json::array() : nlohmann::json::array({o.near_range_warning});
     return j;
 }
 

@@ -62,6 +62,11 @@ struct ObserveOptions {
     /// stage's median read fraction) is a guess: the approach does not end on it and the approach
     /// line does not use it (a hand nearer than the sensor's minimum range shows only its far edge).
     double reliable_read_share = 0.5;
+    /// A frame whose hand has at least this share of its pixels put nearer than the sensor's range
+    /// (HandObservation::near_range_fraction) is one the operator is warned of (Observation::near_range_warning).
+    double near_range_warn_share = 0.25;
+    /// ... when there are at least this many such frames (in one frame, dropout can look the same).
+    int near_range_warn_frames = 3;
     /// Fewer reliable frames than this in the approach stage: the approach line takes the reliable
     /// frames after it too, up to the final stage (the hand still settles along its approach).
     int min_line_frames = 6;
@@ -79,6 +84,9 @@ struct HandObservation {
     /// The share of them with a depth reading of their own (the rest took a neighbour's): low when
     /// the hand is nearer than the sensor's minimum range, and its centroid is then only a guess.
     double read_fraction = 1.0;
+    /// The share of them put nearer than the sensor's minimum range (skin without readings deep
+    /// inside, next to near ones): the hand came too near the camera, and their depth is a guess.
+    double near_range_fraction = 0.0;
     /// The hand's visible area (each pixel's footprint at its depth), perspective aside the same
     /// wherever the hand is: much smaller than at rest, the hand is partly out of view.
     double area_m2 = 0.0;
@@ -142,6 +150,12 @@ struct Observation {
     bool reliable(const HandObservation& h) const { return h.read_fraction >= min_reliable_read_fraction; }
     int final_begin = -1, final_end = -1;  ///< the final grasp stage, frames (inclusive)
     std::vector<HandObservation> track;    ///< frames with a hand, in order
+    /// Frames whose hand came nearer than the sensor's minimum range (ObserveOptions::
+    /// near_range_warn_share): their track and distance rest on a guessed depth.
+    std::vector<int> near_range_frames;
+    /// What the operator should know of them: which frames, and what to do (show the grasp further
+    /// from the camera); "" when there are fewer than ObserveOptions::near_range_warn_frames.
+    std::string near_range_warning;
     std::string approach_group;            ///< "x", "y" or "z" from the track's chord; "" when unknown
     /// The frames the approach line is fitted to (and the group's chord taken over): the approach
     /// stage's reliable frames (ObserveOptions::reliable_read_share) whose hand is in full view

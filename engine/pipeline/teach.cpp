@@ -240,6 +240,7 @@ TeachReport teachProject(const project::Project& project, const fs::path& out_di
         const auto hand_model =
             rec ? refineApproachEndByHandModel(d.entry->path, d.observation, rec->human_type, hand_model_options) : std::nullopt;
         c.approach_end_frame = d.observation.approach_end_frame;
+        if (!d.observation.near_range_warning.empty()) c.notes.push_back(d.observation.near_range_warning);
         nlohmann::json obs = perception::observationToJson(d.observation);
         std::string why;
         const auto pose = objectPoseOfDemonstration(d.entry->path, d.observation, &why);
@@ -342,7 +343,7 @@ TeachReport teachProject(const project::Project& project, const fs::path& out_di
         c.plan_duration_s = plan.duration_s();
         c.tilt_deg = plan.tilt_deg;
         c.plan_safe = plan.safe();
-        c.notes = plan.notes;
+        c.notes.insert(c.notes.end(), plan.notes.begin(), plan.notes.end());
         dispatch::SimResult sim;
         if (plan.safe()) {
             sim = dispatch::simulatePlan(model, plan);

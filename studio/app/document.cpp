@@ -313,6 +313,7 @@ void Document::applyObservation(ObservationOutcome outcome) {
     log.info("observed '" + recording_name_ + "': reference frame " + std::to_string(o.reference_frame) +
              ", approach ends at frame " + std::to_string(o.approach_end_frame) + ", " +
              std::to_string(o.contact_count) + " contact candidates");
+    if (!o.near_range_warning.empty()) log.warning(o.near_range_warning);
     object_pose_ = std::move(outcome.object_pose);
     if (object_pose_)
         log.info("the " + object_pose_->object + " at " +

@@ -82,6 +82,7 @@ int runObserve(const Options& a) {
         std::fprintf(stderr, "%s\n", o.message.c_str());
         return 3;
     }
+    if (!o.near_range_warning.empty()) std::fprintf(stderr, "warning: %s\n", o.near_range_warning.c_str());
     std::optional<pipeline::PreGraspRecognition> recognition;
     std::optional<pipeline::HandModelApproach> hand_model;
     if (!a.db.empty()) {

@@ -190,6 +190,11 @@ void ObservationPanel::drawContents(Document& doc) {
                 o->final_begin, o->final_end);
     ImGui::Text("%d contact candidates in [%.3f %.3f %.3f] .. [%.3f %.3f %.3f] m", o->contact_count, o->contact_min_W.x(),
                 o->contact_min_W.y(), o->contact_min_W.z(), o->contact_max_W.x(), o->contact_max_W.y(), o->contact_max_W.z());
+    if (!o->near_range_warning.empty()) {
+        ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.85f, 0.35f, 1));
+        ImGui::TextWrapped("%s", o->near_range_warning.c_str());
+        ImGui::PopStyleColor();
+    }
     drawDistancePlot(doc, *o);
     ImGui::Separator();
     const auto& r = doc.recognition();

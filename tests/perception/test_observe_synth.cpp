@@ -196,6 +196,59 @@ TEST_F(ObserveSynthetic, AHandFromTheFirstFrameLeavesNoReferenceFrame) {
 // The operator's approach end replaces the distance rule's: the approach line stops there and
 // observation.json says whose end it is. A frame without the hand, or one after the final grasp stage
 // has begun, is bad input, named.
+// The operator is told when the hand came nearer than the Kinect's 0.5 m minimum range, where its
+// depth is a guess: the demo's bottle 1, whose raised fingers come within 0.41-0.48 m of the camera,
+// and not the mug, whose hand stays beyond 0.59 m. Truth is the camera depth of truth.json's centroid
+// of the visible skin: where that is nearer than the range, most of the hand is.
+TEST_F(ObserveSynthetic, WarnsWhenTheHandComesNearerThanTheSensorsRange) {
+    struct Case {
+        const char* object;
+        int type;
+        std::uint64_t seed;
+        bool near;
+    };
+    for (const Case& c : {Case{"bottle", 1, 107, true}, Case{"mug", 4, 11, false}}) {
+        test::TempDir dir("observe");
+        synth::DemoOptions d;
+        d.object = c.object;
+        d.human_type = c.type;
+        d.seed = c.seed;
+        d.object_pose = {0.36, 0.0, 0.0};
+        const nlohmann::json truth = synth::generateDemonstration(d, dir.path() / "rec");
+        const Eigen::Isometry3d X_CW = rgbd::readRecordingInfo(dir.path() / "rec").X_WC.inverse();
+        const Observation o = observeRecording(dir.path() / "rec");
+        ASSERT_EQ(o.status, ObservationStatus::Ok) << c.object << ": " << o.message;
+        std::vector<int> truly_near;
+        double nearest_m = 1e9;
+        for (const auto& t : truth.at("hand_centroids_W")) {
+            const double z = (X_CW * Eigen::Vector3d(t[1].get<double>(), t[2].get<double>(), t[3].get<double>())).z();
+            nearest_m = std::min(nearest_m, z);
+            const int frame = t[0].get<int>();
+            const bool tracked = std::any_of(o.track.begin(), o.track.end(), [&](const auto& h) { return h.frame == frame; });
+            if (z < 0.49 && tracked) truly_near.push_back(frame);
+        }
+        const nlohmann::json j = observationToJson(o);
+        ASSERT_TRUE(j.contains("warnings")) << c.object;
+        if (!c.near) {
+            ASSERT_GT(nearest_m, 0.55) << "the mug's hand is meant to stay beyond the sensor's range";
+            EXPECT_TRUE(o.near_range_frames.empty()) << c.object;
+            EXPECT_TRUE(o.near_range_warning.empty()) << o.near_range_warning;
+            EXPECT_TRUE(j["warnings"].empty());
+            continue;
+        }
+        ASSERT_GE(truly_near.size(), 4u) << "bottle 1's hand is meant to come nearer than the sensor's range";
+        for (int frame : truly_near)
+            EXPECT_TRUE(std::count(o.near_range_frames.begin(), o.near_range_frames.end(), frame)) << "frame " << frame;
+        ASSERT_FALSE(o.near_range_frames.empty());
+        const std::string span = std::to_string(o.near_range_frames.front()) + "-" + std::to_string(o.near_range_frames.back());
+        EXPECT_NE(o.near_range_warning.find(span), std::string::npos) << o.near_range_warning;
+        EXPECT_NE(o.near_range_warning.find("further from the camera"), std::string::npos) << o.near_range_warning;
+        ASSERT_EQ(j["warnings"].size(), 1u);
+        EXPECT_EQ(j["warnings"][0], o.near_range_warning);
+        EXPECT_EQ(j["hand_near_range_frames"].size(), o.near_range_frames.size());
+    }
+}
+
 TEST_F(ObserveSynthetic, TheOperatorCanNameTheApproachEnd) {
     test::TempDir dir("observe");
     synth::DemoOptions d;
