@@ -151,23 +151,51 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
         // Connected blobs (8-connected) of both kinds, in the bounding box of the candidates with a
         // reading grown by a margin (a hand nearer than the minimum range shows only its far edge).
         const int pad = options_.fill_margin_px;
-        const cv::Rect roi = cv::Rect(cv::Point(u_min - pad, v_min - pad), cv::Point(u_max + pad + 1, v_max + pad + 1)) &
-                             cv::Rect(0, 0, K.width, K.height);
+        const cv::Rect image(0, 0, K.width, K.height);
+        cv::Rect roi = cv::Rect(cv::Point(u_min - pad, v_min - pad), cv::Point(u_max + pad + 1, v_max + pad + 1)) & image;
         // Only here, around the hand, is skin without a reading looked for (it costs a colour test
-        // per pixel).
-        for (int v = roi.y; v < roi.y + roi.height; ++v) {
-            const auto* depth = frame.depth_mm.ptr<std::uint16_t>(v);
-            const auto* limit = scene_.front_limit_mm.ptr<std::uint16_t>(v);
-            const auto* ref_skin = scene_.reference_skin.ptr<std::uint8_t>(v);
-            const auto* color = frame.color.ptr<cv::Vec3b>(v);
-            auto* mask = mask_.ptr<std::uint8_t>(v);
-            for (int u = roi.x; u < roi.x + roi.width; ++u) {
-                const std::uint16_t d = depth[u];
-                if ((d && (!limit[u] || d < limit[u])) || ref_skin[u]) continue;
-                if (!options_.scene.skin(color[u][0], color[u][1], color[u][2])) continue;
-                mask[u] = kFill;
-                m.fill_pixel.push_back(v * K.width + u);
+        // per pixel). Where that skin runs on out of the box, the box grows on that side: a hand
+        // nearer than the sensor's range shows readings on one edge only (bottle 1 entering the
+        // view: three fingers beyond the margin were left out, and its centroid lay 3-4 cm off). A
+        // finger crossing a side leaves many pixels on it, the colour rule's scattered misses on
+        // the table a few.
+        std::vector<cv::Rect> areas{roi};
+        for (int grown = 0;; ++grown) {
+            for (const cv::Rect& area : areas)
+                for (int v = area.y; v < area.y + area.height; ++v) {
+                    const auto* depth = frame.depth_mm.ptr<std::uint16_t>(v);
+                    const auto* limit = scene_.front_limit_mm.ptr<std::uint16_t>(v);
+                    const auto* ref_skin = scene_.reference_skin.ptr<std::uint8_t>(v);
+                    const auto* color = frame.color.ptr<cv::Vec3b>(v);
+                    auto* mask = mask_.ptr<std::uint8_t>(v);
+                    for (int u = area.x; u < area.x + area.width; ++u) {
+                        const std::uint16_t d = depth[u];
+                        if ((d && (!limit[u] || d < limit[u])) || ref_skin[u]) continue;
+                        if (!options_.scene.skin(color[u][0], color[u][1], color[u][2])) continue;
+                        mask[u] = kFill;
+                        m.fill_pixel.push_back(v * K.width + u);
+                    }
+                }
+            if (grown == options_.fill_grow_steps) break;
+            int left = 0, right = 0, top = 0, bottom = 0;
+            for (int p : m.fill_pixel) {
+                const int u = p % K.width, v = p / K.width;
+                left += u < roi.x + 2, right += u >= roi.x + roi.width - 2;
+                top += v < roi.y + 2, bottom += v >= roi.y + roi.height - 2;
             }
+            const int enough = options_.fill_grow_min_pixels;
+            const cv::Rect next =
+                cv::Rect(cv::Point(roi.x - (left >= enough ? pad : 0), roi.y - (top >= enough ? pad : 0)),
+                         cv::Point(roi.x + roi.width + (right >= enough ? pad : 0),
+                                   roi.y + roi.height + (bottom >= enough ? pad : 0))) &
+                image;
+            if (next == roi) break;
+            // The strips the box grew by.
+            areas = {cv::Rect(next.x, next.y, next.width, roi.y - next.y),
+                     cv::Rect(next.x, roi.y + roi.height, next.width, next.y + next.height - roi.y - roi.height),
+                     cv::Rect(next.x, roi.y, roi.x - next.x, roi.height),
+                     cv::Rect(roi.x + roi.width, roi.y, next.x + next.width - roi.x - roi.width, roi.height)};
+            roi = next;
         }
         // Shaded skin at the hand's edge: a finger's side turned from the light, on a dark hand
         // most of all, keeps the hue of skin but falls under the rule's chroma, and that edge is

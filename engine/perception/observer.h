@@ -33,6 +33,10 @@ struct ObserveOptions {
     double shaded_skin_chroma_min = 16.0;
     int min_read_pixels = 10;            ///< a blob needs this many pixels with a depth reading
     int fill_margin_px = 60;             ///< skin without a reading is looked for this far around those with one
+    /// ... and that far again, up to this many times, on a side where at least fill_grow_min_pixels
+    /// of it lie within 2 pixels of the box's edge.
+    int fill_grow_steps = 4;
+    int fill_grow_min_pixels = 10;
     double blob_join_m = 0.15;           ///< blobs whose centroid is this close to the largest one's join it
     /// Skin without a reading more than deep_unread_px (L1) from any with one, whose nearest reading
     /// is within near_range_band_m of the sensor's minimum range, is taken as nearer than that range
