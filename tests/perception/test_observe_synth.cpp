@@ -193,9 +193,6 @@ TEST_F(ObserveSynthetic, AHandFromTheFirstFrameLeavesNoReferenceFrame) {
     }
 }
 
-// The operator's approach end replaces the distance rule's: the approach line stops there and
-// observation.json says whose end it is. A frame without the hand, or one after the final grasp stage
-// has begun, is bad input, named.
 // The operator is told when the hand came nearer than the Kinect's 0.5 m minimum range, where its
 // depth is a guess: the demo's bottle 1, whose raised fingers come within 0.41-0.48 m of the camera,
 // and not the mug, whose hand stays beyond 0.59 m. Truth is the camera depth of truth.json's centroid
@@ -249,6 +246,9 @@ TEST_F(ObserveSynthetic, WarnsWhenTheHandComesNearerThanTheSensorsRange) {
     }
 }
 
+// The operator's approach end replaces the distance rule's: the approach line stops there and
+// observation.json says whose end it is. A frame without the hand, or one after the final grasp stage
+// has begun, is bad input, named.
 TEST_F(ObserveSynthetic, TheOperatorCanNameTheApproachEnd) {
     test::TempDir dir("observe");
     synth::DemoOptions d;
