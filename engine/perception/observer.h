@@ -116,6 +116,12 @@ public:
     void markHidden(const rgbd::RgbdFrame& frame, std::vector<std::uint8_t>& hidden);
     /// The hand mask of the last observe() call (CV_8UC1, 255 = hand).
     const cv::Mat& handMask() const { return mask_; }
+    /// The last observe() call's hand pixels (v * width + u) and their points in W, in the same
+    /// order: the readings', and for skin without one the depth the observer gave it.
+    const std::vector<int>& handPixels() const;
+    const std::vector<Eigen::Vector3f>& handPointsW() const;
+    /// ... and 1 where the observer took the pixel as nearer than the sensor's minimum range.
+    const std::vector<std::uint8_t>& handPixelsNearRange() const;
 
 private:
     struct Impl;

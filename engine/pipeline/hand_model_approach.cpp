@@ -109,6 +109,49 @@ const perception::HandObservation* trackAt(const perception::Observation& o, int
     return nullptr;
 }
 
+// How far the ray o + s d (s >= 0) passes outside capsule c, and the unit direction from the ray
+// towards the capsule's axis there (how that gap grows as the capsule moves).
+double rayCapsuleGap(const Vector3d& o, const Vector3d& d, const synth::HandCapsule& c, Vector3d* towards) {
+    const Vector3d e = c.b - c.a, w0 = o - c.a;
+    const double B = d.dot(e), C = std::max(e.dot(e), 1e-12), D = d.dot(w0), E = e.dot(w0);
+    const double den = C - B * B;
+    double w = den > 1e-12 ? (E - B * D) / den : 0.0;
+    w = std::clamp(w, 0.0, 1.0);
+    const double s = std::max(0.0, d.dot(c.a + w * e - o));
+    const Vector3d p = o + s * d;
+    w = std::clamp(e.dot(p - c.a) / C, 0.0, 1.0);
+    const Vector3d g = c.a + w * e - p;
+    const double dist = g.norm();
+    if (towards) *towards = g / std::max(dist, 1e-9);
+    return dist - (c.ra + w * (c.rb - c.ra));
+}
+
+double rayModelGap(const Vector3d& o, const Vector3d& d, const Capsules& model, Vector3d* towards) {
+    double best = std::numeric_limits<double>::infinity();
+    Vector3d u;
+    for (const auto& c : model) {
+        const double g = rayCapsuleGap(o, d, c, &u);
+        if (g < best) {
+            best = g;
+            *towards = u;
+        }
+    }
+    return best;
+}
+
+// The ray's first hit on the model, by sphere tracing (from 0.2 m: nothing is nearer the head
+// camera; to 1 m: the work area ends before).
+std::optional<Vector3d> firstHit(const Vector3d& o, const Vector3d& d, const Capsules& model) {
+    for (double s = 0.2; s < 1.0;) {
+        const Vector3d q = o + s * d;
+        const double r = surfaceDistance(q, model, nullptr);
+        if (r < 3e-4) return q;
+        s += std::max(r, 3e-4);
+    }
+    return std::nullopt;
+}
+
+
 }  // namespace
 
 std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::path& recording,
@@ -185,6 +228,7 @@ std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::pat
                 if (ds != 0.0 || dr != 0.0) tryPose(s0 + ds, r0 + dr, t0);
     }
     m.fit_rms_m = best.rms;
+    m.shift_from_centroid_W = best.t - mean_centroid;
     m.fitted_frames = static_cast<int>(fitted.size());
     const Capsules model = modelCapsules(human_type, m.scale, m.turn_rad);
 
@@ -260,6 +304,126 @@ std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::pat
     return m;
 }
 
+int refineNearRangeTrack(const std::filesystem::path& recording, perception::Observation& o, HandModelApproach& m,
+                         const HandModelApproachOptions& options) {
+    m.depth_frames.clear();
+    const rgbd::RecordingReader reader(recording);
+    const rgbd::RecordingInfo& info = reader.info();
+    const perception::SceneModel scene = perception::buildSceneModel(reader, o.reference_frame, options.observe.scene);
+    perception::FrameObserver observer(scene, options.observe);
+    const Capsules model = modelCapsules(m.human_type, m.scale, m.turn_rad);
+    const Vector3d camera = info.X_WC.translation();
+    const Matrix3d R_WC = info.X_WC.linear();
+    const rgbd::PinholeIntrinsics& K = info.intrinsics;
+    const double k = options.huber_m;
+    auto rayOf = [&](int pixel) {
+        const double u = pixel % K.width, v = pixel / K.width;
+        return Vector3d((R_WC * Vector3d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0)).normalized());
+    };
+    // Backwards from the hand at rest, each frame's fit starting from the one after it: the hand
+    // moves a few millimetres a frame, its measured centroid there is centimetres off.
+    std::optional<Vector3d> next_shift;
+    for (auto h = o.track.rbegin(); h != o.track.rend(); ++h) {
+        if (h->near_range_fraction < options.near_range_min_share) {
+            next_shift.reset();
+            continue;
+        }
+        const rgbd::RgbdFrame frame = reader.readFrame(h->frame);
+        observer.observe(frame);
+        const std::vector<int>& pixels = observer.handPixels();
+        const std::vector<Eigen::Vector3f>& points = observer.handPointsW();
+        const std::vector<std::uint8_t>& near_range = observer.handPixelsNearRange();
+        if (pixels.empty()) {
+            next_shift.reset();
+            continue;
+        }
+        // The read points, without the mask's mixed outer pixels, and the pixels put nearer than
+        // the range, at most max_points_per_frame of each in the fit.
+        cv::Mat inner;
+        const int kernel = 2 * options.mask_edge_px + 1;
+        cv::erode(observer.handMask(), inner, cv::Mat::ones(kernel, kernel, CV_8U));
+        std::vector<Vector3d> reads;
+        std::vector<size_t> unread;
+        for (size_t j = 0; j < pixels.size(); ++j) {
+            const int p = pixels[j];
+            const std::uint16_t z = reinterpret_cast<const std::uint16_t*>(frame.depth_mm.data)[p];
+            const std::uint16_t limit = reinterpret_cast<const std::uint16_t*>(scene.front_limit_mm.data)[p];
+            if (z && (!limit || z < limit)) {
+                if (inner.data[p]) reads.push_back(points[j].cast<double>());
+            } else if (near_range[j]) {
+                unread.push_back(j);
+            }
+        }
+        if (reads.empty() || unread.empty()) {
+            next_shift.reset();
+            continue;
+        }
+        std::vector<Vector3d> fit_reads, fit_rays;
+        const size_t read_step = std::max<size_t>(1, reads.size() / options.max_points_per_frame);
+        const size_t ray_step = std::max<size_t>(1, unread.size() / options.max_points_per_frame);
+        for (size_t j = 0; j < reads.size(); j += read_step) fit_reads.push_back(reads[j]);
+        for (size_t j = 0; j < unread.size(); j += ray_step) fit_rays.push_back(rayOf(pixels[unread[j]]));
+
+        // The model's translation by Gauss-Newton: read points on its surface, the unread pixels'
+        // rays through it (a ray that misses pulls it sideways by the gap).
+        Vector3d shift = next_shift ? *next_shift : Vector3d(m.shift_from_centroid_W + h->centroid_W);
+        for (int it = 0; it < 20; ++it) {
+            Matrix3d A = Matrix3d::Identity() * 1e-6;
+            Vector3d b = Vector3d::Zero();
+            for (const auto& p : fit_reads) {
+                Vector3d n;
+                const double r = surfaceDistance(p - shift, model, &n);
+                const double w = std::abs(r) <= k ? 1.0 : k / std::abs(r);
+                A += w * n * n.transpose();
+                b += w * n * r;
+            }
+            for (const auto& d : fit_rays) {
+                Vector3d towards;
+                const double gap = rayModelGap(camera - shift, d, model, &towards);
+                if (gap <= 0) continue;
+                const double w = gap <= k ? 1.0 : k / gap;
+                A += w * towards * towards.transpose();
+                b -= w * towards * gap;
+            }
+            const Vector3d step = A.ldlt().solve(b);
+            shift += step;
+            if (step.norm() < 1e-5) break;
+        }
+        double sq = 0.0;
+        for (const auto& p : fit_reads) sq += std::pow(surfaceDistance(p - shift, model, nullptr), 2);
+        const double rms = std::sqrt(sq / fit_reads.size());
+
+        // Each unread pixel's depth where its ray first meets the model's fingers or thumb. The
+        // palm's and wrist's are left as they were: the type says little of how the wrist is held
+        // (the kettle's, nearer than the range, came out 2-3 cm too near on the model).
+        std::vector<std::optional<Vector3d>> on_finger(pixels.size());
+        int hits = 0;
+        for (size_t j : unread) {
+            const std::optional<Vector3d> hit = firstHit(camera - shift, rayOf(pixels[j]), model);
+            if (!hit) continue;
+            ++hits;
+            const auto part = std::min_element(model.begin(), model.end(), [&](const auto& a, const auto& b) {
+                                  return capsuleDistance(*hit, a) < capsuleDistance(*hit, b);
+                              })->part;
+            if (part == synth::HandPart::Finger || part == synth::HandPart::Thumb) on_finger[j] = *hit + shift;
+        }
+        const bool fits = rms <= options.near_range_max_fit_rms_m &&
+                          hits >= options.near_range_min_cover * static_cast<double>(unread.size());
+        if (!fits) {
+            next_shift.reset();
+            continue;
+        }
+        next_shift = shift;
+        Vector3d sum = Vector3d::Zero();
+        for (size_t j = 0; j < pixels.size(); ++j) sum += on_finger[j] ? *on_finger[j] : points[j].cast<double>();
+        h->centroid_W = sum / static_cast<double>(pixels.size());
+        m.depth_frames.push_back(h->frame);
+    }
+    std::reverse(m.depth_frames.begin(), m.depth_frames.end());
+    if (!m.depth_frames.empty()) perception::fillApproachLine(o, options.observe);
+    return static_cast<int>(m.depth_frames.size());
+}
+
 bool applyHandModelApproach(perception::Observation& o, const HandModelApproach& model,
                             const perception::ObserveOptions& options) {
     if (!model.taken || o.approach_end_by_operator || model.approach_end_frame < 0) return false;
@@ -274,6 +438,7 @@ std::optional<HandModelApproach> refineApproachEndByHandModel(const std::filesys
                                                               const HandModelApproachOptions& options) {
     if (human_type < 1 || human_type > 9 || o.status != perception::ObservationStatus::Ok) return std::nullopt;
     auto model = fitHandModelApproach(recording, o, human_type, options);
+    if (model) refineNearRangeTrack(recording, o, *model, options);
     if (model) applyHandModelApproach(o, *model, options.observe);
     return model;
 }
@@ -291,6 +456,7 @@ nlohmann::json handModelApproachToJson(const HandModelApproach& m) {
             {"nearest_behind_m", m.nearest_behind_m},
             {"nearest_W", {m.nearest_W.x(), m.nearest_W.y(), m.nearest_W.z()}},
             {"taken", m.taken},
+            {"depth_frames", m.depth_frames},
             {"model_object_distance_m", distances}};
 }
 

@@ -37,6 +37,14 @@ struct HandModelApproachOptions {
     double max_fit_rms_m = 0.005;
     /// What the model measures at rest: the median over the final stage's first frames.
     int resting_frames = 8;
+    /// refineNearRangeTrack: frames with at least this share of their hand put nearer than the
+    /// sensor's range (HandObservation::near_range_fraction) take the model's depth ...
+    double near_range_min_share = 0.05;
+    /// ... where the model, moved to the frame, fits its read points this well (RMS): the fingers
+    /// closing on the object (the final stage) fit 6-9 mm, the pre-shaped hand 2-3.5 mm ...
+    double near_range_max_fit_rms_m = 0.004;
+    /// ... and this share of the pixels put nearer than the range meet the model.
+    double near_range_min_cover = 0.7;
 };
 
 /// The fitted model and the approach end it gives.
@@ -58,6 +66,10 @@ struct HandModelApproach {
     Eigen::Vector3d nearest_W = Eigen::Vector3d::Zero();  ///< that part, at approach_end_frame
     bool taken = false;  ///< hidden enough to replace the distance rule's end
     std::vector<std::pair<int, double>> distances_m;  ///< [frame, model-object distance], every tracked frame
+    /// Where the model lies at a frame: its pose's translation is this plus the frame's centroid.
+    Eigen::Vector3d shift_from_centroid_W = Eigen::Vector3d::Zero();
+    /// The frames whose centroid refineNearRangeTrack took from the model's depth, in order.
+    std::vector<int> depth_frames;
 };
 
 /// Fits the pre-grasp model of `human_type` (1..9) to `observation` of `recording`. Nothing when
@@ -67,14 +79,24 @@ std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::pat
                                                       const perception::Observation& observation, int human_type,
                                                       const HandModelApproachOptions& options = {});
 
+/// The hand nearer than the sensor's 0.5 m range: the Kinect reads its far side only, and the
+/// observer guesses the rest just inside the range, centimetres too deep (bottle 1's raised fingers:
+/// its centroid 1-6 cm too far along the camera ray). In each frame with such pixels the model is
+/// moved (its translation, by Gauss-Newton) onto the frame's read points and under the unread
+/// pixels' rays, and where it fits, those rays' first hits on its fingers and thumb give their
+/// depth and the centroid is taken again; the approach line is then fitted again. Fills
+/// `model.depth_frames`; returns how many frames changed. Throws InputError for an unreadable frame.
+int refineNearRangeTrack(const std::filesystem::path& recording, perception::Observation& observation,
+                         HandModelApproach& model, const HandModelApproachOptions& options = {});
+
 /// Takes the model's approach end where it is `taken` and the operator did not choose one: moves
 /// approach_end_frame, marks it as the hand model's and recomputes the approach line. Returns
 /// whether the observation changed.
 bool applyHandModelApproach(perception::Observation& observation, const HandModelApproach& model,
                             const perception::ObserveOptions& options = {});
 
-/// Both: fits the model of the recognised type (nothing for 0, a label that is no type) and takes
-/// its end where it may. Returns the model for observation.json, whether taken or not.
+/// All three: fits the model of the recognised type (nothing for 0, a label that is no type),
+/// refines the near-range frames' track with it and takes its end where it may. Returns the model for observation.json, whether taken or not.
 std::optional<HandModelApproach> refineApproachEndByHandModel(const std::filesystem::path& recording,
                                                               perception::Observation& observation, int human_type,
                                                               const HandModelApproachOptions& options = {});
