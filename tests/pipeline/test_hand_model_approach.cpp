@@ -2,6 +2,7 @@
 // whose thumb closes on the box's far side under the back of the hand, against truth.json's
 // approach end; and the cases it must leave alone.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
@@ -109,6 +110,7 @@ TEST_F(HandModelApproach, LeavesAnApproachTheCameraSeesToTheDistanceRule) {
                 model->approach_end_frame, by_distance, model->nearest_behind_m * 1000);
     EXPECT_FALSE(model->taken);
     EXPECT_LE(model->nearest_behind_m, 0.06);
+    EXPECT_TRUE(model->depth_frames.empty()) << "the mug's hand stays within the sensor's range";
     EXPECT_EQ(o.approach_end_frame, by_distance);
     EXPECT_FALSE(o.approach_end_by_hand_model);
     EXPECT_EQ(perception::observationToJson(o)["approach_end_by"], "distance");
@@ -116,4 +118,56 @@ TEST_F(HandModelApproach, LeavesAnApproachTheCameraSeesToTheDistanceRule) {
     // No type (a label that is not one) is no model; a type outside 1..9 asked for by name is an error.
     EXPECT_FALSE(pipeline::refineApproachEndByHandModel(dir / "rec", o, 0));
     EXPECT_THROW(pipeline::fitHandModelApproach(dir / "rec", o, 10), InputError);
+}
+
+namespace {
+
+// The track's RMS distance to truth's visible-skin centroids, over the frames given (all tracked
+// ones when empty).
+double trackRms(const perception::Observation& o, const nlohmann::json& truth, const std::vector<int>& frames = {}) {
+    double sq = 0.0;
+    int n = 0;
+    for (const auto& c : truth["hand_centroids_W"]) {
+        const int f = c[0].get<int>();
+        if (!frames.empty() && std::find(frames.begin(), frames.end(), f) == frames.end()) continue;
+        for (const auto& h : o.track)
+            if (h.frame == f) {
+                sq += (h.centroid_W - Eigen::Vector3d(c[1], c[2], c[3])).squaredNorm();
+                ++n;
+            }
+    }
+    return n ? std::sqrt(sq / n) : 0.0;
+}
+
+}  // namespace
+
+TEST_F(HandModelApproach, GivesTheFingersNearerThanTheSensorsRangeTheModelsDepth) {
+    // A bottle 1 whose raised fingers come to 0.40-0.50 m from the camera, inside the Kinect's
+    // range: read only on its far side, the hand's centroid was 1-4 cm too far along the ray.
+    test::TempDir dir("hand_model");
+    const nlohmann::json truth = renderDemo({"bottle", 1, 95101, {0.3528, -0.0608, -13.3}}, dir / "rec");
+    perception::Observation o = perception::observeRecording(dir / "rec");
+    ASSERT_EQ(o.status, perception::ObservationStatus::Ok) << o.message;
+    ASSERT_GE(o.near_range_frames.size(), 10u);
+    auto model = pipeline::fitHandModelApproach(dir / "rec", o, 1);
+    ASSERT_TRUE(model);
+    const perception::Observation measured = o;
+    const int changed = pipeline::refineNearRangeTrack(dir / "rec", o, *model);
+    const double before = trackRms(measured, truth), after = trackRms(o, truth);
+    const double before_near = trackRms(measured, truth, model->depth_frames),
+                 after_near = trackRms(o, truth, model->depth_frames);
+    std::printf("bottle 1 seed 95101: %d frames from the model's depth; track RMS %.1f -> %.1f mm (those frames %.1f -> "
+                "%.1f mm)\n", changed, before * 1000, after * 1000, before_near * 1000, after_near * 1000);
+    ASSERT_EQ(changed, static_cast<int>(model->depth_frames.size()));
+    EXPECT_GE(changed, 10);
+    EXPECT_GT(before, 0.01) << "the measured track misses 1 cm here; if it no longer does, pick a nearer hand";
+    EXPECT_LE(after, 0.006);
+    EXPECT_LE(after_near, 0.5 * before_near);
+    // Only frames with skin put nearer than the range.
+    for (int f : model->depth_frames) {
+        const auto h = std::find_if(o.track.begin(), o.track.end(), [&](const auto& t) { return t.frame == f; });
+        ASSERT_NE(h, o.track.end());
+        EXPECT_GE(h->near_range_fraction, pipeline::HandModelApproachOptions{}.near_range_min_share) << "frame " << f;
+    }
+    EXPECT_EQ(pipeline::handModelApproachToJson(*model)["depth_frames"].size(), model->depth_frames.size());
 }
