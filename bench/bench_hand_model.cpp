@@ -33,3 +33,29 @@ static void BM_FitHandModelApproach(benchmark::State& state) {
     }
 }
 BENCHMARK(BM_FitHandModelApproach)->Unit(benchmark::kMillisecond);
+
+// The near-range frames' depth from the model, once per recording after the fit: the demo's kettle,
+// whose wrist and fingers come nearer than the sensor's range in 16 frames.
+static void BM_RefineNearRangeTrack(benchmark::State& state) {
+    const fs::path rec = fs::path(GRASP_SOURCE_DIR) / "projects/demo/recordings/kettle_7";
+    if (!fs::exists(rec / "recording.json")) {
+        state.SkipWithError(("no " + rec.string() + " (run grasp-studio prepare projects/demo)").c_str());
+        return;
+    }
+    static const perception::Observation observation = perception::observeRecording(rec);
+    static const std::optional<pipeline::HandModelApproach> fitted = pipeline::fitHandModelApproach(rec, observation, 7);
+    if (!fitted) {
+        state.SkipWithError("no hand model fitted on the demo's kettle");
+        return;
+    }
+    int changed = 0;
+    for (auto _ : state) {
+        perception::Observation o = observation;
+        pipeline::HandModelApproach model = *fitted;
+        changed = pipeline::refineNearRangeTrack(rec, o, model);
+        benchmark::DoNotOptimize(o);
+    }
+    state.counters["near_range_frames"] = static_cast<double>(observation.near_range_frames.size());
+    state.counters["frames_changed"] = changed;
+}
+BENCHMARK(BM_RefineNearRangeTrack)->Unit(benchmark::kMillisecond);

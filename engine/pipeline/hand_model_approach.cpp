@@ -307,6 +307,7 @@ std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::pat
 int refineNearRangeTrack(const std::filesystem::path& recording, perception::Observation& o, HandModelApproach& m,
                          const HandModelApproachOptions& options) {
     m.depth_frames.clear();
+    if (o.near_range_frames.empty() || m.fit_rms_m > options.near_range_max_fit_rms_m) return 0;
     const rgbd::RecordingReader reader(recording);
     const rgbd::RecordingInfo& info = reader.info();
     const perception::SceneModel scene = perception::buildSceneModel(reader, o.reference_frame, options.observe.scene);
@@ -324,7 +325,7 @@ int refineNearRangeTrack(const std::filesystem::path& recording, perception::Obs
     // moves a few millimetres a frame, its measured centroid there is centimetres off.
     std::optional<Vector3d> next_shift;
     for (auto h = o.track.rbegin(); h != o.track.rend(); ++h) {
-        if (h->near_range_fraction < options.near_range_min_share) {
+        if (!std::binary_search(o.near_range_frames.begin(), o.near_range_frames.end(), h->frame)) {
             next_shift.reset();
             continue;
         }
@@ -409,11 +410,8 @@ int refineNearRangeTrack(const std::filesystem::path& recording, perception::Obs
         }
         const bool fits = rms <= options.near_range_max_fit_rms_m &&
                           hits >= options.near_range_min_cover * static_cast<double>(unread.size());
-        if (!fits) {
-            next_shift.reset();
-            continue;
-        }
-        next_shift = shift;
+        next_shift = fits ? std::optional<Vector3d>(shift) : std::nullopt;
+        if (!fits || std::none_of(on_finger.begin(), on_finger.end(), [](const auto& p) { return p.has_value(); })) continue;
         Vector3d sum = Vector3d::Zero();
         for (size_t j = 0; j < pixels.size(); ++j) sum += on_finger[j] ? *on_finger[j] : points[j].cast<double>();
         h->centroid_W = sum / static_cast<double>(pixels.size());

@@ -37,11 +37,10 @@ struct HandModelApproachOptions {
     double max_fit_rms_m = 0.005;
     /// What the model measures at rest: the median over the final stage's first frames.
     int resting_frames = 8;
-    /// refineNearRangeTrack: frames with at least this share of their hand put nearer than the
-    /// sensor's range (HandObservation::near_range_fraction) take the model's depth ...
-    double near_range_min_share = 0.05;
-    /// ... where the model, moved to the frame, fits its read points this well (RMS): the fingers
-    /// closing on the object (the final stage) fit 6-9 mm, the pre-shaped hand 2-3.5 mm ...
+    /// refineNearRangeTrack: the frames the observer warns of (Observation::near_range_frames) take
+    /// the model's depth where the model, moved to the frame, fits its read points this well (RMS),
+    /// as it must have fitted the arriving hand (fit_rms_m): the fingers closing on the object fit
+    /// 6-9 mm, the pre-shaped bottle 1s 1.2-3.5 mm, a dish 3 4.8 mm (its one frame came out 2 cm off) ...
     double near_range_max_fit_rms_m = 0.004;
     /// ... and this share of the pixels put nearer than the range meet the model.
     double near_range_min_cover = 0.7;

@@ -163,11 +163,8 @@ TEST_F(HandModelApproach, GivesTheFingersNearerThanTheSensorsRangeTheModelsDepth
     EXPECT_GT(before, 0.01) << "the measured track misses 1 cm here; if it no longer does, pick a nearer hand";
     EXPECT_LE(after, 0.006);
     EXPECT_LE(after_near, 0.5 * before_near);
-    // Only frames with skin put nearer than the range.
-    for (int f : model->depth_frames) {
-        const auto h = std::find_if(o.track.begin(), o.track.end(), [&](const auto& t) { return t.frame == f; });
-        ASSERT_NE(h, o.track.end());
-        EXPECT_GE(h->near_range_fraction, pipeline::HandModelApproachOptions{}.near_range_min_share) << "frame " << f;
-    }
+    // Only the frames the operator is warned of.
+    for (int f : model->depth_frames)
+        EXPECT_TRUE(std::count(o.near_range_frames.begin(), o.near_range_frames.end(), f)) << "frame " << f;
     EXPECT_EQ(pipeline::handModelApproachToJson(*model)["depth_frames"].size(), model->depth_frames.size());
 }
