@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <string>
 
 #include <opencv2/imgproc.hpp>
 
@@ -150,7 +151,6 @@ std::optional<Vector3d> firstHit(const Vector3d& o, const Vector3d& d, const Cap
     }
     return std::nullopt;
 }
-
 
 }  // namespace
 
@@ -420,6 +420,13 @@ int refineNearRangeTrack(const std::filesystem::path& recording, perception::Obs
     std::reverse(m.depth_frames.begin(), m.depth_frames.end());
     if (!m.depth_frames.empty()) perception::fillApproachLine(o, options.observe);
     return static_cast<int>(m.depth_frames.size());
+}
+
+std::string nearRangeDepthNote(const HandModelApproach& m) {
+    if (m.depth_frames.empty()) return "";
+    return "the type " + std::to_string(m.human_type) + " hand model gave the fingers nearer than the sensor's range their depth in " +
+           std::to_string(m.depth_frames.size()) + " frames (" + std::to_string(m.depth_frames.front()) + "-" +
+           std::to_string(m.depth_frames.back()) + ")";
 }
 
 bool applyHandModelApproach(perception::Observation& o, const HandModelApproach& model,

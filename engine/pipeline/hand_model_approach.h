@@ -6,11 +6,13 @@
 // the distance rule ends the approach 6 to 23 frames late. The recognised type says what the hand
 // looks like then (its nominal pre-shape, synth::preGraspAngles): fitted to the hand's read points
 // just before the final stage and moved back along the measured centroid track, the model says
-// when its nearest part came within the contact distance.
+// when its nearest part came within the contact distance. Where the hand comes nearer than the
+// sensor's range, the same model gives the unread fingers their depth (refineNearRangeTrack).
 #pragma once
 
 #include <filesystem>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -88,6 +90,9 @@ std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::pat
 int refineNearRangeTrack(const std::filesystem::path& recording, perception::Observation& observation,
                          HandModelApproach& model, const HandModelApproachOptions& options = {});
 
+/// What refineNearRangeTrack did, for the operator: which frames took the model's depth; "" for none.
+std::string nearRangeDepthNote(const HandModelApproach& model);
+
 /// Takes the model's approach end where it is `taken` and the operator did not choose one: moves
 /// approach_end_frame, marks it as the hand model's and recomputes the approach line. Returns
 /// whether the observation changed.
@@ -95,7 +100,8 @@ bool applyHandModelApproach(perception::Observation& observation, const HandMode
                             const perception::ObserveOptions& options = {});
 
 /// All three: fits the model of the recognised type (nothing for 0, a label that is no type),
-/// refines the near-range frames' track with it and takes its end where it may. Returns the model for observation.json, whether taken or not.
+/// refines the near-range frames' track with it and takes its end where it may. Returns the model
+/// for observation.json, whether taken or not.
 std::optional<HandModelApproach> refineApproachEndByHandModel(const std::filesystem::path& recording,
                                                               perception::Observation& observation, int human_type,
                                                               const HandModelApproachOptions& options = {});

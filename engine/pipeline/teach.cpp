@@ -241,6 +241,7 @@ TeachReport teachProject(const project::Project& project, const fs::path& out_di
             rec ? refineApproachEndByHandModel(d.entry->path, d.observation, rec->human_type, hand_model_options) : std::nullopt;
         c.approach_end_frame = d.observation.approach_end_frame;
         if (!d.observation.near_range_warning.empty()) c.notes.push_back(d.observation.near_range_warning);
+        if (hand_model && !hand_model->depth_frames.empty()) c.notes.push_back(nearRangeDepthNote(*hand_model));
         nlohmann::json obs = perception::observationToJson(d.observation);
         std::string why;
         const auto pose = objectPoseOfDemonstration(d.entry->path, d.observation, &why);

@@ -341,6 +341,7 @@ void Document::applyObservation(ObservationOutcome outcome) {
             } catch (const InputError& e) {
                 log.error(e.what());
             }
+            if (hand_model_ && !hand_model_->depth_frames.empty()) log.info(pipeline::nearRangeDepthNote(*hand_model_));
             if (observation_->approach_end_by_hand_model)
                 log.info(formatText("the hand's nearest part is hidden (%.0f mm behind what the camera sees): the type %d "
                                     "hand model ends the approach at frame %d",

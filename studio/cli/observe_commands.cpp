@@ -97,6 +97,8 @@ int runObserve(const Options& a) {
             pipeline::HandModelApproachOptions model_options;
             model_options.observe = options;
             hand_model = pipeline::refineApproachEndByHandModel(a.recording, o, recognition->human_type, model_options);
+            if (hand_model && !hand_model->depth_frames.empty())
+                std::printf("%s: %s\n", a.recording.c_str(), pipeline::nearRangeDepthNote(*hand_model).c_str());
             if (o.approach_end_by_hand_model)
                 std::printf("%s: the hand's nearest part is hidden (%.0f mm behind what the camera sees); the type %d "
                             "hand model ends the approach at frame %d\n",

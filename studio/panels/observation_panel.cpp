@@ -194,6 +194,8 @@ void ObservationPanel::drawContents(Document& doc) {
         ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.85f, 0.35f, 1));
         ImGui::TextWrapped("%s", o->near_range_warning.c_str());
         ImGui::PopStyleColor();
+        if (doc.handModel() && !doc.handModel()->depth_frames.empty())
+            ImGui::TextWrapped("%s.", pipeline::nearRangeDepthNote(*doc.handModel()).c_str());
     }
     drawDistancePlot(doc, *o);
     ImGui::Separator();
