@@ -1,7 +1,7 @@
 // The recognised type's hand model on the demo project's box_9 (the thumb hidden under the back of
 // the hand): the whole step after observing, as teach, the studio and `observe --db` run it once
 // per recording (the scene model again, the 9 fitted frames read, the fit, the model's distance
-// on every tracked frame).
+// on every tracked frame); and on the demo's kettle, the near-range frames' depth from the model.
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -14,12 +14,18 @@
 namespace fs = std::filesystem;
 using namespace grasp;
 
+// The demo project's recording `name`, or none (and the benchmark skipped, saying why).
+static std::optional<fs::path> demoRecording(benchmark::State& state, const std::string& name) {
+    const fs::path rec = fs::path(GRASP_SOURCE_DIR) / "projects/demo/recordings" / name;
+    if (fs::exists(rec / "recording.json")) return rec;
+    state.SkipWithError(("no " + rec.string() + " (run grasp-studio prepare projects/demo)").c_str());
+    return std::nullopt;
+}
+
 static void BM_FitHandModelApproach(benchmark::State& state) {
-    const fs::path rec = fs::path(GRASP_SOURCE_DIR) / "projects/demo/recordings/box_9";
-    if (!fs::exists(rec / "recording.json")) {
-        state.SkipWithError(("no " + rec.string() + " (run grasp-studio prepare projects/demo)").c_str());
-        return;
-    }
+    const auto found = demoRecording(state, "box_9");
+    if (!found) return;
+    const fs::path rec = *found;
     static const perception::Observation observation = perception::observeRecording(rec);
     std::optional<pipeline::HandModelApproach> model;
     for (auto _ : state) {
@@ -35,13 +41,11 @@ static void BM_FitHandModelApproach(benchmark::State& state) {
 BENCHMARK(BM_FitHandModelApproach)->Unit(benchmark::kMillisecond);
 
 // The near-range frames' depth from the model, once per recording after the fit: the demo's kettle,
-// whose wrist and fingers come nearer than the sensor's range in 16 frames.
+// whose wrist and fingers come nearer than the sensor's range in 14 frames.
 static void BM_RefineNearRangeTrack(benchmark::State& state) {
-    const fs::path rec = fs::path(GRASP_SOURCE_DIR) / "projects/demo/recordings/kettle_7";
-    if (!fs::exists(rec / "recording.json")) {
-        state.SkipWithError(("no " + rec.string() + " (run grasp-studio prepare projects/demo)").c_str());
-        return;
-    }
+    const auto found = demoRecording(state, "kettle_7");
+    if (!found) return;
+    const fs::path rec = *found;
     static const perception::Observation observation = perception::observeRecording(rec);
     static const std::optional<pipeline::HandModelApproach> fitted = pipeline::fitHandModelApproach(rec, observation, 7);
     if (!fitted) {
