@@ -1,6 +1,7 @@
 // The recognised type's hand model where the camera cannot see the hand's nearest part: box 9,
 // whose thumb closes on the box's far side under the back of the hand, against truth.json's
-// approach end; and the cases it must leave alone.
+// approach end; the cases it must leave alone; and the depth it gives the fingers nearer than the
+// sensor's range, against truth's centroids.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
