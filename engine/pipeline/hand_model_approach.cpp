@@ -424,9 +424,12 @@ int refineNearRangeTrack(const std::filesystem::path& recording, perception::Obs
 
 std::string nearRangeDepthNote(const HandModelApproach& m) {
     if (m.depth_frames.empty()) return "";
+    const std::string frames = m.depth_frames.size() == 1
+                                   ? "1 frame (" + std::to_string(m.depth_frames.front()) + ")"
+                                   : std::to_string(m.depth_frames.size()) + " frames (" + std::to_string(m.depth_frames.front()) +
+                                         "-" + std::to_string(m.depth_frames.back()) + ")";
     return "the type " + std::to_string(m.human_type) + " hand model gave the fingers nearer than the sensor's range their depth in " +
-           std::to_string(m.depth_frames.size()) + " frames (" + std::to_string(m.depth_frames.front()) + "-" +
-           std::to_string(m.depth_frames.back()) + ")";
+           frames;
 }
 
 bool applyHandModelApproach(perception::Observation& o, const HandModelApproach& model,
