@@ -44,7 +44,7 @@ struct FrameObserver::Impl {
     std::vector<float> ray_x, ray_y;   // (u - cx) / fx, (v - cy) / fy
     std::vector<int> cand_pixel;       // this frame's candidate pixels and their points in W
     std::vector<Eigen::Vector3f> cand_W;
-    std::vector<std::uint8_t> cand_near_range;  // ... and whether the observer put it nearer than the sensor's range
+    std::vector<FrameObserver::Depth> cand_depth;  // ... and where each one's depth came from
     std::vector<int> fill_pixel;       // skin pixels without a usable reading
     cv::Mat known, distance, nearest;  // for their depth: the nearest pixel with a reading
     std::vector<float> nearest_z;
@@ -56,7 +56,7 @@ struct FrameObserver::Impl {
 
 const std::vector<int>& FrameObserver::handPixels() const { return impl_->cand_pixel; }
 const std::vector<Eigen::Vector3f>& FrameObserver::handPointsW() const { return impl_->cand_W; }
-const std::vector<std::uint8_t>& FrameObserver::handPixelsNearRange() const { return impl_->cand_near_range; }
+const std::vector<FrameObserver::Depth>& FrameObserver::handPixelDepths() const { return impl_->cand_depth; }
 
 FrameObserver::FrameObserver(const SceneModel& scene, const ObserveOptions& options)
     : scene_(scene), options_(options), impl_(std::make_unique<Impl>()) {
@@ -363,7 +363,7 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
     }
 
     h.pixels = static_cast<int>(m.cand_W.size());
-    m.cand_near_range.assign(m.cand_pixel.size(), 0);
+    m.cand_depth.assign(m.cand_pixel.size(), Depth::Neighbour);
     if (h.pixels >= options_.min_hand_pixels) {
         h.seen = true;
         int read = 0, near_range = 0;
@@ -371,10 +371,13 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
             const int p = m.cand_pixel[i];
             const std::uint16_t d = reinterpret_cast<const std::uint16_t*>(frame.depth_mm.data)[p];
             const std::uint16_t limit = reinterpret_cast<const std::uint16_t*>(scene_.front_limit_mm.data)[p];
-            read += d && (!limit || d < limit);
+            if (d && (!limit || d < limit)) {
+                ++read;
+                m.cand_depth[i] = Depth::Reading;
+            }
             if (mask_.data[p] == kNearRange) {
                 ++near_range;
-                m.cand_near_range[i] = 1;
+                m.cand_depth[i] = Depth::NearRange;
                 mask_.data[p] = kRead;
             }
         }

@@ -116,12 +116,17 @@ public:
     void markHidden(const rgbd::RgbdFrame& frame, std::vector<std::uint8_t>& hidden);
     /// The hand mask of the last observe() call (CV_8UC1, 255 = hand).
     const cv::Mat& handMask() const { return mask_; }
-    /// The last observe() call's hand pixels (v * width + u) and their points in W, in the same
-    /// order: the readings', and for skin without one the depth the observer gave it.
+    /// Where a hand pixel's depth came from.
+    enum class Depth : std::uint8_t {
+        Reading,    ///< its own
+        Neighbour,  ///< the nearest pixel's with a reading
+        NearRange,  ///< just inside the sensor's minimum range (ObserveOptions::sensor_min_range_m)
+    };
+    /// The last observe() call's hand pixels (v * width + u), their points in W and where each
+    /// point's depth came from, in the same order.
     const std::vector<int>& handPixels() const;
     const std::vector<Eigen::Vector3f>& handPointsW() const;
-    /// ... and 1 where the observer took the pixel as nearer than the sensor's minimum range.
-    const std::vector<std::uint8_t>& handPixelsNearRange() const;
+    const std::vector<Depth>& handPixelDepths() const;
 
 private:
     struct Impl;

@@ -42,7 +42,8 @@ Capsules modelCapsules(int human_type, double scale, double turn) {
     return out;
 }
 
-double surfaceDistance(const Vector3d& p, const Capsules& model, Vector3d* normal) {
+// The distance from p to the model's surface, with that surface's normal and part there.
+double surfaceDistance(const Vector3d& p, const Capsules& model, Vector3d* normal, synth::HandPart* part = nullptr) {
     double best = std::numeric_limits<double>::infinity();
     Vector3d n;
     for (const auto& c : model) {
@@ -50,6 +51,7 @@ double surfaceDistance(const Vector3d& p, const Capsules& model, Vector3d* norma
         if (d < best) {
             best = d;
             if (normal) *normal = n;
+            if (part) *part = c.part;
         }
     }
     return best;
@@ -140,28 +142,36 @@ double rayModelGap(const Vector3d& o, const Vector3d& d, const Capsules& model, 
     return best;
 }
 
+struct RayHit {
+    Vector3d point;
+    synth::HandPart part;
+};
+
 // The ray's first hit on the model, by sphere tracing (from 0.2 m: nothing is nearer the head
 // camera; to 1 m: the work area ends before).
-std::optional<Vector3d> firstHit(const Vector3d& o, const Vector3d& d, const Capsules& model) {
+std::optional<RayHit> firstHit(const Vector3d& o, const Vector3d& d, const Capsules& model) {
     for (double s = 0.2; s < 1.0;) {
-        const Vector3d q = o + s * d;
-        const double r = surfaceDistance(q, model, nullptr);
-        if (r < 3e-4) return q;
+        RayHit hit{o + s * d, synth::HandPart::Palm};
+        const double r = surfaceDistance(hit.point, model, nullptr, &hit.part);
+        if (r < 3e-4) return hit;
         s += std::max(r, 3e-4);
     }
     return std::nullopt;
 }
 
-}  // namespace
+// A recording and its scene model, built once for the model's fit and its near-range depth.
+struct RecordingScene {
+    RecordingScene(const std::filesystem::path& recording, int reference_frame, const perception::SceneModelOptions& options)
+        : reader(recording), scene(perception::buildSceneModel(reader, reference_frame, options)) {}
+    rgbd::RecordingReader reader;
+    perception::SceneModel scene;
+};
 
-std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::path& recording,
-                                                      const perception::Observation& o, int human_type,
-                                                      const HandModelApproachOptions& options) {
-    grasping::checkHumanType(human_type);
-    if (o.final_begin < 0 || o.track.empty()) return std::nullopt;
-    const rgbd::RecordingReader reader(recording);
+std::optional<HandModelApproach> fitInScene(const RecordingScene& in, const perception::Observation& o, int human_type,
+                                            const HandModelApproachOptions& options) {
+    const rgbd::RecordingReader& reader = in.reader;
     const rgbd::RecordingInfo& info = reader.info();
-    const perception::SceneModel scene = perception::buildSceneModel(reader, o.reference_frame, options.observe.scene);
+    const perception::SceneModel& scene = in.scene;
     perception::FrameObserver observer(scene, options.observe);
     const Eigen::Isometry3d X_CW = info.X_WC.inverse();
 
@@ -304,23 +314,24 @@ std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::pat
     return m;
 }
 
-int refineNearRangeTrack(const std::filesystem::path& recording, perception::Observation& o, HandModelApproach& m,
-                         const HandModelApproachOptions& options) {
+// Whether refineNearRangeTrack has anything to do: warned frames, and a model that fits.
+bool refinesNearRange(const perception::Observation& o, const HandModelApproach& m, const HandModelApproachOptions& options) {
+    return !o.near_range_frames.empty() && m.fit_rms_m <= options.near_range_max_fit_rms_m;
+}
+
+// refineNearRangeTrack, where refinesNearRange.
+int refineInScene(const RecordingScene& in, perception::Observation& o, HandModelApproach& m,
+                  const HandModelApproachOptions& options) {
     m.depth_frames.clear();
-    if (o.near_range_frames.empty() || m.fit_rms_m > options.near_range_max_fit_rms_m) return 0;
-    const rgbd::RecordingReader reader(recording);
+    const rgbd::RecordingReader& reader = in.reader;
     const rgbd::RecordingInfo& info = reader.info();
-    const perception::SceneModel scene = perception::buildSceneModel(reader, o.reference_frame, options.observe.scene);
-    perception::FrameObserver observer(scene, options.observe);
+    perception::FrameObserver observer(in.scene, options.observe);
     const Capsules model = modelCapsules(m.human_type, m.scale, m.turn_rad);
     const Vector3d camera = info.X_WC.translation();
     const Matrix3d R_WC = info.X_WC.linear();
     const rgbd::PinholeIntrinsics& K = info.intrinsics;
     const double k = options.huber_m;
-    auto rayOf = [&](int pixel) {
-        const double u = pixel % K.width, v = pixel / K.width;
-        return Vector3d((R_WC * Vector3d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0)).normalized());
-    };
+    auto rayOf = [&](int pixel) { return Vector3d((R_WC * K.backProject(pixel % K.width, pixel / K.width, 1.0)).normalized()); };
     // Backwards from the hand at rest, each frame's fit starting from the one after it: the hand
     // moves a few millimetres a frame, its measured centroid there is centimetres off.
     std::optional<Vector3d> next_shift;
@@ -333,7 +344,7 @@ int refineNearRangeTrack(const std::filesystem::path& recording, perception::Obs
         observer.observe(frame);
         const std::vector<int>& pixels = observer.handPixels();
         const std::vector<Eigen::Vector3f>& points = observer.handPointsW();
-        const std::vector<std::uint8_t>& near_range = observer.handPixelsNearRange();
+        const std::vector<perception::FrameObserver::Depth>& depths = observer.handPixelDepths();
         if (pixels.empty()) {
             next_shift.reset();
             continue;
@@ -346,14 +357,10 @@ int refineNearRangeTrack(const std::filesystem::path& recording, perception::Obs
         std::vector<Vector3d> reads;
         std::vector<size_t> unread;
         for (size_t j = 0; j < pixels.size(); ++j) {
-            const int p = pixels[j];
-            const std::uint16_t z = reinterpret_cast<const std::uint16_t*>(frame.depth_mm.data)[p];
-            const std::uint16_t limit = reinterpret_cast<const std::uint16_t*>(scene.front_limit_mm.data)[p];
-            if (z && (!limit || z < limit)) {
-                if (inner.data[p]) reads.push_back(points[j].cast<double>());
-            } else if (near_range[j]) {
+            if (depths[j] == perception::FrameObserver::Depth::Reading && inner.data[pixels[j]])
+                reads.push_back(points[j].cast<double>());
+            else if (depths[j] == perception::FrameObserver::Depth::NearRange)
                 unread.push_back(j);
-            }
         }
         if (reads.empty() || unread.empty()) {
             next_shift.reset();
@@ -400,13 +407,10 @@ int refineNearRangeTrack(const std::filesystem::path& recording, perception::Obs
         std::vector<std::optional<Vector3d>> on_finger(pixels.size());
         int hits = 0;
         for (size_t j : unread) {
-            const std::optional<Vector3d> hit = firstHit(camera - shift, rayOf(pixels[j]), model);
+            const std::optional<RayHit> hit = firstHit(camera - shift, rayOf(pixels[j]), model);
             if (!hit) continue;
             ++hits;
-            const auto part = std::min_element(model.begin(), model.end(), [&](const auto& a, const auto& b) {
-                                  return capsuleDistance(*hit, a) < capsuleDistance(*hit, b);
-                              })->part;
-            if (part == synth::HandPart::Finger || part == synth::HandPart::Thumb) on_finger[j] = *hit + shift;
+            if (hit->part == synth::HandPart::Finger || hit->part == synth::HandPart::Thumb) on_finger[j] = hit->point + shift;
         }
         const bool fits = rms <= options.near_range_max_fit_rms_m &&
                           hits >= options.near_range_min_cover * static_cast<double>(unread.size());
@@ -420,6 +424,23 @@ int refineNearRangeTrack(const std::filesystem::path& recording, perception::Obs
     std::reverse(m.depth_frames.begin(), m.depth_frames.end());
     if (!m.depth_frames.empty()) perception::fillApproachLine(o, options.observe);
     return static_cast<int>(m.depth_frames.size());
+}
+
+}  // namespace
+
+std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::path& recording,
+                                                      const perception::Observation& o, int human_type,
+                                                      const HandModelApproachOptions& options) {
+    grasping::checkHumanType(human_type);
+    if (o.final_begin < 0 || o.track.empty()) return std::nullopt;
+    return fitInScene(RecordingScene(recording, o.reference_frame, options.observe.scene), o, human_type, options);
+}
+
+int refineNearRangeTrack(const std::filesystem::path& recording, perception::Observation& o, HandModelApproach& m,
+                         const HandModelApproachOptions& options) {
+    m.depth_frames.clear();
+    if (!refinesNearRange(o, m, options)) return 0;
+    return refineInScene(RecordingScene(recording, o.reference_frame, options.observe.scene), o, m, options);
 }
 
 std::string nearRangeDepthNote(const HandModelApproach& m) {
@@ -445,9 +466,14 @@ std::optional<HandModelApproach> refineApproachEndByHandModel(const std::filesys
                                                               perception::Observation& o, int human_type,
                                                               const HandModelApproachOptions& options) {
     if (human_type < 1 || human_type > 9 || o.status != perception::ObservationStatus::Ok) return std::nullopt;
-    auto model = fitHandModelApproach(recording, o, human_type, options);
-    if (model) refineNearRangeTrack(recording, o, *model, options);
-    if (model) applyHandModelApproach(o, *model, options.observe);
+    grasping::checkHumanType(human_type);
+    if (o.final_begin < 0 || o.track.empty()) return std::nullopt;
+    // One scene model for the fit and the near-range depth (0.14 s a recording).
+    const RecordingScene in(recording, o.reference_frame, options.observe.scene);
+    auto model = fitInScene(in, o, human_type, options);
+    if (!model) return model;
+    if (refinesNearRange(o, *model, options)) refineInScene(in, o, *model, options);
+    applyHandModelApproach(o, *model, options.observe);
     return model;
 }
 
