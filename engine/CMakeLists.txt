@@ -74,6 +74,7 @@ add_library(grasp_perception STATIC
   perception/segmentation.cpp
   perception/scene_model.cpp
   perception/observer.cpp
+  perception/near_range_depth.cpp
   perception/pcd_io.cpp
   perception/object_pose.cpp
 )

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <map>
 #include <optional>
 #include <sstream>
 
@@ -12,6 +13,7 @@
 
 #include "core/errors.h"
 #include "grasp/grasp_types.h"
+#include "perception/near_range_depth.h"
 
 namespace grasp::perception {
 namespace {
@@ -33,6 +35,9 @@ float boxDistance(const Eigen::Vector3f& p, const Eigen::Vector3f& lo, const Eig
 // Hand mask values while a frame is examined: a reading, skin waiting for a depth, skin put nearer
 // than the sensor's range.
 constexpr std::uint8_t kRead = 255, kFill = 128, kNearRange = 192;
+
+// Where skin nearer than the sensor's range is put when nothing better is known: 1 cm inside it.
+float justInsideRange(const ObserveOptions& options) { return static_cast<float>(options.sensor_min_range_m - 0.01); }
 
 }  // namespace
 
@@ -95,7 +100,8 @@ FrameObserver::FrameObserver(const SceneModel& scene, const ObserveOptions& opti
 
 FrameObserver::~FrameObserver() = default;
 
-HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector<std::uint8_t>* hidden) {
+HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector<std::uint8_t>* hidden,
+                                       double near_range_depth_m) {
     Impl& m = *impl_;
     const auto& info = scene_.info;
     const auto& K = info.intrinsics;
@@ -266,7 +272,8 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
             }
         }
         const float near_readings = static_cast<float>(options_.sensor_min_range_m + options_.near_range_band_m);
-        const float too_near = static_cast<float>(options_.sensor_min_range_m - 0.01);
+        const float too_near = justInsideRange(options_);
+        const float near_depth = near_range_depth_m > 0 ? std::min(too_near, static_cast<float>(near_range_depth_m)) : too_near;
         for (int p : m.fill_pixel) {
             const int u = p % K.width, v = p / K.width;
             const int l = m.labels.at<int>(v - roi.y, u - roi.x);
@@ -283,7 +290,7 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
             bool near_range = false;
             if (z < near_readings && m.distance.at<float>(v - roi.y, u - roi.x) > options_.deep_unread_px) {
                 near_range = true;
-                z = std::min(z, too_near);
+                z = std::min(z, near_depth);
             }
             // Behind the surface it hides: the neighbour belongs to another part of the hand.
             const std::uint16_t r = scene_.reference_depth_mm.at<std::uint16_t>(v, u);
@@ -383,6 +390,7 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
         }
         h.read_fraction = static_cast<double>(read) / h.pixels;
         h.near_range_fraction = static_cast<double>(near_range) / h.pixels;
+        if (near_range > 0 && near_range_depth_m > 0) h.near_range_depth_m = std::min<double>(justInsideRange(options_), near_range_depth_m);
         Eigen::Vector3d c = Eigen::Vector3d::Zero();
         // Within a few pixels of the image's border: the rows and columns there back-project out of
         // the work area or have no reading, so a hand reaching them is cut by the edge of the view.
@@ -492,8 +500,14 @@ std::string nearRangeWarning(const Observation& o, const ObserveOptions& options
     std::ostringstream msg;
     msg << "the hand came nearer than the sensor's " << options.sensor_min_range_m << " m minimum range in "
         << o.near_range_frames.size() << " frames (" << o.near_range_frames.front() << "-" << o.near_range_frames.back()
-        << "): the depth of its unread part there is a guess, so its track and distance there may be centimetres "
-        << "off; show the grasp further from the camera";
+        << "): the depth of its unread part there is a guess";
+    const auto placed = std::count_if(o.track.begin(), o.track.end(), [](const HandObservation& h) { return h.near_range_depth_m > 0; });
+    if (placed > 0)
+        msg << " (in " << placed << " of them from the hand's depth profile in frame " << o.near_range_profile_frame
+            << "), so its track and distance there may be a centimetre or more off";
+    else
+        msg << ", so its track and distance there may be centimetres off";
+    msg << "; show the grasp further from the camera";
     return msg.str();
 }
 
@@ -562,6 +576,52 @@ void fillApproachLine(Observation& o, const ObserveOptions& options) {
     }
 }
 
+namespace {
+
+// Depths for the skin put nearer than the range in the frames the operator is warned of, from the
+// depth profile of the hand in its best-read frame among the others (near_range_depth.h). Sets
+// o.near_range_profile_frame where any frame takes one.
+std::map<int, double> nearRangeDepths(const rgbd::RecordingReader& reader, FrameObserver& observer, Observation& o,
+                                      const ObserveOptions& options) {
+    std::map<int, double> depths;
+    std::vector<int> warned;
+    int profile_frame = -1;
+    double best_read = options.near_range_profile_min_read;
+    for (const auto& h : o.track) {
+        if (h.near_range_fraction >= options.near_range_warn_share) {
+            warned.push_back(h.frame);
+        } else if (h.read_fraction >= best_read) {
+            best_read = h.read_fraction;
+            profile_frame = h.frame;
+        }
+    }
+    // As for the warning: in fewer frames, a dropout can look the same (a dish 3's one such frame, its
+    // hand entering at 0.51 m, came out 1.5 cm further off).
+    if (static_cast<int>(warned.size()) < std::max(1, options.near_range_warn_frames) || profile_frame < 0) return depths;
+    const Eigen::Isometry3f X_CW = reader.info().X_WC.inverse().cast<float>();
+    // The camera depths of the last observed frame's hand pixels, or of those with a reading.
+    auto handDepths = [&](bool read_only) {
+        std::vector<float> z;
+        const auto& points = observer.handPointsW();
+        const auto& kinds = observer.handPixelDepths();
+        for (size_t i = 0; i < points.size(); ++i)
+            if (!read_only || kinds[i] == FrameObserver::Depth::Reading) z.push_back((X_CW * points[i]).z());
+        return z;
+    };
+    if (!observer.observe(reader.readFrame(profile_frame)).seen) return depths;
+    const DepthProfile profile(handDepths(false));
+    for (int f : warned) {
+        const HandObservation h = observer.observe(reader.readFrame(f));
+        const auto& kinds = observer.handPixelDepths();
+        const int near = static_cast<int>(std::count(kinds.begin(), kinds.end(), FrameObserver::Depth::NearRange));
+        if (const auto z = nearRangeDepth(profile, handDepths(true), h.pixels, near, justInsideRange(options))) depths[f] = *z;
+    }
+    if (!depths.empty()) o.near_range_profile_frame = profile_frame;
+    return depths;
+}
+
+}  // namespace
+
 Observation observeRecording(const std::filesystem::path& recording, const ObserveOptions& options,
                              const rgbd::ProgressFn& progress) {
     const rgbd::RecordingReader reader(recording);
@@ -612,38 +672,63 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
     };
 
     std::vector<std::uint8_t> hidden;
-    const HandObservation* previous = nullptr;
-    for (int i = 0; i < reader.frameCount(); ++i) {
-        const rgbd::RgbdFrame frame = reader.readFrame(i);
-        HandObservation h = observer.observe(frame);
-        if (h.seen) {
-            // Speed over a few frames: one frame's step is mostly the centroid's jitter where part
-            // of the hand has no reading.
-            bool still = false;
-            const int b = std::max(1, options.still_baseline_frames);
-            if (previous && previous->frame == i - 1 && static_cast<int>(o.track.size()) >= b) {
-                const HandObservation& back = o.track[o.track.size() - b];
-                if (back.frame == i - b) still = (h.centroid_W - back.centroid_W).norm() * fps / b < options.still_speed_mps;
+    bool cancelled = false;
+    // One pass over the frames: the track and the final stage. `near_depths`: the depth for the
+    // skin put nearer than the range, by frame (nearRangeDepths).
+    auto observeFrames = [&](const std::map<int, double>& near_depths) {
+        o.track.clear();
+        o.final_begin = o.final_end = -1;
+        window.clear();
+        run_distances.clear();
+        run_begin = -1, run_length = 0, best_length = 0;
+        final_distance = 0.0;
+        best_counts.clear();
+        best_window = 0;
+        const HandObservation* previous = nullptr;
+        for (int i = 0; i < reader.frameCount(); ++i) {
+            const rgbd::RgbdFrame frame = reader.readFrame(i);
+            const auto near = near_depths.find(i);
+            HandObservation h = observer.observe(frame, nullptr, near == near_depths.end() ? 0.0 : near->second);
+            if (h.seen) {
+                // Speed over a few frames: one frame's step is mostly the centroid's jitter where part
+                // of the hand has no reading.
+                bool still = false;
+                const int b = std::max(1, options.still_baseline_frames);
+                if (previous && previous->frame == i - 1 && static_cast<int>(o.track.size()) >= b) {
+                    const HandObservation& back = o.track[o.track.size() - b];
+                    if (back.frame == i - b) still = (h.centroid_W - back.centroid_W).norm() * fps / b < options.still_speed_mps;
+                }
+                if (still) {
+                    if (run_length == 0) run_begin = i - 1;
+                    ++run_length;
+                    run_distances.push_back(h.object_distance_m);
+                    observer.markHidden(frame, hidden);  // only still frames can make the final stage
+                    window.push_back(hidden);
+                    if (static_cast<int>(window.size()) > options.contact_window) window.pop_front();
+                } else if (run_length > 0) {
+                    closeRun(i - 1);
+                }
+                o.track.push_back(h);
+                previous = &o.track.back();
+            } else {
+                if (run_length > 0) closeRun(i - 1);
+                previous = nullptr;
             }
-            if (still) {
-                if (run_length == 0) run_begin = i - 1;
-                ++run_length;
-                run_distances.push_back(h.object_distance_m);
-                observer.markHidden(frame, hidden);  // only still frames can make the final stage
-                window.push_back(hidden);
-                if (static_cast<int>(window.size()) > options.contact_window) window.pop_front();
-            } else if (run_length > 0) {
-                closeRun(i - 1);
+            if (progress && !progress(i + 1, reader.frameCount())) {
+                cancelled = true;
+                break;
             }
-            o.track.push_back(h);
-            previous = &o.track.back();
-        } else {
-            if (run_length > 0) closeRun(i - 1);
-            previous = nullptr;
         }
-        if (progress && !progress(i + 1, reader.frameCount())) break;
+        if (run_length > 0) closeRun(reader.frameCount() - 1);
+    };
+    observeFrames({});
+    // Once the whole recording is seen, the frames whose hand came nearer than the range again, with
+    // their unread skin placed by the hand's depth profile: the stages and the approach end then
+    // judge its distance by that depth too.
+    if (!cancelled) {
+        const std::map<int, double> near_depths = nearRangeDepths(reader, observer, o, options);
+        if (!near_depths.empty()) observeFrames(near_depths);
     }
-    if (run_length > 0) closeRun(reader.frameCount() - 1);
 
     // The approach end. A grasping hand touches the object, so whatever distance the camera still
     // measures in the final stage is the part of the hand it cannot see (from above: the fingers
@@ -713,11 +798,13 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
 nlohmann::json observationToJson(const Observation& o) {
     auto vec = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
     nlohmann::json track = nlohmann::json::array(), distance = nlohmann::json::array(), read = nlohmann::json::array(),
-                   area = nlohmann::json::array(), near_range = nlohmann::json::array();
+                   area = nlohmann::json::array(), near_range = nlohmann::json::array(),
+                   near_depth = nlohmann::json::array();
     for (const auto& h : o.track) {
         track.push_back({h.frame, h.centroid_W.x(), h.centroid_W.y(), h.centroid_W.z()});
         read.push_back({h.frame, h.read_fraction});
         near_range.push_back({h.frame, h.near_range_fraction});
+        if (h.near_range_depth_m > 0) near_depth.push_back({h.frame, h.near_range_depth_m});
         area.push_back({h.frame, h.area_m2});
         distance.push_back({h.frame, std::isfinite(h.object_distance_m) ? nlohmann::json(h.object_distance_m) : nlohmann::json()});
     }
@@ -734,6 +821,8 @@ nlohmann::json observationToJson(const Observation& o) {
         {"hand_read_fraction", read},
         {"hand_near_range_fraction", near_range},
         {"hand_near_range_frames", o.near_range_frames},
+        {"hand_near_range_depth_m", near_depth},
+        {"near_range_profile_frame", o.near_range_profile_frame >= 0 ? nlohmann::json(o.near_range_profile_frame) : nlohmann::json()},
         {"hand_area_m2", area},
         {"final_grasp_frames", o.final_begin >= 0 ? nlohmann::json({o.final_begin, o.final_end}) : nlohmann::json()},
         {"hand_track_W", track},

@@ -44,6 +44,11 @@ struct ObserveOptions {
     double sensor_min_range_m = 0.5;     ///< the Kinect's (virtual-kinect.md)
     double near_range_band_m = 0.10;
     int deep_unread_px = 4;
+    /// In the frames the operator is warned of (near_range_warn_share, near_range_warn_frames), that
+    /// skin is placed by the hand's depth profile (perception/near_range_depth.h) instead, where that
+    /// puts it nearer: the profile is that of the frame with the largest share of own readings among
+    /// the others, which must be at least this.
+    double near_range_profile_min_read = 0.6;
     /// Hand/forearm separation: when the skin region is longer than this along its main axis (a bare
     /// forearm), only the part within this length of its end nearest the object is kept. Metres.
     double max_hand_length_m = 0.24;
@@ -91,6 +96,9 @@ struct HandObservation {
     /// The share of them put nearer than the sensor's minimum range (skin without readings deep
     /// inside, next to near ones): the hand came too near the camera, and their depth is a guess.
     double near_range_fraction = 0.0;
+    /// Set (> 0): the depth those pixels were given by the hand's depth profile (observeRecording),
+    /// not just inside the range. Camera z, metres.
+    double near_range_depth_m = 0.0;
     /// The hand's visible area (each pixel's footprint at its depth), perspective aside the same
     /// wherever the hand is: much smaller than at rest, the hand is partly out of view.
     double area_m2 = 0.0;
@@ -109,8 +117,10 @@ public:
 
     /// Finds the hand in `frame`. With `hidden`, also marks each reference object point (in
     /// scene.object_pixels order) that is hidden now (1) or not (0). Throws InputError when the
-    /// frame's images are not of the recording's size and type.
-    HandObservation observe(const rgbd::RgbdFrame& frame, std::vector<std::uint8_t>* hidden = nullptr);
+    /// frame's images are not of the recording's size and type. With `near_range_depth_m` (> 0), the
+    /// skin put nearer than the sensor's range takes that depth (HandObservation::near_range_depth_m).
+    HandObservation observe(const rgbd::RgbdFrame& frame, std::vector<std::uint8_t>* hidden = nullptr,
+                            double near_range_depth_m = 0.0);
     /// Marks each reference object point (in scene.object_pixels order) that `frame` hides (1) or
     /// not (0), with the hand mask of the last observe() call, which must have been on `frame`.
     void markHidden(const rgbd::RgbdFrame& frame, std::vector<std::uint8_t>& hidden);
@@ -120,7 +130,7 @@ public:
     enum class Depth : std::uint8_t {
         Reading,    ///< its own
         Neighbour,  ///< the nearest pixel's with a reading
-        NearRange,  ///< just inside the sensor's minimum range (ObserveOptions::sensor_min_range_m)
+        NearRange,  ///< nearer than the sensor's minimum range: just inside it, or observe()'s near_range_depth_m
     };
     /// The last observe() call's hand pixels (v * width + u), their points in W and where each
     /// point's depth came from, in the same order.
@@ -168,6 +178,9 @@ struct Observation {
     /// Frames whose hand came nearer than the sensor's minimum range (ObserveOptions::
     /// near_range_warn_share): their track and distance rest on a guessed depth.
     std::vector<int> near_range_frames;
+    /// The frame whose hand's depth profile placed their unread skin (ObserveOptions::
+    /// near_range_profile_min_read); -1 when none did.
+    int near_range_profile_frame = -1;
     /// What the operator should know of them: which frames, and what to do (show the grasp further
     /// from the camera); "" when there are fewer than ObserveOptions::near_range_warn_frames.
     std::string near_range_warning;

@@ -184,7 +184,7 @@ std::optional<HandModelApproach> fitInScene(const RecordingScene& in, const perc
         const perception::HandObservation* h = trackAt(o, f);
         if (f < 0 || !h || !o.reliable(*h)) continue;
         const rgbd::RgbdFrame frame = reader.readFrame(f);
-        observer.observe(frame);
+        observer.observe(frame, nullptr, h->near_range_depth_m);
         cv::Mat inner;
         const int kernel = 2 * options.mask_edge_px + 1;
         cv::erode(observer.handMask(), inner, cv::Mat::ones(kernel, kernel, CV_8U));
@@ -341,7 +341,7 @@ int refineInScene(const RecordingScene& in, perception::Observation& o, HandMode
             continue;
         }
         const rgbd::RgbdFrame frame = reader.readFrame(h->frame);
-        observer.observe(frame);
+        observer.observe(frame, nullptr, h->near_range_depth_m);
         const std::vector<int>& pixels = observer.handPixels();
         const std::vector<Eigen::Vector3f>& points = observer.handPointsW();
         const std::vector<perception::FrameObserver::Depth>& depths = observer.handPixelDepths();

@@ -70,13 +70,14 @@ TEST_F(ObserveSynthetic, DemonstrationsAgreeWithTheirTruth) {
         int frames;
     };
     // A fixed set where today's observer meets the figures, one of each approach group and
-    // more (box 8 is the demo's, from above). Known gaps (docs/observation.md): where the hand's
-    // nearest point lies far behind what the camera sees (box 9's thumb under the hand, the kettle's
-    // fingers under the back of the hand, 5-11 cm; truth.json's closest_hand_point_W) the distance
-    // rule's approach end comes 4-23 frames off (box 9's is the recognised type's hand model's,
-    // test_hand_model_approach.cpp); where the hand is nearer than the Kinect's 0.5 m (bottle 1's raised
-    // fingers, the kettle's wrist) the track is 1-4 cm off. bottle 4 (seed 108, the demo's) needs
-    // the depth of the fingers the Kinect loses.
+    // more (box 8 is the demo's, from above; the demo's kettle is in
+    // PlacesTheSkinNearerThanTheRangeByTheHandsDepthProfile). Known gaps (docs/observation.md): where
+    // the hand's nearest point lies far behind what the camera sees (box 9's thumb under the hand,
+    // the kettle's fingers under the back of the hand, 5-11 cm; truth.json's closest_hand_point_W)
+    // the distance rule's approach end can come 3-23 frames off (box 9's is the recognised type's
+    // hand model's, test_hand_model_approach.cpp); where bottle 1's raised fingers come nearer than
+    // the Kinect's 0.5 m, its track is 1-4 cm off (the hand model's depth, ibid.). bottle 4 (seed
+    // 108, the demo's) needs the depth of the fingers the Kinect loses.
     const Case cases[] = {
         {"mug", 4, 11, {0.36, 0.0, 0.0}, 75},
         {"dish", 2, 12, {0.40, 0.06, 25.0}, 75},
@@ -244,6 +245,54 @@ TEST_F(ObserveSynthetic, WarnsWhenTheHandComesNearerThanTheSensorsRange) {
         EXPECT_EQ(j["warnings"][0], o.near_range_warning);
         EXPECT_EQ(j["hand_near_range_frames"].size(), o.near_range_frames.size());
     }
+}
+
+// The demo's kettle: its wrist enters the view at 0.44 m, inside the Kinect's 0.5 m range, and is
+// read only on its far side. Put just inside the range, the entering hand's centroid came out 3-5 cm
+// too deep and the track missed 1 cm; placed by the depth profile of the hand where it was read
+// best, the track meets the figures, and so do the approach end and the contacts.
+TEST_F(ObserveSynthetic, PlacesTheSkinNearerThanTheRangeByTheHandsDepthProfile) {
+    test::TempDir dir("observe");
+    synth::DemoOptions d;
+    d.object = "kettle";
+    d.human_type = 7;
+    d.seed = 109;
+    d.object_pose = {0.52, 0.0, 0.0};
+    d.frames = 90;
+    const nlohmann::json truth = synth::generateDemonstration(d, dir.path() / "rec");
+    ObserveOptions guessed_options;
+    guessed_options.near_range_profile_min_read = 2.0;  // no frame qualifies: the skin stays just inside the range
+    const Observation guessed = observeRecording(dir.path() / "rec", guessed_options);
+    const Observation o = observeRecording(dir.path() / "rec");
+    ASSERT_EQ(o.status, ObservationStatus::Ok) << o.message;
+    ASSERT_EQ(guessed.status, ObservationStatus::Ok) << guessed.message;
+    const Figures before = compare(guessed, truth), after = compare(o, truth);
+    std::printf("kettle 7 seed 109: track RMS %.1f -> %.1f mm, approach end %+d -> %+d frames, contacts outside the box "
+                "by %.1f -> %.1f mm; profile of frame %d\n", before.track_rms_m * 1000, after.track_rms_m * 1000,
+                before.approach_error, after.approach_error, before.contact_outside_m * 1000,
+                after.contact_outside_m * 1000, o.near_range_profile_frame);
+    EXPECT_GT(before.track_rms_m, 0.01) << "the guessed track meets 1 cm here; if so, pick a nearer hand";
+    EXPECT_EQ(guessed.near_range_profile_frame, -1);
+    EXPECT_LE(after.track_rms_m, 0.005);
+    EXPECT_LE(std::abs(after.approach_error), 2);
+    EXPECT_LE(after.contact_outside_m, 0.01);
+    // Only warned frames take a profile's depth, always nearer than just inside the range, and the
+    // profile is of a frame the operator is not warned of.
+    ASSERT_GE(o.near_range_frames.size(), 10u);
+    EXPECT_FALSE(std::count(o.near_range_frames.begin(), o.near_range_frames.end(), o.near_range_profile_frame));
+    int placed = 0;
+    for (const auto& h : o.track) {
+        if (h.near_range_depth_m <= 0) continue;
+        ++placed;
+        EXPECT_TRUE(std::count(o.near_range_frames.begin(), o.near_range_frames.end(), h.frame)) << "frame " << h.frame;
+        EXPECT_LT(h.near_range_depth_m, 0.49) << "frame " << h.frame;
+    }
+    EXPECT_GE(placed, 10);
+    const nlohmann::json j = observationToJson(o);
+    EXPECT_EQ(j["hand_near_range_depth_m"].size(), static_cast<size_t>(placed));
+    EXPECT_EQ(j["near_range_profile_frame"], o.near_range_profile_frame);
+    EXPECT_NE(o.near_range_warning.find("depth profile in frame " + std::to_string(o.near_range_profile_frame)),
+              std::string::npos) << o.near_range_warning;
 }
 
 // The operator's approach end replaces the distance rule's: the approach line stops there and

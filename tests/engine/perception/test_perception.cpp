@@ -2,6 +2,7 @@
 // Kinect's skin tones and its light-wood table, bad input, and the real PCL clouds against PCL's own
 // RANSAC (skipped, saying so, when ../shared/data is absent).
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <random>
 
@@ -14,6 +15,7 @@
 
 #include "core/errors.h"
 #include "perception/kinect_noise.h"
+#include "perception/near_range_depth.h"
 #include "perception/observer.h"
 #include "perception/pcd_io.h"
 #include "perception/plane.h"
@@ -562,3 +564,99 @@ TEST(PcdIo, LabelCloudRoundTripsAndMissingFilesAreNamed) {
         EXPECT_NE(std::string(e.what()).find("missing.pcd"), std::string::npos);
     }
 }
+
+namespace {
+
+// A hand's pixel depths along the view about their mean: a plate tilted away from the camera with
+// knuckles raised towards it, 60 x 80 pixels, some 9 cm deep in all.
+std::vector<float> handShapeOffsets(double depth_scale) {
+    std::vector<float> z;
+    for (int v = 0; v < 80; ++v)
+        for (int u = 0; u < 60; ++u)
+            z.push_back(static_cast<float>(depth_scale * (0.0009 * v - 0.012 * std::exp(-std::pow((u - 30) / 12.0, 2)))));
+    double mean = 0;
+    for (float x : z) mean += x;
+    for (float& x : z) x -= static_cast<float>(mean / z.size());
+    return z;
+}
+
+// The same hand centred at `centre_m`, as the Kinect reads it: what lies nearer than 0.5 m has no reading.
+struct NearHand {
+    std::vector<float> read_m;
+    int pixels = 0, near_range = 0;
+    double near_mean_m = 0, centre_m = 0;
+};
+NearHand nearHand(double centre_m, double depth_scale) {
+    NearHand h;
+    h.centre_m = centre_m;
+    for (float o : handShapeOffsets(depth_scale)) {
+        const double z = centre_m + o;
+        ++h.pixels;
+        if (z >= 0.5) {
+            h.read_m.push_back(static_cast<float>(z));
+        } else {
+            ++h.near_range;
+            h.near_mean_m += z;
+        }
+    }
+    h.near_mean_m /= h.near_range;
+    return h;
+}
+
+double centreWith(const NearHand& h, double near_depth_m) {
+    double sum = h.near_range * near_depth_m;
+    for (float z : h.read_m) sum += z;
+    return sum / h.pixels;
+}
+
+}  // namespace
+
+// Analytic: a hand centred at 0.465-0.49 m, mostly nearer than the range, against the profile of the same
+// hand read at 0.6 m. Its unread part's depth and the hand's mean depth come back within a millimetre;
+// just inside the range, the mean came out 8-25 mm too deep.
+TEST(NearRangeDepth, TheProfileOfTheReadHandPlacesItsUnreadPart) {
+    const std::vector<float> offsets = handShapeOffsets(1.0);
+    std::vector<float> read_at_rest;
+    for (float o : offsets) read_at_rest.push_back(0.6f + o);
+    const DepthProfile profile(read_at_rest);
+    ASSERT_EQ(profile.size(), offsets.size());
+    EXPECT_LT(profile.at(0.0), profile.at(0.5));
+    EXPECT_GT(profile.at(1.0) - profile.at(0.0), 0.08) << "the shape is meant to be some 9 cm deep";
+    for (double centre : {0.465, 0.47, 0.48, 0.49}) {
+        const NearHand h = nearHand(centre, 1.0);
+        ASSERT_GT(h.near_range, h.pixels / 2) << centre;
+        const auto depth = nearRangeDepth(profile, h.read_m, h.pixels, h.near_range, 0.49f);
+        ASSERT_TRUE(depth) << centre;
+        EXPECT_NEAR(*depth, h.near_mean_m, 0.001) << centre;
+        EXPECT_NEAR(centreWith(h, *depth), centre, 0.001) << centre;
+        std::printf("hand at %.3f m: mean depth %.2f mm off by the profile, %.1f mm just inside the range\n", centre,
+                    std::abs(centreWith(h, *depth) - centre) * 1000, std::abs(centreWith(h, 0.49) - centre) * 1000);
+        EXPECT_GT(std::abs(centreWith(h, 0.49) - centre), 0.008) << centre;
+    }
+    // A hand 20 % deeper than its profile (measured: 5-6 mm off, against 16-23 mm just inside the range).
+    for (double centre : {0.47, 0.48}) {
+        const NearHand h = nearHand(centre, 1.2);
+        const auto depth = nearRangeDepth(profile, h.read_m, h.pixels, h.near_range, 0.49f);
+        ASSERT_TRUE(depth) << centre;
+        const double error = std::abs(centreWith(h, *depth) - centre), guessed = std::abs(centreWith(h, 0.49) - centre);
+        std::printf("deeper hand at %.3f m: mean depth %.1f mm off by the profile, %.1f mm just inside the range\n", centre,
+                    error * 1000, guessed * 1000);
+        EXPECT_LT(error, 0.4 * guessed) << centre;
+    }
+}
+
+// An unread part the profile would put beyond 1 cm inside the range keeps the observer's depth there
+// (it cannot lie further than the range), and a frame without readings has nothing to place it by.
+TEST(NearRangeDepth, NothingBeyondTheLimitOrWithoutReadings) {
+    std::vector<float> read_at_rest;
+    for (float o : handShapeOffsets(1.0)) read_at_rest.push_back(0.6f + o);
+    const DepthProfile profile(read_at_rest);
+    const NearHand grazing = nearHand(0.535, 1.0);  // only the knuckles, 0.495-0.5 m, unread
+    ASSERT_GT(grazing.near_range, 0);
+    ASSERT_GT(grazing.near_mean_m, 0.49);
+    EXPECT_FALSE(nearRangeDepth(profile, grazing.read_m, grazing.pixels, grazing.near_range, 0.49f));
+    const NearHand h = nearHand(0.46, 1.0);
+    EXPECT_FALSE(nearRangeDepth(profile, {}, h.pixels, h.pixels, 0.49f));
+    EXPECT_FALSE(nearRangeDepth(profile, h.read_m, h.pixels, 0, 0.49f));
+}
+
