@@ -1,7 +1,8 @@
 # build/grasp-bench: speed and memory figures (Google Benchmark), never timed tests.
 add_executable(grasp-bench grasp_bench.cpp bench_hlac.cpp bench_db.cpp)
 target_link_libraries(grasp-bench PRIVATE grasp_studio_ui grasp_synth grasp_db benchmark::benchmark)
-# bench_perception.cpp: per-frame observation against a naive PCL pipeline on the demo's mug_4 frames.
+# bench_perception.cpp: per-frame observation against a naive PCL pipeline on the demo's mug_4 frames,
+# and whole demo recordings observed.
 target_sources(grasp-bench PRIVATE bench_perception.cpp)
 target_link_libraries(grasp-bench PRIVATE grasp_perception pcl_common pcl_filters pcl_segmentation pcl_sample_consensus
                                           pcl_octree pcl_kdtree pcl_search)

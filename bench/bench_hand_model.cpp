@@ -8,19 +8,12 @@
 
 #include <benchmark/benchmark.h>
 
+#include "demo_recording.h"
 #include "perception/observer.h"
 #include "pipeline/hand_model_approach.h"
 
 namespace fs = std::filesystem;
 using namespace grasp;
-
-// The demo project's recording `name`, or none (and the benchmark skipped, saying why).
-static std::optional<fs::path> demoRecording(benchmark::State& state, const std::string& name) {
-    const fs::path rec = fs::path(GRASP_SOURCE_DIR) / "projects/demo/recordings" / name;
-    if (fs::exists(rec / "recording.json")) return rec;
-    state.SkipWithError(("no " + rec.string() + " (run grasp-studio prepare projects/demo)").c_str());
-    return std::nullopt;
-}
 
 static void BM_FitHandModelApproach(benchmark::State& state) {
     const auto found = demoRecording(state, "box_9");

@@ -1,7 +1,9 @@
 // Per-frame observation (engine/perception's FrameObserver) against the straightforward PCL pipeline
 // a lab would write (PassThrough, SACSegmentation every frame, OctreePointCloudChangeDetector against
 // the reference, KdTreeFLANN for the closest distance), on the same VGA frames of the demo project's
-// mug_4 demonstration. One core; BENCHMARK_MAIN lives in grasp_bench.cpp.
+// mug_4 demonstration; and whole demo recordings observed. One core; BENCHMARK_MAIN lives in
+// grasp_bench.cpp.
+#include <algorithm>
 #include <filesystem>
 #include <memory>
 #include <vector>
@@ -16,6 +18,7 @@
 #include <pcl/sample_consensus/model_types.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
+#include "demo_recording.h"
 #include "perception/observer.h"
 #include "perception/scene_model.h"
 #include "rgbd/recording.h"
@@ -167,3 +170,23 @@ static void BM_NaivePclPipelineFrame(benchmark::State& state) {
     benchmark::DoNotOptimize(closest_sum);
 }
 BENCHMARK(BM_NaivePclPipelineFrame)->Unit(benchmark::kMillisecond);
+
+// A whole recording's observation, as `observe` without a database runs it: the demo's mug_4 (its
+// hand beyond the sensor's range: one pass) and kettle_7 (its wrist enters nearer than the range: a
+// second pass with that skin placed by the hand's depth profile).
+static void BM_ObserveRecording(benchmark::State& state) {
+    const char* name = state.range(0) ? "kettle_7" : "mug_4";
+    const auto rec = demoRecording(state, name);
+    if (!rec) return;
+    perception::Observation o;
+    for (auto _ : state) {
+        o = perception::observeRecording(*rec);
+        benchmark::DoNotOptimize(o);
+    }
+    state.SetLabel(name);
+    state.counters["frames"] = o.frame_count;
+    state.counters["profile_placed_frames"] = static_cast<double>(std::count_if(
+        o.track.begin(), o.track.end(), [](const perception::HandObservation& h) { return h.near_range_depth_m > 0; }));
+}
+BENCHMARK(BM_ObserveRecording)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+

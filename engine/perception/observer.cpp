@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <deque>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -503,7 +502,7 @@ std::string nearRangeWarning(const Observation& o, const ObserveOptions& options
         << "): the depth of its unread part there is a guess";
     const auto placed = std::count_if(o.track.begin(), o.track.end(), [](const HandObservation& h) { return h.near_range_depth_m > 0; });
     if (placed > 0)
-        msg << " (in " << placed << " of them from the hand's depth profile in frame " << o.near_range_profile_frame
+        msg << " (placed in " << placed << " of them by the hand's depth profile in frame " << o.near_range_profile_frame
             << "), so its track and distance there may be a centimetre or more off";
     else
         msg << ", so its track and distance there may be centimetres off";
@@ -639,17 +638,35 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
     o.object_max_W = scene.object_max_W;
     o.object_points = static_cast<int>(scene.object_points_W.size());
 
+    // Every frame's hand, in one pass.
+    const int frames = reader.frameCount();
+    bool cancelled = false;
+    for (int i = 0; i < frames && !cancelled; ++i) {
+        const HandObservation h = observer.observe(reader.readFrame(i));
+        if (h.seen) o.track.push_back(h);
+        cancelled = progress && !progress(i + 1, frames);
+    }
+    // Once the whole recording is seen, the frames whose hand came nearer than the range again, with
+    // their unread skin placed by the hand's depth profile: the stages and the approach end then
+    // judge its distance by that depth too.
+    const std::map<int, double> near_depths = cancelled ? std::map<int, double>{} : nearRangeDepths(reader, observer, o, options);
+    auto nearDepth = [&](int frame) {
+        const auto it = near_depths.find(frame);
+        return it == near_depths.end() ? 0.0 : it->second;
+    };
+    for (auto& h : o.track)
+        if (const double z = nearDepth(h.frame); z > 0)
+            if (const HandObservation again = observer.observe(reader.readFrame(h.frame), nullptr, z); again.seen) h = again;
+
     // The final grasp stage: the longest run of still frames with the hand at the object; candidates
-    // are judged over its last contact_window frames. Runs are found in one pass over the frames,
-    // before the approach end is known (that needs the stage, below).
+    // are judged over its last contact_window frames (below). Runs are found before the approach end
+    // is known (that needs the stage).
     const double fps = reader.info().fps > 0 ? reader.info().fps : 30.0;
     const double at_object_m = options.contact_distance_m + options.max_hidden_offset_m;
-    std::deque<std::vector<std::uint8_t>> window;
+    const size_t baseline = static_cast<size_t>(std::max(1, options.still_baseline_frames));
     std::vector<double> run_distances;
     int run_begin = -1, run_length = 0, best_length = 0;
     double final_distance = 0.0;
-    std::vector<int> best_counts;
-    int best_window = 0;
     auto closeRun = [&](int last_frame) {
         if (run_length >= options.still_frames && run_length > best_length) {
             std::nth_element(run_distances.begin(), run_distances.begin() + run_distances.size() / 2, run_distances.end());
@@ -659,76 +676,33 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
                 final_distance = median;
                 o.final_begin = run_begin;
                 o.final_end = last_frame;
-                best_counts.assign(scene.object_pixels.size(), 0);
-                for (const auto& w : window)
-                    for (size_t i = 0; i < w.size(); ++i) best_counts[i] += w[i];
-                best_window = static_cast<int>(window.size());
             }
         }
         run_length = 0;
         run_begin = -1;
-        window.clear();
         run_distances.clear();
     };
-
-    std::vector<std::uint8_t> hidden;
-    bool cancelled = false;
-    // One pass over the frames: the track and the final stage. `near_depths`: the depth for the
-    // skin put nearer than the range, by frame (nearRangeDepths).
-    auto observeFrames = [&](const std::map<int, double>& near_depths) {
-        o.track.clear();
-        o.final_begin = o.final_end = -1;
-        window.clear();
-        run_distances.clear();
-        run_begin = -1, run_length = 0, best_length = 0;
-        final_distance = 0.0;
-        best_counts.clear();
-        best_window = 0;
-        const HandObservation* previous = nullptr;
-        for (int i = 0; i < reader.frameCount(); ++i) {
-            const rgbd::RgbdFrame frame = reader.readFrame(i);
-            const auto near = near_depths.find(i);
-            HandObservation h = observer.observe(frame, nullptr, near == near_depths.end() ? 0.0 : near->second);
-            if (h.seen) {
-                // Speed over a few frames: one frame's step is mostly the centroid's jitter where part
-                // of the hand has no reading.
-                bool still = false;
-                const int b = std::max(1, options.still_baseline_frames);
-                if (previous && previous->frame == i - 1 && static_cast<int>(o.track.size()) >= b) {
-                    const HandObservation& back = o.track[o.track.size() - b];
-                    if (back.frame == i - b) still = (h.centroid_W - back.centroid_W).norm() * fps / b < options.still_speed_mps;
-                }
-                if (still) {
-                    if (run_length == 0) run_begin = i - 1;
-                    ++run_length;
-                    run_distances.push_back(h.object_distance_m);
-                    observer.markHidden(frame, hidden);  // only still frames can make the final stage
-                    window.push_back(hidden);
-                    if (static_cast<int>(window.size()) > options.contact_window) window.pop_front();
-                } else if (run_length > 0) {
-                    closeRun(i - 1);
-                }
-                o.track.push_back(h);
-                previous = &o.track.back();
-            } else {
-                if (run_length > 0) closeRun(i - 1);
-                previous = nullptr;
-            }
-            if (progress && !progress(i + 1, reader.frameCount())) {
-                cancelled = true;
-                break;
-            }
+    for (size_t k = 0; k < o.track.size(); ++k) {
+        const HandObservation& h = o.track[k];
+        const bool follows = k > 0 && o.track[k - 1].frame == h.frame - 1;
+        if (!follows && run_length > 0) closeRun(o.track[k - 1].frame);
+        // Speed over a few frames: one frame's step is mostly the centroid's jitter where part of
+        // the hand has no reading.
+        bool still = false;
+        if (follows && k >= baseline) {
+            const HandObservation& back = o.track[k - baseline];
+            if (back.frame == h.frame - static_cast<int>(baseline))
+                still = (h.centroid_W - back.centroid_W).norm() * fps / static_cast<double>(baseline) < options.still_speed_mps;
         }
-        if (run_length > 0) closeRun(reader.frameCount() - 1);
-    };
-    observeFrames({});
-    // Once the whole recording is seen, the frames whose hand came nearer than the range again, with
-    // their unread skin placed by the hand's depth profile: the stages and the approach end then
-    // judge its distance by that depth too.
-    if (!cancelled) {
-        const std::map<int, double> near_depths = nearRangeDepths(reader, observer, o, options);
-        if (!near_depths.empty()) observeFrames(near_depths);
+        if (still) {
+            if (run_length == 0) run_begin = h.frame - 1;
+            ++run_length;
+            run_distances.push_back(h.object_distance_m);
+        } else if (run_length > 0) {
+            closeRun(h.frame - 1);
+        }
     }
+    if (run_length > 0) closeRun(o.track.back().frame);
 
     // The approach end. A grasping hand touches the object, so whatever distance the camera still
     // measures in the final stage is the part of the hand it cannot see (from above: the fingers
@@ -782,11 +756,21 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
                     std::to_string(o.approach_end_frame);
         return o;
     }
-    const int need = std::max(1, static_cast<int>(std::ceil(options.contact_stable_fraction * best_window)));
+    // The contact candidates: the reference object points hidden in the final stage's last
+    // contact_window still frames (its first frame is the one before the hand came to rest).
+    std::vector<int> hidden_count(scene.object_pixels.size(), 0);
+    std::vector<std::uint8_t> hidden;
+    const int window_begin = std::max(o.final_begin + 1, o.final_end - options.contact_window + 1);
+    for (int f = window_begin; f <= o.final_end; ++f) {
+        observer.observe(reader.readFrame(f), &hidden, nearDepth(f));
+        for (size_t i = 0; i < hidden.size(); ++i) hidden_count[i] += hidden[i];
+    }
+    const int window = o.final_end - window_begin + 1;
+    const int need = std::max(1, static_cast<int>(std::ceil(options.contact_stable_fraction * window)));
     o.contact_min_W = Eigen::Vector3d::Constant(1e30);
     o.contact_max_W = Eigen::Vector3d::Constant(-1e30);
-    for (size_t i = 0; i < best_counts.size(); ++i) {
-        if (best_counts[i] < need) continue;
+    for (size_t i = 0; i < hidden_count.size(); ++i) {
+        if (hidden_count[i] < need) continue;
         ++o.contact_count;
         o.contact_min_W = o.contact_min_W.cwiseMin(scene.object_points_W[i].cast<double>());
         o.contact_max_W = o.contact_max_W.cwiseMax(scene.object_points_W[i].cast<double>());
