@@ -172,8 +172,8 @@ static void BM_NaivePclPipelineFrame(benchmark::State& state) {
 BENCHMARK(BM_NaivePclPipelineFrame)->Unit(benchmark::kMillisecond);
 
 // A whole recording's observation, as `observe` without a database runs it: the demo's mug_4 (its
-// hand beyond the sensor's range: one pass) and kettle_7 (its wrist enters nearer than the range: a
-// second pass with that skin placed by the hand's depth profile).
+// hand beyond the sensor's range) and kettle_7 (its wrist enters nearer than the range: those frames
+// are observed again with that skin placed by the hand's depth profile).
 static void BM_ObserveRecording(benchmark::State& state) {
     const char* name = state.range(0) ? "kettle_7" : "mug_4";
     const auto rec = demoRecording(state, name);
@@ -189,4 +189,3 @@ static void BM_ObserveRecording(benchmark::State& state) {
         o.track.begin(), o.track.end(), [](const perception::HandObservation& h) { return h.near_range_depth_m > 0; }));
 }
 BENCHMARK(BM_ObserveRecording)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
-

@@ -577,44 +577,51 @@ void fillApproachLine(Observation& o, const ObserveOptions& options) {
 
 namespace {
 
+// The camera depths of the last observed frame's hand pixels, or of those with a reading of their own.
+std::vector<float> handCameraDepths(const FrameObserver& observer, const Eigen::Isometry3f& X_CW, bool read_only) {
+    std::vector<float> z;
+    const auto& points = observer.handPointsW();
+    const auto& kinds = observer.handPixelDepths();
+    for (size_t i = 0; i < points.size(); ++i)
+        if (!read_only || kinds[i] == FrameObserver::Depth::Reading) z.push_back((X_CW * points[i]).z());
+    return z;
+}
+
+// What the depth profile needs of a frame the operator is warned of, kept as it is first observed.
+struct NearRangeFrame {
+    int frame = 0;
+    int pixels = 0, near_range = 0;
+    std::vector<float> read_m;  ///< its hand pixels' own readings, camera z
+};
+
+NearRangeFrame nearRangeFrame(const FrameObserver& observer, const HandObservation& h, const Eigen::Isometry3f& X_CW) {
+    const auto& kinds = observer.handPixelDepths();
+    return {h.frame, h.pixels, static_cast<int>(std::count(kinds.begin(), kinds.end(), FrameObserver::Depth::NearRange)),
+            handCameraDepths(observer, X_CW, true)};
+}
+
 // Depths for the skin put nearer than the range in the frames the operator is warned of, from the
 // depth profile of the hand in its best-read frame among the others (near_range_depth.h). Sets
 // o.near_range_profile_frame where any frame takes one.
 std::map<int, double> nearRangeDepths(const rgbd::RecordingReader& reader, FrameObserver& observer, Observation& o,
+                                      const std::vector<NearRangeFrame>& warned, const Eigen::Isometry3f& X_CW,
                                       const ObserveOptions& options) {
     std::map<int, double> depths;
-    std::vector<int> warned;
+    // As for the warning: in fewer frames, a dropout can look the same (a dish 3's one such frame, its
+    // hand entering at 0.51 m, came out 1.5 cm further off).
+    if (static_cast<int>(warned.size()) < std::max(1, options.near_range_warn_frames)) return depths;
     int profile_frame = -1;
     double best_read = options.near_range_profile_min_read;
     for (const auto& h : o.track) {
-        if (h.near_range_fraction >= options.near_range_warn_share) {
-            warned.push_back(h.frame);
-        } else if (h.read_fraction >= best_read) {
+        if (h.near_range_fraction < options.near_range_warn_share && h.read_fraction >= best_read) {
             best_read = h.read_fraction;
             profile_frame = h.frame;
         }
     }
-    // As for the warning: in fewer frames, a dropout can look the same (a dish 3's one such frame, its
-    // hand entering at 0.51 m, came out 1.5 cm further off).
-    if (static_cast<int>(warned.size()) < std::max(1, options.near_range_warn_frames) || profile_frame < 0) return depths;
-    const Eigen::Isometry3f X_CW = reader.info().X_WC.inverse().cast<float>();
-    // The camera depths of the last observed frame's hand pixels, or of those with a reading.
-    auto handDepths = [&](bool read_only) {
-        std::vector<float> z;
-        const auto& points = observer.handPointsW();
-        const auto& kinds = observer.handPixelDepths();
-        for (size_t i = 0; i < points.size(); ++i)
-            if (!read_only || kinds[i] == FrameObserver::Depth::Reading) z.push_back((X_CW * points[i]).z());
-        return z;
-    };
-    if (!observer.observe(reader.readFrame(profile_frame)).seen) return depths;
-    const DepthProfile profile(handDepths(false));
-    for (int f : warned) {
-        const HandObservation h = observer.observe(reader.readFrame(f));
-        const auto& kinds = observer.handPixelDepths();
-        const int near = static_cast<int>(std::count(kinds.begin(), kinds.end(), FrameObserver::Depth::NearRange));
-        if (const auto z = nearRangeDepth(profile, handDepths(true), h.pixels, near, justInsideRange(options))) depths[f] = *z;
-    }
+    if (profile_frame < 0 || !observer.observe(reader.readFrame(profile_frame)).seen) return depths;
+    const DepthProfile profile(handCameraDepths(observer, X_CW, false));
+    for (const NearRangeFrame& f : warned)
+        if (const auto z = nearRangeDepth(profile, f.read_m, f.pixels, f.near_range, justInsideRange(options))) depths[f.frame] = *z;
     if (!depths.empty()) o.near_range_profile_frame = profile_frame;
     return depths;
 }
@@ -640,16 +647,19 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
 
     // Every frame's hand, in one pass.
     const int frames = reader.frameCount();
+    const Eigen::Isometry3f X_CW = reader.info().X_WC.inverse().cast<float>();
+    std::vector<NearRangeFrame> warned;
     bool cancelled = false;
     for (int i = 0; i < frames && !cancelled; ++i) {
         const HandObservation h = observer.observe(reader.readFrame(i));
         if (h.seen) o.track.push_back(h);
+        if (h.seen && h.near_range_fraction >= options.near_range_warn_share) warned.push_back(nearRangeFrame(observer, h, X_CW));
         cancelled = progress && !progress(i + 1, frames);
     }
     // Once the whole recording is seen, the frames whose hand came nearer than the range again, with
     // their unread skin placed by the hand's depth profile: the stages and the approach end then
     // judge its distance by that depth too.
-    const std::map<int, double> near_depths = cancelled ? std::map<int, double>{} : nearRangeDepths(reader, observer, o, options);
+    const std::map<int, double> near_depths = cancelled ? std::map<int, double>{} : nearRangeDepths(reader, observer, o, warned, X_CW, options);
     auto nearDepth = [&](int frame) {
         const auto it = near_depths.find(frame);
         return it == near_depths.end() ? 0.0 : it->second;

@@ -466,7 +466,6 @@ std::optional<HandModelApproach> refineApproachEndByHandModel(const std::filesys
                                                               perception::Observation& o, int human_type,
                                                               const HandModelApproachOptions& options) {
     if (human_type < 1 || human_type > 9 || o.status != perception::ObservationStatus::Ok) return std::nullopt;
-    grasping::checkHumanType(human_type);
     if (o.final_begin < 0 || o.track.empty()) return std::nullopt;
     // One scene model for the fit and the near-range depth (0.14 s a recording).
     const RecordingScene in(recording, o.reference_frame, options.observe.scene);
