@@ -574,22 +574,38 @@ nlohmann::json DemonstrationJob::finish() {
     };
     if (o.with_hand) {
         // Truth: the surface of the item (not its marker board) the hand hides from the camera in
-        // the final grasp, where a Kinect could read it: the paper's hidden reference points, noise
-        // free. (A side seen at 88 degrees shows as a sliver of a pixel or two that no Kinect reads;
-        // counted, a thumb in front of it put box 7's contacts at its foot, 9 cm below the hand.)
+        // the final grasp, where the Kinect reads it before the hand comes: the paper's hidden
+        // reference points, noise free. (A side seen at 88 degrees shows as a sliver of a pixel or
+        // two that no Kinect reads; counted, a thumb in front of it put box 7's contacts at its foot,
+        // 9 cm below the hand. The kettle's spout, where it meets the lid's edge in the image, is a
+        // step in depth no Kinect reads; counted, it put the contacts 2.4 cm below any it reads.)
         // Only the hand counts: where the sleeve hides the object, nothing touches it.
         render::Renderer& r = *st.renderer;
         r.begin(st.view, {0, 0, 0});
         r.drawMesh(render::GpuMesh(object.mesh(1.0, false)), st.X_WO);
         r.finish();
         const cv::Mat object_depth = r.readDepth();
+        r.begin(st.view, {0, 0, 0});  // the reference: the scene without the hand
+        r.drawMesh(*st.table_gpu, st.X_WTable);
+        r.drawMesh(*st.object_gpu, st.X_WO);
+        r.drawMesh(*st.marker_gpu, st.X_WO);
+        r.finish();
+        const cv::Mat reference_depth = r.readDepth();
+        // Read both in the reference and on the item alone: the reference alone would take a box's
+        // side seen at 88 degrees, where it meets the table in the image, for surface facing the
+        // camera (the central differences there mix in the table).
+        const cv::Mat read_in_reference = kinectReadable(reference_depth, st.info.intrinsics, st.noise);
+        const cv::Mat read_on_item = kinectReadable(object_depth, st.info.intrinsics, st.noise);
         grasping::Extremes extremes{Vector3d::Constant(1e9), Vector3d::Constant(-1e9)};
         int occluded = 0;
         for (int v = 0; v < object_depth.rows; ++v)
             for (int u = 0; u < object_depth.cols; ++u) {
                 const float zo = object_depth.at<float>(v, u), zs = st.final_clean_depth.at<float>(v, u);
                 if (zo <= 0 || zs <= 0 || zs > zo - 0.003f || st.final_labels.at<std::uint8_t>(v, u) != kSkin) continue;
-                if (!kinectReadableSurface(object_depth, st.info.intrinsics, u, v, st.noise)) continue;
+                // Seen in the reference (nothing before it there) and read there.
+                if (std::abs(reference_depth.at<float>(v, u) - zo) > 0.001f || !read_in_reference.at<std::uint8_t>(v, u) ||
+                    !read_on_item.at<std::uint8_t>(v, u))
+                    continue;
                 const Vector3d p = st.info.X_WC * st.info.intrinsics.backProject(u, v, zo);
                 extremes.min = extremes.min.cwiseMin(p);
                 extremes.max = extremes.max.cwiseMax(p);

@@ -35,35 +35,22 @@ double axialSigmaM(double z, double theta) {
 
 double disparityStepM(double z) { return 2.85e-3 * z * z; }
 
-bool kinectReadableSurface(const cv::Mat& depth_m, const rgbd::PinholeIntrinsics& K, int u, int v,
-                           const KinectNoiseOptions& o) {
-    if (u < 1 || v < 1 || u >= depth_m.cols - 1 || v >= depth_m.rows - 1) return false;
-    auto point = [&](int pu, int pv) -> std::optional<Eigen::Vector3f> {
-        const float z = depth_m.at<float>(pv, pu);
-        if (!(z > 0)) return std::nullopt;
-        return Eigen::Vector3f(static_cast<float>((pu - K.cx) / K.fx) * z, static_cast<float>((pv - K.cy) / K.fy) * z, z);
-    };
-    const auto p = point(u, v), l = point(u - 1, v), r = point(u + 1, v), up = point(u, v - 1), d = point(u, v + 1);
-    if (!p || !l || !r || !up || !d) return false;
-    if (!o.depth_noise) return true;
-    return surfaceCosToRay(*p, *l, *r, *up, *d) >= std::cos(o.grazing_limit_deg * M_PI / 180.0);
-}
+namespace {
 
-cv::Mat kinectDepth(const cv::Mat& depth_m, const rgbd::PinholeIntrinsics& K, const KinectNoiseOptions& o,
-                    NoiseRng& rng) {
+// The Kinect's readings of an ideal depth image before noise: 1 where it reads the surface. Fills
+// cos_to_ray (CV_64FC1) with each read pixel's |cos| of the angle between the ray and the surface.
+cv::Mat readableSurface(const cv::Mat& depth_m, const rgbd::PinholeIntrinsics& K, const KinectNoiseOptions& o,
+                        cv::Mat& cos_to_ray) {
     const int w = depth_m.cols, h = depth_m.rows;
-    cv::Mat out(h, w, CV_16UC1, cv::Scalar(0));
+    cv::Mat readable(h, w, CV_8UC1, cv::Scalar(0));
+    cos_to_ray = cv::Mat(h, w, CV_64FC1, cv::Scalar(1.0));
     auto z_at = [&](int u, int v) { return depth_m.at<float>(v, u); };
     auto in_range = [&](float z) { return z >= o.min_range_m && z <= o.max_range_m; };
     if (!o.depth_noise) {
         for (int v = 0; v < h; ++v)
-            for (int u = 0; u < w; ++u) {
-                const float z = z_at(u, v);
-                if (in_range(z)) out.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(std::lround(z * 1000.0f));
-            }
-        return out;
+            for (int u = 0; u < w; ++u) readable.at<std::uint8_t>(v, u) = in_range(z_at(u, v)) ? 1 : 0;
+        return readable;
     }
-    auto unit = [&](NoiseRng& r) { return static_cast<double>(r.gaussian()); };
     // The projector sits to the camera's right, so a nearer surface up to the shadow width
     // f b (1/z_near - 1/z_far) pixels to the right hides a pixel from the pattern. With inverse
     // depth w = 1/z that is: some k >= 2 with w[u+k] - k/(f b) > w[u], i.e. the largest
@@ -116,6 +103,42 @@ cv::Mat kinectDepth(const cv::Mat& depth_m, const rgbd::PinholeIntrinsics& K, co
             const double cos_theta =
                 surfaceCosToRay(point(u, v), point(u - 1, v), point(u + 1, v), point(u, v - 1), point(u, v + 1));
             if (cos_theta < cos_limit) continue;  // grazing: the pattern is too stretched to match
+            readable.at<std::uint8_t>(v, u) = 1;
+            cos_to_ray.at<double>(v, u) = cos_theta;
+        }
+    }
+    return readable;
+}
+
+}  // namespace
+
+cv::Mat kinectReadable(const cv::Mat& depth_m, const rgbd::PinholeIntrinsics& K, const KinectNoiseOptions& options) {
+    cv::Mat cos_to_ray;
+    return readableSurface(depth_m, K, options, cos_to_ray);
+}
+
+cv::Mat kinectDepth(const cv::Mat& depth_m, const rgbd::PinholeIntrinsics& K, const KinectNoiseOptions& o,
+                    NoiseRng& rng) {
+    const int w = depth_m.cols, h = depth_m.rows;
+    cv::Mat out(h, w, CV_16UC1, cv::Scalar(0));
+    cv::Mat cos_to_ray;
+    const cv::Mat readable = readableSurface(depth_m, K, o, cos_to_ray);
+    auto z_at = [&](int u, int v) { return depth_m.at<float>(v, u); };
+    if (!o.depth_noise) {
+        for (int v = 0; v < h; ++v)
+            for (int u = 0; u < w; ++u)
+                if (readable.at<std::uint8_t>(v, u))
+                    out.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(std::lround(z_at(u, v) * 1000.0f));
+        return out;
+    }
+    auto unit = [&](NoiseRng& r) { return static_cast<double>(r.gaussian()); };
+    auto in_range = [&](float z) { return z >= o.min_range_m && z <= o.max_range_m; };
+    for (int v = 1; v < h - 1; ++v) {
+        for (int u = 1; u < w - 1; ++u) {
+            if (!readable.at<std::uint8_t>(v, u)) continue;
+            const float z = z_at(u, v);
+            const float jump = 0.03f * z;
+            const double cos_theta = cos_to_ray.at<double>(v, u);
             // The grazing term of the noise model matters only past about 30 degrees.
             const double theta = cos_theta > 0.87 ? 0.0 : std::acos(cos_theta);
             // Lateral noise: the reading comes from a pixel displaced by the lateral error.

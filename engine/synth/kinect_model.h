@@ -53,11 +53,12 @@ inline double surfaceCosToRay(const Eigen::Vector3f& p, const Eigen::Vector3f& l
     return std::abs(n.dot(p)) / std::max(1e-12f, n.norm() * p.norm());
 }
 
-/// Whether a Kinect could read the ideal surface at pixel (u, v) of `depth_m` (CV_32FC1, metres, 0 =
-/// nothing): it and its four neighbours hold surface and it faces the ray within the grazing limit
-/// (every surface when depth noise is off). Range, shadow and occlusion are not judged here.
-bool kinectReadableSurface(const cv::Mat& depth_m, const rgbd::PinholeIntrinsics& K, int u, int v,
-                           const KinectNoiseOptions& options);
+/// Where a Kinect reads an ideal depth image (CV_32FC1, metres, 0 = nothing), before its noise:
+/// CV_8UC1, 1 = read. With depth noise on, a pixel is read where it is in range, has surface at its
+/// four neighbours without a depth step (a mixed pixel), lies outside the projector's shadow and
+/// faces the ray within the grazing limit; with depth noise off, wherever it is in range. kinectDepth
+/// reads exactly these pixels (less the few its noise pushes out of range).
+cv::Mat kinectReadable(const cv::Mat& depth_m, const rgbd::PinholeIntrinsics& K, const KinectNoiseOptions& options);
 
 /// Turns an ideal metric depth image (CV_32FC1, metres, 0 = nothing) into a Kinect reading in
 /// millimetres (CV_16UC1, 0 = no reading): range limits, the shadow band beside occluding edges,

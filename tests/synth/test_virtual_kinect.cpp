@@ -363,10 +363,11 @@ TEST_F(VirtualKinect, EachObjectInItsGraspMatchesItsGolden) {
     }
 }
 
-// The truth counts the hidden object surface a Kinect could read: facing the ray within the
-// grazing limit, with surface all round. A plane through (0, 0, 0.7) m in C, turned by theta about
-// the camera's y axis, meets the central ray at theta.
-TEST(KinectModel, ReadableSurfaceFollowsTheGrazingLimit) {
+// The truth counts the hidden object surface a Kinect reads in the reference: in range, facing the
+// ray within the grazing limit, with surface all round and no step in depth next to it, out of the
+// projector's shadow. A plane through (0, 0, 0.7) m in C, turned by theta about the camera's y axis,
+// meets the central ray at theta.
+TEST(KinectModel, ReadableSurfaceFollowsTheGrazingLimitStepsAndShadow) {
     const rgbd::PinholeIntrinsics K;  // the Kinect default, 640 x 480
     auto plane = [&](double theta_deg) {
         const double t = theta_deg * M_PI / 180.0;
@@ -377,17 +378,35 @@ TEST(KinectModel, ReadableSurfaceFollowsTheGrazingLimit) {
                 depth.at<float>(v, u) = static_cast<float>(0.7 * n.z() / n.dot(K.backProject(u, v, 1.0)));
         return depth;
     };
+    auto read = [&](const cv::Mat& depth, int u, int v, const KinectNoiseOptions& o) {
+        return kinectReadable(depth, K, o).at<std::uint8_t>(v, u) == 1;
+    };
     const KinectNoiseOptions o;  // grazing limit 78 degrees
-    EXPECT_TRUE(kinectReadableSurface(plane(0), K, 320, 240, o));
-    EXPECT_TRUE(kinectReadableSurface(plane(75), K, 320, 240, o));
-    EXPECT_FALSE(kinectReadableSurface(plane(81), K, 320, 240, o));
+    EXPECT_TRUE(read(plane(0), 320, 240, o));
+    EXPECT_TRUE(read(plane(75), 320, 240, o));
+    EXPECT_FALSE(read(plane(81), 320, 240, o));
     KinectNoiseOptions ideal;
     ideal.depth_noise = false;
-    EXPECT_TRUE(kinectReadableSurface(plane(81), K, 320, 240, ideal)) << "a noise-free Kinect reads every surface";
+    EXPECT_TRUE(read(plane(81), 320, 240, ideal)) << "a noise-free Kinect reads every surface in range";
     cv::Mat edge = plane(0);
     edge.at<float>(240, 321) = 0;
-    EXPECT_FALSE(kinectReadableSurface(edge, K, 320, 240, o)) << "next to a pixel without surface";
-    EXPECT_FALSE(kinectReadableSurface(plane(0), K, 0, 240, o)) << "on the image border";
+    EXPECT_FALSE(read(edge, 320, 240, o)) << "next to a pixel without surface";
+    EXPECT_FALSE(read(plane(0), 0, 240, o)) << "on the image border";
+    EXPECT_FALSE(read(cv::Mat(480, 640, CV_32FC1, cv::Scalar(0.45f)), 320, 240, o)) << "nearer than 0.5 m";
+    EXPECT_FALSE(read(cv::Mat(480, 640, CV_32FC1, cv::Scalar(0.45f)), 320, 240, ideal)) << "nearer than 0.5 m";
+
+    // A bar 0.6 m away in front of a wall at 0.7 m, from column 330 on: the wall's pixel next to the
+    // bar is a mixed one, and the bar shadows the wall to its left by f b (1/0.6 - 1/0.7) pixels
+    // (about 9.4 with the default f = 525 px and b = 7.5 cm).
+    cv::Mat step(480, 640, CV_32FC1, cv::Scalar(0.7f));
+    step(cv::Rect(330, 0, 310, 480)).setTo(0.6f);
+    const double shadow_px = K.fx * o.baseline_m * (1 / 0.6 - 1 / 0.7);
+    EXPECT_FALSE(read(step, 329, 240, o)) << "the pixel at the step";
+    EXPECT_FALSE(read(step, 330, 240, o)) << "the bar's pixel at the step";
+    EXPECT_TRUE(read(step, 331, 240, o)) << "the bar itself";
+    EXPECT_FALSE(read(step, 330 - static_cast<int>(shadow_px) + 1, 240, o)) << "in the bar's shadow";
+    EXPECT_TRUE(read(step, 330 - static_cast<int>(shadow_px) - 2, 240, o)) << "past the bar's shadow";
+    EXPECT_TRUE(read(step, 329, 240, ideal)) << "a noise-free Kinect has neither";
 }
 
 TEST(SynthCli, SameSeedSameBytesAndTheRecordingValidates) {
