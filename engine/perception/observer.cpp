@@ -473,22 +473,20 @@ void FrameObserver::markHidden(const rgbd::RgbdFrame& frame, std::vector<std::ui
     // projector's shadow beside a finger).
     const bool colour = frame.color.type() == CV_8UC3 && frame.color.size() == mask_.size();
     const bool reference_colour = colour && scene_.reference_color.size() == frame.color.size();
-    hidden.resize(scene_.object_pixels.size());
-    for (size_t i = 0; i < scene_.object_pixels.size(); ++i) {
-        const int p = scene_.object_pixels[i];
+    auto hides = [&](int p) -> std::uint8_t {
         const int u = p % K.width, v = p / K.width;
-        if (mask_.at<std::uint8_t>(v, u)) {
-            hidden[i] = 1;
-            continue;
-        }
-        hidden[i] = 0;
-        if (!m.near_roi.at<std::uint8_t>(v - r.y, u - r.x)) continue;
+        if (mask_.at<std::uint8_t>(v, u)) return 1;
+        if (!r.contains(cv::Point(u, v)) || !m.near_roi.at<std::uint8_t>(v - r.y, u - r.x)) return 0;
         const std::uint16_t depth = frame.depth_mm.at<std::uint16_t>(v, u), limit = scene_.front_limit_mm.at<std::uint16_t>(v, u);
         const bool in_front = limit && depth && depth < limit && !(colour && sleeveColoured(frame.color.at<cv::Vec3b>(v, u)));
-        if (depth != 0 && !in_front) continue;
-        hidden[i] = !reference_colour || colourDifference(frame.color.at<cv::Vec3b>(v, u), scene_.reference_color.at<cv::Vec3b>(v, u)) >
-                                             options_.colour_change;
-    }
+        if (depth != 0 && !in_front) return 0;
+        return !reference_colour || colourDifference(frame.color.at<cv::Vec3b>(v, u), scene_.reference_color.at<cv::Vec3b>(v, u)) >
+                                        options_.colour_change;
+    };
+    hidden.resize(scene_.object_pixels.size() + scene_.object_low_pixels.size());
+    size_t i = 0;
+    for (int p : scene_.object_pixels) hidden[i++] = hides(p);
+    for (int p : scene_.object_low_pixels) hidden[i++] = hides(p);
 }
 
 namespace {
@@ -766,9 +764,10 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
                     std::to_string(o.approach_end_frame);
         return o;
     }
-    // The contact candidates: the reference object points hidden in the final stage's last
-    // contact_window still frames (its first frame is the one before the hand came to rest).
-    std::vector<int> hidden_count(scene.object_pixels.size(), 0);
+    // The contact candidates: the reference object points, and those of its low surface, hidden in
+    // the final stage's last contact_window still frames (its first frame is the one before the
+    // hand came to rest).
+    std::vector<int> hidden_count(scene.object_pixels.size() + scene.object_low_pixels.size(), 0);
     std::vector<std::uint8_t> hidden;
     const int window_begin = std::max(o.final_begin + 1, o.final_end - options.contact_window + 1);
     for (int f = window_begin; f <= o.final_end; ++f) {
@@ -779,11 +778,13 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
     const int need = std::max(1, static_cast<int>(std::ceil(options.contact_stable_fraction * window)));
     o.contact_min_W = Eigen::Vector3d::Constant(1e30);
     o.contact_max_W = Eigen::Vector3d::Constant(-1e30);
+    const size_t standing = scene.object_points_W.size();
     for (size_t i = 0; i < hidden_count.size(); ++i) {
         if (hidden_count[i] < need) continue;
         ++o.contact_count;
-        o.contact_min_W = o.contact_min_W.cwiseMin(scene.object_points_W[i].cast<double>());
-        o.contact_max_W = o.contact_max_W.cwiseMax(scene.object_points_W[i].cast<double>());
+        const Eigen::Vector3d p = (i < standing ? scene.object_points_W[i] : scene.object_low_points_W[i - standing]).cast<double>();
+        o.contact_min_W = o.contact_min_W.cwiseMin(p);
+        o.contact_max_W = o.contact_max_W.cwiseMax(p);
     }
     if (o.contact_count == 0) o.contact_min_W = o.contact_max_W = Eigen::Vector3d::Zero();
     return o;

@@ -116,13 +116,14 @@ public:
     FrameObserver& operator=(const FrameObserver&) = delete;
 
     /// Finds the hand in `frame`. With `hidden`, also marks each reference object point (in
-    /// scene.object_pixels order) that is hidden now (1) or not (0). Throws InputError when the
-    /// frame's images are not of the recording's size and type. With `near_range_depth_m` (> 0), the
-    /// skin put nearer than the sensor's range takes that depth (HandObservation::near_range_depth_m).
+    /// scene.object_pixels order, then scene.object_low_pixels) that is hidden now (1) or not (0).
+    /// Throws InputError when the frame's images are not of the recording's size and type. With
+    /// `near_range_depth_m` (> 0), the skin put nearer than the sensor's range takes that depth
+    /// (HandObservation::near_range_depth_m).
     HandObservation observe(const rgbd::RgbdFrame& frame, std::vector<std::uint8_t>* hidden = nullptr,
                             double near_range_depth_m = 0.0);
-    /// Marks each reference object point (in scene.object_pixels order) that `frame` hides (1) or
-    /// not (0), with the hand mask of the last observe() call, which must have been on `frame`.
+    /// Marks each reference object point (scene.object_pixels, then object_low_pixels) that `frame`
+    /// hides (1) or not (0), with the hand mask of the last observe() call, which must have been on `frame`.
     void markHidden(const rgbd::RgbdFrame& frame, std::vector<std::uint8_t>& hidden);
     /// The hand mask of the last observe() call (CV_8UC1, 255 = hand).
     const cv::Mat& handMask() const { return mask_; }

@@ -107,6 +107,36 @@ void fillHiddenUnderObject(SceneModel& m, double step) {
     }
 }
 
+// The object's low surface (SceneModel::object_low_pixels) from the segmentation's labels.
+void findLowSurface(SceneModel& m, const rgbd::OrganizedCloud& cloud_W, const std::vector<int>& labels,
+                    const SceneModelOptions& o) {
+    if (o.low_surface_k_sigma <= 0) return;
+    const auto& K = m.info.intrinsics;
+    cv::Mat inside = cv::Mat::zeros(K.height, K.width, CV_8UC1);
+    for (const ObjectCluster& object : m.objects) {
+        std::vector<cv::Point> pixels, hull;
+        for (size_t i = 0; i < labels.size(); ++i)
+            if (labels[i] == objectLabel(object.id)) pixels.emplace_back(static_cast<int>(i) % K.width, static_cast<int>(i) / K.width);
+        if (pixels.size() < 3) continue;
+        cv::convexHull(pixels, hull);
+        cv::fillConvexPoly(inside, hull, cv::Scalar(255));
+    }
+    const Eigen::Vector3f n = m.table_W.normal.cast<float>();
+    const float d0 = static_cast<float>(m.table_W.offset);
+    const double top = o.segment.object_min_height_m;
+    for (size_t i = 0; i < labels.size(); ++i) {
+        if (labels[i] > kLabelTable || !inside.data[i]) continue;
+        const std::uint16_t d = reinterpret_cast<const std::uint16_t*>(m.reference_depth_mm.data)[i];
+        if (!d || !cloud_W.points[i].allFinite()) continue;
+        const double z = d * m.info.depth_unit_m;
+        const double noise = kinectSigmaZ(z) + 0.5 * kinectDepthStep(z);
+        const double h = n.dot(cloud_W.points[i]) + d0;
+        if (h < o.low_surface_k_sigma * noise || h >= top) continue;
+        m.object_low_pixels.push_back(static_cast<int>(i));
+        m.object_low_points_W.push_back(smoothedPointW(m, static_cast<int>(i), o));
+    }
+}
+
 }  // namespace
 
 void checkRecordingGeometry(const rgbd::RecordingInfo& info, const std::string& where) {
@@ -222,6 +252,7 @@ SceneModel buildSceneModel(const std::vector<rgbd::RgbdFrame>& frames, const rgb
         m.object_max_W = m.object_max_W.cwiseMax(cloud_W.points[i].cast<double>());
     }
     fillHiddenUnderObject(m, o.hidden_step_m);
+    findLowSurface(m, cloud_W, seg.labels, o);
     return m;
 }
 

@@ -33,6 +33,9 @@ struct SceneModelOptions {
     /// (readings within smooth_band_m of the pixel's own); 0 keeps each pixel's own reading.
     int object_smooth_radius_px = 2;
     double object_smooth_band_m = 0.005;
+    /// object_low_pixels stand at least this many times the reference's depth noise (kinectSigmaZ
+    /// plus half a quantisation step) above the table; 0: none are taken.
+    double low_surface_k_sigma = 3.0;
 };
 
 struct SceneModel {
@@ -57,6 +60,12 @@ struct SceneModel {
     /// itself hides from the camera: a box's far sides, a bottle's back. What stands on a table
     /// fills it (a handle's arch aside), and a hand closing on those sides comes closest there.
     std::vector<Eigen::Vector3f> object_hidden_W;
+    /// The object's low surface: reference points inside an object's outline in the image (its
+    /// pixels' convex hull) that stand clear of the table's noise but under the segmentation's
+    /// object_min_height_m, such as a dish's floor 9 mm up. The hand's distance leaves them out,
+    /// as the table's noise band swallows such heights elsewhere; the hand hiding them is a contact.
+    std::vector<int> object_low_pixels;
+    std::vector<Eigen::Vector3f> object_low_points_W;  ///< same order, smoothed as object_points_W
     Eigen::Vector3d object_min_W = Eigen::Vector3d::Zero(), object_max_W = Eigen::Vector3d::Zero();
 };
 

@@ -295,6 +295,49 @@ TEST_F(ObserveSynthetic, PlacesTheSkinNearerThanTheRangeByTheHandsDepthProfile) 
               std::string::npos) << o.near_range_warning;
 }
 
+// A dish's floor stands 9 mm above the table, inside the 10 mm band of the table's fit and under the
+// 12 mm from which the segmentation takes objects. Dish 6 seed 95604's thumb rests on it: without the
+// object's low surface no reference point was there to hide, and its true contacts lay 1.2 cm outside
+// the box. The low surface is the dish and nothing else: every point of it lies on the floor (6.6 cm
+// radius, 9 mm up) or the foot of the wall rising from it, none on the table around the dish
+// (outside 11 cm, at 0), and the hand's distance (and so the approach end) does not see it.
+TEST_F(ObserveSynthetic, TakesADishsFloorForContactsAsTheObjectsLowSurface) {
+    test::TempDir dir("observe");
+    synth::DemoOptions d;
+    d.object = "dish";
+    d.human_type = 6;
+    d.seed = 95604;
+    d.object_pose = {0.3795, 0.0681, -17.1};
+    d.frames = 90;
+    const nlohmann::json truth = synth::generateDemonstration(d, dir.path() / "rec");
+    ObserveOptions standing_only;
+    standing_only.scene.low_surface_k_sigma = 0;
+    const Observation before = observeRecording(dir.path() / "rec", standing_only);
+    const Observation o = observeRecording(dir.path() / "rec");
+    ASSERT_EQ(o.status, ObservationStatus::Ok) << o.message;
+    ASSERT_EQ(before.status, ObservationStatus::Ok) << before.message;
+    const Figures without = compare(before, truth), with = compare(o, truth);
+    std::printf("dish 6 seed 95604: contacts outside the box by %.1f -> %.1f mm (%d -> %d candidates)\n",
+                without.contact_outside_m * 1000, with.contact_outside_m * 1000, before.contact_count, o.contact_count);
+    EXPECT_GT(without.contact_outside_m, 0.01) << "the floor is not needed here any more; pick another case";
+    EXPECT_LE(with.contact_outside_m, 0.01);
+    EXPECT_EQ(o.approach_end_frame, before.approach_end_frame);
+    EXPECT_EQ(o.track.size(), before.track.size());
+
+    const rgbd::RecordingReader reader(dir.path() / "rec");
+    const SceneModel scene = buildSceneModel(reader, o.reference_frame, ObserveOptions().scene);
+    ASSERT_GT(scene.object_low_pixels.size(), 500u);
+    ASSERT_EQ(scene.object_low_pixels.size(), scene.object_low_points_W.size());
+    const Eigen::Isometry3d X_OW = JsonReader(truth, "truth.json").pose("X_WO").inverse();
+    for (const auto& p : scene.object_low_points_W) {
+        const Eigen::Vector3d p_O = X_OW * p.cast<double>();
+        // The wall: r 6.6 -> 10.6 cm from 9 to 25 mm up, so by 17 mm up it is 8.6 cm out.
+        EXPECT_LT(p_O.head<2>().norm(), 0.086) << p_O.transpose();
+        EXPECT_GT(p_O.z(), 0.005) << p_O.transpose();
+        EXPECT_LT(p_O.z(), 0.017) << p_O.transpose();
+    }
+}
+
 // The operator's approach end replaces the distance rule's: the approach line stops there and
 // observation.json says whose end it is. A frame without the hand, or one after the final grasp stage
 // has begun, is bad input, named.
