@@ -50,6 +50,7 @@ struct FrameObserver::Impl {
     std::vector<Eigen::Vector3f> cand_W;
     std::vector<FrameObserver::Depth> cand_depth;  // ... and where each one's depth came from
     std::vector<int> fill_pixel;       // skin pixels without a usable reading
+    std::vector<int> unread_pixel;     // ... of them, those in blobs without enough readings
     cv::Mat known, distance, nearest;  // for their depth: the nearest pixel with a reading
     std::vector<float> nearest_z;
     cv::Mat labels, stats, centroids;
@@ -273,11 +274,27 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
         const float near_readings = static_cast<float>(options_.sensor_min_range_m + options_.near_range_band_m);
         const float too_near = justInsideRange(options_);
         const float near_depth = near_range_depth_m > 0 ? std::min(too_near, static_cast<float>(near_range_depth_m)) : too_near;
+        // A skin point at depth z joins the hand unless it would lie behind the reference's surface
+        // there (the neighbour belongs to another part of the hand) or outside the work area.
+        auto placeFill = [&](int p, float z, bool near_range) {
+            const int u = p % K.width, v = p / K.width;
+            const std::uint16_t r = scene_.reference_depth_mm.at<std::uint16_t>(v, u);
+            const Eigen::Vector3f q = R * Eigen::Vector3f(m.ray_x[u] * z, m.ray_y[v] * z, z) + t;
+            if ((r && z >= unit * r) || (q.array() < lo.array()).any() || (q.array() > hi.array()).any() || n.dot(q) + d0 < 0) {
+                mask_.data[p] = 0;
+                return;
+            }
+            mask_.data[p] = near_range ? kNearRange : kRead;
+            m.cand_pixel.push_back(p);
+            m.cand_W.push_back(q);
+        };
+        m.unread_pixel.clear();
         for (int p : m.fill_pixel) {
             const int u = p % K.width, v = p / K.width;
             const int l = m.labels.at<int>(v - roi.y, u - roi.x);
             if (read[l] < options_.min_read_pixels) {
                 mask_.data[p] = 0;
+                if (options_.near_range_join_px > 0) m.unread_pixel.push_back(p);
                 continue;
             }
             float z = m.nearest_z[m.nearest.at<int>(v - roi.y, u - roi.x)];
@@ -291,20 +308,33 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
                 near_range = true;
                 z = std::min(z, near_depth);
             }
-            // Behind the surface it hides: the neighbour belongs to another part of the hand.
-            const std::uint16_t r = scene_.reference_depth_mm.at<std::uint16_t>(v, u);
-            if (r && z >= unit * r) {
-                mask_.data[p] = 0;
-                continue;
+            placeFill(p, z, near_range);
+        }
+        // With near_range_join_px, skin without a single reading beside skin nearer than the range
+        // is nearer than the range too: fingers raised towards the camera, each its own blob in the
+        // mask. Joined finger by finger, each within near_range_join_px of one joined before.
+        if (options_.near_range_join_px > 0 && !m.unread_pixel.empty()) {
+            const int k = 2 * options_.near_range_join_px + 1;
+            const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k));
+            std::vector<std::uint8_t> joined(count, 0);
+            for (bool grew = true; grew;) {
+                grew = false;
+                cv::Mat near_roi = mask_(roi) == kNearRange, reach;
+                if (cv::countNonZero(near_roi) == 0) break;
+                cv::dilate(near_roi, reach, kernel);
+                std::vector<std::uint8_t> touches(count, 0);
+                for (int p : m.unread_pixel) {
+                    const int u = p % K.width - roi.x, v = p / K.width - roi.y;
+                    if (reach.at<std::uint8_t>(v, u)) touches[m.labels.at<int>(v, u)] = 1;
+                }
+                for (int p : m.unread_pixel) {
+                    const int l = m.labels.at<int>(p / K.width - roi.y, p % K.width - roi.x);
+                    if (!touches[l] || joined[l]) continue;
+                    placeFill(p, near_depth, true);
+                    grew = true;
+                }
+                for (int l = 0; l < count; ++l) joined[l] |= touches[l];
             }
-            const Eigen::Vector3f q = R * Eigen::Vector3f(m.ray_x[u] * z, m.ray_y[v] * z, z) + t;
-            if ((q.array() < lo.array()).any() || (q.array() > hi.array()).any() || n.dot(q) + d0 < 0) {
-                mask_.data[p] = 0;
-                continue;
-            }
-            mask_.data[p] = near_range ? kNearRange : kRead;
-            m.cand_pixel.push_back(p);
-            m.cand_W.push_back(q);
         }
 
         std::vector<Eigen::Vector3d> sum(count, Eigen::Vector3d::Zero());

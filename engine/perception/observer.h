@@ -44,6 +44,11 @@ struct ObserveOptions {
     double sensor_min_range_m = 0.5;     ///< the Kinect's (virtual-kinect.md)
     double near_range_band_m = 0.10;
     int deep_unread_px = 4;
+    /// A skin blob without readings this close (pixels) to skin put nearer than the range is taken
+    /// as nearer than the range too; 0: dropped, as the track does (bottle 1's fingers, raised
+    /// towards the camera, joined at just inside the range, put its track 3-5 cm too deep). The hand
+    /// model's near-range depth joins them (HandModelApproachOptions::near_range_join_px).
+    int near_range_join_px = 0;
     /// In the frames the operator is warned of (near_range_warn_share, near_range_warn_frames), that
     /// skin is placed by the hand's depth profile (perception/near_range_depth.h) instead, where that
     /// puts it nearer: the profile is that of the frame with the largest share of own readings among

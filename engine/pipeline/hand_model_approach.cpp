@@ -325,7 +325,9 @@ int refineInScene(const RecordingScene& in, perception::Observation& o, HandMode
     m.depth_frames.clear();
     const rgbd::RecordingReader& reader = in.reader;
     const rgbd::RecordingInfo& info = reader.info();
-    perception::FrameObserver observer(in.scene, options.observe);
+    perception::ObserveOptions joining = options.observe;
+    joining.near_range_join_px = options.near_range_join_px;
+    perception::FrameObserver observer(in.scene, joining);
     const Capsules model = modelCapsules(m.human_type, m.scale, m.turn_rad);
     const Vector3d camera = info.X_WC.translation();
     const Matrix3d R_WC = info.X_WC.linear();

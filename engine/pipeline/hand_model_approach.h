@@ -46,6 +46,9 @@ struct HandModelApproachOptions {
     double near_range_max_fit_rms_m = 0.004;
     /// ... and this share of the pixels put nearer than the range meet the model.
     double near_range_min_cover = 0.7;
+    /// ... those pixels including skin blobs without readings this close to them (pixels): fingers
+    /// raised towards the camera, each its own blob (ObserveOptions::near_range_join_px).
+    int near_range_join_px = 12;
 };
 
 /// The fitted model and the approach end it gives.

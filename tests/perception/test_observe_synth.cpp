@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <string>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -33,6 +34,18 @@ struct Figures {
     double contact_outside_m = 0;  // how far the worst true contact point lies outside the box
     int matched = 0;
 };
+
+// A demonstration of `type` on `object` at `pose` (x, y, yaw in degrees); its truth.
+nlohmann::json renderDemo(const std::string& object, int type, std::uint64_t seed, const Eigen::Vector3d& pose,
+                          const fs::path& rec, int frames = 90) {
+    synth::DemoOptions d;
+    d.object = object;
+    d.human_type = type;
+    d.seed = seed;
+    d.object_pose = pose;
+    d.frames = frames;
+    return synth::generateDemonstration(d, rec);
+}
 
 double outside(const Eigen::Vector3d& p, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
     return (lo - p).cwiseMax(p - hi).cwiseMax(0.0).norm();
@@ -90,13 +103,7 @@ TEST_F(ObserveSynthetic, DemonstrationsAgreeWithTheirTruth) {
     };
     for (const Case& c : cases) {
         test::TempDir dir("observe");
-        synth::DemoOptions d;
-        d.object = c.object;
-        d.human_type = c.type;
-        d.seed = c.seed;
-        d.object_pose = c.pose;
-        d.frames = c.frames;
-        const nlohmann::json truth = synth::generateDemonstration(d, dir.path() / "rec");
+        const nlohmann::json truth = renderDemo(c.object, c.type, c.seed, c.pose, dir.path() / "rec", c.frames);
         const Observation o = observeRecording(dir.path() / "rec");
         const std::string name = std::string(c.object) + " type " + std::to_string(c.type) + " seed " + std::to_string(c.seed);
         ASSERT_EQ(o.status, ObservationStatus::Ok) << name << ": " << o.message;
@@ -253,13 +260,7 @@ TEST_F(ObserveSynthetic, WarnsWhenTheHandComesNearerThanTheSensorsRange) {
 // best, the track meets the figures, and so do the approach end and the contacts.
 TEST_F(ObserveSynthetic, PlacesTheSkinNearerThanTheRangeByTheHandsDepthProfile) {
     test::TempDir dir("observe");
-    synth::DemoOptions d;
-    d.object = "kettle";
-    d.human_type = 7;
-    d.seed = 109;
-    d.object_pose = {0.52, 0.0, 0.0};
-    d.frames = 90;
-    const nlohmann::json truth = synth::generateDemonstration(d, dir.path() / "rec");
+    const nlohmann::json truth = renderDemo("kettle", 7, 109, {0.52, 0.0, 0.0}, dir.path() / "rec");
     ObserveOptions guessed_options;
     guessed_options.near_range_profile_min_read = 2.0;  // no frame qualifies: the skin stays just inside the range
     const Observation guessed = observeRecording(dir.path() / "rec", guessed_options);
@@ -303,13 +304,7 @@ TEST_F(ObserveSynthetic, PlacesTheSkinNearerThanTheRangeByTheHandsDepthProfile) 
 // (outside 11 cm, at 0), and the hand's distance (and so the approach end) does not see it.
 TEST_F(ObserveSynthetic, TakesADishsFloorForContactsAsTheObjectsLowSurface) {
     test::TempDir dir("observe");
-    synth::DemoOptions d;
-    d.object = "dish";
-    d.human_type = 6;
-    d.seed = 95604;
-    d.object_pose = {0.3795, 0.0681, -17.1};
-    d.frames = 90;
-    const nlohmann::json truth = synth::generateDemonstration(d, dir.path() / "rec");
+    const nlohmann::json truth = renderDemo("dish", 6, 95604, {0.3795, 0.0681, -17.1}, dir.path() / "rec");
     ObserveOptions standing_only;
     standing_only.scene.low_surface_k_sigma = 0;
     const Observation before = observeRecording(dir.path() / "rec", standing_only);

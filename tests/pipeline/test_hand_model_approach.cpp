@@ -169,3 +169,28 @@ TEST_F(HandModelApproach, GivesTheFingersNearerThanTheSensorsRangeTheModelsDepth
         EXPECT_TRUE(std::count(o.near_range_frames.begin(), o.near_range_frames.end(), f)) << "frame " << f;
     EXPECT_EQ(pipeline::handModelApproachToJson(*model)["depth_frames"].size(), model->depth_frames.size());
 }
+
+TEST_F(HandModelApproach, JoinsTheFingersWithoutAReadingToTheModelsDepth) {
+    // A bottle 1 entering the view from below: its thumb is read, the other fingers' tips, raised
+    // to 0.46 m, show no reading at all, each its own blob, and the mask dropped them: the centroid
+    // came out 3-6 cm off for five frames and 1-1.4 cm for fifteen more. Joined to the skin nearer
+    // than the range beside them, their rays meet the model's fingers too.
+    test::TempDir dir("hand_model");
+    const nlohmann::json truth = renderDemo({"bottle", 1, 95104, {0.3297, 0.0688, 11.4}}, dir / "rec");
+    perception::Observation o = perception::observeRecording(dir / "rec");
+    ASSERT_EQ(o.status, perception::ObservationStatus::Ok) << o.message;
+    auto model = pipeline::fitHandModelApproach(dir / "rec", o, 1);
+    ASSERT_TRUE(model);
+    perception::Observation dropped = o;
+    pipeline::HandModelApproachOptions dropping;
+    dropping.near_range_join_px = 0;
+    pipeline::HandModelApproach model_dropping = *model;
+    pipeline::refineNearRangeTrack(dir / "rec", dropped, model_dropping, dropping);
+    const int changed = pipeline::refineNearRangeTrack(dir / "rec", o, *model);
+    const double before = trackRms(dropped, truth), after = trackRms(o, truth);
+    std::printf("bottle 1 seed 95104: %d frames from the model's depth; track RMS %.1f mm with the fingers dropped, "
+                "%.1f mm joined\n", changed, before * 1000, after * 1000);
+    EXPECT_GE(changed, 10);
+    EXPECT_GT(before, 0.012) << "the fingers are no longer needed here; pick another case";
+    EXPECT_LE(after, 0.01);
+}
