@@ -13,7 +13,7 @@ target_sources(grasp-bench PRIVATE bench_object_pose.cpp)
 set_source_files_properties(bench_object_pose.cpp PROPERTIES COMPILE_DEFINITIONS GRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # bench_hand_model.cpp: the recognised type's hand model fitted to the demo's box_9.
 target_sources(grasp-bench PRIVATE bench_hand_model.cpp)
-target_link_libraries(grasp-bench PRIVATE grasp_pipeline)
+target_link_libraries(grasp-bench PRIVATE grasp_pipeline grasp_seeding)
 set_source_files_properties(bench_hand_model.cpp PROPERTIES COMPILE_DEFINITIONS GRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # bench_db.cpp draws its vectors from the real silhouettes when they are there.
 set_source_files_properties(bench_db.cpp PROPERTIES COMPILE_DEFINITIONS

@@ -10,7 +10,7 @@
 
 #include "demo_recording.h"
 #include "perception/observer.h"
-#include "pipeline/hand_model_approach.h"
+#include "perception/hand_model_approach.h"
 
 namespace fs = std::filesystem;
 using namespace grasp;
@@ -20,9 +20,9 @@ static void BM_FitHandModelApproach(benchmark::State& state) {
     if (!found) return;
     const fs::path rec = *found;
     static const perception::Observation observation = perception::observeRecording(rec);
-    std::optional<pipeline::HandModelApproach> model;
+    std::optional<perception::HandModelApproach> model;
     for (auto _ : state) {
-        model = pipeline::fitHandModelApproach(rec, observation, 9);
+        model = perception::fitHandModelApproach(rgbd::RecordingReader(rec), observation, 9);
         benchmark::DoNotOptimize(model);
     }
     if (model) {
@@ -40,7 +40,7 @@ static void BM_RefineNearRangeTrack(benchmark::State& state) {
     if (!found) return;
     const fs::path rec = *found;
     static const perception::Observation observation = perception::observeRecording(rec);
-    static const std::optional<pipeline::HandModelApproach> fitted = pipeline::fitHandModelApproach(rec, observation, 7);
+    static const std::optional<perception::HandModelApproach> fitted = perception::fitHandModelApproach(rgbd::RecordingReader(rec), observation, 7);
     if (!fitted) {
         state.SkipWithError("no hand model fitted on the demo's kettle");
         return;
@@ -48,8 +48,8 @@ static void BM_RefineNearRangeTrack(benchmark::State& state) {
     int changed = 0;
     for (auto _ : state) {
         perception::Observation o = observation;
-        pipeline::HandModelApproach model = *fitted;
-        changed = pipeline::refineNearRangeTrack(rec, o, model);
+        perception::HandModelApproach model = *fitted;
+        changed = perception::refineNearRangeTrack(rgbd::RecordingReader(rec), o, model);
         benchmark::DoNotOptimize(o);
     }
     state.counters["near_range_frames"] = static_cast<double>(observation.near_range_frames.size());

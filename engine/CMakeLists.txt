@@ -1,13 +1,14 @@
 # The engine: everything the studio does, with no window code. Layered so that only grasp_render
 # (and what builds on it) touches OpenGL; tests/check_engine_includes.cmake guards that.
 
-# Core engine: recordings, geometry, projects, hand-pose features. No GL, no GUI.
+# Core engine: recordings, geometry, projects, hand-pose features and the hand model. No GL, no GUI.
 add_library(grasp_engine STATIC
   core/assets.cpp
   core/json_fields.cpp
   rgbd/recording.cpp
   rgbd/organized_cloud.cpp
   geometry/triangle_mesh.cpp
+  geometry/primitives.cpp
   project/project.cpp
   handpose/hlac.cpp
   grasp/grasp_types.cpp
@@ -17,6 +18,8 @@ add_library(grasp_engine STATIC
   handpose/nn_index.cpp
   handpose/recogniser.cpp
   handpose/hand_roi.cpp
+  handpose/hand_model.cpp
+  handpose/pre_grasp_pose.cpp
 )
 add_library(grasp::engine ALIAS grasp_engine)
 target_include_directories(grasp_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -41,9 +44,7 @@ grasp_set_warnings(grasp_render)
 # Synthetic scenes rendered with grasp_render.
 add_library(grasp_synth STATIC
   synth/tabletop_demo.cpp
-  synth/primitives.cpp
   synth/objects.cpp
-  synth/hand_model.cpp
   synth/kinect_model.cpp
   synth/noise_rng.cpp
   synth/demonstration.cpp
@@ -77,6 +78,7 @@ add_library(grasp_perception STATIC
   perception/near_range_depth.cpp
   perception/pcd_io.cpp
   perception/object_pose.cpp
+  perception/hand_model_approach.cpp
 )
 add_library(grasp::perception ALIAS grasp_perception)
 target_link_libraries(grasp_perception PUBLIC grasp_engine PRIVATE pcl_io pcl_common)
@@ -85,17 +87,25 @@ target_include_directories(grasp_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(grasp_perception PRIVATE opencv_aruco opencv_calib3d)
 grasp_set_warnings(grasp_perception)
 
-# Pipelines that compose the modules above (seeding the database from the virtual Kinect, ...).
+# The product's compositions of the modules above: a demonstration observed end to end, planning in
+# a scene, teach. No renderer and no virtual Kinect (tests/check_engine_layers.cmake guards that).
 add_library(grasp_pipeline STATIC
-  pipeline/seed_database.cpp
   pipeline/recognise_pre_grasp.cpp
-  pipeline/hand_model_approach.cpp
+  pipeline/observe_demonstration.cpp
   pipeline/plan_in_scene.cpp
   pipeline/teach.cpp
+  pipeline/teach_pictures.cpp
+  pipeline/teach_report.cpp
 )
 add_library(grasp::pipeline ALIAS grasp_pipeline)
-target_link_libraries(grasp_pipeline PUBLIC grasp_engine grasp_synth grasp_perception grasp_db grasp_robot grasp_dispatch)
+target_link_libraries(grasp_pipeline PUBLIC grasp_engine grasp_perception grasp_db grasp_robot grasp_dispatch)
 grasp_set_warnings(grasp_pipeline)
+
+# Seeding the hand-pose database with hand ROIs rendered by the virtual Kinect (prepare, db seed).
+add_library(grasp_seeding STATIC pipeline/seed_database.cpp)
+add_library(grasp::seeding ALIAS grasp_seeding)
+target_link_libraries(grasp_seeding PUBLIC grasp_engine grasp_db grasp_perception PRIVATE grasp_synth)
+grasp_set_warnings(grasp_seeding)
 
 # HIRO (engine/robot): our URDF through urdfdom into KDL chains, FK, IK with reasons, the gripper.
 add_library(grasp_robot STATIC
@@ -119,6 +129,7 @@ add_library(grasp_dispatch STATIC
   dispatch/file_dispatch.cpp
   dispatch/ros_dispatch.cpp
   dispatch/sim.cpp
+  dispatch/send.cpp
 )
 add_library(grasp::dispatch ALIAS grasp_dispatch)
 target_link_libraries(grasp_dispatch PUBLIC grasp_robot PRIVATE PkgConfig::ROSCPP)

@@ -21,7 +21,7 @@ add_library(grasp_studio_ui STATIC
 )
 add_library(grasp::studio_ui ALIAS grasp_studio_ui)
 target_include_directories(grasp_studio_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(grasp_studio_ui PUBLIC grasp_engine grasp_render grasp_synth grasp_db grasp_perception grasp_pipeline grasp_robot grasp_dispatch third_party::imgui OpenGL::OpenGL glfw)
+target_link_libraries(grasp_studio_ui PUBLIC grasp_engine grasp_render grasp_synth grasp_db grasp_perception grasp_pipeline grasp_seeding grasp_robot grasp_dispatch third_party::imgui OpenGL::OpenGL glfw)
 grasp_set_warnings(grasp_studio_ui)
 
 add_executable(grasp-studio
@@ -36,7 +36,7 @@ add_executable(grasp-studio
   cli/dispatch_commands.cpp
 )
 target_include_directories(grasp-studio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(grasp-studio PRIVATE grasp_studio_ui grasp_synth grasp_db grasp_perception grasp_pipeline grasp_dispatch CLI11::CLI11)
+target_link_libraries(grasp-studio PRIVATE grasp_studio_ui grasp_synth grasp_db grasp_perception grasp_pipeline grasp_seeding grasp_dispatch CLI11::CLI11)
 grasp_set_warnings(grasp-studio)
 # The README's commands and the tests use build/grasp-studio.
 set_target_properties(grasp-studio PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

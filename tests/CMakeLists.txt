@@ -41,7 +41,7 @@ grasp_test(test_db engine
   engine/db/test_database.cpp
   engine/db/test_db_processes.cpp
   engine/db/test_db_eval.cpp
-  cli/test_db_cli.cpp)
+  studio/cli/test_db_cli.cpp)
 target_link_libraries(test_db PRIVATE grasp_db SQLite::SQLite3)
 
 # Perception (engine/perception): analytic scenes, the skin rule, bad input and the real PCL clouds
@@ -53,7 +53,7 @@ target_include_directories(test_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 
 # Observation on synthetic demonstrations rendered with EGL, against their truth.json.
 grasp_test(test_observe render
-  perception/test_observe_synth.cpp)
+  engine/perception/test_observe_synth.cpp)
 target_link_libraries(test_observe PRIVATE grasp_perception grasp_synth)
 
 # The object pose from the ArUco marker: object-only scenes rendered with EGL and the demo
@@ -83,16 +83,17 @@ grasp_test(test_mapping_demo render
 target_link_libraries(test_mapping_demo PRIVATE grasp_engine grasp_synth)
 
 grasp_test(test_render render
-  render/test_renderer.cpp
-  render/test_gl_context.cpp)
+  engine/render/test_renderer.cpp
+  engine/render/test_gl_context.cpp)
 target_link_libraries(test_render PRIVATE grasp_render)
 
 grasp_test(test_synth render
-  synth/test_virtual_kinect.cpp
-  pipeline/test_seed_database.cpp
-  pipeline/test_recognise_pre_grasp.cpp
-  pipeline/test_hand_model_approach.cpp)
-target_link_libraries(test_synth PRIVATE grasp_synth grasp_pipeline grasp_perception opencv_aruco opencv_calib3d)
+  engine/synth/test_virtual_kinect.cpp
+  engine/pipeline/test_seed_database.cpp
+  engine/pipeline/test_recognise_pre_grasp.cpp
+  engine/perception/test_hand_model_approach.cpp
+  engine/pipeline/test_observe_demonstration.cpp)
+target_link_libraries(test_synth PRIVATE grasp_synth grasp_pipeline grasp_seeding grasp_perception opencv_aruco opencv_calib3d)
 
 # Dispatch (engine/dispatch and `grasp-studio dispatch`): a real roscore on a free loopback port and a
 # roscpp subscriber here (skipped with the reason where roscore is not installed), the file target's
@@ -102,9 +103,9 @@ grasp_test(test_dispatch engine
 target_link_libraries(test_dispatch PRIVATE grasp_dispatch grasp_robot grasp_engine PkgConfig::ROSCPP)
 
 grasp_test(test_studio studio
-  studio/test_headless_studio.cpp
-  studio/test_cli.cpp)
-target_link_libraries(test_studio PRIVATE grasp_studio_ui grasp_synth grasp_pipeline)
+  studio/headless/test_headless_studio.cpp
+  studio/cli/test_cli.cpp)
+target_link_libraries(test_studio PRIVATE grasp_studio_ui grasp_synth grasp_pipeline grasp_seeding)
 
 # The engine include guard runs at build time (the build fails on a violation) and as tests,
 # one of which proves the check catches a violation.
@@ -117,3 +118,71 @@ add_test(NAME lint.check_catches_an_imgui_include
   COMMAND ${CMAKE_COMMAND} -DENGINE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/lint_fixtures/engine -P ${CMAKE_CURRENT_SOURCE_DIR}/check_engine_includes.cmake)
 set_tests_properties(lint.check_catches_an_imgui_include PROPERTIES WILL_FAIL TRUE)
 set_tests_properties(lint.engine_has_no_gui_includes lint.check_catches_an_imgui_include PROPERTIES LABELS lint)
+
+# The GL-free engine (perception, handpose, grasp, robot, db and the compositions in grasp_pipeline)
+# includes no render/ or synth/ header and links neither library, directly or transitively. The link
+# closure is written here, at configure time, and checked at build time and as a test; fixtures prove
+# the check catches an include and a link.
+function(grasp_link_closure target out_var)
+  set(seen "")
+  set(queue "${target}")
+  while(queue)
+    list(POP_FRONT queue current)
+    if(NOT TARGET "${current}")
+      continue()
+    endif()
+    get_target_property(aliased "${current}" ALIASED_TARGET)
+    if(aliased)
+      set(current "${aliased}")
+    endif()
+    get_target_property(links "${current}" LINK_LIBRARIES)
+    if(NOT links)
+      continue()
+    endif()
+    foreach(dep IN LISTS links)
+      string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" dep "${dep}")
+      if(TARGET "${dep}")
+        get_target_property(dep_aliased "${dep}" ALIASED_TARGET)
+        if(dep_aliased)
+          set(dep "${dep_aliased}")
+        endif()
+        if(NOT dep IN_LIST seen)
+          list(APPEND seen "${dep}")
+          list(APPEND queue "${dep}")
+        endif()
+      endif()
+    endforeach()
+  endwhile()
+  set(${out_var} "${seen}" PARENT_SCOPE)
+endfunction()
+set(GRASP_LAYER_LINKS_FILE "${CMAKE_BINARY_DIR}/engine_layer_links.txt")
+set(layer_links "")
+foreach(guarded grasp_engine grasp_perception grasp_db grasp_robot grasp_dispatch grasp_pipeline)
+  grasp_link_closure(${guarded} closure)
+  list(JOIN closure " " closure_text)
+  string(APPEND layer_links "${guarded}: ${closure_text}\n")
+endforeach()
+file(WRITE "${GRASP_LAYER_LINKS_FILE}" "${layer_links}")
+add_custom_target(check_engine_layers ALL
+  COMMAND ${CMAKE_COMMAND} -DENGINE_DIR=${PROJECT_SOURCE_DIR}/engine -DLINKS_FILE=${GRASP_LAYER_LINKS_FILE}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_engine_layers.cmake
+  COMMENT "Checking that the GL-free engine neither includes nor links the renderer or the virtual Kinect")
+add_test(NAME lint.gl_free_engine_reaches_no_renderer
+  COMMAND ${CMAKE_COMMAND} -DENGINE_DIR=${PROJECT_SOURCE_DIR}/engine -DLINKS_FILE=${GRASP_LAYER_LINKS_FILE}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_engine_layers.cmake)
+add_test(NAME lint.layer_check_catches_a_synth_include
+  COMMAND ${CMAKE_COMMAND} -DENGINE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/lint_fixtures/layers/engine
+          -DLINKS_FILE=${CMAKE_CURRENT_SOURCE_DIR}/lint_fixtures/layers/links_ok.txt
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_engine_layers.cmake)
+add_test(NAME lint.layer_check_catches_a_renderer_link
+  COMMAND ${CMAKE_COMMAND} -DENGINE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/lint_fixtures/layers/clean/engine
+          -DLINKS_FILE=${CMAKE_CURRENT_SOURCE_DIR}/lint_fixtures/layers/links_bad.txt
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_engine_layers.cmake)
+add_test(NAME lint.layer_check_passes_a_clean_tree
+  COMMAND ${CMAKE_COMMAND} -DENGINE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/lint_fixtures/layers/clean/engine
+          -DLINKS_FILE=${CMAKE_CURRENT_SOURCE_DIR}/lint_fixtures/layers/links_ok.txt
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_engine_layers.cmake)
+set_tests_properties(lint.layer_check_catches_a_synth_include lint.layer_check_catches_a_renderer_link
+                     PROPERTIES WILL_FAIL TRUE)
+set_tests_properties(lint.gl_free_engine_reaches_no_renderer lint.layer_check_catches_a_synth_include
+                     lint.layer_check_catches_a_renderer_link lint.layer_check_passes_a_clean_tree PROPERTIES LABELS lint)

@@ -2,6 +2,7 @@
 // the arguments against the format.
 #pragma once
 
+#include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <string>
@@ -19,6 +20,15 @@ namespace grasp {
     if (n > 0) std::vsnprintf(out.data(), out.size() + 1, format, args);
     va_end(args);
     return out;
+}
+
+/// One figure printed with `format` (one printf conversion for a double), or "-" when it was not
+/// measured (not finite).
+inline std::string formatFigure(double value, const char* format) {
+    if (!std::isfinite(value)) return "-";
+    char text[64];
+    std::snprintf(text, sizeof text, format, value);
+    return text;
 }
 
 }  // namespace grasp

@@ -104,6 +104,10 @@ DispatchReport dispatchToSim(const robot::HiroModel& model, const robot::Plan& p
     checkDispatchable(plan);
     const SimResult r = simulatePlan(model, plan, options);
     if (result) *result = r;
+    return simulationReport(r);
+}
+
+DispatchReport simulationReport(const SimResult& r) {
     DispatchReport report;
     report.target = "sim";
     report.lines.push_back(std::string(r.ok ? "sim: success: " : "sim: FAILED: ") + r.summary);

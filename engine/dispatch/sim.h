@@ -44,6 +44,9 @@ struct SimResult {
 /// Runs the plan. Throws InputError when the plan's object mesh cannot be read.
 SimResult simulatePlan(const robot::HiroModel& model, const robot::Plan& plan, const SimOptions& options = {});
 
+/// The sim target's report of a run: one line per finding.
+DispatchReport simulationReport(const SimResult& result);
+
 /// The `sim` target: the checks every target makes (an unsafe plan throws PlanRefusedError), then
 /// simulatePlan; the report holds one line per finding. `result` receives the figures.
 DispatchReport dispatchToSim(const robot::HiroModel& model, const robot::Plan& plan, SimResult* result = nullptr,

@@ -348,7 +348,12 @@ std::optional<ObjectPose> estimateObjectPose(const std::vector<rgbd::RgbdFrame>&
 }
 
 std::optional<ObjectPose> findObjectPose(const fs::path& recording, const ObjectPoseOptions& options, std::string* why) {
-    const rgbd::RecordingReader reader(recording);
+    return findObjectPose(rgbd::RecordingReader(recording), options, why);
+}
+
+std::optional<ObjectPose> findObjectPose(const rgbd::RecordingReader& reader, const ObjectPoseOptions& options,
+                                         std::string* why) {
+    const fs::path& recording = reader.path();
     if (options.max_frames < 1) throw InputError("object pose: max_frames must be at least 1");
     if (options.first_frame < 0 || options.first_frame >= reader.frameCount())
         throw InputError(recording.string() + ": first frame " + std::to_string(options.first_frame) +

@@ -103,6 +103,9 @@ std::optional<ObjectPose> estimateObjectPose(const std::vector<rgbd::RgbdFrame>&
 /// outside the recording.
 std::optional<ObjectPose> findObjectPose(const std::filesystem::path& recording, const ObjectPoseOptions& options = {},
                                          std::string* why = nullptr);
+/// The same from an open recording (its kept frames, where it keeps them).
+std::optional<ObjectPose> findObjectPose(const rgbd::RecordingReader& recording, const ObjectPoseOptions& options = {},
+                                         std::string* why = nullptr);
 
 /// {format "grasp-studio-object-pose", version, object, marker_id, X_WO and X_WM (poseToJson),
 /// yaw_deg, tilt_deg, upright, frames_used, frames, reprojection_px, depth {refined, points,

@@ -1,6 +1,7 @@
 #include "perception/observer.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <optional>
@@ -41,435 +42,526 @@ float justInsideRange(const ObserveOptions& options) { return static_cast<float>
 }  // namespace
 
 struct FrameObserver::Impl {
+    Impl(const SceneModel& scene, const ObserveOptions& options, cv::Mat& mask);
+
+    const SceneModel& scene;
+    const ObserveOptions& options;
+    cv::Mat& mask;  ///< FrameObserver's hand mask
+    int width = 0, height = 0;
+    // The camera, the work area and the table: fixed for the recording.
+    Eigen::Matrix3f R_WC;
+    Eigen::Vector3f p_WC, area_lo, area_hi, table_normal;
+    float table_offset = 0;  ///< the plane hand_min_height_m above the table: n . p + offset >= 0 above it
+    float unit = 0;          ///< depth unit, metres
+    cv::Rect work_area_px;   ///< the work area's box in the image: no pixel outside it back-projects into it
+    cv::Rect touched;        ///< the part of the mask the last frame wrote
+    std::vector<float> ray_x, ray_y;  // (u - cx) / fx, (v - cy) / fy
+    // The object: its points for the hand's distance, their box, its pixels.
     std::vector<Eigen::Vector3f> distance_points;
     PointsAdaptor adaptor;
     std::unique_ptr<KdTree> tree;
     Eigen::Vector3f object_lo, object_hi;
-    std::vector<float> ray_x, ray_y;   // (u - cx) / fx, (v - cy) / fy
-    std::vector<int> cand_pixel;       // this frame's candidate pixels and their points in W
+    cv::Rect object_roi;         // the reference object's pixels' bounding box, with a margin
+    cv::Mat object_depth_mm;     // the reference depth at the object's pixels, 0 elsewhere
+    // This frame's hand, reused from frame to frame.
+    std::vector<int> cand_pixel;  // candidate pixels and their points in W
     std::vector<Eigen::Vector3f> cand_W;
     std::vector<FrameObserver::Depth> cand_depth;  // ... and where each one's depth came from
-    std::vector<int> fill_pixel;       // skin pixels without a usable reading
-    std::vector<int> unread_pixel;     // ... of them, those in blobs without enough readings
+    std::vector<int> fill_pixel;    // skin pixels without a usable reading
+    std::vector<int> unread_pixel;  // ... of them, those in blobs without enough readings
     cv::Mat known, distance, nearest;  // for their depth: the nearest pixel with a reading
     std::vector<float> nearest_z;
     cv::Mat labels, stats, centroids;
-    cv::Rect object_roi;               // the reference object's pixels' bounding box, with a margin
-    cv::Mat object_depth_mm;           // the reference depth at the object's pixels, 0 elsewhere
+    std::vector<int> blob_read, blob_members, grow_front, grow_next;
+    std::vector<Eigen::Vector3d> blob_sum;
+    std::vector<std::uint8_t> blob_keep;
     cv::Mat near_roi;  // the hand mask, dilated, over the object's ROI
+
+    int labelAt(int pixel, const cv::Rect& roi) const { return labels.at<int>(pixel / width - roi.y, pixel % width - roi.x); }
+    bool inWorkArea(const Eigen::Vector3f& p) const {
+        return !((p.array() < area_lo.array()).any() || (p.array() > area_hi.array()).any() ||
+                 table_normal.dot(p) + table_offset < 0);
+    }
+    Eigen::Vector3f pointW(int u, int v, float z) const {
+        return R_WC * Eigen::Vector3f(ray_x[u] * z, ray_y[v] * z, z) + p_WC;
+    }
+    /// A reading in front of the reference, inside the work area and above the table: its point in W.
+    std::optional<Eigen::Vector3f> handPoint(int u, int v, std::uint16_t d, std::uint16_t limit) const {
+        if (!d || (limit && d >= limit)) return std::nullopt;
+        const Eigen::Vector3f p = pointW(u, v, unit * d);
+        if (!inWorkArea(p)) return std::nullopt;
+        return p;
+    }
+    void addCandidate(int pixel, const Eigen::Vector3f& p_W, std::uint8_t kind) {
+        mask.data[pixel] = kind;
+        cand_pixel.push_back(pixel);
+        cand_W.push_back(p_W);
+    }
+
+    bool collectReadSkin(const rgbd::RgbdFrame& frame, cv::Rect& bounds);
+    cv::Rect collectUnreadSkin(const rgbd::RgbdFrame& frame, cv::Rect roi);
+    void growShadedSkin(const rgbd::RgbdFrame& frame, const cv::Rect& roi);
+    int labelBlobs(const cv::Rect& roi);
+    void placeUnreadSkin(const rgbd::RgbdFrame& frame, const cv::Rect& roi, float near_depth);
+    void placeFill(int pixel, float z, bool near_range);
+    void joinNearRangeFingers(const cv::Rect& roi, int count, float near_depth);
+    void keepHandBlobs(const cv::Rect& roi, int count);
+    void cutForearm();
+    void measureHand(const rgbd::RgbdFrame& frame, double near_range_depth_m, HandObservation& h);
+    float closestObjectDistanceSq() const;
 };
 
 const std::vector<int>& FrameObserver::handPixels() const { return impl_->cand_pixel; }
 const std::vector<Eigen::Vector3f>& FrameObserver::handPointsW() const { return impl_->cand_W; }
 const std::vector<FrameObserver::Depth>& FrameObserver::handPixelDepths() const { return impl_->cand_depth; }
 
-FrameObserver::FrameObserver(const SceneModel& scene, const ObserveOptions& options)
-    : scene_(scene), options_(options), impl_(std::make_unique<Impl>()) {
-    Impl& m = *impl_;
-    // The hand's distance is to the object's seen surface and to what it hides below that.
-    m.distance_points = scene_.object_points_W;
-    m.distance_points.insert(m.distance_points.end(), scene_.object_hidden_W.begin(), scene_.object_hidden_W.end());
-    m.adaptor.points = &m.distance_points;
-    m.tree = std::make_unique<KdTree>(3, m.adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-    m.tree->buildIndex();
-    m.object_lo = scene_.object_min_W.cast<float>();
-    m.object_hi = scene_.object_max_W.cast<float>();
-    for (const auto& p : scene_.object_hidden_W) {
-        m.object_lo = m.object_lo.cwiseMin(p);
-        m.object_hi = m.object_hi.cwiseMax(p);
+namespace {
+
+// The work area's box in the image, a margin of 2 pixels around the projections of its corners: a
+// point inside the box projects inside them. The whole image where part of the box lies behind the camera.
+cv::Rect workAreaInImage(const project::WorkArea& area, const rgbd::RecordingInfo& info) {
+    const auto& K = info.intrinsics;
+    const cv::Rect image(0, 0, K.width, K.height);
+    const Eigen::Isometry3d X_CW = info.X_WC.inverse();
+    double u0 = 1e30, v0 = 1e30, u1 = -1e30, v1 = -1e30;
+    for (int corner = 0; corner < 8; ++corner) {
+        const Eigen::Vector3d p_W(corner & 1 ? area.max_W.x() : area.min_W.x(), corner & 2 ? area.max_W.y() : area.min_W.y(),
+                                  corner & 4 ? area.max_W.z() : area.min_W.z());
+        const Eigen::Vector3d p_C = X_CW * p_W;
+        if (p_C.z() <= 1e-3) return image;
+        const double u = K.fx * p_C.x() / p_C.z() + K.cx, v = K.fy * p_C.y() / p_C.z() + K.cy;
+        u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
     }
-    const auto& K = scene_.info.intrinsics;
-    m.ray_x.resize(K.width);
-    m.ray_y.resize(K.height);
-    for (int u = 0; u < K.width; ++u) m.ray_x[u] = static_cast<float>((u - K.cx) / K.fx);
-    for (int v = 0; v < K.height; ++v) m.ray_y[v] = static_cast<float>((v - K.cy) / K.fy);
+    const auto lo = [](double x) { return static_cast<int>(std::max(-1e6, std::floor(x))) - 2; };
+    const auto hi = [](double x) { return static_cast<int>(std::min(1e6, std::ceil(x))) + 3; };
+    return cv::Rect(cv::Point(lo(u0), lo(v0)), cv::Point(hi(u1), hi(v1))) & image;
+}
+
+}  // namespace
+
+FrameObserver::Impl::Impl(const SceneModel& scene_model, const ObserveOptions& observe_options, cv::Mat& hand_mask)
+    : scene(scene_model), options(observe_options), mask(hand_mask) {
+    const auto& info = scene.info;
+    const auto& K = info.intrinsics;
+    width = K.width, height = K.height;
+    R_WC = info.X_WC.linear().cast<float>();
+    p_WC = info.X_WC.translation().cast<float>();
+    area_lo = options.scene.work_area.min_W.cast<float>();
+    area_hi = options.scene.work_area.max_W.cast<float>();
+    table_normal = scene.table_W.normal.cast<float>();
+    table_offset = static_cast<float>(scene.table_W.offset) - static_cast<float>(options.hand_min_height_m);
+    unit = static_cast<float>(info.depth_unit_m);
+    work_area_px = workAreaInImage(options.scene.work_area, info);
+    ray_x.resize(K.width);
+    ray_y.resize(K.height);
+    for (int u = 0; u < K.width; ++u) ray_x[u] = static_cast<float>((u - K.cx) / K.fx);
+    for (int v = 0; v < K.height; ++v) ray_y[v] = static_cast<float>((v - K.cy) / K.fy);
+    // The hand's distance is to the object's seen surface and to what it hides below that.
+    distance_points = scene.object_points_W;
+    distance_points.insert(distance_points.end(), scene.object_hidden_W.begin(), scene.object_hidden_W.end());
+    adaptor.points = &distance_points;
+    tree = std::make_unique<KdTree>(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+    tree->buildIndex();
+    object_lo = scene.object_min_W.cast<float>();
+    object_hi = scene.object_max_W.cast<float>();
+    for (const auto& p : scene.object_hidden_W) {
+        object_lo = object_lo.cwiseMin(p);
+        object_hi = object_hi.cwiseMax(p);
+    }
     int u0 = K.width, v0 = K.height, u1 = -1, v1 = -1;
-    for (int p : scene_.object_pixels) {
+    for (int p : scene.object_pixels) {
         const int u = p % K.width, v = p / K.width;
         u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
     }
-    const int pad = options_.hidden_near_px + 1;
-    m.object_roi = cv::Rect(cv::Point(u0 - pad, v0 - pad), cv::Point(u1 + pad + 1, v1 + pad + 1)) &
-                   cv::Rect(0, 0, K.width, K.height);
-    mask_ = cv::Mat::zeros(K.height, K.width, CV_8UC1);
-    m.object_depth_mm = cv::Mat::zeros(K.height, K.width, CV_16UC1);
-    for (int p : scene_.object_pixels)
-        reinterpret_cast<std::uint16_t*>(m.object_depth_mm.data)[p] =
-            reinterpret_cast<const std::uint16_t*>(scene_.reference_depth_mm.data)[p];
+    const int pad = options.hidden_near_px + 1;
+    object_roi = cv::Rect(cv::Point(u0 - pad, v0 - pad), cv::Point(u1 + pad + 1, v1 + pad + 1)) & cv::Rect(0, 0, K.width, K.height);
+    mask = cv::Mat::zeros(K.height, K.width, CV_8UC1);
+    object_depth_mm = cv::Mat::zeros(K.height, K.width, CV_16UC1);
+    for (int p : scene.object_pixels)
+        reinterpret_cast<std::uint16_t*>(object_depth_mm.data)[p] = reinterpret_cast<const std::uint16_t*>(scene.reference_depth_mm.data)[p];
 }
+
+// Candidates with a reading: in front of the reference (or new where it had none), skin, in the work
+// area, above the table; one pass over the work area's pixels. `bounds` gets their bounding box.
+bool FrameObserver::Impl::collectReadSkin(const rgbd::RgbdFrame& frame, cv::Rect& bounds) {
+    const cv::Rect& area = work_area_px;
+    int u_min = width, v_min = height, u_max = -1, v_max = -1;
+    for (int v = area.y; v < area.y + area.height; ++v) {
+        const auto* depth = frame.depth_mm.ptr<std::uint16_t>(v);
+        const auto* limit = scene.front_limit_mm.ptr<std::uint16_t>(v);
+        const auto* color = frame.color.ptr<cv::Vec3b>(v);
+        for (int u = area.x; u < area.x + area.width; ++u) {
+            const std::uint16_t d = depth[u];
+            if (!d || (limit[u] && d >= limit[u])) continue;
+            if (!options.scene.skin(color[u][0], color[u][1], color[u][2])) continue;
+            const auto p = handPoint(u, v, d, limit[u]);
+            if (!p) continue;
+            addCandidate(v * width + u, *p, kRead);
+            u_min = std::min(u_min, u), u_max = std::max(u_max, u), v_min = std::min(v_min, v), v_max = std::max(v_max, v);
+        }
+    }
+    bounds = cv::Rect(cv::Point(u_min, v_min), cv::Point(u_max + 1, v_max + 1));
+    return !cand_pixel.empty();
+}
+
+// Skin with no usable reading (none, or not in front of the reference) where the reference was not
+// skin, in the box of the candidates grown by a margin (a hand nearer than the minimum range shows
+// only its far edge): the Kinect loses thin fingers, grazing skin and anything nearer than its 0.5 m
+// minimum range, and a finger resting on the object is within the change threshold of its surface.
+// Where that skin runs on out of the box, the box grows on that side (a hand nearer than the range
+// shows readings on one edge only); a finger crossing a side leaves many pixels on it, the colour
+// rule's scattered misses on the table a few. Returns the box.
+cv::Rect FrameObserver::Impl::collectUnreadSkin(const rgbd::RgbdFrame& frame, cv::Rect roi) {
+    const int pad = options.fill_margin_px;
+    const cv::Rect image(0, 0, width, height);
+    roi = cv::Rect(roi.tl() - cv::Point(pad, pad), roi.br() + cv::Point(pad, pad)) & image;
+    std::array<cv::Rect, 4> areas{roi, {}, {}, {}};
+    for (int grown = 0;; ++grown) {
+        for (const cv::Rect& area : areas)
+            for (int v = area.y; v < area.y + area.height; ++v) {
+                const auto* depth = frame.depth_mm.ptr<std::uint16_t>(v);
+                const auto* limit = scene.front_limit_mm.ptr<std::uint16_t>(v);
+                const auto* ref_skin = scene.reference_skin.ptr<std::uint8_t>(v);
+                const auto* color = frame.color.ptr<cv::Vec3b>(v);
+                auto* row = mask.ptr<std::uint8_t>(v);
+                for (int u = area.x; u < area.x + area.width; ++u) {
+                    const std::uint16_t d = depth[u];
+                    if ((d && (!limit[u] || d < limit[u])) || ref_skin[u]) continue;
+                    if (!options.scene.skin(color[u][0], color[u][1], color[u][2])) continue;
+                    row[u] = kFill;
+                    fill_pixel.push_back(v * width + u);
+                }
+            }
+        if (grown == options.fill_grow_steps) break;
+        int left = 0, right = 0, top = 0, bottom = 0;
+        for (int p : fill_pixel) {
+            const int u = p % width, v = p / width;
+            left += u < roi.x + 2, right += u >= roi.x + roi.width - 2;
+            top += v < roi.y + 2, bottom += v >= roi.y + roi.height - 2;
+        }
+        const int enough = options.fill_grow_min_pixels;
+        const cv::Rect next = cv::Rect(cv::Point(roi.x - (left >= enough ? pad : 0), roi.y - (top >= enough ? pad : 0)),
+                                       cv::Point(roi.x + roi.width + (right >= enough ? pad : 0),
+                                                 roi.y + roi.height + (bottom >= enough ? pad : 0))) &
+                              image;
+        if (next == roi) break;
+        // The strips the box grew by.
+        areas = {cv::Rect(next.x, next.y, next.width, roi.y - next.y),
+                 cv::Rect(next.x, roi.y + roi.height, next.width, next.y + next.height - roi.y - roi.height),
+                 cv::Rect(next.x, roi.y, roi.x - next.x, roi.height),
+                 cv::Rect(roi.x + roi.width, roi.y, next.x + next.width - roi.x - roi.width, roi.height)};
+        roi = next;
+    }
+    return roi;
+}
+
+// Shaded skin at the hand's edge: a finger's side turned from the light, on a dark hand most of all,
+// keeps the hue of skin but falls under the rule's chroma, and that edge is where the hand comes
+// closest to an object beside it. Grown from the hand, a few pixels at most, with a relaxed chroma.
+void FrameObserver::Impl::growShadedSkin(const rgbd::RgbdFrame& frame, const cv::Rect& roi) {
+    SkinRule shaded = options.scene.skin;
+    shaded.chroma_min = options.shaded_skin_chroma_min;
+    grow_front.clear();
+    for (int v = roi.y; v < roi.y + roi.height; ++v)
+        for (int u = roi.x; u < roi.x + roi.width; ++u)
+            if (mask.at<std::uint8_t>(v, u)) grow_front.push_back(v * width + u);
+    for (int step = 0; step < options.shaded_skin_grow_px && !grow_front.empty(); ++step) {
+        grow_next.clear();
+        for (int p0 : grow_front) {
+            const int u0 = p0 % width, v0 = p0 / width;
+            for (int dv = -1; dv <= 1; ++dv)
+                for (int du = -1; du <= 1; ++du) {
+                    const int u = u0 + du, v = v0 + dv;
+                    if (!roi.contains(cv::Point(u, v))) continue;
+                    const int p = v * width + u;
+                    if (mask.data[p]) continue;
+                    const cv::Vec3b c = frame.color.at<cv::Vec3b>(v, u);
+                    if (!shaded(c[0], c[1], c[2])) continue;
+                    const std::uint16_t d = frame.depth_mm.at<std::uint16_t>(v, u);
+                    const std::uint16_t limit = scene.front_limit_mm.at<std::uint16_t>(v, u);
+                    if (d && (!limit || d < limit)) {
+                        const auto q = handPoint(u, v, d, limit);
+                        if (!q) continue;
+                        addCandidate(p, *q, kRead);
+                    } else {
+                        if (scene.reference_skin.at<std::uint8_t>(v, u)) continue;
+                        mask.data[p] = kFill;
+                        fill_pixel.push_back(p);
+                    }
+                    grow_next.push_back(p);
+                }
+        }
+        std::swap(grow_front, grow_next);
+    }
+}
+
+// Connected blobs (8-connected) of both kinds in the box; each blob's pixels with a reading are counted.
+int FrameObserver::Impl::labelBlobs(const cv::Rect& roi) {
+    cv::Mat mask_roi = mask(roi);
+    const int count = cv::connectedComponentsWithStats(mask_roi, labels, stats, centroids, 8, CV_32S);
+    blob_read.assign(count, 0);
+    for (int p : cand_pixel) ++blob_read[labelAt(p, roi)];
+    return count;
+}
+
+// A skin point at depth z joins the hand unless it would lie behind the reference's surface there
+// (the neighbour belongs to another part of the hand) or outside the work area.
+void FrameObserver::Impl::placeFill(int p, float z, bool near_range) {
+    const int u = p % width, v = p / width;
+    const std::uint16_t r = scene.reference_depth_mm.at<std::uint16_t>(v, u);
+    const Eigen::Vector3f q = pointW(u, v, z);
+    if ((r && z >= unit * r) || !inWorkArea(q)) {
+        mask.data[p] = 0;
+        return;
+    }
+    addCandidate(p, q, near_range ? kNearRange : kRead);
+}
+
+// Depth for the skin without one: that of the nearest pixel with a reading, in a blob that has enough
+// of them. Deep inside skin without readings whose nearest readings are near the sensor's minimum
+// range, the skin is nearer than that range (a projector shadow or a mixed edge is a few pixels
+// wide): it is put just inside the range, or at `near_depth`, instead of at the far readings beside it.
+void FrameObserver::Impl::placeUnreadSkin(const rgbd::RgbdFrame& frame, const cv::Rect& roi, float near_depth) {
+    nearest_z.clear();
+    if (!fill_pixel.empty()) {
+        known.create(roi.size(), CV_8UC1);
+        known.setTo(255);
+        for (int p : cand_pixel) known.at<std::uint8_t>(p / width - roi.y, p % width - roi.x) = 0;
+        cv::distanceTransform(known, distance, nearest, cv::DIST_L1, 3, cv::DIST_LABEL_PIXEL);
+        // DIST_LABEL_PIXEL numbers the zero pixels in scan order.
+        nearest_z.push_back(0.0f);
+        for (int v = 0; v < roi.height; ++v) {
+            const auto* k = known.ptr<std::uint8_t>(v);
+            for (int u = 0; u < roi.width; ++u)
+                if (!k[u]) nearest_z.push_back(unit * frame.depth_mm.at<std::uint16_t>(v + roi.y, u + roi.x));
+        }
+    }
+    const float near_readings = static_cast<float>(options.sensor_min_range_m + options.near_range_band_m);
+    unread_pixel.clear();
+    for (int p : fill_pixel) {
+        const int u = p % width - roi.x, v = p / width - roi.y;
+        if (blob_read[labels.at<int>(v, u)] < options.min_read_pixels) {
+            mask.data[p] = 0;
+            if (options.near_range_join_px > 0) unread_pixel.push_back(p);
+            continue;
+        }
+        float z = nearest_z[nearest.at<int>(v, u)];
+        bool near_range = false;
+        if (z < near_readings && distance.at<float>(v, u) > options.deep_unread_px) {
+            near_range = true;
+            z = std::min(z, near_depth);
+        }
+        placeFill(p, z, near_range);
+    }
+}
+
+// Skin without a single reading beside skin nearer than the range is nearer than the range too:
+// fingers raised towards the camera, each its own blob in the mask. Joined finger by finger, each
+// within near_range_join_px of one joined before.
+void FrameObserver::Impl::joinNearRangeFingers(const cv::Rect& roi, int count, float near_depth) {
+    const int k = 2 * options.near_range_join_px + 1;
+    const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k));
+    std::vector<std::uint8_t> joined(count, 0);
+    for (bool grew = true; grew;) {
+        grew = false;
+        cv::Mat near = mask(roi) == kNearRange, reach;
+        if (cv::countNonZero(near) == 0) break;
+        cv::dilate(near, reach, kernel);
+        std::vector<std::uint8_t> touches(count, 0);
+        for (int p : unread_pixel) {
+            const int u = p % width - roi.x, v = p / width - roi.y;
+            if (reach.at<std::uint8_t>(v, u)) touches[labels.at<int>(v, u)] = 1;
+        }
+        for (int p : unread_pixel) {
+            const int l = labelAt(p, roi);
+            if (!touches[l] || joined[l]) continue;
+            placeFill(p, near_depth, true);
+            grew = true;
+        }
+        for (int l = 0; l < count; ++l) joined[l] |= touches[l];
+    }
+}
+
+// The largest blob and those whose centroid lies near it are the hand; the rest leaves the mask.
+void FrameObserver::Impl::keepHandBlobs(const cv::Rect& roi, int count) {
+    blob_sum.assign(count, Eigen::Vector3d::Zero());
+    blob_members.assign(count, 0);
+    for (size_t i = 0; i < cand_pixel.size(); ++i) {
+        const int l = labelAt(cand_pixel[i], roi);
+        blob_sum[l] += cand_W[i].cast<double>();
+        ++blob_members[l];
+    }
+    int largest = 0;
+    for (int l = 1; l < count; ++l)
+        if (blob_members[l] > blob_members[largest] || largest == 0) largest = l;
+    blob_keep.assign(count, 0);
+    if (largest > 0 && blob_members[largest] >= options.min_blob_pixels) {
+        const Eigen::Vector3d c = blob_sum[largest] / blob_members[largest];
+        for (int l = 1; l < count; ++l)
+            blob_keep[l] = blob_members[l] >= options.min_blob_pixels && (blob_sum[l] / blob_members[l] - c).norm() <= options.blob_join_m;
+    }
+    size_t w = 0;
+    for (size_t i = 0; i < cand_pixel.size(); ++i) {
+        if (blob_keep[labelAt(cand_pixel[i], roi)]) {
+            cand_pixel[w] = cand_pixel[i];
+            cand_W[w++] = cand_W[i];
+        } else {
+            mask.data[cand_pixel[i]] = 0;
+        }
+    }
+    cand_pixel.resize(w);
+    cand_W.resize(w);
+}
+
+// Hand/forearm separation: a skin region longer than a hand is cut at hand length from its end
+// nearest the object.
+void FrameObserver::Impl::cutForearm() {
+    const size_t w = cand_W.size();
+    if (w < 2) return;
+    Eigen::Vector3f mean = Eigen::Vector3f::Zero();
+    for (const auto& p : cand_W) mean += p;
+    mean /= static_cast<float>(w);
+    Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
+    for (const auto& p : cand_W) cov += (p - mean) * (p - mean).transpose();
+    const Eigen::Vector3f axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f>(cov).eigenvectors().col(2);
+    float s_min = 1e9f, s_max = -1e9f;
+    for (const auto& p : cand_W) s_min = std::min(s_min, axis.dot(p - mean)), s_max = std::max(s_max, axis.dot(p - mean));
+    const float L = static_cast<float>(options.max_hand_length_m);
+    if (s_max - s_min <= L) return;
+    const Eigen::Vector3f oc = 0.5f * (object_lo + object_hi);
+    const bool from_max = axis.dot(oc - mean) > 0;  // the end nearer the object
+    size_t k = 0;
+    for (size_t i = 0; i < w; ++i) {
+        const float s = axis.dot(cand_W[i] - mean);
+        if (from_max ? s >= s_max - L : s <= s_min + L) {
+            cand_pixel[k] = cand_pixel[i];
+            cand_W[k++] = cand_W[i];
+        } else {
+            mask.data[cand_pixel[i]] = 0;
+        }
+    }
+    cand_pixel.resize(k);
+    cand_W.resize(k);
+}
+
+// Closest squared distance to the object: points whose distance to the object's box already exceeds
+// the best found are skipped; at most max_distance_queries points, evenly strided. The camera sees
+// the hand's near side. Where the hand lies in front of the object, its far side, about a finger's
+// thickness further along the ray, is what comes closest (from above, the back of the hand is all
+// there is to see), so there the gap along the ray less that thickness bounds the distance too.
+float FrameObserver::Impl::closestObjectDistanceSq() const {
+    const Eigen::RowVector3f depth_axis = R_WC.col(2).transpose();  // camera z of a point in W
+    const size_t stride = std::max<size_t>(1, cand_W.size() / std::max(1, options.max_distance_queries));
+    const float thickness = static_cast<float>(options.hand_thickness_m);
+    float best_sq = std::numeric_limits<float>::infinity();
+    for (size_t i = 0; i < cand_W.size(); i += stride) {
+        const int pixel = cand_pixel[i];
+        if (const std::uint16_t z_object = reinterpret_cast<const std::uint16_t*>(object_depth_mm.data)[pixel]) {
+            const float ray = std::sqrt(1.0f + ray_x[pixel % width] * ray_x[pixel % width] + ray_y[pixel / width] * ray_y[pixel / width]);
+            const float gap = (unit * z_object - depth_axis * (cand_W[i] - p_WC)) * ray - thickness;
+            best_sq = std::min(best_sq, std::max(0.0f, gap) * std::max(0.0f, gap));
+        }
+        const float bd = boxDistance(cand_W[i], object_lo, object_hi);
+        if (bd * bd >= best_sq) continue;
+        unsigned int index = 0;
+        float dist_sq = 0;
+        tree->knnSearch(cand_W[i].data(), 1, &index, &dist_sq);
+        best_sq = std::min(best_sq, dist_sq);
+    }
+    return best_sq;
+}
+
+// The seen hand's figures: where each pixel's depth came from, its shares of readings and of skin
+// nearer than the range, whether it touches the image's border, its centroid, area and distance.
+void FrameObserver::Impl::measureHand(const rgbd::RgbdFrame& frame, double near_range_depth_m, HandObservation& h) {
+    h.seen = true;
+    int read = 0, near_range = 0;
+    for (size_t i = 0; i < cand_pixel.size(); ++i) {
+        const int p = cand_pixel[i];
+        const std::uint16_t d = reinterpret_cast<const std::uint16_t*>(frame.depth_mm.data)[p];
+        const std::uint16_t limit = reinterpret_cast<const std::uint16_t*>(scene.front_limit_mm.data)[p];
+        if (d && (!limit || d < limit)) {
+            ++read;
+            cand_depth[i] = Depth::Reading;
+        }
+        if (mask.data[p] == kNearRange) {
+            ++near_range;
+            cand_depth[i] = Depth::NearRange;
+            mask.data[p] = kRead;
+        }
+    }
+    h.read_fraction = static_cast<double>(read) / h.pixels;
+    h.near_range_fraction = static_cast<double>(near_range) / h.pixels;
+    if (near_range > 0 && near_range_depth_m > 0) h.near_range_depth_m = std::min<double>(justInsideRange(options), near_range_depth_m);
+    // Within a few pixels of the image's border: the rows and columns there back-project out of the
+    // work area or have no reading, so a hand reaching them is cut by the edge of the view.
+    const int edge = options.view_edge_px;
+    for (int p : cand_pixel) {
+        const int u = p % width, v = p / width;
+        if (u < edge || v < edge || u >= width - edge || v >= height - edge) {
+            h.at_view_edge = true;
+            break;
+        }
+    }
+    const Eigen::RowVector3f depth_axis = R_WC.col(2).transpose();
+    const auto& K = scene.info.intrinsics;
+    const double pixel_area = 1.0 / (K.fx * K.fy);  // a pixel's footprint at depth z is z^2 times this
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const auto& p : cand_W) {
+        c += p.cast<double>();
+        const double z = depth_axis * (p - p_WC);
+        h.area_m2 += z * z * pixel_area;
+    }
+    h.centroid_W = c / h.pixels;
+    h.object_distance_m = std::sqrt(static_cast<double>(closestObjectDistanceSq()));
+}
+
+FrameObserver::FrameObserver(const SceneModel& scene, const ObserveOptions& options)
+    : scene_(scene), options_(options), impl_(std::make_unique<Impl>(scene_, options_, mask_)) {}
 
 FrameObserver::~FrameObserver() = default;
 
 HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector<std::uint8_t>* hidden,
                                        double near_range_depth_m) {
     Impl& m = *impl_;
-    const auto& info = scene_.info;
-    const auto& K = info.intrinsics;
-    const std::string where = "frame " + std::to_string(frame.index);
+    const auto& K = scene_.info.intrinsics;
     if (frame.depth_mm.type() != CV_16UC1 || frame.depth_mm.cols != K.width || frame.depth_mm.rows != K.height)
-        throw InputError(where + ": depth must be 16-bit, " + std::to_string(K.width) + "x" + std::to_string(K.height));
+        throw InputError("frame " + std::to_string(frame.index) + ": depth must be 16-bit, " + std::to_string(K.width) +
+                         "x" + std::to_string(K.height));
     if (frame.color.type() != CV_8UC3 || frame.color.size() != frame.depth_mm.size())
-        throw InputError(where + ": colour must be 8-bit BGR of the depth's size");
+        throw InputError("frame " + std::to_string(frame.index) + ": colour must be 8-bit BGR of the depth's size");
 
     HandObservation h;
     h.frame = frame.index;
-    const Eigen::Matrix3f R = info.X_WC.linear().cast<float>();
-    const Eigen::Vector3f t = info.X_WC.translation().cast<float>();
-    const Eigen::Vector3f lo = options_.scene.work_area.min_W.cast<float>(),
-                          hi = options_.scene.work_area.max_W.cast<float>();
-    const Eigen::Vector3f n = scene_.table_W.normal.cast<float>();
-    const float d0 = static_cast<float>(scene_.table_W.offset) - static_cast<float>(options_.hand_min_height_m);
-    const float unit = static_cast<float>(info.depth_unit_m);
-
-    // Candidates with a reading: in front of the reference (or new where it had none), skin, in the
-    // work area, above the table. Skin with no usable reading (none, or not in front of the
-    // reference) where the reference was not skin is kept aside: the Kinect loses thin fingers,
-    // grazing skin and anything nearer than its 0.5 m minimum range, and a finger resting on the
-    // object is within the change threshold of its surface. It counts only as part of a blob with
-    // readings, and takes the depth of the nearest hand pixel with one.
     m.cand_pixel.clear();
     m.cand_W.clear();
     m.fill_pixel.clear();
-    mask_.setTo(0);
-    // A reading in front of the reference, inside the work area and above the table: its point in W.
-    auto handPoint = [&](int u, int v, std::uint16_t d, std::uint16_t limit) -> std::optional<Eigen::Vector3f> {
-        if (!d || (limit && d >= limit)) return std::nullopt;
-        const float z = unit * d;
-        const Eigen::Vector3f p = R * Eigen::Vector3f(m.ray_x[u] * z, m.ray_y[v] * z, z) + t;
-        if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any() || n.dot(p) + d0 < 0) return std::nullopt;
-        return p;
-    };
-    int u_min = K.width, v_min = K.height, u_max = -1, v_max = -1;
-    for (int v = 0; v < K.height; ++v) {
-        const auto* depth = frame.depth_mm.ptr<std::uint16_t>(v);
-        const auto* limit = scene_.front_limit_mm.ptr<std::uint16_t>(v);
-        const auto* color = frame.color.ptr<cv::Vec3b>(v);
-        auto* mask = mask_.ptr<std::uint8_t>(v);
-        for (int u = 0; u < K.width; ++u) {
-            const std::uint16_t d = depth[u];
-            if (!d || (limit[u] && d >= limit[u])) continue;
-            if (!options_.scene.skin(color[u][0], color[u][1], color[u][2])) continue;
-            const auto p = handPoint(u, v, d, limit[u]);
-            if (!p) continue;
-            mask[u] = kRead;
-            m.cand_pixel.push_back(v * K.width + u);
-            m.cand_W.push_back(*p);
-            u_min = std::min(u_min, u), u_max = std::max(u_max, u), v_min = std::min(v_min, v), v_max = std::max(v_max, v);
-        }
-    }
-
-    if (!m.cand_pixel.empty()) {
-        // Connected blobs (8-connected) of both kinds, in the bounding box of the candidates with a
-        // reading grown by a margin (a hand nearer than the minimum range shows only its far edge).
-        const int pad = options_.fill_margin_px;
-        const cv::Rect image(0, 0, K.width, K.height);
-        cv::Rect roi = cv::Rect(cv::Point(u_min - pad, v_min - pad), cv::Point(u_max + pad + 1, v_max + pad + 1)) & image;
-        // Only here, around the hand, is skin without a reading looked for (it costs a colour test
-        // per pixel). Where that skin runs on out of the box, the box grows on that side: a hand
-        // nearer than the sensor's range shows readings on one edge only (bottle 1 entering the
-        // view: three fingers beyond the margin were left out, and its centroid lay 3-4 cm off). A
-        // finger crossing a side leaves many pixels on it, the colour rule's scattered misses on
-        // the table a few.
-        std::vector<cv::Rect> areas{roi};
-        for (int grown = 0;; ++grown) {
-            for (const cv::Rect& area : areas)
-                for (int v = area.y; v < area.y + area.height; ++v) {
-                    const auto* depth = frame.depth_mm.ptr<std::uint16_t>(v);
-                    const auto* limit = scene_.front_limit_mm.ptr<std::uint16_t>(v);
-                    const auto* ref_skin = scene_.reference_skin.ptr<std::uint8_t>(v);
-                    const auto* color = frame.color.ptr<cv::Vec3b>(v);
-                    auto* mask = mask_.ptr<std::uint8_t>(v);
-                    for (int u = area.x; u < area.x + area.width; ++u) {
-                        const std::uint16_t d = depth[u];
-                        if ((d && (!limit[u] || d < limit[u])) || ref_skin[u]) continue;
-                        if (!options_.scene.skin(color[u][0], color[u][1], color[u][2])) continue;
-                        mask[u] = kFill;
-                        m.fill_pixel.push_back(v * K.width + u);
-                    }
-                }
-            if (grown == options_.fill_grow_steps) break;
-            int left = 0, right = 0, top = 0, bottom = 0;
-            for (int p : m.fill_pixel) {
-                const int u = p % K.width, v = p / K.width;
-                left += u < roi.x + 2, right += u >= roi.x + roi.width - 2;
-                top += v < roi.y + 2, bottom += v >= roi.y + roi.height - 2;
-            }
-            const int enough = options_.fill_grow_min_pixels;
-            const cv::Rect next =
-                cv::Rect(cv::Point(roi.x - (left >= enough ? pad : 0), roi.y - (top >= enough ? pad : 0)),
-                         cv::Point(roi.x + roi.width + (right >= enough ? pad : 0),
-                                   roi.y + roi.height + (bottom >= enough ? pad : 0))) &
-                image;
-            if (next == roi) break;
-            // The strips the box grew by.
-            areas = {cv::Rect(next.x, next.y, next.width, roi.y - next.y),
-                     cv::Rect(next.x, roi.y + roi.height, next.width, next.y + next.height - roi.y - roi.height),
-                     cv::Rect(next.x, roi.y, roi.x - next.x, roi.height),
-                     cv::Rect(roi.x + roi.width, roi.y, next.x + next.width - roi.x - roi.width, roi.height)};
-            roi = next;
-        }
-        // Shaded skin at the hand's edge: a finger's side turned from the light, on a dark hand
-        // most of all, keeps the hue of skin but falls under the rule's chroma, and that edge is
-        // where the hand comes closest to an object beside it (the demo's dish 6: the dark hand's
-        // fingertips at the rim). Grown from the hand, a few pixels at most, with a relaxed chroma.
-        if (options_.shaded_skin_grow_px > 0) {
-            SkinRule shaded = options_.scene.skin;
-            shaded.chroma_min = options_.shaded_skin_chroma_min;
-            std::vector<int> front, next;
-            for (int v = roi.y; v < roi.y + roi.height; ++v)
-                for (int u = roi.x; u < roi.x + roi.width; ++u)
-                    if (mask_.at<std::uint8_t>(v, u)) front.push_back(v * K.width + u);
-            for (int step = 0; step < options_.shaded_skin_grow_px && !front.empty(); ++step) {
-                next.clear();
-                for (int p0 : front) {
-                    const int u0 = p0 % K.width, v0 = p0 / K.width;
-                    for (int dv = -1; dv <= 1; ++dv)
-                        for (int du = -1; du <= 1; ++du) {
-                            const int u = u0 + du, v = v0 + dv;
-                            if (!roi.contains(cv::Point(u, v))) continue;
-                            const int p = v * K.width + u;
-                            if (mask_.data[p]) continue;
-                            const cv::Vec3b c = frame.color.at<cv::Vec3b>(v, u);
-                            if (!shaded(c[0], c[1], c[2])) continue;
-                            const std::uint16_t d = frame.depth_mm.at<std::uint16_t>(v, u);
-                            const std::uint16_t limit = scene_.front_limit_mm.at<std::uint16_t>(v, u);
-                            if (d && (!limit || d < limit)) {
-                                const auto q = handPoint(u, v, d, limit);
-                                if (!q) continue;
-                                mask_.data[p] = kRead;
-                                m.cand_pixel.push_back(p);
-                                m.cand_W.push_back(*q);
-                            } else {
-                                if (scene_.reference_skin.at<std::uint8_t>(v, u)) continue;
-                                mask_.data[p] = kFill;
-                                m.fill_pixel.push_back(p);
-                            }
-                            next.push_back(p);
-                        }
-                }
-                std::swap(front, next);
-            }
-        }
-        cv::Mat mask_roi = mask_(roi);
-        const int count = cv::connectedComponentsWithStats(mask_roi, m.labels, m.stats, m.centroids, 8, CV_32S);
-        std::vector<int> read(count, 0);
-        for (int p : m.cand_pixel) ++read[m.labels.at<int>(p / K.width - roi.y, p % K.width - roi.x)];
-
-        // Depth for the pixels without one: that of the nearest pixel with a reading, in a blob that
-        // has enough of them.
-        m.nearest_z.clear();
-        if (!m.fill_pixel.empty()) {
-            m.known.create(roi.size(), CV_8UC1);
-            m.known.setTo(255);
-            for (int p : m.cand_pixel) m.known.at<std::uint8_t>(p / K.width - roi.y, p % K.width - roi.x) = 0;
-            cv::distanceTransform(m.known, m.distance, m.nearest, cv::DIST_L1, 3, cv::DIST_LABEL_PIXEL);
-            // DIST_LABEL_PIXEL numbers the zero pixels in scan order.
-            m.nearest_z.push_back(0.0f);
-            for (int v = 0; v < roi.height; ++v) {
-                const auto* k = m.known.ptr<std::uint8_t>(v);
-                for (int u = 0; u < roi.width; ++u)
-                    if (!k[u]) m.nearest_z.push_back(unit * frame.depth_mm.at<std::uint16_t>(v + roi.y, u + roi.x));
-            }
-        }
-        const float near_readings = static_cast<float>(options_.sensor_min_range_m + options_.near_range_band_m);
+    if (!m.touched.empty()) mask_(m.touched).setTo(0);  // only the last frame wrote there
+    m.touched = m.work_area_px;
+    cv::Rect roi;
+    if (m.collectReadSkin(frame, roi)) {
+        // Skin without a reading counts only as part of a blob with readings, and takes the depth of
+        // the nearest hand pixel with one.
+        roi = m.collectUnreadSkin(frame, roi);
+        m.touched |= roi;
+        if (options_.shaded_skin_grow_px > 0) m.growShadedSkin(frame, roi);
+        const int count = m.labelBlobs(roi);
         const float too_near = justInsideRange(options_);
         const float near_depth = near_range_depth_m > 0 ? std::min(too_near, static_cast<float>(near_range_depth_m)) : too_near;
-        // A skin point at depth z joins the hand unless it would lie behind the reference's surface
-        // there (the neighbour belongs to another part of the hand) or outside the work area.
-        auto placeFill = [&](int p, float z, bool near_range) {
-            const int u = p % K.width, v = p / K.width;
-            const std::uint16_t r = scene_.reference_depth_mm.at<std::uint16_t>(v, u);
-            const Eigen::Vector3f q = R * Eigen::Vector3f(m.ray_x[u] * z, m.ray_y[v] * z, z) + t;
-            if ((r && z >= unit * r) || (q.array() < lo.array()).any() || (q.array() > hi.array()).any() || n.dot(q) + d0 < 0) {
-                mask_.data[p] = 0;
-                return;
-            }
-            mask_.data[p] = near_range ? kNearRange : kRead;
-            m.cand_pixel.push_back(p);
-            m.cand_W.push_back(q);
-        };
-        m.unread_pixel.clear();
-        for (int p : m.fill_pixel) {
-            const int u = p % K.width, v = p / K.width;
-            const int l = m.labels.at<int>(v - roi.y, u - roi.x);
-            if (read[l] < options_.min_read_pixels) {
-                mask_.data[p] = 0;
-                if (options_.near_range_join_px > 0) m.unread_pixel.push_back(p);
-                continue;
-            }
-            float z = m.nearest_z[m.nearest.at<int>(v - roi.y, u - roi.x)];
-            // Deep inside skin without readings whose nearest readings are near the sensor's minimum
-            // range, the skin is nearer than that range: a projector shadow or a mixed edge is a few
-            // pixels wide. It is put just inside the range instead of at the far readings beside it
-            // (bottle 1's fingers, raised towards the camera, and the kettle's wrist came out 3-8 cm
-            // too deep, and so too close to the object).
-            bool near_range = false;
-            if (z < near_readings && m.distance.at<float>(v - roi.y, u - roi.x) > options_.deep_unread_px) {
-                near_range = true;
-                z = std::min(z, near_depth);
-            }
-            placeFill(p, z, near_range);
-        }
-        // With near_range_join_px, skin without a single reading beside skin nearer than the range
-        // is nearer than the range too: fingers raised towards the camera, each its own blob in the
-        // mask. Joined finger by finger, each within near_range_join_px of one joined before.
-        if (options_.near_range_join_px > 0 && !m.unread_pixel.empty()) {
-            const int k = 2 * options_.near_range_join_px + 1;
-            const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k));
-            std::vector<std::uint8_t> joined(count, 0);
-            for (bool grew = true; grew;) {
-                grew = false;
-                cv::Mat near_roi = mask_(roi) == kNearRange, reach;
-                if (cv::countNonZero(near_roi) == 0) break;
-                cv::dilate(near_roi, reach, kernel);
-                std::vector<std::uint8_t> touches(count, 0);
-                for (int p : m.unread_pixel) {
-                    const int u = p % K.width - roi.x, v = p / K.width - roi.y;
-                    if (reach.at<std::uint8_t>(v, u)) touches[m.labels.at<int>(v, u)] = 1;
-                }
-                for (int p : m.unread_pixel) {
-                    const int l = m.labels.at<int>(p / K.width - roi.y, p % K.width - roi.x);
-                    if (!touches[l] || joined[l]) continue;
-                    placeFill(p, near_depth, true);
-                    grew = true;
-                }
-                for (int l = 0; l < count; ++l) joined[l] |= touches[l];
-            }
-        }
-
-        std::vector<Eigen::Vector3d> sum(count, Eigen::Vector3d::Zero());
-        std::vector<int> members(count, 0);
-        for (size_t i = 0; i < m.cand_pixel.size(); ++i) {
-            const int l = m.labels.at<int>(m.cand_pixel[i] / K.width - roi.y, m.cand_pixel[i] % K.width - roi.x);
-            sum[l] += m.cand_W[i].cast<double>();
-            ++members[l];
-        }
-        int largest = 0;
-        for (int l = 1; l < count; ++l)
-            if (members[l] > members[largest] || largest == 0) largest = l;
-        std::vector<std::uint8_t> keep(count, 0);
-        if (largest > 0 && members[largest] >= options_.min_blob_pixels) {
-            const Eigen::Vector3d c = sum[largest] / members[largest];
-            for (int l = 1; l < count; ++l)
-                keep[l] = members[l] >= options_.min_blob_pixels && (sum[l] / members[l] - c).norm() <= options_.blob_join_m;
-        }
-        // Keep the chosen blobs' points; clear the rest from the mask.
-        size_t w = 0;
-        for (size_t i = 0; i < m.cand_pixel.size(); ++i) {
-            const int u = m.cand_pixel[i] % K.width - roi.x, v = m.cand_pixel[i] / K.width - roi.y;
-            if (keep[m.labels.at<int>(v, u)]) {
-                m.cand_pixel[w] = m.cand_pixel[i];
-                m.cand_W[w++] = m.cand_W[i];
-            } else {
-                mask_.data[m.cand_pixel[i]] = 0;
-            }
-        }
-        m.cand_pixel.resize(w);
-        m.cand_W.resize(w);
-
-        // Hand/forearm separation: a skin region longer than a hand is cut at hand length from its
-        // end nearest the object.
-        if (w >= 2) {
-            Eigen::Vector3f mean = Eigen::Vector3f::Zero();
-            for (const auto& p : m.cand_W) mean += p;
-            mean /= static_cast<float>(w);
-            Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
-            for (const auto& p : m.cand_W) cov += (p - mean) * (p - mean).transpose();
-            const Eigen::Vector3f axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f>(cov).eigenvectors().col(2);
-            float s_min = 1e9f, s_max = -1e9f;
-            for (const auto& p : m.cand_W) s_min = std::min(s_min, axis.dot(p - mean)), s_max = std::max(s_max, axis.dot(p - mean));
-            const float L = static_cast<float>(options_.max_hand_length_m);
-            if (s_max - s_min > L) {
-                const Eigen::Vector3f oc = 0.5f * (m.object_lo + m.object_hi);
-                const bool from_max = axis.dot(oc - mean) > 0;  // the end nearer the object
-                size_t k = 0;
-                for (size_t i = 0; i < w; ++i) {
-                    const float s = axis.dot(m.cand_W[i] - mean);
-                    if (from_max ? s >= s_max - L : s <= s_min + L) {
-                        m.cand_pixel[k] = m.cand_pixel[i];
-                        m.cand_W[k++] = m.cand_W[i];
-                    } else {
-                        mask_.data[m.cand_pixel[i]] = 0;
-                    }
-                }
-                m.cand_pixel.resize(k);
-                m.cand_W.resize(k);
-            }
-        }
+        m.placeUnreadSkin(frame, roi, near_depth);
+        if (options_.near_range_join_px > 0 && !m.unread_pixel.empty()) m.joinNearRangeFingers(roi, count, near_depth);
+        m.keepHandBlobs(roi, count);
+        m.cutForearm();
     }
-
     h.pixels = static_cast<int>(m.cand_W.size());
     m.cand_depth.assign(m.cand_pixel.size(), Depth::Neighbour);
     if (h.pixels >= options_.min_hand_pixels) {
-        h.seen = true;
-        int read = 0, near_range = 0;
-        for (size_t i = 0; i < m.cand_pixel.size(); ++i) {
-            const int p = m.cand_pixel[i];
-            const std::uint16_t d = reinterpret_cast<const std::uint16_t*>(frame.depth_mm.data)[p];
-            const std::uint16_t limit = reinterpret_cast<const std::uint16_t*>(scene_.front_limit_mm.data)[p];
-            if (d && (!limit || d < limit)) {
-                ++read;
-                m.cand_depth[i] = Depth::Reading;
-            }
-            if (mask_.data[p] == kNearRange) {
-                ++near_range;
-                m.cand_depth[i] = Depth::NearRange;
-                mask_.data[p] = kRead;
-            }
-        }
-        h.read_fraction = static_cast<double>(read) / h.pixels;
-        h.near_range_fraction = static_cast<double>(near_range) / h.pixels;
-        if (near_range > 0 && near_range_depth_m > 0) h.near_range_depth_m = std::min<double>(justInsideRange(options_), near_range_depth_m);
-        Eigen::Vector3d c = Eigen::Vector3d::Zero();
-        // Within a few pixels of the image's border: the rows and columns there back-project out of
-        // the work area or have no reading, so a hand reaching them is cut by the edge of the view.
-        const int edge = options_.view_edge_px;
-        for (int p : m.cand_pixel) {
-            const int u = p % K.width, v = p / K.width;
-            if (u < edge || v < edge || u >= K.width - edge || v >= K.height - edge) {
-                h.at_view_edge = true;
-                break;
-            }
-        }
-        const Eigen::RowVector3f depth_axis = R.col(2).transpose();  // camera z of a point in W
-        const double pixel_area = 1.0 / (K.fx * K.fy);  // a pixel's footprint at depth z is z^2 times this
-        for (const auto& p : m.cand_W) {
-            c += p.cast<double>();
-            const double z = depth_axis * (p - t);
-            h.area_m2 += z * z * pixel_area;
-        }
-        h.centroid_W = c / h.pixels;
-        // Closest distance to the object: skip points whose distance to the object's box already
-        // exceeds the best found; at most max_distance_queries points, evenly strided.
-        // The camera sees the hand's near side. Where the hand lies in front of the object, its far
-        // side, about a finger's thickness further along the ray, is what comes closest (from above,
-        // the back of the hand is all there is to see), so there the gap along the ray less that
-        // thickness bounds the distance too.
-        const size_t stride = std::max<size_t>(1, m.cand_W.size() / std::max(1, options_.max_distance_queries));
-        const float thickness = static_cast<float>(options_.hand_thickness_m);
-        float best_sq = std::numeric_limits<float>::infinity();
-        for (size_t i = 0; i < m.cand_W.size(); i += stride) {
-            const int pixel = m.cand_pixel[i];
-            if (const std::uint16_t z_object = reinterpret_cast<const std::uint16_t*>(m.object_depth_mm.data)[pixel]) {
-                const float ray = std::sqrt(1.0f + m.ray_x[pixel % K.width] * m.ray_x[pixel % K.width] +
-                                            m.ray_y[pixel / K.width] * m.ray_y[pixel / K.width]);
-                const float gap = (unit * z_object - depth_axis * (m.cand_W[i] - t)) * ray - thickness;
-                best_sq = std::min(best_sq, std::max(0.0f, gap) * std::max(0.0f, gap));
-            }
-            const float bd = boxDistance(m.cand_W[i], m.object_lo, m.object_hi);
-            if (bd * bd >= best_sq) continue;
-            unsigned int index = 0;
-            float dist_sq = 0;
-            m.tree->knnSearch(m.cand_W[i].data(), 1, &index, &dist_sq);
-            best_sq = std::min(best_sq, dist_sq);
-        }
-        h.object_distance_m = std::sqrt(static_cast<double>(best_sq));
+        m.measureHand(frame, near_range_depth_m, h);
     } else {
-        mask_.setTo(0);
+        mask_(m.touched).setTo(0);
         m.cand_W.clear();
         m.cand_pixel.clear();
     }
-
     if (hidden) markHidden(frame, *hidden);
     return h;
 }
@@ -656,50 +748,42 @@ std::map<int, double> nearRangeDepths(const rgbd::RecordingReader& reader, Frame
 
 }  // namespace
 
-Observation observeRecording(const std::filesystem::path& recording, const ObserveOptions& options,
-                             const rgbd::ProgressFn& progress) {
-    const rgbd::RecordingReader reader(recording);
-    checkRecordingGeometry(reader.info(), recording.string());
-    const int reference = options.reference_frame ? *options.reference_frame : chooseReferenceFrame(reader, options.scene);
-    const SceneModel scene = buildSceneModel(reader, reference, options.scene);
-    FrameObserver observer(scene, options);
+namespace {
 
-    Observation o;
-    o.recording = recording.string();
-    o.frame_count = reader.frameCount();
-    o.reference_frame = reference;
-    o.table_W = scene.table_W;
-    o.object_min_W = scene.object_min_W;
-    o.object_max_W = scene.object_max_W;
-    o.object_points = static_cast<int>(scene.object_points_W.size());
+// The near-range depth each frame's unread skin took from the hand's depth profile; 0 for none.
+struct NearRangeDepths {
+    std::map<int, double> by_frame;
+    double at(int frame) const {
+        const auto it = by_frame.find(frame);
+        return it == by_frame.end() ? 0.0 : it->second;
+    }
+};
 
-    // Every frame's hand, in one pass.
+// Every frame's hand, in one pass; then the frames whose hand came nearer than the range again, with
+// their unread skin placed by the hand's depth profile, so that the stages and the approach end judge
+// its distance by that depth too. Returns nothing when the progress callback cancelled the pass.
+std::optional<NearRangeDepths> trackHand(const rgbd::RecordingReader& reader, FrameObserver& observer, Observation& o,
+                                         const ObserveOptions& options, const rgbd::ProgressFn& progress) {
     const int frames = reader.frameCount();
     const Eigen::Isometry3f X_CW = reader.info().X_WC.inverse().cast<float>();
     std::vector<NearRangeFrame> warned;
-    bool cancelled = false;
-    for (int i = 0; i < frames && !cancelled; ++i) {
+    for (int i = 0; i < frames; ++i) {
         const HandObservation h = observer.observe(reader.readFrame(i));
         if (h.seen) o.track.push_back(h);
         if (h.seen && h.near_range_fraction >= options.near_range_warn_share) warned.push_back(nearRangeFrame(observer, h, X_CW));
-        cancelled = progress && !progress(i + 1, frames);
+        if (progress && !progress(i + 1, frames)) return std::nullopt;
     }
-    // Once the whole recording is seen, the frames whose hand came nearer than the range again, with
-    // their unread skin placed by the hand's depth profile: the stages and the approach end then
-    // judge its distance by that depth too.
-    const std::map<int, double> near_depths = cancelled ? std::map<int, double>{} : nearRangeDepths(reader, observer, o, warned, X_CW, options);
-    auto nearDepth = [&](int frame) {
-        const auto it = near_depths.find(frame);
-        return it == near_depths.end() ? 0.0 : it->second;
-    };
+    NearRangeDepths near{nearRangeDepths(reader, observer, o, warned, X_CW, options)};
     for (auto& h : o.track)
-        if (const double z = nearDepth(h.frame); z > 0)
+        if (const double z = near.at(h.frame); z > 0)
             if (const HandObservation again = observer.observe(reader.readFrame(h.frame), nullptr, z); again.seen) h = again;
+    return near;
+}
 
-    // The final grasp stage: the longest run of still frames with the hand at the object; candidates
-    // are judged over its last contact_window frames (below). Runs are found before the approach end
-    // is known (that needs the stage).
-    const double fps = reader.info().fps > 0 ? reader.info().fps : 30.0;
+// The final grasp stage: the longest run of still frames with the hand at the object (o.final_begin,
+// o.final_end). Runs are found before the approach end is known (that needs the stage). Returns the
+// hand's median distance to the object over the stage.
+double findFinalStage(Observation& o, double fps, const ObserveOptions& options) {
     const double at_object_m = options.contact_distance_m + options.max_hidden_offset_m;
     const size_t baseline = static_cast<size_t>(std::max(1, options.still_baseline_frames));
     std::vector<double> run_distances;
@@ -741,67 +825,68 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
         }
     }
     if (run_length > 0) closeRun(o.track.back().frame);
+    return final_distance;
+}
 
-    // The approach end. A grasping hand touches the object, so whatever distance the camera still
-    // measures in the final stage is the part of the hand it cannot see (from above: the fingers
-    // under the back of the hand); the threshold grows by that much.
-    o.hidden_offset_m = o.final_begin >= 0 ? std::min(final_distance, options.max_hidden_offset_m) : 0.0;
+// The approach end. A grasping hand touches the object, so whatever distance the camera still
+// measures in the final stage is the part of the hand it cannot see (from above: the fingers under
+// the back of the hand); the threshold grows by that much. The operator's choice is checked and taken
+// instead where there is one.
+void findApproachEnd(Observation& o, double final_distance_m, const ObserveOptions& options) {
+    o.hidden_offset_m = o.final_begin >= 0 ? std::min(final_distance_m, options.max_hidden_offset_m) : 0.0;
     o.contact_distance_m = options.contact_distance_m;
     const double threshold = o.approachThreshold();
     // Frames whose hand has its own readings about as much as the resting hand's are reliable.
     o.min_reliable_read_fraction = options.reliable_read_share * restingMedian(o, &HandObservation::read_fraction);
-    auto reliable = [&](const HandObservation& h) { return o.reliable(h); };
     if (options.approach_end_frame) {
         const int end = *options.approach_end_frame;
-        const std::string chosen = recording.string() + ": the approach end chosen, frame " + std::to_string(end);
+        const std::string chosen = o.recording + ": the approach end chosen, frame " + std::to_string(end);
         if (std::none_of(o.track.begin(), o.track.end(), [&](const HandObservation& h) { return h.frame == end; }))
             throw InputError(chosen + ", shows no hand");
         if (o.final_begin >= 0 && end > o.final_begin)
             throw InputError(chosen + ", is after the final grasp stage begins (frame " + std::to_string(o.final_begin) + ")");
         o.approach_end_frame = end;
         o.approach_end_by_operator = true;
-    } else {
-        for (const auto& h : o.track) {
-            if (o.final_begin >= 0 && h.frame > o.final_begin) break;
-            if (h.object_distance_m < threshold && reliable(h)) {
-                o.approach_end_frame = h.frame;
-                break;
-            }
+        return;
+    }
+    for (const auto& h : o.track) {
+        if (o.final_begin >= 0 && h.frame > o.final_begin) break;
+        if (h.object_distance_m < threshold && o.reliable(h)) {
+            o.approach_end_frame = h.frame;
+            break;
         }
-        if (o.final_begin >= 0 && o.approach_end_frame < 0) o.approach_end_frame = o.final_begin;
     }
-    if (o.track.empty()) {
-        o.status = ObservationStatus::NoHandSeen;
-        o.message = recording.string() + ": no hand seen in " + std::to_string(o.frame_count) + " frames";
-        return o;
-    }
-    fillApproachLine(o, options);
-    for (const auto& h : o.track)
-        if (h.near_range_fraction >= options.near_range_warn_share) o.near_range_frames.push_back(h.frame);
-    o.near_range_warning = nearRangeWarning(o, options);
+    if (o.final_begin >= 0 && o.approach_end_frame < 0) o.approach_end_frame = o.final_begin;
+}
+
+// The "no result" outcomes, in the order they are decided; true when the observation has none.
+bool setNoResultStatus(Observation& o, const ObserveOptions& options) {
     if (o.approach_end_frame < 0) {
         double closest = std::numeric_limits<double>::infinity();
         for (const auto& h : o.track) closest = std::min(closest, h.object_distance_m);
         o.status = ObservationStatus::NeverReached;
-        o.message = recording.string() + ": hand never reached the object (closest " +
+        o.message = o.recording + ": hand never reached the object (closest " +
                     std::to_string(static_cast<int>(std::lround(closest * 1000))) + " mm, threshold " +
                     std::to_string(static_cast<int>(std::lround(options.contact_distance_m * 1000))) + " mm)";
-        return o;
+        return true;
     }
     if (o.final_begin < 0) {
         o.status = ObservationStatus::NeverStill;
-        o.message = recording.string() + ": hand never came to rest at the object after frame " +
-                    std::to_string(o.approach_end_frame);
-        return o;
+        o.message = o.recording + ": hand never came to rest at the object after frame " + std::to_string(o.approach_end_frame);
+        return true;
     }
-    // The contact candidates: the reference object points, and those of its low surface, hidden in
-    // the final stage's last contact_window still frames (its first frame is the one before the
-    // hand came to rest).
+    return false;
+}
+
+// The contact candidates: the reference object points, and those of its low surface, hidden in the
+// final stage's last contact_window still frames (its first frame is the one before the hand came to rest).
+void findContactCandidates(const rgbd::RecordingReader& reader, FrameObserver& observer, const SceneModel& scene,
+                           const NearRangeDepths& near, Observation& o, const ObserveOptions& options) {
     std::vector<int> hidden_count(scene.object_pixels.size() + scene.object_low_pixels.size(), 0);
     std::vector<std::uint8_t> hidden;
     const int window_begin = std::max(o.final_begin + 1, o.final_end - options.contact_window + 1);
     for (int f = window_begin; f <= o.final_end; ++f) {
-        observer.observe(reader.readFrame(f), &hidden, nearDepth(f));
+        observer.observe(reader.readFrame(f), &hidden, near.at(f));
         for (size_t i = 0; i < hidden.size(); ++i) hidden_count[i] += hidden[i];
     }
     const int window = o.final_end - window_begin + 1;
@@ -817,6 +902,46 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
         o.contact_max_W = o.contact_max_W.cwiseMax(p);
     }
     if (o.contact_count == 0) o.contact_min_W = o.contact_max_W = Eigen::Vector3d::Zero();
+}
+
+}  // namespace
+
+Observation observeRecording(const std::filesystem::path& recording, const ObserveOptions& options,
+                             const rgbd::ProgressFn& progress) {
+    return observeRecording(rgbd::RecordingReader(recording), options, progress);
+}
+
+Observation observeRecording(const rgbd::RecordingReader& reader, const ObserveOptions& options,
+                             const rgbd::ProgressFn& progress) {
+    checkRecordingGeometry(reader.info(), reader.path().string());
+    const int reference = options.reference_frame ? *options.reference_frame : chooseReferenceFrame(reader, options.scene);
+    const SceneModel scene = buildSceneModel(reader, reference, options.scene);
+    FrameObserver observer(scene, options);
+
+    Observation o;
+    o.recording = reader.path().string();
+    o.frame_count = reader.frameCount();
+    o.reference_frame = reference;
+    o.table_W = scene.table_W;
+    o.object_min_W = scene.object_min_W;
+    o.object_max_W = scene.object_max_W;
+    o.object_points = static_cast<int>(scene.object_points_W.size());
+
+    const NearRangeDepths near = trackHand(reader, observer, o, options, progress).value_or(NearRangeDepths{});
+    const double fps = reader.info().fps > 0 ? reader.info().fps : 30.0;
+    const double final_distance_m = findFinalStage(o, fps, options);
+    findApproachEnd(o, final_distance_m, options);
+    if (o.track.empty()) {
+        o.status = ObservationStatus::NoHandSeen;
+        o.message = o.recording + ": no hand seen in " + std::to_string(o.frame_count) + " frames";
+        return o;
+    }
+    fillApproachLine(o, options);
+    for (const auto& h : o.track)
+        if (h.near_range_fraction >= options.near_range_warn_share) o.near_range_frames.push_back(h.frame);
+    o.near_range_warning = nearRangeWarning(o, options);
+    if (setNoResultStatus(o, options)) return o;
+    findContactCandidates(reader, observer, scene, near, o, options);
     return o;
 }
 

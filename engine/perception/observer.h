@@ -148,8 +148,8 @@ private:
     struct Impl;
     const SceneModel& scene_;
     ObserveOptions options_;
+    cv::Mat mask_;  // before impl_, which holds a reference to it
     std::unique_ptr<Impl> impl_;
-    cv::Mat mask_;
 };
 
 enum class ObservationStatus {
@@ -167,7 +167,7 @@ struct Observation {
     int reference_frame = 0;
     int approach_end_frame = -1;
     bool approach_end_by_operator = false;  ///< ObserveOptions::approach_end_frame, not the distance rule
-    /// Taken from the recognised type's hand model (pipeline/hand_model_approach.h), where the
+    /// Taken from the recognised type's hand model (perception/hand_model_approach.h), where the
     /// camera cannot see the hand's part nearest the object.
     bool approach_end_by_hand_model = false;
     double hidden_offset_m = 0.0;  ///< added to the approach end's threshold: the unseen part of the resting hand
@@ -207,6 +207,9 @@ struct Observation {
 
 /// Observes a whole recording, one frame at a time. Throws InputError for bad input (unreadable
 /// frames, no reference frame, no table or object); an expected "no result" is in `status`.
+Observation observeRecording(const rgbd::RecordingReader& recording, const ObserveOptions& options = {},
+                             const rgbd::ProgressFn& progress = {});
+/// The same, reading the recording folder at `recording`.
 Observation observeRecording(const std::filesystem::path& recording, const ObserveOptions& options = {},
                              const rgbd::ProgressFn& progress = {});
 

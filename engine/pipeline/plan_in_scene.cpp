@@ -11,9 +11,9 @@ namespace grasp::pipeline {
 
 namespace {
 
-SceneObservation sceneAt(const std::filesystem::path& recording, int reference_frame, const perception::Plane& table) {
+SceneObservation sceneAt(const rgbd::RecordingReader& recording, int reference_frame, const perception::Plane& table) {
     SceneObservation scene;
-    scene.recording = recording.string();
+    scene.recording = recording.path().string();
     scene.reference_frame = reference_frame;
     scene.table.normal_W = table.normal;
     scene.table.offset_m = table.offset;
@@ -29,14 +29,14 @@ SceneObservation observeScene(const std::filesystem::path& recording) {
     const rgbd::RecordingReader reader(recording);
     const perception::SceneModelOptions options;
     const int reference = perception::chooseReferenceFrame(reader, options);
-    return sceneAt(recording, reference, perception::buildSceneModel(reader, reference, options).table_W);
+    return sceneAt(reader, reference, perception::buildSceneModel(reader, reference, options).table_W);
 }
 
-SceneObservation observeScene(const std::filesystem::path& recording, const perception::Observation& observation) {
+SceneObservation observeScene(const rgbd::RecordingReader& recording, const perception::Observation& observation) {
     return sceneAt(recording, observation.reference_frame, observation.table_W);
 }
 
-std::optional<perception::ObjectPose> objectPoseOfDemonstration(const std::filesystem::path& recording,
+std::optional<perception::ObjectPose> objectPoseOfDemonstration(const rgbd::RecordingReader& recording,
                                                                const perception::Observation& o, std::string* why) {
     perception::ObjectPoseOptions options;
     options.first_frame = std::max(0, o.reference_frame);

@@ -28,12 +28,12 @@ struct SceneObservation {
 SceneObservation observeScene(const std::filesystem::path& recording);
 /// The same from an observation of the recording already made (its reference frame and table):
 /// only the marker is looked for.
-SceneObservation observeScene(const std::filesystem::path& recording, const perception::Observation& observation);
+SceneObservation observeScene(const rgbd::RecordingReader& recording, const perception::Observation& observation);
 
 /// The object's pose in a demonstration: from the marker in the hand-free frames between the
 /// reference frame and the first frame with a hand (at most ObjectPoseOptions' max_frames).
 /// nullopt with `why` when no marker is seen.
-std::optional<perception::ObjectPose> objectPoseOfDemonstration(const std::filesystem::path& recording,
+std::optional<perception::ObjectPose> objectPoseOfDemonstration(const rgbd::RecordingReader& recording,
                                                                const perception::Observation& observation,
                                                                std::string* why);
 

@@ -9,7 +9,7 @@
 
 namespace grasp::pipeline {
 
-std::optional<ObservedRoi> observedHandRoi(const std::filesystem::path& recording, const perception::Observation& o,
+std::optional<ObservedRoi> observedHandRoi(const rgbd::RecordingReader& reader, const perception::Observation& o,
                                            const RecognitionOptions& options) {
     if (o.track.empty() || o.approach_end_frame < 0) return std::nullopt;
     // The tracked frame nearest before (approach end - k): the pose is formed, the fingers still open.
@@ -17,7 +17,6 @@ std::optional<ObservedRoi> observedHandRoi(const std::filesystem::path& recordin
     const perception::HandObservation* hand = nullptr;
     for (const auto& h : o.track)
         if (h.frame <= wanted || !hand) hand = &h;
-    const rgbd::RecordingReader reader(recording);
     const rgbd::RgbdFrame frame = reader.readFrame(hand->frame);
     const cv::Mat skin = perception::skinMask(frame.color, options.skin);
     const auto roi = handpose::extractHandRoi(skin, hand->centroid_W, reader.info().intrinsics, reader.info().X_WC,
@@ -26,9 +25,10 @@ std::optional<ObservedRoi> observedHandRoi(const std::filesystem::path& recordin
     return ObservedRoi{hand->frame, roi->rect, roi->binary};
 }
 
-std::optional<std::int64_t> importRecordingRoi(db::Database& database, const std::filesystem::path& recording,
+std::optional<std::int64_t> importRecordingRoi(db::Database& database, const rgbd::RecordingReader& reader,
                                                const perception::Observation& o, const std::string& label_in,
                                                const RecognitionOptions& options) {
+    const std::filesystem::path& recording = reader.path();
     std::string label = label_in;
     if (label.empty()) {
         const std::filesystem::path truth = recording / "truth.json";
@@ -37,7 +37,7 @@ std::optional<std::int64_t> importRecordingRoi(db::Database& database, const std
         const nlohmann::json doc = readJsonFile(truth);
         label = std::to_string(JsonReader(doc, truth.string()).integer("human_type"));
     }
-    const auto roi = observedHandRoi(recording, o, options);
+    const auto roi = observedHandRoi(reader, o, options);
     if (!roi) return std::nullopt;
     db::NewSample sample;
     sample.label = label;
@@ -47,14 +47,17 @@ std::optional<std::int64_t> importRecordingRoi(db::Database& database, const std
     return database.addSamples({sample}, db::defaultFeatureSets()).front();
 }
 
-std::optional<PreGraspRecognition> recognisePreGrasp(const std::filesystem::path& recording,
+std::optional<PreGraspRecognition> recognisePreGrasp(const rgbd::RecordingReader& recording,
                                                      const perception::Observation& o, db::Database& database,
                                                      const RecognitionOptions& options) {
-    const handpose::Recogniser recogniser(options.recogniser, database.examples(options.recogniser.features));
-    return recognisePreGrasp(recording, o, recogniser, options);
+    return recognisePreGrasp(recording, o, buildRecogniser(database, options), options);
 }
 
-std::optional<PreGraspRecognition> recognisePreGrasp(const std::filesystem::path& recording,
+handpose::Recogniser buildRecogniser(db::Database& database, const RecognitionOptions& options) {
+    return handpose::Recogniser(options.recogniser, database.examples(options.recogniser.features));
+}
+
+std::optional<PreGraspRecognition> recognisePreGrasp(const rgbd::RecordingReader& recording,
                                                      const perception::Observation& o,
                                                      const handpose::Recogniser& recogniser,
                                                      const RecognitionOptions& options) {

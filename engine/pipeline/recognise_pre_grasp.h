@@ -16,6 +16,7 @@
 #include "handpose/recogniser.h"
 #include "perception/observer.h"
 #include "perception/skin.h"
+#include "rgbd/recording.h"
 
 namespace grasp::pipeline {
 
@@ -45,29 +46,33 @@ struct ObservedRoi {
     cv::Rect roi;
     cv::Mat binary;
 };
-std::optional<ObservedRoi> observedHandRoi(const std::filesystem::path& recording,
+std::optional<ObservedRoi> observedHandRoi(const rgbd::RecordingReader& recording,
                                            const perception::Observation& observation,
                                            const RecognitionOptions& options = {});
 
 /// Adds the hand image of an observed recording to the database, labelled `label` or, when empty,
 /// with the human type of the recording's truth.json. Returns the new sample's id, or nothing when
 /// the observation saw no usable hand image. Throws InputError when no label can be found.
-std::optional<std::int64_t> importRecordingRoi(db::Database& database, const std::filesystem::path& recording,
+std::optional<std::int64_t> importRecordingRoi(db::Database& database, const rgbd::RecordingReader& recording,
                                                const perception::Observation& observation, const std::string& label,
                                                const RecognitionOptions& options = {});
 
 /// Recognises the pre-grasp pose of `observation` (of `recording`). Returns nothing when the hand's
 /// ROI holds too little skin or the database has no example in the approach group. Throws
 /// InputError for an unreadable frame.
-std::optional<PreGraspRecognition> recognisePreGrasp(const std::filesystem::path& recording,
+std::optional<PreGraspRecognition> recognisePreGrasp(const rgbd::RecordingReader& recording,
                                                      const perception::Observation& observation,
                                                      db::Database& database, const RecognitionOptions& options = {});
 
 /// The same with a recogniser already built from the database (for many observations).
-std::optional<PreGraspRecognition> recognisePreGrasp(const std::filesystem::path& recording,
+std::optional<PreGraspRecognition> recognisePreGrasp(const rgbd::RecordingReader& recording,
                                                      const perception::Observation& observation,
                                                      const handpose::Recogniser& recogniser,
                                                      const RecognitionOptions& options = {});
+
+/// The recogniser of `options` over the database's active samples (their features computed first
+/// where missing): built once, it serves every observation of a run.
+handpose::Recogniser buildRecogniser(db::Database& database, const RecognitionOptions& options = {});
 
 /// Fills observation.json's roi, hlac and recognition fields.
 void addRecognitionToJson(const PreGraspRecognition& r, nlohmann::json& observation_json);

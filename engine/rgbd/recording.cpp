@@ -111,18 +111,36 @@ RecordingInfo readRecordingInfo(const fs::path& recording) {
     return info;
 }
 
-RecordingReader::RecordingReader(fs::path recording)
-    : path_(std::move(recording)), info_(readRecordingInfo(path_)) {}
+struct RecordingReader::FrameCache {
+    std::mutex mutex;
+    std::vector<std::optional<RgbdFrame>> frames;
+};
+
+RecordingReader::RecordingReader(fs::path recording, FrameCaching caching)
+    : path_(std::move(recording)), info_(readRecordingInfo(path_)) {
+    if (caching == FrameCaching::Keep) {
+        cache_ = std::make_shared<FrameCache>();
+        cache_->frames.resize(static_cast<size_t>(info_.frame_count));
+    }
+}
 
 RgbdFrame RecordingReader::readFrame(int index) const {
     if (index < 0 || index >= info_.frame_count) {
         throw InputError(path_.string() + ": frame " + std::to_string(index) + " is outside 0.." +
                          std::to_string(info_.frame_count - 1));
     }
+    if (cache_) {
+        const std::lock_guard<std::mutex> lock(cache_->mutex);
+        if (const auto& kept = cache_->frames[static_cast<size_t>(index)]) return *kept;
+    }
     RgbdFrame f;
     f.index = index;
     f.color = readPng(framePath(path_, "color", index), CV_8UC3, info_.intrinsics);
     f.depth_mm = readPng(framePath(path_, "depth", index), CV_16UC1, info_.intrinsics);
+    if (cache_) {
+        const std::lock_guard<std::mutex> lock(cache_->mutex);
+        cache_->frames[static_cast<size_t>(index)] = f;
+    }
     return f;
 }
 

@@ -1,6 +1,7 @@
 // The recording folder format of interfaces.md: recording.json, color/NNNNNN.png (8-bit colour),
 // depth/NNNNNN.png (16-bit millimetres, 0 = no reading), and truth.json for synthetic ones.
-// Frames are read and written one at a time; a recording is never held in memory whole.
+// Frames are read and written one at a time; a recording is held in memory whole only where a reader
+// is asked to keep what it decodes (one run of the pipeline's stages over a recording).
 #pragma once
 
 #include <condition_variable>
@@ -8,10 +9,12 @@
 #include <exception>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
@@ -50,22 +53,29 @@ std::filesystem::path framePath(const std::filesystem::path& recording, const st
 RecordingInfo readRecordingInfo(const std::filesystem::path& recording);
 
 /// Opens a recording and reads its frames on demand, checking each as it is read.
+/// Whether a reader keeps the frames it decodes: Keep decodes each frame at most once, so the stages
+/// of one run (observation, recognition, the hand model, the object's pose) read the files once.
+enum class FrameCaching { None, Keep };
+
 class RecordingReader {
 public:
-    /// Throws InputError when recording.json is missing or wrong.
-    explicit RecordingReader(std::filesystem::path recording);
+    /// Throws InputError when recording.json is missing or wrong. Copies share the kept frames.
+    explicit RecordingReader(std::filesystem::path recording, FrameCaching caching = FrameCaching::None);
 
     const RecordingInfo& info() const { return info_; }
     const std::filesystem::path& path() const { return path_; }
     int frameCount() const { return info_.frame_count; }
 
-    /// Loads frame `index` from disk. Throws InputError naming the file when a PNG is missing,
-    /// unreadable, of the wrong size or bit depth.
+    /// Loads frame `index` from disk, or from what this reader kept. A kept frame's images are shared
+    /// with the cache: read them, clone before writing. Throws InputError naming the file when a PNG
+    /// is missing, unreadable, of the wrong size or bit depth. Safe to call from several threads.
     RgbdFrame readFrame(int index) const;
 
 private:
+    struct FrameCache;
     std::filesystem::path path_;
     RecordingInfo info_;
+    std::shared_ptr<FrameCache> cache_;  ///< null unless FrameCaching::Keep
 };
 
 /// Progress of a long operation: (done, total). Returning false asks to stop early.

@@ -10,6 +10,13 @@
 #include "synth/demonstration.h"
 
 namespace grasp::synth {
+
+using handpose::forearmDirection;
+using handpose::handOrientation;
+using handpose::HandPose;
+using handpose::HandShape;
+using handpose::PosedHand;
+using handpose::preGraspAngles;
 namespace {
 
 void label(cv::Mat& tile, const std::string& text) {

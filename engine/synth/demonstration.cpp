@@ -19,6 +19,16 @@
 namespace fs = std::filesystem;
 
 namespace grasp::synth {
+
+using handpose::forearmDirection;
+using handpose::handOrientation;
+using handpose::HandPose;
+using handpose::HandShape;
+using handpose::kMaxWristBendRad;
+using handpose::PosedHand;
+using handpose::preGraspAngles;
+using handpose::ThumbAngles;
+using handpose::withinWristBend;
 namespace {
 
 using Eigen::Vector3d;
@@ -53,7 +63,7 @@ struct NearestHandPoint {
 };
 NearestHandPoint nearestHandPoint(const PosedHand& hand, const ObjectModel& object, const Eigen::Isometry3d& X_OW) {
     NearestHandPoint out{1e9, Vector3d::Zero()};
-    CollisionSphere nearest{Vector3d::Zero(), 0.0};
+    geometry::CollisionSphere nearest{Vector3d::Zero(), 0.0};
     for (const auto& s : hand.spheres()) {
         const double d = object.signedDistance(X_OW * s.center, false) - s.radius;
         if (d < out.distance_m) out.distance_m = d, nearest = s;
@@ -143,27 +153,6 @@ nlohmann::json vec(const Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 }  // namespace
 
-Eigen::Vector3d withinWristBend(const Eigen::Vector3d& forearm_W, const Eigen::Matrix3d& R_WH, double max_bend_rad) {
-    const Vector3d straight = -R_WH.col(0);  // a straight wrist: the forearm continues the hand backwards
-    const Vector3d f = forearm_W.normalized();
-    const double bend = std::acos(std::clamp(f.dot(straight), -1.0, 1.0));
-    if (bend <= max_bend_rad) return f;
-    // Turn it back towards straight in the plane of the two, keeping the side it bends to; folded
-    // exactly back, bend it towards the back of the hand (extension).
-    Vector3d side = f - f.dot(straight) * straight;
-    if (side.norm() < 1e-9) side = R_WH.col(2);
-    return (std::cos(max_bend_rad) * straight + std::sin(max_bend_rad) * side.normalized()).normalized();
-}
-
-Eigen::Vector3d forearmDirection(int human_type) {
-    const ApproachGroup group = grasping::approachGroup(human_type);
-    // From above, the forearm goes out to the operator's side and a little up, so that it does not
-    // come between the head camera and the hand.
-    const Vector3d wanted = group == ApproachGroup::Z ? Vector3d(0.0, -0.9, 0.45)
-                                                      : Vector3d(-grasping::approachDirectionW(group) + Vector3d(0.25, -0.8, 0.35));
-    return withinWristBend(wanted, handOrientation(human_type), kMaxWristBendRad);
-}
-
 TableArea demonstrationArea(int human_type) {
     grasping::checkHumanType(human_type);
     if (grasping::approachGroup(human_type) == ApproachGroup::Z) return {0.48, 0.56, -0.08, 0.08};
@@ -175,31 +164,6 @@ Eigen::Isometry3d objectPoseW(const Eigen::Vector3d& pose, const TableScene& sce
     X.translation() = Vector3d(pose.x(), pose.y(), scene.table_top_z);
     X.linear() = Eigen::AngleAxisd(pose.z() * M_PI / 180.0, Vector3d::UnitZ()).toRotationMatrix();
     return X;
-}
-
-Eigen::Matrix3d handOrientation(int human_type) {
-    const ApproachGroup group = grasping::approachGroup(human_type);
-    const Vector3d a = grasping::approachDirectionW(group);
-    const Vector3d z_H = -a;  // the palm (-z_H) faces where the hand is going
-    const Vector3d fingers_neutral = group == ApproachGroup::Z ? Vector3d::UnitX() : Vector3d::UnitZ();
-    const int r = grasping::wristRotation(human_type);
-    const double turn = r == 0 ? 0.0 : (r == 1 ? M_PI / 2 : -M_PI / 2);
-    const Vector3d x_H = Eigen::AngleAxisd(turn, z_H) * fingers_neutral;
-    Eigen::Matrix3d R;
-    R.col(0) = x_H;
-    R.col(1) = z_H.cross(x_H);
-    R.col(2) = z_H;
-    return R;
-}
-
-HandPose preGraspAngles(int human_type) {
-    grasping::checkHumanType(human_type);
-    HandPose h;
-    // An open "C": the fingers curved, the thumb turned out to oppose them.
-    const double spreads[4] = {0.14, 0.03, -0.07, -0.17};
-    for (int i = 0; i < 4; ++i) h.fingers[i] = {spreads[i], 0.35, 0.45, 0.25};
-    h.thumb = ThumbAngles{0.75, 0.15, 0.15, 0.20};
-    return h;
 }
 
 FinalGrasp planFinalGrasp(const ObjectModel& object, const Eigen::Isometry3d& X_WO, int human_type,

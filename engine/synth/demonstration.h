@@ -17,7 +17,8 @@
 
 #include "core/assets.h"
 #include "rgbd/recording.h"
-#include "synth/hand_model.h"
+#include "handpose/hand_model.h"
+#include "handpose/pre_grasp_pose.h"
 #include "synth/kinect_model.h"
 #include "synth/objects.h"
 
@@ -114,35 +115,13 @@ nlohmann::json generateDemonstration(const DemoOptions& options, const std::file
 /// object's grasp region, fingers closed on its surface. Also returns the worst interpenetration
 /// (metres, > 0 means inside the object).
 struct FinalGrasp {
-    HandShape shape;
-    HandPose pre_shape;
-    HandPose final_pose;
+    handpose::HandShape shape;
+    handpose::HandPose pre_shape;
+    handpose::HandPose final_pose;
     double max_interpenetration_m = 0.0;
 };
 FinalGrasp planFinalGrasp(const ObjectModel& object, const Eigen::Isometry3d& X_WO, int human_type,
-                          const HandShape& shape, std::uint64_t seed, double variation);
-
-/// The orientation of the hand for a human type (palm facing the approach direction, fingers up
-/// for the x and y groups and forward for z, turned by +-90 degrees about the palm normal for
-/// rotations 1 and 2), as R_WH.
-Eigen::Matrix3d handOrientation(int human_type);
-
-/// The pre-grasp hand shape of a human type (joint angles, before any jitter).
-HandPose preGraspAngles(int human_type);
-
-/// How far a wrist bends from straight, at most: extension reaches about 70 degrees and flexion
-/// 80, with some deviation on top; past a right angle the hand would fold back over the forearm.
-inline constexpr double kMaxWristBendRad = M_PI / 2;
-
-/// `forearm_W` (wrist to elbow), turned back towards the hand's own axis (-x of R_WH) where it
-/// bends more than `max_bend_rad` from it; unit.
-Eigen::Vector3d withinWristBend(const Eigen::Vector3d& forearm_W, const Eigen::Matrix3d& R_WH, double max_bend_rad);
-
-/// The nominal forearm direction (wrist to elbow, unit, W) for a human type: the operator stands
-/// beside the robot on its right (-y) and a little in front, and the wrist bends at most
-/// kMaxWristBendRad (from above with the fingers turned towards the operator, types 3 and 9, the
-/// forearm rises instead of lying back over the hand).
-Eigen::Vector3d forearmDirection(int human_type);
+                          const handpose::HandShape& shape, std::uint64_t seed, double variation);
 
 /// The object pose of a demonstration: X_WO = translation(x, y, table top) * Rz(yaw).
 Eigen::Isometry3d objectPoseW(const Eigen::Vector3d& pose_xy_yaw_deg, const TableScene& scene);

@@ -8,6 +8,11 @@
 #include "core/errors.h"
 
 namespace grasp::synth {
+
+using geometry::BoxSolid;
+using geometry::CapsuleSolid;
+using geometry::LatheSolid;
+using geometry::TorusArcSolid;
 namespace {
 
 using Eigen::Vector2d;

@@ -13,7 +13,7 @@
 #include <opencv2/core.hpp>
 
 #include "geometry/triangle_mesh.h"
-#include "synth/primitives.h"
+#include "geometry/primitives.h"
 
 namespace grasp::synth {
 
@@ -32,7 +32,7 @@ struct GraspRegion {
 };
 
 struct ObjectPart {
-    std::shared_ptr<Primitive> solid;
+    std::shared_ptr<geometry::Primitive> solid;
     Eigen::Vector3f color;  ///< linear RGB, 0..1
     bool support = false;   ///< the marker board under the object: part of the rigid body, not of the item
 };

@@ -7,7 +7,7 @@
 #include "core/format.h"
 #include "core/json_fields.h"
 #include "db/import_export.h"
-#include "pipeline/plan_in_scene.h"
+#include "pipeline/recognise_pre_grasp.h"
 #include "synth/demonstration.h"
 
 namespace fs = std::filesystem;
@@ -68,9 +68,7 @@ void Document::openRecording(const std::string& name_or_path) {
             log.warning(truth.string() + ": hand_object_distance_m unreadable (" + e.what() + "); no truth in the plot");
         }
     }
-    observation_.reset();
-    recognition_.reset();
-    hand_model_.reset();
+    observed_.reset();
     resetGrasp(false);
     playing_ = false;
     frame_index_ = -1;
@@ -236,20 +234,26 @@ void Document::startObservation(int reference_frame, int approach_end) {
         log.warning("already observing '" + recording_name_ + "'");
         return;
     }
-    perception::ObserveOptions options;
-    if (project_) options.scene.work_area = project_->work_area;
-    if (reference_frame >= 0) options.reference_frame = reference_frame;
-    if (approach_end >= 0) options.approach_end_frame = approach_end;
+    pipeline::DemonstrationOptions options;
+    if (project_) options.observe.scene.work_area = project_->work_area;
+    if (reference_frame >= 0) options.observe.reference_frame = reference_frame;
+    if (approach_end >= 0) options.observe.approach_end_frame = approach_end;
+    // The recogniser is built here, from the database the panels share; the worker only reads it.
+    std::shared_ptr<const handpose::Recogniser> recogniser;
+    if (database_) {
+        try {
+            recogniser = std::make_shared<const handpose::Recogniser>(pipeline::buildRecogniser(*database_, options.recognition));
+        } catch (const InputError& e) {
+            log.error(e.what());
+        }
+    }
     const fs::path path = recording_->path();
     // Only copies go to the worker: it reads the recording through a reader of its own.
-    observing_ = std::make_unique<BackgroundTask<ObservationOutcome>>(
-        recording_name_, [path, options](const BackgroundTask<ObservationOutcome>::Progress& progress) {
-            ObservationOutcome out;
-            out.options = options;
-            out.observation = perception::observeRecording(path, options, progress);
-            if (out.observation.status == perception::ObservationStatus::Ok)
-                out.object_pose = pipeline::objectPoseOfDemonstration(path, out.observation, &out.object_pose_why);
-            return out;
+    observing_ = std::make_unique<BackgroundTask<pipeline::DemonstrationObservation>>(
+        recording_name_,
+        [path, options, recogniser](const BackgroundTask<pipeline::DemonstrationObservation>::Progress& progress) {
+            const rgbd::RecordingReader reader(path, rgbd::FrameCaching::Keep);
+            return pipeline::observeDemonstration(reader, options, recogniser.get(), progress);
         });
 }
 
@@ -272,7 +276,7 @@ void Document::pollTasks() {
     if (observing_ && observing_->done()) {
         const auto task = std::move(observing_);
         try {
-            ObservationOutcome outcome = task->take();
+            pipeline::DemonstrationObservation outcome = task->take();
             if (task->cancelled()) log.warning("observation of '" + task->what() + "' cancelled");
             else applyObservation(std::move(outcome));
         } catch (const InputError& e) {
@@ -299,13 +303,10 @@ void Document::dropTasks() {
     observing_.reset();  // cancels and waits
 }
 
-void Document::applyObservation(ObservationOutcome outcome) {
-    observation_ = std::move(outcome.observation);
-    recognition_.reset();
-    hand_model_.reset();
-    object_pose_.reset();
+void Document::applyObservation(pipeline::DemonstrationObservation outcome) {
+    observed_ = std::move(outcome);
     resetGrasp(true);
-    const auto& o = *observation_;
+    const perception::Observation& o = observed_->observation;
     if (o.status != perception::ObservationStatus::Ok) {
         log.warning(o.message);
         return;
@@ -313,57 +314,24 @@ void Document::applyObservation(ObservationOutcome outcome) {
     log.info("observed '" + recording_name_ + "': reference frame " + std::to_string(o.reference_frame) +
              ", approach ends at frame " + std::to_string(o.approach_end_frame) + ", " +
              std::to_string(o.contact_count) + " contact candidates");
-    if (!o.near_range_warning.empty()) log.warning(o.near_range_warning);
-    object_pose_ = std::move(outcome.object_pose);
-    if (object_pose_)
-        log.info("the " + object_pose_->object + " at " +
-                 formatText("[%.3f %.3f %.3f] m", object_pose_->X_WO.translation().x(),
-                            object_pose_->X_WO.translation().y(), object_pose_->X_WO.translation().z()) +
-                 " (marker " + std::to_string(object_pose_->marker_id) + ")");
-    else
-        log.warning("no object pose: " + outcome.object_pose_why);
-    // On the UI thread: the database is the panels' too.
-    if (database_) {
-        try {
-            recognition_ = pipeline::recognisePreGrasp(recording_->path(), o, *database_);
-        } catch (const InputError& e) {
-            log.error(e.what());
-            return;
-        }
-        if (recognition_) {
-            log.info("pre-grasp type " + recognition_->label + " (nearest sample " +
-                     std::to_string(recognition_->neighbour_id) + ")");
-            pipeline::HandModelApproachOptions hand_model_options;
-            hand_model_options.observe = outcome.options;
-            try {
-                hand_model_ = pipeline::refineApproachEndByHandModel(recording_->path(), *observation_,
-                                                                     recognition_->human_type, hand_model_options);
-            } catch (const InputError& e) {
-                log.error(e.what());
-            }
-            if (hand_model_ && !hand_model_->depth_frames.empty()) log.info(pipeline::nearRangeDepthNote(*hand_model_));
-            if (observation_->approach_end_by_hand_model)
-                log.info(formatText("the hand's nearest part is hidden (%.0f mm behind what the camera sees): the type %d "
-                                    "hand model ends the approach at frame %d",
-                                    hand_model_->nearest_behind_m * 1000, hand_model_->human_type,
-                                    observation_->approach_end_frame));
-        } else
-            log.warning("no pre-grasp recognition: too little skin in the ROI, or no example in group " +
-                        o.approach_group);
+    for (const pipeline::ObservationNote& note : observed_->notes) {
+        if (note.kind == pipeline::ObservationNote::Kind::Warning) log.warning(note.text);
+        else log.info(note.text);
     }
 }
 
 void Document::addRoiToDatabase(const std::string& label) {
-    if (!database_ || !recognition_ || !observation_) return;
+    const pipeline::PreGraspRecognition* recognised = recognition();
+    if (!database_ || !recognised) return;
+    const std::string& group = observed_->observation.approach_group;
     db::NewSample sample;
     sample.label = label;
-    sample.group = observation_->approach_group.empty() ? handpose::ApproachGroup::None
-                                                        : handpose::parseApproachGroup(observation_->approach_group);
-    sample.source = db::SampleSource::fromRecording(recording_->path().string(), recognition_->frame, recognition_->roi);
-    sample.binary = recognition_->binary;
+    sample.group = group.empty() ? handpose::ApproachGroup::None : handpose::parseApproachGroup(group);
+    sample.source = db::SampleSource::fromRecording(recording_->path().string(), recognised->frame, recognised->roi);
+    sample.binary = recognised->binary;
     const auto ids = database_->addSamples({sample}, db::defaultFeatureSets());
     ++database_revision_;
-    log.info("added the ROI of frame " + std::to_string(recognition_->frame) + " as sample " + std::to_string(ids.front()) +
+    log.info("added the ROI of frame " + std::to_string(recognised->frame) + " as sample " + std::to_string(ids.front()) +
              " with label " + label);
 }
 

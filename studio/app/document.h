@@ -20,7 +20,8 @@
 #include "grasp/mapping.h"
 #include "perception/object_pose.h"
 #include "perception/observer.h"
-#include "pipeline/hand_model_approach.h"
+#include "perception/hand_model_approach.h"
+#include "pipeline/observe_demonstration.h"
 #include "pipeline/recognise_pre_grasp.h"
 #include "project/project.h"
 #include "render/camera.h"
@@ -122,16 +123,24 @@ public:
     void pollTasks();
     /// Waits for the background work running now, then polls.
     void waitForTasks();
-    const std::optional<perception::Observation>& observation() const { return observation_; }
-    const std::optional<pipeline::PreGraspRecognition>& recognition() const { return recognition_; }
+    /// The open recording's observation and what came with it; null before one was made.
+    const pipeline::DemonstrationObservation* observed() const { return observed_ ? &*observed_ : nullptr; }
+    const perception::Observation* observation() const { return observed_ ? &observed_->observation : nullptr; }
+    const pipeline::PreGraspRecognition* recognition() const {
+        return observed_ && observed_->recognition ? &*observed_->recognition : nullptr;
+    }
     /// The recognised type's hand model fitted to the observation (whether its approach end was taken or not).
-    const std::optional<pipeline::HandModelApproach>& handModel() const { return hand_model_; }
+    const perception::HandModelApproach* handModel() const {
+        return observed_ && observed_->hand_model ? &*observed_->hand_model : nullptr;
+    }
     /// A synthetic recording's true hand-object distance per frame ([frame, metres], truth.json's
     /// hand_object_distance_m), for comparing with the observation's; empty for a real recording.
     const std::vector<std::pair<int, double>>& truthDistances() const { return truth_distances_; }
     /// The object's pose from its marker in the observation's hand-free frames; none when no marker
     /// was seen (the mapping then has no object for the planner and sim).
-    const std::optional<perception::ObjectPose>& objectPose() const { return object_pose_; }
+    const perception::ObjectPose* objectPose() const {
+        return observed_ && observed_->object_pose ? &*observed_->object_pose : nullptr;
+    }
     /// Adds the recognised ROI to the database with `label` (its approach group from the observation).
     void addRoiToDatabase(const std::string& label);
 
@@ -194,14 +203,7 @@ public:
     LogBuffer log;
 
 private:
-    /// What the observation worker finds: all of it from the recording alone.
-    struct ObservationOutcome {
-        perception::Observation observation;
-        std::optional<perception::ObjectPose> object_pose;
-        std::string object_pose_why;
-        perception::ObserveOptions options;  // what it was observed with: the hand model fits with the same
-    };
-    void applyObservation(ObservationOutcome outcome);
+    void applyObservation(pipeline::DemonstrationObservation outcome);
     void dropTasks();
     void finishDispatch(DispatchRecord record);
     void resetPlan();
@@ -219,10 +221,7 @@ private:
     bool playing_ = false;
     double play_clock_s_ = 0.0;
 
-    std::optional<perception::Observation> observation_;
-    std::optional<pipeline::PreGraspRecognition> recognition_;
-    std::optional<pipeline::HandModelApproach> hand_model_;
-    std::optional<perception::ObjectPose> object_pose_;
+    std::optional<pipeline::DemonstrationObservation> observed_;
     std::optional<db::Database> database_;
     std::uint64_t database_revision_ = 0;
 
@@ -238,7 +237,7 @@ private:
     bool plan_playing_ = false;
     std::vector<DispatchRecord> dispatch_log_;
 
-    std::unique_ptr<BackgroundTask<ObservationOutcome>> observing_;
+    std::unique_ptr<BackgroundTask<pipeline::DemonstrationObservation>> observing_;
     std::unique_ptr<BackgroundTask<DispatchRecord>> dispatching_;
 
     std::unique_ptr<synth::DemonstrationJob> generation_;

@@ -8,10 +8,7 @@
 #include "app/document.h"
 #include "core/errors.h"
 #include "core/format.h"
-#include "dispatch/dispatch.h"
-#include "dispatch/file_dispatch.h"
-#include "dispatch/ros_dispatch.h"
-#include "dispatch/sim.h"
+#include "dispatch/send.h"
 #include "pipeline/plan_in_scene.h"
 
 namespace fs = std::filesystem;
@@ -44,7 +41,7 @@ void Document::resetGrasp(bool keep_settings) {
 
 int Document::mappingHumanType() const {
     if (mapping_settings_.human_type_override > 0) return mapping_settings_.human_type_override;
-    return recognition_ ? recognition_->human_type : 0;
+    return recognition() ? recognition()->human_type : 0;
 }
 
 void Document::mapObservation() {
@@ -55,17 +52,15 @@ void Document::mapObservation() {
         mapping_reason_ = reason;
         log.warning("no mapping: " + reason);
     };
-    if (!observation_) return fail("observe the recording first");
-    if (observation_->status != perception::ObservationStatus::Ok) return fail(observation_->message);
+    if (!observed_) return fail("observe the recording first");
+    if (!observed_->ok()) return fail(observed_->observation.message);
     const int human_type = mappingHumanType();
     if (human_type < 1 || human_type > 9)
-        return fail(recognition_ ? "the recognised label '" + recognition_->label + "' is not a type 1..9: override it"
+        return fail(recognition() ? "the recognised label '" + recognition()->label + "' is not a type 1..9: override it"
                                  : "no pre-grasp type: open a database and observe again, or override the type");
     try {
-        nlohmann::json obs = perception::observationToJson(*observation_);
-        pipeline::addObjectPoseToJson(object_pose_, obs);  // the planner and sim need the object
-        const std::string file = (recording_ ? recording_->path().string() : std::string("recording")) + " (observation)";
-        const grasping::MappingInput input = grasping::mappingInputFromObservation(obs, file, human_type);
+        const std::string source = (recording_ ? recording_->path().string() : std::string("recording")) + " (observation)";
+        const grasping::MappingInput input = pipeline::mappingInputOf(*observed_, source, human_type);
         grasping::MappingOptions options;
         options.mode = mapping_settings_.mode;
         const grasping::MappingResult r = grasping::mapGrasp(input, options);
@@ -221,16 +216,23 @@ void Document::finishDispatch(DispatchRecord record) {
 
 namespace {
 
-// Sends a plan to ros or file:DIR (sim is not a send); what came back, or why nothing went out.
-DispatchRecord sendPlan(const robot::Plan& plan, const std::string& target) {
+// Sends a plan to a target; what came back, or why nothing went out. The studio simulates a refused
+// plan too (the operator sees why it would fail); nothing else takes it.
+DispatchRecord sendPlan(const robot::Plan& plan, const dispatch::DispatchTarget& target, const std::string& name) {
     DispatchRecord record;
-    record.target = target;
+    record.target = name;
     try {
-        const dispatch::DispatchReport report =
-            target == "ros" ? dispatch::dispatchToRos(plan) : dispatch::dispatchToFiles(plan, target.substr(5));
-        record.sent = true;
-        record.message = report.lines.empty() ? std::string("done") : report.lines.front();
-        record.details.assign(report.lines.size() > 1 ? report.lines.begin() + 1 : report.lines.end(), report.lines.end());
+        dispatch::SendOptions options;
+        options.simulate_refused_plans = true;
+        const dispatch::SendResult result = dispatch::send(plan, target, options);
+        const std::vector<std::string>& lines = result.report.lines;
+        record.sent = result.succeeded();
+        if (result.sim) {
+            record.message = result.sim->summary;
+        } else {
+            record.message = lines.empty() ? std::string("done") : lines.front();
+            record.details.assign(lines.size() > 1 ? lines.begin() + 1 : lines.end(), lines.end());
+        }
     } catch (const dispatch::PlanRefusedError& e) {
         record.message = std::string("refused: ") + e.what();
     } catch (const InputError& e) {
@@ -243,12 +245,14 @@ DispatchRecord sendPlan(const robot::Plan& plan, const std::string& target) {
 
 }  // namespace
 
-void Document::dispatchPlan(const std::string& target) {
+void Document::dispatchPlan(const std::string& target_text) {
     DispatchRecord record;
-    record.target = target;
-    const bool sim = target == "sim";
-    if (!sim && target != "ros" && target.rfind("file:", 0) != 0) {
-        record.message = "'" + target + "' is not a target (sim, file:DIR, ros)";
+    record.target = target_text;
+    dispatch::DispatchTarget target;
+    try {
+        target = dispatch::parseDispatchTarget(target_text, "target");
+    } catch (const InputError& e) {
+        record.message = e.what();
         return finishDispatch(record);
     }
     if (dispatching_) {
@@ -259,31 +263,21 @@ void Document::dispatchPlan(const std::string& target) {
         record.message = "there is no plan" + (plan_reason_.empty() ? std::string() : ": " + plan_reason_);
         return finishDispatch(record);
     }
-    if (!sim && !plan_->safe()) {
+    if (target.kind != dispatch::TargetKind::Sim && !plan_->safe()) {
         record.message = "the plan is unsafe: " + plan_->refusal();
         return finishDispatch(record);
     }
-    if (sim) {
-        try {
-            const dispatch::SimResult r = dispatch::simulatePlan(*robot_model_, *plan_);
-            record.sent = r.ok;
-            record.message = r.summary;
-        } catch (const InputError& e) {
-            record.message = e.what();
-        }
-        return finishDispatch(record);
-    }
-    if (target == "ros") {
+    if (target.kind == dispatch::TargetKind::Ros) {
         // Waiting for the master and the controller's subscriber takes seconds: off the UI thread,
         // with a copy of the plan (the operator may plan again meanwhile).
         log.info("sending to ros...");
         dispatching_ = std::make_unique<BackgroundTask<DispatchRecord>>(
-            target, [plan = *plan_, target](const BackgroundTask<DispatchRecord>::Progress&) {
-                return sendPlan(plan, target);
+            target_text, [plan = *plan_, target, target_text](const BackgroundTask<DispatchRecord>::Progress&) {
+                return sendPlan(plan, target, target_text);
             });
         return;
     }
-    finishDispatch(sendPlan(*plan_, target));
+    finishDispatch(sendPlan(*plan_, target, target_text));
 }
 
 bool Document::dispatching() const { return dispatching_ != nullptr; }

@@ -43,12 +43,13 @@ struct DbOptions {
 
 int runImportRecording(const DbOptions& o) {
     Database db = Database::open(o.db);
-    const perception::Observation obs = perception::observeRecording(o.recording, {}, progressLine("observing"));
+    const rgbd::RecordingReader recording(o.recording, rgbd::FrameCaching::Keep);
+    const perception::Observation obs = perception::observeRecording(recording, {}, progressLine("observing"));
     if (obs.status != perception::ObservationStatus::Ok) {
         std::fprintf(stderr, "%s\n", obs.message.c_str());
         return 3;
     }
-    const auto id = pipeline::importRecordingRoi(db, o.recording, obs, o.label);
+    const auto id = pipeline::importRecordingRoi(db, recording, obs, o.label);
     if (!id) {
         std::fprintf(stderr, "%s: too little skin in the hand's ROI; nothing imported\n", o.recording.c_str());
         return 3;

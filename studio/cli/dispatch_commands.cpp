@@ -5,9 +5,7 @@
 #include "cli/commands.h"
 #include "core/errors.h"
 #include "core/json_fields.h"
-#include "dispatch/file_dispatch.h"
-#include "dispatch/ros_dispatch.h"
-#include "dispatch/sim.h"
+#include "dispatch/send.h"
 #include "robot/plan.h"
 
 namespace grasp::cli {
@@ -15,44 +13,21 @@ namespace {
 
 struct DispatchArgs {
     std::string plan, to;
-    double lead_in_s = dispatch::DispatchOptions{}.lead_in_s;
-    double timeout_s = dispatch::RosDispatchOptions{}.subscriber_timeout_s;
+    double lead_in_s = dispatch::SendOptions{}.lead_in_s;
+    double timeout_s = dispatch::SendOptions{}.ros_subscriber_timeout_s;
 };
 
 int runDispatch(const DispatchArgs& a) {
     const dispatch::DispatchTarget target = dispatch::parseDispatchTarget(a.to);
     const robot::Plan plan = robot::planFromJson(readJsonFile(a.plan), a.plan);
+    dispatch::SendOptions options;
+    options.lead_in_s = a.lead_in_s;
+    options.ros_subscriber_timeout_s = a.timeout_s;
+    options.plan_file = a.plan;
     try {
-        dispatch::DispatchReport report;
-        switch (target.kind) {
-        case dispatch::TargetKind::File: {
-            dispatch::FileDispatchOptions options;
-            options.lead_in_s = a.lead_in_s;
-            options.plan_file = a.plan;
-            report = dispatch::dispatchToFiles(plan, target.dir, options);
-            break;
-        }
-        case dispatch::TargetKind::Ros: {
-            dispatch::RosDispatchOptions options;
-            options.lead_in_s = a.lead_in_s;
-            options.subscriber_timeout_s = a.timeout_s;
-            report = dispatch::dispatchToRos(plan, options);
-            break;
-        }
-        case dispatch::TargetKind::Sim: {
-            robot::HiroModelOptions model_options;
-            model_options.joint5_offset_x_m = plan.joint5_offset_x_m;
-            dispatch::SimResult result;
-            report = dispatch::dispatchToSim(robot::HiroModel::load(model_options), plan, &result);
-            if (!result.ok) {
-                std::fputs(report.text().c_str(), stdout);
-                return 3;  // a valid request with no result: the grasp does not hold
-            }
-            break;
-        }
-        }
-        std::fputs(report.text().c_str(), stdout);
-        return 0;
+        const dispatch::SendResult result = dispatch::send(plan, target, options);
+        std::fputs(result.report.text().c_str(), stdout);
+        return result.succeeded() ? 0 : 3;  // a valid request with no result: the grasp does not hold
     } catch (const dispatch::PlanRefusedError& e) {
         std::fprintf(stderr, "refused: %s: %s\n", a.plan.c_str(), e.what());
         return 3;

@@ -10,9 +10,7 @@
 #include "core/errors.h"
 #include "core/json_fields.h"
 #include "db/database.h"
-#include "pipeline/hand_model_approach.h"
-#include "pipeline/plan_in_scene.h"
-#include "pipeline/recognise_pre_grasp.h"
+#include "pipeline/observe_demonstration.h"
 #include "perception/object_pose.h"
 #include "perception/observer.h"
 #include "perception/pcd_io.h"
@@ -36,21 +34,6 @@ struct Options {
     bool no_depth = false, no_upright = false;
 };
 
-// observation.json's "X_WO" and "object_pose" from the marker seen before the hand comes; null
-// (and a warning) when no marker is seen, which is not a failure.
-void addObjectPose(const std::string& recording, const perception::Observation& o, nlohmann::json& j) {
-    std::string why;
-    const auto pose = pipeline::objectPoseOfDemonstration(recording, o, &why);
-    pipeline::addObjectPoseToJson(pose, j);
-    if (pose) {
-        std::printf("%s: object %s (marker %d) at [%.3f %.3f %.3f] m, yaw %.1f deg, from %d frames\n", recording.c_str(),
-                    pose->object.c_str(), pose->marker_id, pose->X_WO.translation().x(), pose->X_WO.translation().y(),
-                    pose->X_WO.translation().z(), pose->yaw_deg, pose->frames_used);
-    } else {
-        std::fprintf(stderr, "warning: no object pose: %s\n", why.c_str());
-    }
-}
-
 int runObjectPose(const Options& a) {
     perception::ObjectPoseOptions options;
     options.first_frame = a.first_frame;
@@ -71,49 +54,31 @@ int runObjectPose(const Options& a) {
 }
 
 int runObserve(const Options& a) {
-    perception::ObserveOptions options;
-    if (!a.project.empty()) options.scene.work_area = project::Project::load(a.project).work_area;
-    if (a.reference >= 0) options.reference_frame = a.reference;
-    if (a.approach_end >= 0) options.approach_end_frame = a.approach_end;
-    options.contact_distance_m = a.contact_distance_m;
-    perception::Observation o = perception::observeRecording(a.recording, options, progressLine("observing"));
-    const fs::path out = a.out.empty() ? fs::path(a.recording) / "observation.json" : fs::path(a.out);
-    if (o.status != perception::ObservationStatus::Ok) {
+    pipeline::DemonstrationOptions options;
+    if (!a.project.empty()) options.observe.scene.work_area = project::Project::load(a.project).work_area;
+    if (a.reference >= 0) options.observe.reference_frame = a.reference;
+    if (a.approach_end >= 0) options.observe.approach_end_frame = a.approach_end;
+    options.observe.contact_distance_m = a.contact_distance_m;
+    if (a.method == "paper") options.recognition.recogniser = handpose::RecogniserOptions::paper();
+    std::optional<handpose::Recogniser> recogniser;
+    if (!a.db.empty()) {
+        db::Database database = db::Database::open(a.db);
+        recogniser.emplace(pipeline::buildRecogniser(database, options.recognition));
+    }
+    const rgbd::RecordingReader recording(a.recording, rgbd::FrameCaching::Keep);
+    const pipeline::DemonstrationObservation d =
+        pipeline::observeDemonstration(recording, options, recogniser ? &*recogniser : nullptr, progressLine("observing"));
+    const perception::Observation& o = d.observation;
+    if (!d.ok()) {
         std::fprintf(stderr, "%s\n", o.message.c_str());
         return 3;
     }
-    if (!o.near_range_warning.empty()) std::fprintf(stderr, "warning: %s\n", o.near_range_warning.c_str());
-    std::optional<pipeline::PreGraspRecognition> recognition;
-    std::optional<pipeline::HandModelApproach> hand_model;
-    if (!a.db.empty()) {
-        db::Database database = db::Database::open(a.db);
-        pipeline::RecognitionOptions recognition_options;
-        if (a.method == "paper") recognition_options.recogniser = handpose::RecogniserOptions::paper();
-        recognition = pipeline::recognisePreGrasp(a.recording, o, database, recognition_options);
-        if (recognition) {
-            std::printf("%s: pre-grasp type %s (robot type %d), nearest sample %lld at %.3f\n", a.recording.c_str(),
-                        recognition->label.c_str(), recognition->robot_type,
-                        static_cast<long long>(recognition->neighbour_id), recognition->distance);
-            pipeline::HandModelApproachOptions model_options;
-            model_options.observe = options;
-            hand_model = pipeline::refineApproachEndByHandModel(a.recording, o, recognition->human_type, model_options);
-            if (hand_model && !hand_model->depth_frames.empty())
-                std::printf("%s: %s\n", a.recording.c_str(), pipeline::nearRangeDepthNote(*hand_model).c_str());
-            if (o.approach_end_by_hand_model)
-                std::printf("%s: the hand's nearest part is hidden (%.0f mm behind what the camera sees); the type %d "
-                            "hand model ends the approach at frame %d\n",
-                            a.recording.c_str(), hand_model->nearest_behind_m * 1000, hand_model->human_type,
-                            o.approach_end_frame);
-        } else {
-            std::fprintf(stderr, "warning: no pre-grasp recognition (too little skin in the ROI, or no example in group %s)\n",
-                         o.approach_group.c_str());
-        }
+    for (const pipeline::ObservationNote& note : d.notes) {
+        if (note.kind == pipeline::ObservationNote::Kind::Warning) std::fprintf(stderr, "warning: %s\n", note.text.c_str());
+        else std::printf("%s: %s\n", a.recording.c_str(), note.text.c_str());
     }
-    nlohmann::json j = perception::observationToJson(o);
-    addObjectPose(a.recording, o, j);
-    if (recognition) pipeline::addRecognitionToJson(*recognition, j);
-    if (hand_model) j["hand_model"] = pipeline::handModelApproachToJson(*hand_model);
-    writeJsonFileAtomic(out, j);
+    const fs::path out = a.out.empty() ? fs::path(a.recording) / "observation.json" : fs::path(a.out);
+    writeJsonFileAtomic(out, pipeline::observationFileJson(d));
     std::printf("%s: reference frame %d, hand in %zu frames, approach ends at frame %d, final grasp %d..%d, "
                 "%d contact candidates in [%.3f %.3f %.3f]..[%.3f %.3f %.3f] m -> %s\n",
                 a.recording.c_str(), o.reference_frame, o.track.size(), o.approach_end_frame, o.final_begin,

@@ -195,7 +195,7 @@ void ObservationPanel::drawContents(Document& doc) {
         ImGui::TextWrapped("%s", o->near_range_warning.c_str());
         ImGui::PopStyleColor();
         if (doc.handModel() && !doc.handModel()->depth_frames.empty())
-            ImGui::TextWrapped("%s.", pipeline::nearRangeDepthNote(*doc.handModel()).c_str());
+            ImGui::TextWrapped("%s.", perception::nearRangeDepthNote(*doc.handModel()).c_str());
     }
     drawDistancePlot(doc, *o);
     ImGui::Separator();

@@ -206,6 +206,29 @@ TEST(Recording, ReaderRejectsFrameOutsideRange) {
     EXPECT_THROW(reader.readFrame(-1), InputError);
 }
 
+TEST(Recording, KeepingReaderDecodesEachFrameOnce) {
+    test::TempDir tmp;
+    std::vector<RgbdFrame> written;
+    const fs::path rec = writeSmallRecording(tmp / "rec", 3, &written);
+    const RecordingReader keeping(rec, FrameCaching::Keep);
+    const RgbdFrame first = keeping.readFrame(1);
+    // A copy of the reader shares what it kept: the same images, not decoded again.
+    const RecordingReader copy = keeping;
+    const RgbdFrame again = copy.readFrame(1);
+    EXPECT_EQ(again.color.data, first.color.data);
+    EXPECT_EQ(again.depth_mm.data, first.depth_mm.data);
+    EXPECT_TRUE(sameBytes(again.color, written[1].color));
+    EXPECT_TRUE(sameBytes(again.depth_mm, written[1].depth_mm));
+    // Once kept, the files are not read again: a frame removed from disk still reads.
+    fs::remove(framePath(rec, "color", 1));
+    EXPECT_TRUE(sameBytes(keeping.readFrame(1).color, written[1].color));
+    // A plain reader decodes every time, and says the file is gone.
+    const RecordingReader plain(rec);
+    EXPECT_NE(plain.readFrame(2).color.data, plain.readFrame(2).color.data);
+    EXPECT_THROW(plain.readFrame(1), InputError);
+    EXPECT_THROW(keeping.readFrame(3), InputError);
+}
+
 TEST(Recording, NotAFolder) {
     const test::CliResult cli = test::runCli("validate /nonexistent/recording");
     EXPECT_EQ(cli.exit_code, 1);

@@ -301,7 +301,7 @@ TEST_F(Reproduce, DemonstrationCarriedToAnotherPoseIsPlannedAndHeldInSim) {
         const perception::Observation o = perception::observeRecording(tmp / "demo");
         ASSERT_EQ(o.status, perception::ObservationStatus::Ok) << o.message;
         std::string why;
-        const auto pose = pipeline::objectPoseOfDemonstration(tmp / "demo", o, &why);
+        const auto pose = pipeline::objectPoseOfDemonstration(rgbd::RecordingReader(tmp / "demo"), o, &why);
         ASSERT_TRUE(pose) << why;
         grasping::MappingInput input =
             grasping::mappingInputFromTruth(readJsonFile(tmp / "demo" / "truth.json"), "truth.json");

@@ -1,4 +1,4 @@
-#include "pipeline/hand_model_approach.h"
+#include "perception/hand_model_approach.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,38 +12,39 @@
 #include "grasp/grasp_types.h"
 #include "perception/scene_model.h"
 #include "rgbd/recording.h"
-#include "synth/demonstration.h"
-#include "synth/hand_model.h"
+#include "geometry/primitives.h"
+#include "handpose/hand_model.h"
+#include "handpose/pre_grasp_pose.h"
 
-namespace grasp::pipeline {
+namespace grasp::perception {
 namespace {
 
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
-using Capsules = std::vector<synth::HandCapsule>;
+using Capsules = std::vector<handpose::HandCapsule>;
 
-double capsuleDistance(const Vector3d& p, const synth::HandCapsule& c, Vector3d* normal = nullptr) {
-    return synth::capsuleDistance(p, c.a, c.b, c.ra, c.rb, normal);
+double capsuleDistance(const Vector3d& p, const handpose::HandCapsule& c, Vector3d* normal = nullptr) {
+    return geometry::capsuleDistance(p, c.a, c.b, c.ra, c.rb, normal);
 }
 
 // The skin capsules (hand and bare wrist, not the sleeve) of the type's nominal pre-shape at
 // `scale`, turned by `turn` about the palm normal, in W up to a translation.
 Capsules modelCapsules(int human_type, double scale, double turn) {
-    const Matrix3d R_nominal = synth::handOrientation(human_type);
-    synth::HandShape shape;
+    const Matrix3d R_nominal = handpose::handOrientation(human_type);
+    handpose::HandShape shape;
     shape.scale = scale;
-    synth::HandPose pose = synth::preGraspAngles(human_type);
+    handpose::HandPose pose = handpose::preGraspAngles(human_type);
     pose.X_WH.linear() = Eigen::AngleAxisd(turn, R_nominal.col(2)) * R_nominal;
-    pose.forearm_dir_W = synth::forearmDirection(human_type);
-    Capsules out = synth::PosedHand(shape, pose).capsules();
-    out.erase(std::remove_if(out.begin(), out.end(), [](const auto& c) { return c.part == synth::HandPart::Sleeve; }),
+    pose.forearm_dir_W = handpose::forearmDirection(human_type);
+    Capsules out = handpose::PosedHand(shape, pose).capsules();
+    out.erase(std::remove_if(out.begin(), out.end(), [](const auto& c) { return c.part == handpose::HandPart::Sleeve; }),
               out.end());
     return out;
 }
 
 // The distance from p to the model's surface, with that surface's normal and part there.
-double surfaceDistance(const Vector3d& p, const Capsules& model, Vector3d* normal, synth::HandPart* part = nullptr) {
+double surfaceDistance(const Vector3d& p, const Capsules& model, Vector3d* normal, handpose::HandPart* part = nullptr) {
     double best = std::numeric_limits<double>::infinity();
     Vector3d n;
     for (const auto& c : model) {
@@ -106,7 +107,7 @@ Vector3d modelCentre(const Capsules& model) {
     return sum / std::max<size_t>(1, model.size());
 }
 
-const perception::HandObservation* trackAt(const perception::Observation& o, int frame) {
+const HandObservation* trackAt(const Observation& o, int frame) {
     for (const auto& h : o.track)
         if (h.frame == frame) return &h;
     return nullptr;
@@ -114,7 +115,7 @@ const perception::HandObservation* trackAt(const perception::Observation& o, int
 
 // How far the ray o + s d (s >= 0) passes outside capsule c, and the unit direction from the ray
 // towards the capsule's axis there (how that gap grows as the capsule moves).
-double rayCapsuleGap(const Vector3d& o, const Vector3d& d, const synth::HandCapsule& c, Vector3d* towards) {
+double rayCapsuleGap(const Vector3d& o, const Vector3d& d, const handpose::HandCapsule& c, Vector3d* towards) {
     const Vector3d e = c.b - c.a, w0 = o - c.a;
     const double B = d.dot(e), C = std::max(e.dot(e), 1e-12), D = d.dot(w0), E = e.dot(w0);
     const double den = C - B * B;
@@ -144,14 +145,14 @@ double rayModelGap(const Vector3d& o, const Vector3d& d, const Capsules& model, 
 
 struct RayHit {
     Vector3d point;
-    synth::HandPart part;
+    handpose::HandPart part;
 };
 
 // The ray's first hit on the model, by sphere tracing (from 0.2 m: nothing is nearer the head
 // camera; to 1 m: the work area ends before).
 std::optional<RayHit> firstHit(const Vector3d& o, const Vector3d& d, const Capsules& model) {
     for (double s = 0.2; s < 1.0;) {
-        RayHit hit{o + s * d, synth::HandPart::Palm};
+        RayHit hit{o + s * d, handpose::HandPart::Palm};
         const double r = surfaceDistance(hit.point, model, nullptr, &hit.part);
         if (r < 3e-4) return hit;
         s += std::max(r, 3e-4);
@@ -161,18 +162,18 @@ std::optional<RayHit> firstHit(const Vector3d& o, const Vector3d& d, const Capsu
 
 // A recording and its scene model, built once for the model's fit and its near-range depth.
 struct RecordingScene {
-    RecordingScene(const std::filesystem::path& recording, int reference_frame, const perception::SceneModelOptions& options)
-        : reader(recording), scene(perception::buildSceneModel(reader, reference_frame, options)) {}
-    rgbd::RecordingReader reader;
-    perception::SceneModel scene;
+    RecordingScene(const rgbd::RecordingReader& recording, int reference_frame, const SceneModelOptions& options)
+        : reader(recording), scene(buildSceneModel(reader, reference_frame, options)) {}
+    rgbd::RecordingReader reader;  // a copy shares the original's kept frames
+    SceneModel scene;
 };
 
-std::optional<HandModelApproach> fitInScene(const RecordingScene& in, const perception::Observation& o, int human_type,
+std::optional<HandModelApproach> fitInScene(const RecordingScene& in, const Observation& o, int human_type,
                                             const HandModelApproachOptions& options) {
     const rgbd::RecordingReader& reader = in.reader;
     const rgbd::RecordingInfo& info = reader.info();
-    const perception::SceneModel& scene = in.scene;
-    perception::FrameObserver observer(scene, options.observe);
+    const SceneModel& scene = in.scene;
+    FrameObserver observer(scene, options.observe);
     const Eigen::Isometry3d X_CW = info.X_WC.inverse();
 
     // The read hand points of the frames just before the final stage, without the mask's outer
@@ -181,7 +182,7 @@ std::optional<HandModelApproach> fitInScene(const RecordingScene& in, const perc
     FitData data;
     std::vector<std::pair<int, Vector3d>> fitted;  // frame, centroid
     for (int f = o.final_begin - options.fit_from_before_final; f <= o.final_begin - options.fit_to_before_final; ++f) {
-        const perception::HandObservation* h = trackAt(o, f);
+        const HandObservation* h = trackAt(o, f);
         if (f < 0 || !h || !o.reliable(*h)) continue;
         const rgbd::RgbdFrame frame = reader.readFrame(f);
         observer.observe(frame, nullptr, h->near_range_depth_m);
@@ -252,7 +253,7 @@ std::optional<HandModelApproach> fitInScene(const RecordingScene& in, const perc
         const Vector3d shift = best.t + centroid - mean_centroid;
         double d_best = std::numeric_limits<double>::infinity();
         for (const auto& c : model) {
-            synth::HandCapsule moved = c;
+            handpose::HandCapsule moved = c;
             moved.a += shift;
             moved.b += shift;
             const Vector3d lo = moved.a.cwiseMin(moved.b).array() - std::max(c.ra, c.rb);
@@ -315,19 +316,19 @@ std::optional<HandModelApproach> fitInScene(const RecordingScene& in, const perc
 }
 
 // Whether refineNearRangeTrack has anything to do: warned frames, and a model that fits.
-bool refinesNearRange(const perception::Observation& o, const HandModelApproach& m, const HandModelApproachOptions& options) {
+bool refinesNearRange(const Observation& o, const HandModelApproach& m, const HandModelApproachOptions& options) {
     return !o.near_range_frames.empty() && m.fit_rms_m <= options.near_range_max_fit_rms_m;
 }
 
 // refineNearRangeTrack, where refinesNearRange.
-int refineInScene(const RecordingScene& in, perception::Observation& o, HandModelApproach& m,
+int refineInScene(const RecordingScene& in, Observation& o, HandModelApproach& m,
                   const HandModelApproachOptions& options) {
     m.depth_frames.clear();
     const rgbd::RecordingReader& reader = in.reader;
     const rgbd::RecordingInfo& info = reader.info();
-    perception::ObserveOptions joining = options.observe;
+    ObserveOptions joining = options.observe;
     joining.near_range_join_px = options.near_range_join_px;
-    perception::FrameObserver observer(in.scene, joining);
+    FrameObserver observer(in.scene, joining);
     const Capsules model = modelCapsules(m.human_type, m.scale, m.turn_rad);
     const Vector3d camera = info.X_WC.translation();
     const Matrix3d R_WC = info.X_WC.linear();
@@ -346,7 +347,7 @@ int refineInScene(const RecordingScene& in, perception::Observation& o, HandMode
         observer.observe(frame, nullptr, h->near_range_depth_m);
         const std::vector<int>& pixels = observer.handPixels();
         const std::vector<Eigen::Vector3f>& points = observer.handPointsW();
-        const std::vector<perception::FrameObserver::Depth>& depths = observer.handPixelDepths();
+        const std::vector<FrameObserver::Depth>& depths = observer.handPixelDepths();
         if (pixels.empty()) {
             next_shift.reset();
             continue;
@@ -359,9 +360,9 @@ int refineInScene(const RecordingScene& in, perception::Observation& o, HandMode
         std::vector<Vector3d> reads;
         std::vector<size_t> unread;
         for (size_t j = 0; j < pixels.size(); ++j) {
-            if (depths[j] == perception::FrameObserver::Depth::Reading && inner.data[pixels[j]])
+            if (depths[j] == FrameObserver::Depth::Reading && inner.data[pixels[j]])
                 reads.push_back(points[j].cast<double>());
-            else if (depths[j] == perception::FrameObserver::Depth::NearRange)
+            else if (depths[j] == FrameObserver::Depth::NearRange)
                 unread.push_back(j);
         }
         if (reads.empty() || unread.empty()) {
@@ -412,7 +413,7 @@ int refineInScene(const RecordingScene& in, perception::Observation& o, HandMode
             const std::optional<RayHit> hit = firstHit(camera - shift, rayOf(pixels[j]), model);
             if (!hit) continue;
             ++hits;
-            if (hit->part == synth::HandPart::Finger || hit->part == synth::HandPart::Thumb) on_finger[j] = hit->point + shift;
+            if (hit->part == handpose::HandPart::Finger || hit->part == handpose::HandPart::Thumb) on_finger[j] = hit->point + shift;
         }
         const bool fits = rms <= options.near_range_max_fit_rms_m &&
                           hits >= options.near_range_min_cover * static_cast<double>(unread.size());
@@ -424,21 +425,21 @@ int refineInScene(const RecordingScene& in, perception::Observation& o, HandMode
         m.depth_frames.push_back(h->frame);
     }
     std::reverse(m.depth_frames.begin(), m.depth_frames.end());
-    if (!m.depth_frames.empty()) perception::fillApproachLine(o, options.observe);
+    if (!m.depth_frames.empty()) fillApproachLine(o, options.observe);
     return static_cast<int>(m.depth_frames.size());
 }
 
 }  // namespace
 
-std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::path& recording,
-                                                      const perception::Observation& o, int human_type,
+std::optional<HandModelApproach> fitHandModelApproach(const rgbd::RecordingReader& recording,
+                                                      const Observation& o, int human_type,
                                                       const HandModelApproachOptions& options) {
     grasping::checkHumanType(human_type);
     if (o.final_begin < 0 || o.track.empty()) return std::nullopt;
     return fitInScene(RecordingScene(recording, o.reference_frame, options.observe.scene), o, human_type, options);
 }
 
-int refineNearRangeTrack(const std::filesystem::path& recording, perception::Observation& o, HandModelApproach& m,
+int refineNearRangeTrack(const rgbd::RecordingReader& recording, Observation& o, HandModelApproach& m,
                          const HandModelApproachOptions& options) {
     m.depth_frames.clear();
     if (!refinesNearRange(o, m, options)) return 0;
@@ -455,19 +456,19 @@ std::string nearRangeDepthNote(const HandModelApproach& m) {
            frames;
 }
 
-bool applyHandModelApproach(perception::Observation& o, const HandModelApproach& model,
-                            const perception::ObserveOptions& options) {
+bool applyHandModelApproach(Observation& o, const HandModelApproach& model,
+                            const ObserveOptions& options) {
     if (!model.taken || o.approach_end_by_operator || model.approach_end_frame < 0) return false;
     o.approach_end_frame = model.approach_end_frame;
     o.approach_end_by_hand_model = true;
-    perception::fillApproachLine(o, options);
+    fillApproachLine(o, options);
     return true;
 }
 
-std::optional<HandModelApproach> refineApproachEndByHandModel(const std::filesystem::path& recording,
-                                                              perception::Observation& o, int human_type,
+std::optional<HandModelApproach> refineApproachEndByHandModel(const rgbd::RecordingReader& recording,
+                                                              Observation& o, int human_type,
                                                               const HandModelApproachOptions& options) {
-    if (human_type < 1 || human_type > 9 || o.status != perception::ObservationStatus::Ok) return std::nullopt;
+    if (human_type < 1 || human_type > 9 || o.status != ObservationStatus::Ok) return std::nullopt;
     if (o.final_begin < 0 || o.track.empty()) return std::nullopt;
     // One scene model for the fit and the near-range depth (0.14 s a recording).
     const RecordingScene in(recording, o.reference_frame, options.observe.scene);
@@ -495,4 +496,4 @@ nlohmann::json handModelApproachToJson(const HandModelApproach& m) {
             {"model_object_distance_m", distances}};
 }
 
-}  // namespace grasp::pipeline
+}  // namespace grasp::perception

@@ -13,9 +13,9 @@
 #include <Eigen/Geometry>
 
 #include "geometry/triangle_mesh.h"
-#include "synth/primitives.h"
+#include "geometry/primitives.h"
 
-namespace grasp::synth {
+namespace grasp::handpose {
 
 /// Who the hand belongs to.
 struct HandShape {
@@ -69,7 +69,7 @@ public:
     geometry::TriangleMesh skinMesh(double detail = 1.0) const;
     geometry::TriangleMesh sleeveMesh(double detail = 1.0) const;
     /// Spheres covering the hand (not the sleeve) for chain `chain` (0..4), or all of them (-2).
-    std::vector<CollisionSphere> spheres(int chain = -2, double spacing = 0.004) const;
+    std::vector<geometry::CollisionSphere> spheres(int chain = -2, double spacing = 0.004) const;
     /// The point the grasp closes around, in W: in front of the palm's centre.
     Eigen::Vector3d graspCenterW() const { return grasp_center_W_; }
 
@@ -82,4 +82,4 @@ private:
 /// The grasp centre in H for a hand of this shape (in front of the palm's centre).
 Eigen::Vector3d graspCenterH(const HandShape& shape);
 
-}  // namespace grasp::synth
+}  // namespace grasp::handpose

@@ -11,7 +11,7 @@
 
 #include "core/errors.h"
 #include "perception/observer.h"
-#include "pipeline/hand_model_approach.h"
+#include "perception/hand_model_approach.h"
 #include "support/egl_fixture.h"
 #include "support/temp_dir.h"
 #include "synth/demonstration.h"
@@ -54,7 +54,7 @@ TEST_F(HandModelApproach, EndsBoxNinesApproachWhereTheHiddenThumbReachesTheBox) 
         ASSERT_EQ(o.status, perception::ObservationStatus::Ok) << name << ": " << o.message;
         const int by_distance = o.approach_end_frame;
 
-        const auto model = pipeline::fitHandModelApproach(dir / "rec", o, 9);
+        const auto model = perception::fitHandModelApproach(rgbd::RecordingReader(dir / "rec"), o, 9);
         ASSERT_TRUE(model) << name;
         std::printf("%s: distance rule %d, hand model %d (truth %d), scale %.3f (truth %.3f), turn %.1f deg, fit %.1f mm "
                     "RMS over %d frames, nearest part %.0f mm behind what the camera sees\n",
@@ -77,10 +77,10 @@ TEST_F(HandModelApproach, EndsBoxNinesApproachWhereTheHiddenThumbReachesTheBox) 
         // The operator's end stands.
         perception::Observation chosen = o;
         chosen.approach_end_by_operator = true;
-        EXPECT_FALSE(pipeline::applyHandModelApproach(chosen, *model)) << name;
+        EXPECT_FALSE(perception::applyHandModelApproach(chosen, *model)) << name;
         EXPECT_EQ(chosen.approach_end_frame, by_distance) << name;
 
-        ASSERT_TRUE(pipeline::applyHandModelApproach(o, *model)) << name;
+        ASSERT_TRUE(perception::applyHandModelApproach(o, *model)) << name;
         EXPECT_EQ(o.approach_end_frame, model->approach_end_frame) << name;
         EXPECT_TRUE(o.approach_end_by_hand_model) << name;
         // The approach line now ends there too (or, too short, runs on to the final stage as marked).
@@ -90,7 +90,7 @@ TEST_F(HandModelApproach, EndsBoxNinesApproachWhereTheHiddenThumbReachesTheBox) 
         }
         EXPECT_EQ(o.approach_group, truth["approach_group"].get<std::string>()) << name;
         nlohmann::json j = perception::observationToJson(o);
-        j["hand_model"] = pipeline::handModelApproachToJson(*model);
+        j["hand_model"] = perception::handModelApproachToJson(*model);
         EXPECT_EQ(j["approach_end_by"], "hand model") << name;
         EXPECT_EQ(j["hand_model"]["approach_end_frame"], model->approach_end_frame) << name;
         EXPECT_EQ(j["hand_model"]["model_object_distance_m"].size(), o.track.size()) << name;
@@ -105,7 +105,7 @@ TEST_F(HandModelApproach, LeavesAnApproachTheCameraSeesToTheDistanceRule) {
     ASSERT_EQ(o.status, perception::ObservationStatus::Ok) << o.message;
     const int by_distance = o.approach_end_frame;
     EXPECT_LE(std::abs(by_distance - truth["approach_end_frame"].get<int>()), 2);
-    const auto model = pipeline::refineApproachEndByHandModel(dir / "rec", o, 4);
+    const auto model = perception::refineApproachEndByHandModel(rgbd::RecordingReader(dir / "rec"), o, 4);
     ASSERT_TRUE(model);
     std::printf("mug 4: hand model %d (distance rule %d), nearest part %.0f mm behind what the camera sees\n",
                 model->approach_end_frame, by_distance, model->nearest_behind_m * 1000);
@@ -117,8 +117,8 @@ TEST_F(HandModelApproach, LeavesAnApproachTheCameraSeesToTheDistanceRule) {
     EXPECT_EQ(perception::observationToJson(o)["approach_end_by"], "distance");
 
     // No type (a label that is not one) is no model; a type outside 1..9 asked for by name is an error.
-    EXPECT_FALSE(pipeline::refineApproachEndByHandModel(dir / "rec", o, 0));
-    EXPECT_THROW(pipeline::fitHandModelApproach(dir / "rec", o, 10), InputError);
+    EXPECT_FALSE(perception::refineApproachEndByHandModel(rgbd::RecordingReader(dir / "rec"), o, 0));
+    EXPECT_THROW(perception::fitHandModelApproach(rgbd::RecordingReader(dir / "rec"), o, 10), InputError);
 }
 
 namespace {
@@ -150,10 +150,10 @@ TEST_F(HandModelApproach, GivesTheFingersNearerThanTheSensorsRangeTheModelsDepth
     perception::Observation o = perception::observeRecording(dir / "rec");
     ASSERT_EQ(o.status, perception::ObservationStatus::Ok) << o.message;
     ASSERT_GE(o.near_range_frames.size(), 10u);
-    auto model = pipeline::fitHandModelApproach(dir / "rec", o, 1);
+    auto model = perception::fitHandModelApproach(rgbd::RecordingReader(dir / "rec"), o, 1);
     ASSERT_TRUE(model);
     const perception::Observation measured = o;
-    const int changed = pipeline::refineNearRangeTrack(dir / "rec", o, *model);
+    const int changed = perception::refineNearRangeTrack(rgbd::RecordingReader(dir / "rec"), o, *model);
     const double before = trackRms(measured, truth), after = trackRms(o, truth);
     const double before_near = trackRms(measured, truth, model->depth_frames),
                  after_near = trackRms(o, truth, model->depth_frames);
@@ -167,7 +167,7 @@ TEST_F(HandModelApproach, GivesTheFingersNearerThanTheSensorsRangeTheModelsDepth
     // Only the frames the operator is warned of.
     for (int f : model->depth_frames)
         EXPECT_TRUE(std::count(o.near_range_frames.begin(), o.near_range_frames.end(), f)) << "frame " << f;
-    EXPECT_EQ(pipeline::handModelApproachToJson(*model)["depth_frames"].size(), model->depth_frames.size());
+    EXPECT_EQ(perception::handModelApproachToJson(*model)["depth_frames"].size(), model->depth_frames.size());
 }
 
 TEST_F(HandModelApproach, JoinsTheFingersWithoutAReadingToTheModelsDepth) {
@@ -179,14 +179,14 @@ TEST_F(HandModelApproach, JoinsTheFingersWithoutAReadingToTheModelsDepth) {
     const nlohmann::json truth = renderDemo({"bottle", 1, 95104, {0.3297, 0.0688, 11.4}}, dir / "rec");
     perception::Observation o = perception::observeRecording(dir / "rec");
     ASSERT_EQ(o.status, perception::ObservationStatus::Ok) << o.message;
-    auto model = pipeline::fitHandModelApproach(dir / "rec", o, 1);
+    auto model = perception::fitHandModelApproach(rgbd::RecordingReader(dir / "rec"), o, 1);
     ASSERT_TRUE(model);
     perception::Observation dropped = o;
-    pipeline::HandModelApproachOptions dropping;
+    perception::HandModelApproachOptions dropping;
     dropping.near_range_join_px = 0;
-    pipeline::HandModelApproach model_dropping = *model;
-    pipeline::refineNearRangeTrack(dir / "rec", dropped, model_dropping, dropping);
-    const int changed = pipeline::refineNearRangeTrack(dir / "rec", o, *model);
+    perception::HandModelApproach model_dropping = *model;
+    perception::refineNearRangeTrack(rgbd::RecordingReader(dir / "rec"), dropped, model_dropping, dropping);
+    const int changed = perception::refineNearRangeTrack(rgbd::RecordingReader(dir / "rec"), o, *model);
     const double before = trackRms(dropped, truth), after = trackRms(o, truth);
     std::printf("bottle 1 seed 95104: %d frames from the model's depth; track RMS %.1f mm with the fingers dropped, "
                 "%.1f mm joined\n", changed, before * 1000, after * 1000);

@@ -30,6 +30,11 @@
 namespace fs = std::filesystem;
 using namespace grasp;
 using namespace grasp::synth;
+using grasp::handpose::forearmDirection;
+using grasp::handpose::handOrientation;
+using grasp::handpose::HandShape;
+using grasp::handpose::PosedHand;
+using grasp::handpose::withinWristBend;
 
 namespace {
 

@@ -10,7 +10,7 @@
 
 #include "geometry/triangle_mesh.h"
 
-namespace grasp::synth {
+namespace grasp::geometry {
 
 class Primitive {
 public:
@@ -18,7 +18,7 @@ public:
     /// Signed distance from p (in the primitive's parent frame) to the surface; < 0 inside.
     virtual double signedDistance(const Eigen::Vector3d& p) const = 0;
     /// The surface in the parent frame; `detail` scales the tessellation (1 = default).
-    virtual geometry::TriangleMesh mesh(double detail = 1.0) const = 0;
+    virtual TriangleMesh mesh(double detail = 1.0) const = 0;
 };
 
 /// An axis-aligned box of edge lengths `size` centred at `center`.
@@ -26,7 +26,7 @@ class BoxSolid : public Primitive {
 public:
     BoxSolid(Eigen::Vector3d center, Eigen::Vector3d size) : center_(std::move(center)), size_(std::move(size)) {}
     double signedDistance(const Eigen::Vector3d& p) const override;
-    geometry::TriangleMesh mesh(double detail) const override;
+    TriangleMesh mesh(double detail) const override;
 
 private:
     Eigen::Vector3d center_, size_;
@@ -40,7 +40,7 @@ public:
     /// with r = 0 lie on the axis. `origin` shifts the solid.
     LatheSolid(std::vector<Eigen::Vector2d> profile, Eigen::Vector3d origin = Eigen::Vector3d::Zero());
     double signedDistance(const Eigen::Vector3d& p) const override;
-    geometry::TriangleMesh mesh(double detail) const override;
+    TriangleMesh mesh(double detail) const override;
 
 private:
     std::vector<Eigen::Vector2d> profile_;
@@ -54,7 +54,7 @@ public:
     TorusArcSolid(Eigen::Isometry3d X_PT, double ring, double tube, double from, double to)
         : X_PT_(std::move(X_PT)), ring_(ring), tube_(tube), from_(from), to_(to) {}
     double signedDistance(const Eigen::Vector3d& p) const override;
-    geometry::TriangleMesh mesh(double detail) const override;
+    TriangleMesh mesh(double detail) const override;
 
 private:
     Eigen::Isometry3d X_PT_;
@@ -74,7 +74,7 @@ public:
         : a_(std::move(a)), b_(std::move(b)), ra_(ra), rb_(rb) {}
     /// Distance to the union of spheres swept along the segment (exact for equal radii).
     double signedDistance(const Eigen::Vector3d& p) const override;
-    geometry::TriangleMesh mesh(double detail) const override;
+    TriangleMesh mesh(double detail) const override;
 
 private:
     Eigen::Vector3d a_, b_;
@@ -91,4 +91,4 @@ struct CollisionSphere {
 std::vector<CollisionSphere> capsuleSpheres(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double ra, double rb,
                                             double spacing);
 
-}  // namespace grasp::synth
+}  // namespace grasp::geometry

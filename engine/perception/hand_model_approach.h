@@ -4,7 +4,7 @@
 // From above, a hand closing on a box's far side hides its thumb under its own back: the camera
 // measures the back of the hand, which still descends while the thumb is already at the box, and
 // the distance rule ends the approach 6 to 23 frames late. The recognised type says what the hand
-// looks like then (its nominal pre-shape, synth::preGraspAngles): fitted to the hand's read points
+// looks like then (its nominal pre-shape, handpose::preGraspAngles): fitted to the hand's read points
 // just before the final stage and moved back along the measured centroid track, the model says
 // when its nearest part came within the contact distance. Where the hand comes nearer than the
 // sensor's range, the same model gives the unread fingers their depth (refineNearRangeTrack).
@@ -19,10 +19,10 @@
 
 #include "perception/observer.h"
 
-namespace grasp::pipeline {
+namespace grasp::perception {
 
 struct HandModelApproachOptions {
-    perception::ObserveOptions observe;  ///< the options the observation was made with
+    ObserveOptions observe;  ///< the options the observation was made with
     /// The frames the model is fitted on: from this many before the final grasp stage ...
     int fit_from_before_final = 12;
     /// ... to this many before it (the hand has arrived pre-shaped, its fingers not yet closing).
@@ -79,8 +79,8 @@ struct HandModelApproach {
 /// Fits the pre-grasp model of `human_type` (1..9) to `observation` of `recording`. Nothing when
 /// the observation has no final grasp stage or too few read hand points before it. Throws
 /// InputError for an unreadable frame or a type outside 1..9.
-std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::path& recording,
-                                                      const perception::Observation& observation, int human_type,
+std::optional<HandModelApproach> fitHandModelApproach(const rgbd::RecordingReader& recording,
+                                                      const Observation& observation, int human_type,
                                                       const HandModelApproachOptions& options = {});
 
 /// The hand nearer than the sensor's 0.5 m range: the Kinect reads its far side only, and the
@@ -90,7 +90,7 @@ std::optional<HandModelApproach> fitHandModelApproach(const std::filesystem::pat
 /// pixels' rays, and where it fits, those rays' first hits on its fingers and thumb give their
 /// depth and the centroid is taken again; the approach line is then fitted again. Fills
 /// `model.depth_frames`; returns how many frames changed. Throws InputError for an unreadable frame.
-int refineNearRangeTrack(const std::filesystem::path& recording, perception::Observation& observation,
+int refineNearRangeTrack(const rgbd::RecordingReader& recording, Observation& observation,
                          HandModelApproach& model, const HandModelApproachOptions& options = {});
 
 /// What refineNearRangeTrack did, for the operator: which frames took the model's depth; "" for none.
@@ -99,17 +99,17 @@ std::string nearRangeDepthNote(const HandModelApproach& model);
 /// Takes the model's approach end where it is `taken` and the operator did not choose one: moves
 /// approach_end_frame, marks it as the hand model's and recomputes the approach line. Returns
 /// whether the observation changed.
-bool applyHandModelApproach(perception::Observation& observation, const HandModelApproach& model,
-                            const perception::ObserveOptions& options = {});
+bool applyHandModelApproach(Observation& observation, const HandModelApproach& model,
+                            const ObserveOptions& options = {});
 
 /// All three: fits the model of the recognised type (nothing for 0, a label that is no type),
 /// refines the near-range frames' track with it and takes its end where it may. Returns the model
 /// for observation.json, whether taken or not.
-std::optional<HandModelApproach> refineApproachEndByHandModel(const std::filesystem::path& recording,
-                                                              perception::Observation& observation, int human_type,
+std::optional<HandModelApproach> refineApproachEndByHandModel(const rgbd::RecordingReader& recording,
+                                                              Observation& observation, int human_type,
                                                               const HandModelApproachOptions& options = {});
 
 /// observation.json's "hand_model" field.
 nlohmann::json handModelApproachToJson(const HandModelApproach& model);
 
-}  // namespace grasp::pipeline
+}  // namespace grasp::perception

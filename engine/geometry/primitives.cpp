@@ -1,12 +1,11 @@
-#include "synth/primitives.h"
+#include "geometry/primitives.h"
 
 #include <algorithm>
 #include <cmath>
 
-namespace grasp::synth {
+namespace grasp::geometry {
 namespace {
 
-using geometry::TriangleMesh;
 
 // Distance from q to segment ab in 2D.
 double segmentDistance2(const Eigen::Vector2d& q, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
@@ -199,4 +198,4 @@ std::vector<CollisionSphere> capsuleSpheres(const Eigen::Vector3d& a, const Eige
     return out;
 }
 
-}  // namespace grasp::synth
+}  // namespace grasp::geometry

@@ -44,7 +44,7 @@ TEST_F(RecognisePreGrasp, SeededDatabaseRecognisesOtherDemonstrations) {
         synth::generateDemonstration(demo, rec);
         const perception::Observation o = perception::observeRecording(rec);
         ASSERT_EQ(o.status, perception::ObservationStatus::Ok) << object << " " << type << ": " << o.message;
-        const auto r = pipeline::recognisePreGrasp(rec, o, database);
+        const auto r = pipeline::recognisePreGrasp(rgbd::RecordingReader(rec), o, database);
         ASSERT_TRUE(r) << object << " " << type << ": no recognition";
         std::printf("%s type %d: recognised %d (group %s)\n", object, type, r->human_type, o.approach_group.c_str());
         EXPECT_EQ(r->binary.rows, 64);

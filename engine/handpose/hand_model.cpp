@@ -1,9 +1,9 @@
-#include "synth/hand_model.h"
+#include "handpose/hand_model.h"
 
 #include <algorithm>
 #include <cmath>
 
-namespace grasp::synth {
+namespace grasp::handpose {
 namespace {
 
 using Eigen::AngleAxisd;
@@ -120,7 +120,7 @@ geometry::TriangleMesh PosedHand::meshOf(bool sleeve, double detail) const {
     geometry::TriangleMesh out;
     for (const auto& c : capsules_) {
         if ((c.part == HandPart::Sleeve) != sleeve) continue;
-        out.append(CapsuleSolid(c.a, c.b, c.ra, c.rb).mesh(detail));
+        out.append(geometry::CapsuleSolid(c.a, c.b, c.ra, c.rb).mesh(detail));
     }
     return out;
 }
@@ -128,15 +128,15 @@ geometry::TriangleMesh PosedHand::meshOf(bool sleeve, double detail) const {
 geometry::TriangleMesh PosedHand::skinMesh(double detail) const { return meshOf(false, detail); }
 geometry::TriangleMesh PosedHand::sleeveMesh(double detail) const { return meshOf(true, detail); }
 
-std::vector<CollisionSphere> PosedHand::spheres(int chain, double spacing) const {
-    std::vector<CollisionSphere> out;
+std::vector<geometry::CollisionSphere> PosedHand::spheres(int chain, double spacing) const {
+    std::vector<geometry::CollisionSphere> out;
     for (const auto& c : capsules_) {
         if (c.part == HandPart::Sleeve) continue;
         if (chain != -2 && c.chain != chain) continue;
-        const auto s = capsuleSpheres(c.a, c.b, c.ra, c.rb, spacing);
+        const auto s = geometry::capsuleSpheres(c.a, c.b, c.ra, c.rb, spacing);
         out.insert(out.end(), s.begin(), s.end());
     }
     return out;
 }
 
-}  // namespace grasp::synth
+}  // namespace grasp::handpose
