@@ -119,6 +119,25 @@ add_test(NAME lint.check_catches_an_imgui_include
 set_tests_properties(lint.check_catches_an_imgui_include PROPERTIES WILL_FAIL TRUE)
 set_tests_properties(lint.engine_has_no_gui_includes lint.check_catches_an_imgui_include PROPERTIES LABELS lint)
 
+# No function in engine/ is longer than 120 lines (tools/check_function_length.py, which lists the ones that
+# are). The fixture proves the check catches a 121-line function and names it alone: its 120-line one, a
+# class with inline methods, lambdas and brace-initialised tables longer than 120 lines all pass.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+set(function_length_check ${PROJECT_SOURCE_DIR}/tools/check_function_length.py)
+set(function_length_fixture ${CMAKE_CURRENT_SOURCE_DIR}/lint_fixtures/long_function)
+add_test(NAME lint.engine_functions_at_most_120_lines
+  COMMAND ${Python3_EXECUTABLE} ${function_length_check} --max-lines 120 ${PROJECT_SOURCE_DIR}/engine)
+add_test(NAME lint.function_length_check_catches_a_long_function
+  COMMAND ${Python3_EXECUTABLE} ${function_length_check} --max-lines 120 ${function_length_fixture})
+set_tests_properties(lint.function_length_check_catches_a_long_function PROPERTIES WILL_FAIL TRUE)
+add_test(NAME lint.function_length_check_names_only_the_long_function
+  COMMAND ${Python3_EXECUTABLE} ${function_length_check} --max-lines 120 ${function_length_fixture})
+set_tests_properties(lint.function_length_check_names_only_the_long_function PROPERTIES
+  PASS_REGULAR_EXPRESSION "/too_long\\.cpp:432: function tooLong is 121 lines \\(max 120\\)"
+  FAIL_REGULAR_EXPRESSION "justRight|Traceback|unbalanced|\\(max 120\\).*\\(max 120\\)")
+set_tests_properties(lint.engine_functions_at_most_120_lines lint.function_length_check_catches_a_long_function
+  lint.function_length_check_names_only_the_long_function PROPERTIES LABELS lint)
+
 # The GL-free engine (perception, handpose, grasp, robot, db and the compositions in grasp_pipeline)
 # includes no render/ or synth/ header and links neither library, directly or transitively. The link
 # closure is written here, at configure time, and checked at build time and as a test; fixtures prove
@@ -186,3 +205,10 @@ set_tests_properties(lint.layer_check_catches_a_synth_include lint.layer_check_c
                      PROPERTIES WILL_FAIL TRUE)
 set_tests_properties(lint.gl_free_engine_reaches_no_renderer lint.layer_check_catches_a_synth_include
                      lint.layer_check_catches_a_renderer_link lint.layer_check_passes_a_clean_tree PROPERTIES LABELS lint)
+
+# Every file docs/formats.md describes, written by the real commands and checked against its tables.
+add_test(NAME formats.every_file_matches_docs_formats
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/formats/write_every_format.sh $<TARGET_FILE:grasp-studio> ${PROJECT_SOURCE_DIR}
+          ${GRASP_SHARED_DATA_DIR} ${CMAKE_BINARY_DIR}/test-output/formats)
+set_tests_properties(formats.every_file_matches_docs_formats PROPERTIES LABELS render
+  ENVIRONMENT_MODIFICATION "DISPLAY=unset:;WAYLAND_DISPLAY=unset:")

@@ -5,6 +5,7 @@
 # Run as: cmake -DENGINE_DIR=<dir> -DLINKS_FILE=<file> -P check_engine_layers.cmake
 # LINKS_FILE holds one line per guarded library, "target: every library it links, transitively"
 # (tests/CMakeLists.txt writes it at configure time).
+cmake_minimum_required(VERSION 3.22)  # IN_LIST
 if(NOT ENGINE_DIR OR NOT LINKS_FILE)
   message(FATAL_ERROR "set ENGINE_DIR and LINKS_FILE")
 endif()
@@ -46,4 +47,5 @@ if(violations)
   list(JOIN violations "\n  " report)
   message(FATAL_ERROR "the GL-free engine reaches the renderer or the virtual Kinect:\n  ${report}")
 endif()
-message(STATUS "engine layer check: ${targets_checked} libraries and ${gl_free_dirs} free of render/ and synth/")
+list(JOIN gl_free_dirs ", " dirs_text)
+message(STATUS "engine layer check: ${targets_checked} libraries and engine/{${dirs_text}} free of render/ and synth/")
