@@ -71,7 +71,7 @@ BENCHMARK(BM_ReadRecordingFrame)->Unit(benchmark::kMillisecond);
 // (about 290k points) and the ImGui draw, finished on the GPU (llvmpipe here).
 void BM_HeadlessStudioFrame_1280x800(benchmark::State& state) {
     auto& demo = DemoFixture::get();
-    demo.studio->document().goToFrame(demo.studio->document().frameCount() - 1);
+    demo.studio->document().playback.goToFrame(demo.studio->document().playback.frameCount() - 1);
     demo.studio->renderFrames(3);
     for (auto _ : state) demo.studio->renderFrames(1);
 }
@@ -83,7 +83,7 @@ void BM_HeadlessStudioFrame_1280x800_Stepping(benchmark::State& state) {
     auto& demo = DemoFixture::get();
     auto& doc = demo.studio->document();
     for (auto _ : state) {
-        doc.goToFrame((doc.frameIndex() + 1) % doc.frameCount());
+        doc.playback.goToFrame((doc.playback.frameIndex() + 1) % doc.playback.frameCount());
         demo.studio->renderFrames(1);
     }
 }

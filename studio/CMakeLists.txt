@@ -1,7 +1,10 @@
 # The studio: panels over the document model, the window, and the headless runner.
 add_library(grasp_studio_ui STATIC
   app/document.cpp
-  app/document_grasp.cpp
+  app/playback_session.cpp
+  app/observation_session.cpp
+  app/grasp_session.cpp
+  app/database_session.cpp
   view/scene_view.cpp
   view/robot_drawing.cpp
   panels/viewport_panel.cpp

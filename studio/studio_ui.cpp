@@ -27,15 +27,16 @@ bool isSideTab(const std::string& id) { return id == "info" || id == "mapping" |
 }  // namespace
 
 StudioUi::StudioUi(Document& doc) : doc_(doc), scene_view_(std::make_unique<SceneView>()) {
-    panels_.push_back(std::make_unique<ViewportPanel>(*scene_view_));
-    panels_.push_back(std::make_unique<ObservationPanel>());
-    panels_.push_back(std::make_unique<DatabasePanel>());
-    panels_.push_back(std::make_unique<InfoPanel>());
-    panels_.push_back(std::make_unique<MappingPanel>());
-    panels_.push_back(std::make_unique<DispatchPanel>());
-    panels_.push_back(std::make_unique<GeneratePanel>());
-    panels_.push_back(std::make_unique<TimelinePanel>());
-    panels_.push_back(std::make_unique<LogPanel>());
+    // Each panel gets the parts of the document it works on.
+    panels_.push_back(std::make_unique<ViewportPanel>(*scene_view_, doc));
+    panels_.push_back(std::make_unique<ObservationPanel>(doc.observation, doc.playback, doc.database));
+    panels_.push_back(std::make_unique<DatabasePanel>(doc.database));
+    panels_.push_back(std::make_unique<InfoPanel>(doc));
+    panels_.push_back(std::make_unique<MappingPanel>(doc.grasp, doc.observation));
+    panels_.push_back(std::make_unique<DispatchPanel>(doc.grasp, doc.playback, doc.log));
+    panels_.push_back(std::make_unique<GeneratePanel>(doc));
+    panels_.push_back(std::make_unique<TimelinePanel>(doc.playback, doc.observation));
+    panels_.push_back(std::make_unique<LogPanel>(doc.log));
 }
 
 std::vector<std::string> StudioUi::panelIds() const {
@@ -58,11 +59,11 @@ PanelRect StudioUi::layoutOf(const std::string& id) const {
 void StudioUi::handleShortcuts() {
     const ImGuiIO& io = ImGui::GetIO();
     if (io.WantTextInput) return;
-    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space), false)) doc_.setPlaying(!doc_.playing());
-    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow))) doc_.step(-1);
-    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_RightArrow))) doc_.step(+1);
-    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Home), false)) doc_.goToFrame(0);
-    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_End), false)) doc_.goToFrame(doc_.frameCount() - 1);
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space), false)) doc_.playback.setPlaying(!doc_.playback.playing());
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow))) doc_.playback.step(-1);
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_RightArrow))) doc_.playback.step(+1);
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Home), false)) doc_.playback.goToFrame(0);
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_End), false)) doc_.playback.goToFrame(doc_.playback.frameCount() - 1);
 }
 
 void StudioUi::drawTabs(const std::string& layout_id, const char* window_name, bool (*member)(const std::string&),
@@ -83,9 +84,9 @@ void StudioUi::drawTabs(const std::string& layout_id, const char* window_name, b
                 if (ImGui::BeginTabItem(panel->title().c_str(), nullptr, select ? ImGuiTabItemFlags_SetSelected : 0)) {
                     active = panel->id();
                     try {
-                        panel->drawContents(doc_);
+                        panel->drawContents();
                     } catch (const InputError& e) {
-                        doc_.setPlaying(false);
+                        doc_.playback.setPlaying(false);
                         doc_.log.error(e.what());
                     }
                     ImGui::EndTabItem();
@@ -102,12 +103,12 @@ void StudioUi::drawTabs(const std::string& layout_id, const char* window_name, b
 void StudioUi::drawFrame() {
     try {
         handleShortcuts();
-        doc_.advancePlayback(ImGui::GetIO().DeltaTime);
-        doc_.advancePlanPlayback(ImGui::GetIO().DeltaTime);
+        doc_.playback.advance(ImGui::GetIO().DeltaTime);
+        doc_.grasp.advancePlanPlayback(ImGui::GetIO().DeltaTime);
         doc_.stepGeneration();  // one rendered frame per UI frame keeps the window responsive
         doc_.pollTasks();       // an observation or a ros dispatch that finished off the UI thread
     } catch (const InputError& e) {
-        doc_.setPlaying(false);
+        doc_.playback.setPlaying(false);
         doc_.log.error(e.what());
     }
     const ImGuiWindowFlags flags = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
@@ -128,9 +129,9 @@ void StudioUi::drawFrame() {
         const std::string title = panel->title() + "###" + panel->id();
         if (ImGui::Begin(title.c_str(), nullptr, flags)) {
             try {
-                panel->drawContents(doc_);
+                panel->drawContents();
             } catch (const InputError& e) {
-                doc_.setPlaying(false);
+                doc_.playback.setPlaying(false);
                 doc_.log.error(e.what());
             }
         }

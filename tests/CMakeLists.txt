@@ -212,3 +212,9 @@ add_test(NAME formats.every_file_matches_docs_formats
           ${GRASP_SHARED_DATA_DIR} ${CMAKE_BINARY_DIR}/test-output/formats)
 set_tests_properties(formats.every_file_matches_docs_formats PROPERTIES LABELS render
   ENVIRONMENT_MODIFICATION "DISPLAY=unset:;WAYLAND_DISPLAY=unset:")
+# ... and the check fails on a file with a field the tables do not list.
+add_test(NAME formats.check_catches_an_unlisted_field
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check_formats.py ${PROJECT_SOURCE_DIR}/docs/formats.md
+          sim.json=${CMAKE_CURRENT_SOURCE_DIR}/lint_fixtures/formats/sim_with_an_unlisted_field.json)
+set_tests_properties(formats.check_catches_an_unlisted_field PROPERTIES LABELS lint
+  PASS_REGULAR_EXPRESSION "field 'held_by_magic' is in the file but not in the doc's sim.json table")

@@ -134,9 +134,12 @@ bool naturalLess(const std::string& a, const std::string& b) {
 }
 
 EvalReport evaluate(Database& db, const EvalOptions& options, const ProgressFn& progress) {
+    return evaluateExamples(db.examples(options.recogniser.features), options, progress);
+}
+
+EvalReport evaluateExamples(const std::vector<Example>& examples, const EvalOptions& options, const ProgressFn& progress) {
     EvalReport report;
     report.method = options.recogniser.describe();
-    const std::vector<Example> examples = db.examples(options.recogniser.features);
 
     if (options.mode == EvalOptions::Mode::Queries) {
         report.mode = "queries " + options.queries_csv.string();

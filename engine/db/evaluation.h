@@ -71,6 +71,11 @@ struct EvalReport {
 /// Runs the evaluation. Throws grasp::InputError for a bad query CSV. A database with no active
 /// sample gives total = 0 (the CLI reports "no result").
 EvalReport evaluate(Database& db, const EvalOptions& options, const ProgressFn& progress = {});
+/// The same over examples taken from the database before (Database::examples with
+/// options.recogniser.features): touches no database, so it can run off the thread that owns it.
+/// A progress callback returning false stops the cross-validation early (the report is then partial).
+EvalReport evaluateExamples(const std::vector<handpose::Example>& examples, const EvalOptions& options,
+                            const ProgressFn& progress = {});
 
 /// Writes confusion.csv, confusion.png, per_class.csv, predictions.csv, mislabelled.csv and
 /// duplicates.csv into `dir` (created); returns the paths. Throws grasp::InputError when it cannot.

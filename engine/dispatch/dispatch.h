@@ -1,4 +1,4 @@
-// Dispatch (issue 6): sending a checked plan to HIRO. Three targets (interfaces.md):
+// Dispatch: sending a checked plan to HIRO. Three targets (interfaces.md):
 //   file:DIR  trajectory.json and a hironx_client Python script (file_dispatch.h)
 //   ros       trajectory_msgs/JointTrajectory to hironx_ros_bridge's arm controller (ros_dispatch.h)
 //   sim       the kinematic simulation (sim.h)

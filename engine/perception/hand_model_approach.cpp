@@ -168,19 +168,22 @@ struct RecordingScene {
     SceneModel scene;
 };
 
-std::optional<HandModelApproach> fitInScene(const RecordingScene& in, const Observation& o, int human_type,
-                                            const HandModelApproachOptions& options) {
-    const rgbd::RecordingReader& reader = in.reader;
-    const rgbd::RecordingInfo& info = reader.info();
-    const SceneModel& scene = in.scene;
-    FrameObserver observer(scene, options.observe);
-    const Eigen::Isometry3d X_CW = info.X_WC.inverse();
-
-    // The read hand points of the frames just before the final stage, without the mask's outer
-    // pixels: there the Kinect mixes hand and background depths and the shaded edge joins the
-    // hand, and the fitted hand came out wider (with 1 pixel off, one box 9's model 9 % too large).
+// The fit's points, each frame's moved by its centroid offset from their mean centroid.
+struct FitFrames {
     FitData data;
     std::vector<std::pair<int, Vector3d>> fitted;  // frame, centroid
+    Vector3d mean_centroid = Vector3d::Zero();
+};
+
+// The read hand points of the frames just before the final stage, without the mask's outer
+// pixels: there the Kinect mixes hand and background depths and the shaded edge joins the
+// hand, and the fitted hand came out wider (with 1 pixel off, one box 9's model 9 % too large).
+// Nothing with fewer than three such frames.
+std::optional<FitFrames> readFitFrames(const RecordingScene& in, const Observation& o, const HandModelApproachOptions& options) {
+    const rgbd::RecordingReader& reader = in.reader;
+    const rgbd::RecordingInfo& info = reader.info();
+    FrameObserver observer(in.scene, options.observe);
+    FitFrames out;
     for (int f = o.final_begin - options.fit_from_before_final; f <= o.final_begin - options.fit_to_before_final; ++f) {
         const HandObservation* h = trackAt(o, f);
         if (f < 0 || !h || !o.reliable(*h)) continue;
@@ -197,22 +200,22 @@ std::optional<HandModelApproach> fitInScene(const RecordingScene& in, const Obse
                 points.push_back(info.X_WC * info.intrinsics.backProject(u, v, z * info.depth_unit_m));
             }
         if (points.size() < 30) continue;
-        fitted.push_back({f, h->centroid_W});
+        out.fitted.push_back({f, h->centroid_W});
         const size_t step = std::max<size_t>(1, points.size() / options.max_points_per_frame);
-        for (size_t i = 0; i < points.size(); i += step) data.points.push_back(points[i] - h->centroid_W);
+        for (size_t i = 0; i < points.size(); i += step) out.data.points.push_back(points[i] - h->centroid_W);
     }
-    if (fitted.size() < 3) return std::nullopt;
-    Vector3d mean_centroid = Vector3d::Zero();
-    for (const auto& f : fitted) mean_centroid += f.second;
-    mean_centroid /= fitted.size();
-    for (auto& p : data.points) p += mean_centroid;
+    if (out.fitted.size() < 3) return std::nullopt;
+    for (const auto& f : out.fitted) out.mean_centroid += f.second;
+    out.mean_centroid /= out.fitted.size();
+    for (auto& p : out.data.points) p += out.mean_centroid;
+    return out;
+}
 
-    // Turn and scale over the operator's range (15 degrees of wrist jitter, hands 15 % either side),
-    // then halved steps about the best; the translation is solved for each.
-    HandModelApproach m;
-    m.human_type = human_type;
+// Turn and scale over the operator's range (15 degrees of wrist jitter, hands 15 % either side),
+// then halved steps about the best; the translation is solved for each. Sets m.scale and
+// m.turn_rad to the best's, and returns its fit.
+Fit fitTurnAndScale(const FitData& data, int human_type, double k, HandModelApproach& m) {
     Fit best;
-    const double k = options.huber_m;
     Vector3d mean_point = Vector3d::Zero();
     for (const auto& p : data.points) mean_point += p;
     mean_point /= data.points.size();
@@ -238,19 +241,21 @@ std::optional<HandModelApproach> fitInScene(const RecordingScene& in, const Obse
             for (double dr : {-turn_step, 0.0, turn_step})
                 if (ds != 0.0 || dr != 0.0) tryPose(s0 + ds, r0 + dr, t0);
     }
-    m.fit_rms_m = best.rms;
-    m.shift_from_centroid_W = best.t - mean_centroid;
-    m.fitted_frames = static_cast<int>(fitted.size());
-    const Capsules model = modelCapsules(human_type, m.scale, m.turn_rad);
+    return best;
+}
 
-    // The model at a frame: moved by that frame's centroid offset. Its distance to the object (the
-    // seen points and the volume they hide, as the observer measures) and its nearest point.
-    std::vector<Vector3d> object;
-    object.reserve(scene.object_points_W.size() + scene.object_hidden_W.size());
-    for (const auto& p : scene.object_points_W) object.push_back(p.cast<double>());
-    for (const auto& p : scene.object_hidden_W) object.push_back(p.cast<double>());
-    auto distanceAt = [&](const Vector3d& centroid, Vector3d* nearest) {
-        const Vector3d shift = best.t + centroid - mean_centroid;
+// The model at a frame: moved by that frame's centroid offset. Its distance to the object (the
+// seen points and the volume they hide, as the observer measures) and its nearest point.
+struct ModelOverTrack {
+    ModelOverTrack(const SceneModel& scene, Capsules fitted_model, const Vector3d& fit_t, const Vector3d& fit_mean_centroid)
+        : model(std::move(fitted_model)), t(fit_t), mean_centroid(fit_mean_centroid) {
+        object.reserve(scene.object_points_W.size() + scene.object_hidden_W.size());
+        for (const auto& p : scene.object_points_W) object.push_back(p.cast<double>());
+        for (const auto& p : scene.object_hidden_W) object.push_back(p.cast<double>());
+    }
+
+    double distanceAt(const Vector3d& centroid, Vector3d* nearest) const {
+        const Vector3d shift = t + centroid - mean_centroid;
         double d_best = std::numeric_limits<double>::infinity();
         for (const auto& c : model) {
             handpose::HandCapsule moved = c;
@@ -271,35 +276,50 @@ std::optional<HandModelApproach> fitInScene(const RecordingScene& in, const Obse
             }
         }
         return d_best;
-    };
-    // What the model measures at rest, over the final stage's first frames (the hand has arrived,
-    // its fingers closing; a grasping hand touches the object): its offset, as the distance rule's.
+    }
+
+    Capsules model;
+    std::vector<Vector3d> object;
+    Vector3d t;              // the fit's translation at the mean centroid
+    Vector3d mean_centroid;  // of the fitted frames
+};
+
+// What the model measures at rest, over the final stage's first frames (the hand has arrived,
+// its fingers closing; a grasping hand touches the object): its offset, as the distance rule's.
+// Fills m's distances, resting distance and approach end frame; returns the model's nearest point
+// to the object at that frame (zero where there is none).
+Vector3d measureOverTrack(const ModelOverTrack& at, const Observation& o, const HandModelApproachOptions& options,
+                          HandModelApproach& m) {
     std::vector<double> resting;
     Vector3d nearest_at_end = Vector3d::Zero();
     for (const auto& h : o.track) {
-        const double d = distanceAt(h.centroid_W, nullptr);
+        const double d = at.distanceAt(h.centroid_W, nullptr);
         m.distances_m.push_back({h.frame, d});
         if (h.frame >= o.final_begin && h.frame < o.final_begin + options.resting_frames) resting.push_back(d);
     }
-    if (resting.empty()) return m;
+    if (resting.empty()) return nearest_at_end;
     std::nth_element(resting.begin(), resting.begin() + resting.size() / 2, resting.end());
     m.resting_distance_m = std::clamp(resting[resting.size() / 2], 0.0, options.observe.max_hidden_offset_m);
     const double threshold = m.approachThreshold(o.contact_distance_m);
     for (size_t i = 0; i < o.track.size() && o.track[i].frame <= o.final_begin; ++i)
         if (m.distances_m[i].second < threshold && o.reliable(o.track[i])) {
             m.approach_end_frame = o.track[i].frame;
-            distanceAt(o.track[i].centroid_W, &nearest_at_end);
+            at.distanceAt(o.track[i].centroid_W, &nearest_at_end);
             break;
         }
-    if (m.approach_end_frame < 0) return m;
+    return nearest_at_end;
+}
 
-    // Is that part hidden? Its depth against the nearest surface the camera reads around its pixel.
-    // With no reading near it at all (a window grown to 17 x 17 pixels, wider than a projector
-    // shadow), what lies in front is nearer than the sensor's minimum range (the forearm over box 9),
-    // and at most that far from the camera.
-    const Vector3d p_C = X_CW * nearest_at_end;
+// Is that part hidden? Its depth against the nearest surface the camera reads around its pixel.
+// With no reading near it at all (a window grown to 17 x 17 pixels, wider than a projector
+// shadow), what lies in front is nearer than the sensor's minimum range (the forearm over box 9),
+// and at most that far from the camera. Returns how far p_W lies behind that surface at `frame_index`.
+double depthBehindSeen(const rgbd::RecordingReader& reader, int frame_index, const Vector3d& p_W, const ObserveOptions& observe) {
+    const rgbd::RecordingInfo& info = reader.info();
+    const Eigen::Isometry3d X_CW = info.X_WC.inverse();
+    const Vector3d p_C = X_CW * p_W;
     const Eigen::Vector2d px = info.intrinsics.project(p_C);
-    const rgbd::RgbdFrame frame = reader.readFrame(m.approach_end_frame);
+    const rgbd::RgbdFrame frame = reader.readFrame(frame_index);
     const int u0 = static_cast<int>(std::lround(px.x())), v0 = static_cast<int>(std::lround(px.y()));
     const cv::Rect image(0, 0, frame.depth_mm.cols, frame.depth_mm.rows);
     double seen = std::numeric_limits<double>::infinity();
@@ -308,8 +328,26 @@ std::optional<HandModelApproach> fitInScene(const RecordingScene& in, const Obse
             for (int u = u0 - radius; u <= u0 + radius; ++u)
                 if (image.contains(cv::Point(u, v)) && frame.depth_mm.at<std::uint16_t>(v, u) > 0)
                     seen = std::min(seen, frame.depth_mm.at<std::uint16_t>(v, u) * info.depth_unit_m);
-    if (!std::isfinite(seen) && image.contains(cv::Point(u0, v0))) seen = std::min(p_C.z(), options.observe.sensor_min_range_m);
-    m.nearest_behind_m = std::isfinite(seen) ? std::max(0.0, p_C.z() - seen) : 0.0;
+    if (!std::isfinite(seen) && image.contains(cv::Point(u0, v0))) seen = std::min(p_C.z(), observe.sensor_min_range_m);
+    return std::isfinite(seen) ? std::max(0.0, p_C.z() - seen) : 0.0;
+}
+
+std::optional<HandModelApproach> fitInScene(const RecordingScene& in, const Observation& o, int human_type,
+                                            const HandModelApproachOptions& options) {
+    const std::optional<FitFrames> frames = readFitFrames(in, o, options);
+    if (!frames) return std::nullopt;
+    HandModelApproach m;
+    m.human_type = human_type;
+    const Fit best = fitTurnAndScale(frames->data, human_type, options.huber_m, m);
+    m.fit_rms_m = best.rms;
+    m.shift_from_centroid_W = best.t - frames->mean_centroid;
+    m.fitted_frames = static_cast<int>(frames->fitted.size());
+
+    const ModelOverTrack at(in.scene, modelCapsules(human_type, m.scale, m.turn_rad), best.t, frames->mean_centroid);
+    const Vector3d nearest_at_end = measureOverTrack(at, o, options, m);
+    if (m.approach_end_frame < 0) return m;
+
+    m.nearest_behind_m = depthBehindSeen(in.reader, m.approach_end_frame, nearest_at_end, options.observe);
     m.nearest_W = nearest_at_end;
     m.taken = m.nearest_behind_m > options.hidden_behind_m && m.fit_rms_m <= options.max_fit_rms_m;
     return m;
@@ -377,7 +415,7 @@ int refineInScene(const RecordingScene& in, Observation& o, HandModelApproach& m
 
         // The model's translation by Gauss-Newton: read points on its surface, the unread pixels'
         // rays through it (a ray that misses pulls it sideways by the gap).
-        Vector3d shift = next_shift ? *next_shift : Vector3d(m.shift_from_centroid_W + h->centroid_W);
+        Vector3d shift = next_shift.value_or(Vector3d(m.shift_from_centroid_W + h->centroid_W));
         for (int it = 0; it < 20; ++it) {
             Matrix3d A = Matrix3d::Identity() * 1e-6;
             Vector3d b = Vector3d::Zero();

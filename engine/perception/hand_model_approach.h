@@ -3,9 +3,9 @@
 //
 // From above, a hand closing on a box's far side hides its thumb under its own back: the camera
 // measures the back of the hand, which still descends while the thumb is already at the box, and
-// the distance rule ends the approach 6 to 23 frames late. The recognised type says what the hand
-// looks like then (its nominal pre-shape, handpose::preGraspAngles): fitted to the hand's read points
-// just before the final stage and moved back along the measured centroid track, the model says
+// the distance rule ends the approach late. The recognised type says what the hand looks like then
+// (its nominal pre-shape, handpose::preGraspAngles): fitted to the hand's read points just before
+// the final stage and moved back along the measured centroid track, the model says
 // when its nearest part came within the contact distance. Where the hand comes nearer than the
 // sensor's range, the same model gives the unread fingers their depth (refineNearRangeTrack).
 #pragma once
@@ -35,14 +35,14 @@ struct HandModelApproachOptions {
     /// (or the finger in front of it), and the measured distance is the better figure.
     double hidden_behind_m = 0.06;
     /// ... and only where the model fits the seen hand this well (RMS, read points to its surface):
-    /// a model of another type (a misrecognition) or a hand it cannot take fits 8-10 mm.
+    /// a model of another type (a misrecognition), or a hand its pre-shape does not take, fits worse.
     double max_fit_rms_m = 0.005;
     /// What the model measures at rest: the median over the final stage's first frames.
     int resting_frames = 8;
     /// refineNearRangeTrack: the frames the observer warns of (Observation::near_range_frames) take
-    /// the model's depth where the model, moved to the frame, fits its read points this well (RMS),
-    /// as it must have fitted the arriving hand (fit_rms_m): the fingers closing on the object fit
-    /// 6-9 mm, the pre-shaped bottle 1s 1.2-3.5 mm, a dish 3 4.8 mm (its one frame came out 2 cm off) ...
+    /// the model's depth where the model, moved to the frame, fits its read points this well (RMS,
+    /// metres), as it must have fitted the arriving hand (fit_rms_m): a hand that no longer has the
+    /// type's pre-shape (its fingers closing on the object) fits worse, and its depths would be off ...
     double near_range_max_fit_rms_m = 0.004;
     /// ... and this share of the pixels put nearer than the range meet the model.
     double near_range_min_cover = 0.7;
@@ -84,11 +84,11 @@ std::optional<HandModelApproach> fitHandModelApproach(const rgbd::RecordingReade
                                                       const HandModelApproachOptions& options = {});
 
 /// The hand nearer than the sensor's 0.5 m range: the Kinect reads its far side only, and the
-/// observer guesses the rest just inside the range, centimetres too deep (bottle 1's raised fingers:
-/// its centroid 1-6 cm too far along the camera ray). In each frame with such pixels the model is
-/// moved (its translation, by Gauss-Newton) onto the frame's read points and under the unread
-/// pixels' rays, and where it fits, those rays' first hits on its fingers and thumb give their
-/// depth and the centroid is taken again; the approach line is then fitted again. Fills
+/// observer guesses the rest just inside the range, centimetres too deep where fingers are raised
+/// towards the camera (the centroid then lies too far along the camera ray). In each frame with
+/// such pixels the model is moved (its translation, by Gauss-Newton) onto the frame's read points
+/// and under the unread pixels' rays, and where it fits, those rays' first hits on its fingers and
+/// thumb give their depth and the centroid is taken again; the approach line is then fitted again. Fills
 /// `model.depth_frames`; returns how many frames changed. Throws InputError for an unreadable frame.
 int refineNearRangeTrack(const rgbd::RecordingReader& recording, Observation& observation,
                          HandModelApproach& model, const HandModelApproachOptions& options = {});

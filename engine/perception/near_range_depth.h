@@ -1,9 +1,9 @@
 // Depth for the part of the hand nearer than the sensor's minimum range, which has no reading
 // (virtual-kinect.md). That part is the hand's nearest, the read part its farthest. The hand's depth
 // profile, taken from a frame where it was read, is placed along the view so that its farthest share
-// matches the read pixels' depths; its nearest share then gives the unread part its depth.
-// The kettle's wrist enters the view at 0.44 m: put just inside the range, its track came out
-// 3-5 cm too deep; placed by the profile of its resting hand, within about 1 cm.
+// matches the read pixels' depths; its nearest share then gives the unread part its depth. Put just
+// inside the range instead, an unread part well nearer than the range (a wrist entering the view
+// close to the camera) lies centimetres too deep along its rays.
 #pragma once
 
 #include <optional>

@@ -218,14 +218,11 @@ Eigen::Isometry3d markerPoseFromCorners(const std::vector<Eigen::Vector2d>& corn
     return X;
 }
 
-std::optional<ObjectPose> estimateObjectPose(const std::vector<rgbd::RgbdFrame>& frames,
-                                             const rgbd::RecordingInfo& info,
-                                             const std::vector<MarkerObject>& catalogue,
-                                             const ObjectPoseOptions& options, std::string* why) {
-    auto none = [&](const std::string& reason) -> std::optional<ObjectPose> {
-        if (why) *why = reason;
-        return std::nullopt;
-    };
+namespace {
+
+// The catalogue's markers by id: all, or only the requested object's. Throws InputError for an
+// object the catalogue does not hold.
+std::map<int, const MarkerObject*> knownMarkers(const std::vector<MarkerObject>& catalogue, const ObjectPoseOptions& options) {
     std::map<int, const MarkerObject*> known;
     for (const auto& m : catalogue)
         if (options.object.empty() || m.object == options.object) known[m.marker_id] = &m;
@@ -234,48 +231,71 @@ std::optional<ObjectPose> estimateObjectPose(const std::vector<rgbd::RgbdFrame>&
         for (const auto& m : catalogue) s << " " << m.object;
         throw InputError("unknown object '" + options.object + "' (the catalogue has:" + s.str() + ")");
     }
+    return known;
+}
 
-    // Detections of known markers, per id: (frame position in `frames`, corners).
-    std::map<int, std::vector<std::pair<size_t, std::vector<Eigen::Vector2d>>>> seen;
+// Detections of known markers, per id: (frame position in `frames`, corners); and the ids seen
+// that are not known.
+using MarkerSightings = std::map<int, std::vector<std::pair<size_t, std::vector<Eigen::Vector2d>>>>;
+struct Detections {
+    MarkerSightings seen;
     std::set<int> unknown_ids;
+};
+
+Detections detectKnownMarkers(const std::vector<rgbd::RgbdFrame>& frames, const std::map<int, const MarkerObject*>& known) {
+    Detections out;
     for (size_t i = 0; i < frames.size(); ++i)
         for (auto& d : detectMarkers(frames[i].color)) {
             if (known.count(d.id))
-                seen[d.id].emplace_back(i, std::move(d.corners_px));
+                out.seen[d.id].emplace_back(i, std::move(d.corners_px));
             else
-                unknown_ids.insert(d.id);
+                out.unknown_ids.insert(d.id);
         }
-    if (seen.empty()) {
-        std::set<int> ids;
-        for (const auto& [id, m] : known) ids.insert(id);
-        std::string reason = "no marker of " +
-                             (options.object.empty() ? std::string("a known object") : "'" + options.object + "'") +
-                             " (DICT_4X4_50 id " + idList(ids) + ") seen in " + frameRange(frames);
-        std::set<int> others, strangers;
-        for (int id : unknown_ids) {
-            const auto it = std::find_if(catalogue.begin(), catalogue.end(),
-                                         [&](const MarkerObject& m) { return m.marker_id == id; });
-            (it == catalogue.end() ? strangers : others).insert(id);
-        }
-        if (!others.empty()) reason += "; saw the marker of another object (id " + idList(others) + ")";
-        if (!strangers.empty()) reason += "; saw only id " + idList(strangers) + ", which no object carries";
-        return none(reason);
+    return out;
+}
+
+// Why no known marker was seen, naming the markers looked for and the others that were seen.
+std::string noMarkerReason(const std::map<int, const MarkerObject*>& known, const std::set<int>& unknown_ids,
+                           const std::vector<MarkerObject>& catalogue, const std::vector<rgbd::RgbdFrame>& frames,
+                           const ObjectPoseOptions& options) {
+    std::set<int> ids;
+    for (const auto& [id, m] : known) ids.insert(id);
+    std::string reason = "no marker of " +
+                         (options.object.empty() ? std::string("a known object") : "'" + options.object + "'") +
+                         " (DICT_4X4_50 id " + idList(ids) + ") seen in " + frameRange(frames);
+    std::set<int> others, strangers;
+    for (int id : unknown_ids) {
+        const auto it = std::find_if(catalogue.begin(), catalogue.end(),
+                                     [&](const MarkerObject& m) { return m.marker_id == id; });
+        (it == catalogue.end() ? strangers : others).insert(id);
     }
-    // The marker seen in most frames (the largest on ties: the nearest, best measured).
-    auto area = [](const std::vector<Eigen::Vector2d>& c) {
-        double a = 0;
-        for (int i = 0; i < 4; ++i) a += c[i].x() * c[(i + 1) % 4].y() - c[(i + 1) % 4].x() * c[i].y();
-        return std::abs(0.5 * a);
-    };
+    if (!others.empty()) reason += "; saw the marker of another object (id " + idList(others) + ")";
+    if (!strangers.empty()) reason += "; saw only id " + idList(strangers) + ", which no object carries";
+    return reason;
+}
+
+// The area of a quadrilateral (shoelace), px^2.
+double quadArea(const std::vector<Eigen::Vector2d>& c) {
+    double a = 0;
+    for (int i = 0; i < 4; ++i) a += c[i].x() * c[(i + 1) % 4].y() - c[(i + 1) % 4].x() * c[i].y();
+    return std::abs(0.5 * a);
+}
+
+// The marker seen in most frames (the largest on ties: the nearest, best measured).
+int mostSeenMarker(const MarkerSightings& seen) {
     int best = -1;
     for (const auto& [id, list] : seen)
-        if (best < 0 || list.size() > seen[best].size() ||
-            (list.size() == seen[best].size() && area(list.front().second) > area(seen[best].front().second)))
+        if (best < 0 || list.size() > seen.at(best).size() ||
+            (list.size() == seen.at(best).size() && quadArea(list.front().second) > quadArea(seen.at(best).front().second)))
             best = id;
-    const MarkerObject& object = *known[best];
-    auto& list = seen[best];
+    return best;
+}
 
-    // Median corners, then the mean of the frames that agree with it.
+// Median corners, then the mean of the frames that agree with it: into pose's corners and frames.
+// Returns the frames used (none where every frame disagrees with the median).
+std::vector<const rgbd::RgbdFrame*> averageAgreeingCorners(const std::vector<std::pair<size_t, std::vector<Eigen::Vector2d>>>& list,
+                                                           const std::vector<rgbd::RgbdFrame>& frames,
+                                                           const ObjectPoseOptions& options, ObjectPose& pose) {
     std::vector<Eigen::Vector2d> median(4);
     for (int c = 0; c < 4; ++c)
         for (int k = 0; k < 2; ++k) {
@@ -284,9 +304,6 @@ std::optional<ObjectPose> estimateObjectPose(const std::vector<rgbd::RgbdFrame>&
             std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
             median[c](k) = v[v.size() / 2];
         }
-    ObjectPose pose;
-    pose.object = object.object;
-    pose.marker_id = best;
     pose.corners_px.assign(4, Eigen::Vector2d::Zero());
     std::vector<const rgbd::RgbdFrame*> used;
     for (const auto& [i, corners] : list) {
@@ -297,36 +314,42 @@ std::optional<ObjectPose> estimateObjectPose(const std::vector<rgbd::RgbdFrame>&
         used.push_back(&frames[i]);
         pose.frames.push_back(frames[i].index);
     }
-    if (used.empty()) return none("the marker of '" + object.object + "' moves between " + frameRange(frames));
+    if (used.empty()) return used;
     for (auto& c : pose.corners_px) c /= static_cast<double>(used.size());
     pose.frames_used = static_cast<int>(used.size());
+    return used;
+}
 
+// The marker's plane from the depth inside it: where it agrees with the corners' pose, it sets
+// the pose's normal and centre (X_CM, in C).
+void refineByDepth(const std::vector<const rgbd::RgbdFrame*>& used, const rgbd::RecordingInfo& info,
+                   const ObjectPoseOptions& options, Eigen::Isometry3d& X_CM, ObjectPose& pose) {
     const rgbd::PinholeIntrinsics& K = info.intrinsics;
-    Eigen::Isometry3d X_CM = markerPoseFromCorners(pose.corners_px, object.size_m, K);
-
-    if (options.use_depth) {
-        const auto fit = fitPlane(markerDepthPoints(used, pose.corners_px, options.depth_inner_fraction, info),
-                                  options.min_depth_points);
-        if (fit) {
-            const Eigen::Vector2d c = diagonalCentre(pose.corners_px);
-            const Eigen::Vector3d ray = K.backProject(c.x(), c.y(), 1.0);
-            const double denom = fit->normal.dot(ray);
-            const Eigen::Vector3d z_pnp = X_CM.linear().col(2);
-            if (std::abs(denom) > 1e-6 && fit->normal.dot(z_pnp) > std::cos(25.0 * kPi / 180.0)) {
-                const Eigen::Vector3d p_centre = ray * (fit->normal.dot(fit->point) / denom);
-                const double correction = (p_centre - X_CM.translation()).norm();
-                if (correction <= options.depth_max_correction_m) {
-                    X_CM.linear() = Eigen::Quaterniond::FromTwoVectors(z_pnp, fit->normal).toRotationMatrix() * X_CM.linear();
-                    X_CM.translation() = p_centre;
-                    pose.depth_refined = true;
-                    pose.depth_correction_m = correction;
-                }
-            }
-            pose.depth_points = fit->points;
-            pose.depth_residual_mm = fit->rms_m * 1000.0;
+    const auto fit = fitPlane(markerDepthPoints(used, pose.corners_px, options.depth_inner_fraction, info),
+                              options.min_depth_points);
+    if (!fit) return;
+    const Eigen::Vector2d c = diagonalCentre(pose.corners_px);
+    const Eigen::Vector3d ray = K.backProject(c.x(), c.y(), 1.0);
+    const double denom = fit->normal.dot(ray);
+    const Eigen::Vector3d z_pnp = X_CM.linear().col(2);
+    if (std::abs(denom) > 1e-6 && fit->normal.dot(z_pnp) > std::cos(25.0 * kPi / 180.0)) {
+        const Eigen::Vector3d p_centre = ray * (fit->normal.dot(fit->point) / denom);
+        const double correction = (p_centre - X_CM.translation()).norm();
+        if (correction <= options.depth_max_correction_m) {
+            X_CM.linear() = Eigen::Quaterniond::FromTwoVectors(z_pnp, fit->normal).toRotationMatrix() * X_CM.linear();
+            X_CM.translation() = p_centre;
+            pose.depth_refined = true;
+            pose.depth_correction_m = correction;
         }
     }
+    pose.depth_points = fit->points;
+    pose.depth_residual_mm = fit->rms_m * 1000.0;
+}
 
+// The marker's and the object's poses in W from the marker's in C, the object's made upright
+// where it stands within the tolerance, its yaw, tilt and reprojection error.
+void setWorldPoses(const MarkerObject& object, const rgbd::RecordingInfo& info, const ObjectPoseOptions& options,
+                   const Eigen::Isometry3d& X_CM, ObjectPose& pose) {
     pose.X_WM = info.X_WC * X_CM;
     const Eigen::Vector3d z_MW = pose.X_WM.linear().col(2);
     pose.tilt_deg = deg(std::acos(std::clamp(z_MW.z(), -1.0, 1.0)));
@@ -343,7 +366,34 @@ std::optional<ObjectPose> estimateObjectPose(const std::vector<rgbd::RgbdFrame>&
     const Eigen::Vector3d x_O = pose.X_WO.linear().col(0);
     pose.yaw_deg = deg(std::atan2(x_O.y(), x_O.x()));
     const Eigen::Isometry3d X_CM_final = info.X_WC.inverse() * pose.X_WO * object.X_OM;
-    pose.reprojection_px = reprojectionRms(X_CM_final, object.size_m, pose.corners_px, K);
+    pose.reprojection_px = reprojectionRms(X_CM_final, object.size_m, pose.corners_px, info.intrinsics);
+}
+
+}  // namespace
+
+std::optional<ObjectPose> estimateObjectPose(const std::vector<rgbd::RgbdFrame>& frames,
+                                             const rgbd::RecordingInfo& info,
+                                             const std::vector<MarkerObject>& catalogue,
+                                             const ObjectPoseOptions& options, std::string* why) {
+    auto none = [&](const std::string& reason) -> std::optional<ObjectPose> {
+        if (why) *why = reason;
+        return std::nullopt;
+    };
+    const std::map<int, const MarkerObject*> known = knownMarkers(catalogue, options);
+    const Detections detections = detectKnownMarkers(frames, known);
+    if (detections.seen.empty()) return none(noMarkerReason(known, detections.unknown_ids, catalogue, frames, options));
+    const int best = mostSeenMarker(detections.seen);
+    const MarkerObject& object = *known.at(best);
+
+    ObjectPose pose;
+    pose.object = object.object;
+    pose.marker_id = best;
+    const std::vector<const rgbd::RgbdFrame*> used = averageAgreeingCorners(detections.seen.at(best), frames, options, pose);
+    if (used.empty()) return none("the marker of '" + object.object + "' moves between " + frameRange(frames));
+
+    Eigen::Isometry3d X_CM = markerPoseFromCorners(pose.corners_px, object.size_m, info.intrinsics);
+    if (options.use_depth) refineByDepth(used, info, options, X_CM, pose);
+    setWorldPoses(object, info, options, X_CM, pose);
     return pose;
 }
 

@@ -584,9 +584,8 @@ void FrameObserver::markHidden(const rgbd::RgbdFrame& frame, std::vector<std::ui
     // Hidden reference object points: the hand in front of them, or, right next to the hand,
     // something else in front that is not sleeve-coloured (skin the colour rule missed) or a
     // missing reading (the hand's mixed edge pixels), either only where the colour has changed.
-    // Only the hand counts: where the sleeve hides the object, nothing touches it (box 9's wrist,
-    // turned under the sleeve, put the sleeve's edge over the box's far edge and its width 7-13 mm
-    // over the truth's).
+    // Only the hand counts: where the sleeve hides the object, nothing touches it (a wrist turned
+    // under the sleeve can put the sleeve's edge over the object's far edge).
     const cv::Rect& r = m.object_roi;
     const int k = 2 * options_.hidden_near_px + 1;
     cv::dilate(mask_(r), m.near_roi, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
@@ -658,9 +657,9 @@ double restingMedian(const Observation& o, double HandObservation::*figure) {
 
 void fillApproachLine(Observation& o, const ObserveOptions& options) {
     // A hand at the edge of the view that shows much less of itself than at rest is partly out of
-    // it: entering from below the image (a dish near the robot), its visible centroid moved with
-    // what came into sight, 6 cm sideways while the wrist went straight. (A hand in full view may
-    // show half its resting area as it turns: the mug's, coming in from the side.)
+    // it: entering the image, its visible centroid moves with what comes into sight, not with the
+    // wrist. (The area alone would not tell: a hand in full view may show half its resting area as
+    // it turns.)
     const double resting_area = restingMedian(o, &HandObservation::area_m2);
     auto inFullView = [&](const HandObservation& h) {
         return !h.at_view_edge || h.area_m2 >= options.full_view_area_share * resting_area;
@@ -727,8 +726,8 @@ std::map<int, double> nearRangeDepths(const rgbd::RecordingReader& reader, Frame
                                       const std::vector<NearRangeFrame>& warned, const Eigen::Isometry3f& X_CW,
                                       const ObserveOptions& options) {
     std::map<int, double> depths;
-    // As for the warning: in fewer frames, a dropout can look the same (a dish 3's one such frame, its
-    // hand entering at 0.51 m, came out 1.5 cm further off).
+    // As for the warning: in fewer frames, a dropout can look the same, and the profile's depth is
+    // then no better a guess than the observer's.
     if (static_cast<int>(warned.size()) < std::max(1, options.near_range_warn_frames)) return depths;
     int profile_frame = -1;
     double best_read = options.near_range_profile_min_read;

@@ -28,9 +28,9 @@ struct ObserveOptions {
     int min_blob_pixels = 40;            ///< smaller skin blobs are rejected
     int min_hand_pixels = 150;           ///< fewer hand pixels in all: no hand in this frame
     /// Skin under the rule's chroma but otherwise skin, this many pixels out from the hand at most,
-    /// joins it (shaded skin at its edge).
+    /// joins it (shaded skin at its edge); 0: off.
     int shaded_skin_grow_px = 1;
-    double shaded_skin_chroma_min = 16.0;
+    double shaded_skin_chroma_min = 16.0;  ///< the chroma (8-bit max - min) such skin needs; the rule's is 32
     int min_read_pixels = 10;            ///< a blob needs this many pixels with a depth reading
     int fill_margin_px = 60;             ///< skin without a reading is looked for this far around those with one
     /// ... and that far again, up to this many times, on a side where at least fill_grow_min_pixels
@@ -45,9 +45,9 @@ struct ObserveOptions {
     double near_range_band_m = 0.10;
     int deep_unread_px = 4;
     /// A skin blob without readings this close (pixels) to skin put nearer than the range is taken
-    /// as nearer than the range too; 0: dropped, as the track does (bottle 1's fingers, raised
-    /// towards the camera, joined at just inside the range, put its track 3-5 cm too deep). The hand
-    /// model's near-range depth joins them (HandModelApproachOptions::near_range_join_px).
+    /// as nearer than the range too; 0: dropped, as the track does (with only a guessed depth, such
+    /// blobs, fingers raised towards the camera, can move its centroid and approach end the wrong
+    /// way). The hand model's near-range depth joins them (HandModelApproachOptions::near_range_join_px).
     int near_range_join_px = 0;
     /// In the frames the operator is warned of (near_range_warn_share, near_range_warn_frames), that
     /// skin is placed by the hand's depth profile (perception/near_range_depth.h) instead, where that

@@ -283,6 +283,219 @@ Fit fitOnSurface(const GraspGoal& goal, const Eigen::Isometry3d& X_WT_mapped, do
     return f;
 }
 
+// Where and how the hand closes for a goal, worked out once before any arm is tried.
+struct Reach {
+    std::vector<Eigen::Vector3d> near;  ///< the object's surface within reach of the fingers
+    Eigen::Isometry3d X_WT_mapped;      ///< the mapped target, moved back where the fingertips meet the table
+    Fit fit{};                          ///< where the pads close, and where the last straight stretch starts
+    double raised_m = 0.0;              ///< how far the target moved back along the approach
+    double open_m = 0.0;                ///< the hand's width while reaching
+    double contact_miss_m = 0.0;        ///< how far the closed pads end from the line C1-C2
+    std::vector<std::string> notes;     ///< what changed from the mapping, and why
+};
+
+// The first step: the pads closed on the surface at the mapped target, the target moved back
+// where the closed fingertips would meet the table.
+Reach reachClearOfTable(const GraspGoal& goal, const PlanOptions& o) {
+    const Eigen::Vector3d n = goal.table.normal_W;
+    const Eigen::Vector3d x_G = goal.X_WT.linear().col(0);
+    Reach reach;
+    for (const auto& p : goal.object_points_W)
+        if ((p - goal.X_WT.translation()).norm() < 0.2) reach.near.push_back(p);
+    reach.X_WT_mapped = goal.X_WT;
+    reach.fit = fitOnSurface(goal, goal.X_WT, 0.0, reach.near, o);
+
+    // The closed fingertips must clear the table; along a downward approach the target can move
+    // back (a shallower grasp) instead.
+    const double lowest = lowestTipHeight(goal, reach.fit.X_WT, reach.fit.close_m, reach.fit.close_m);
+    if (lowest < o.finger_clearance_m && x_G.dot(n) < -0.5) {
+        reach.raised_m = (o.finger_clearance_m + 1e-4 - lowest) / -x_G.dot(n);
+        reach.X_WT_mapped.translation() -= reach.raised_m * x_G;
+        reach.fit = fitOnSurface(goal, reach.X_WT_mapped, 0.0, reach.near, o);
+        reach.notes.push_back(formatText("target moved back %.1f mm along the approach so the closed fingertips stay %.0f mm above the table",
+                                         1000.0 * reach.raised_m, 1000.0 * o.finger_clearance_m));
+    }
+    return reach;
+}
+
+// Open wide for the reach, but where the hand closes across the table's normal the lower finger
+// must stay above the table: open no wider than the target's height allows.
+double openingWidth(const GraspGoal& goal, const Fit& fit, const PlanOptions& o, std::vector<std::string>& notes) {
+    const Eigen::Vector3d n = goal.table.normal_W;
+    const Eigen::Vector3d y_G = goal.X_WT.linear().col(1);
+    double open = std::min(kGripperMaxWidthM, std::max(o.open_width_m, goal.width_m + 0.02));
+    const double tilt = std::abs(y_G.dot(n));
+    if (tilt > 0.1) {
+        const double height = goal.table.heightOf(fit.X_WT.translation());
+        const double fits = 2.0 * (height - o.finger_clearance_m - o.finger_half_thickness_m) / tilt;
+        if (fits < open) {
+            open = std::max(fits, goal.width_m + 2.0 * o.min_open_gap_m);
+            notes.push_back(formatText("the hand opens only to %.1f mm: it closes across the table %.1f mm below the target",
+                                       1000.0 * open, 1000.0 * height));
+        }
+    }
+    return std::min(open, kGripperMaxWidthM);
+}
+
+// Whether the open fingers, sliding in from f.X_WA to f.X_WT in 5 mm steps, pass through a point
+// of `near`.
+bool fingersPassThrough(const Fit& f, const std::array<FingerSegments, 2>& fingers, const std::vector<Eigen::Vector3d>& near,
+                        const PlanOptions& o) {
+    const Eigen::Isometry3d X_GL = X_LGForWidth(f.close_m).inverse();
+    const Eigen::Vector3d from = f.X_WA.translation(), to = f.X_WT.translation();
+    const int steps = std::max(1, static_cast<int>((to - from).norm() / 0.005));
+    for (int i = 0; i <= steps; ++i) {
+        Eigen::Isometry3d X = f.X_WT;
+        X.translation() = from + (to - from) * (double(i) / steps);
+        const Eigen::Isometry3d X_LW = (X * X_GL).inverse();
+        for (const auto& p : near)
+            if (insideFingers(fingers, X_LW * p, o.finger_radius_m)) return true;
+    }
+    return false;
+}
+
+// Stop short where the open fingers, sliding in along the approach, would pass through the object.
+void retreatFromObject(const GraspGoal& goal, const PlanOptions& o, Reach& reach) {
+    const Eigen::Vector3d x_G = goal.X_WT.linear().col(0);
+    const auto fingers = fingerSegmentsL(reach.open_m, o.finger_radius_m);
+    auto collides = [&](const Fit& f) { return fingersPassThrough(f, fingers, reach.near, o); };
+    // The least retreat at which the open fingers slide in freely, the fingertips clear the
+    // table and the pads meet material; where the pads meet none at any (the candidates' far
+    // extreme lies over a dish's hollow, and the rim is further back than the search), the
+    // least free one. No further back than the approach frame: the last stretch still moves
+    // towards the object. Where the stretch from the approach frame comes down across the
+    // object (it starts off the target's approach line), the fingers may come straight in
+    // along the approach axis from as far back instead.
+    const double room = std::max(0.0, (reach.X_WT_mapped.translation() - goal.X_WA.translation()).dot(x_G));
+    const double run_in = std::max(room, o.min_pre_approach_m);
+    std::optional<std::pair<double, Fit>> free, gripping;  // (retreat, fit)
+    for (double back = 0.0; back <= std::min(o.max_retreat_m, room) + 1e-9 && !gripping; back += 0.0025) {
+        Fit f = fitOnSurface(goal, reach.X_WT_mapped, back, reach.near, o);
+        if (collides(f)) {
+            f.X_WA = translated(f.X_WT, -run_in * x_G);
+            if (collides(f)) continue;
+        }
+        const bool tips_clear = std::min(lowestTipHeight(goal, f.X_WT, reach.open_m, f.close_m),
+                                         lowestTipHeight(goal, f.X_WT, f.close_m, f.close_m)) >= o.finger_clearance_m;
+        if (!tips_clear) continue;
+        if (!free) free.emplace(back, f);
+        if (f.on_surface) gripping.emplace(back, f);
+    }
+    const auto& chosen = gripping ? gripping : free;
+    if (chosen && chosen->first > 0.0) {
+        reach.fit = chosen->second;
+        reach.raised_m += chosen->first;
+        const bool deeper_is_free = gripping && free && free->first < gripping->first;
+        reach.notes.push_back(formatText("target moved back %.1f mm along the approach: ", 1000.0 * chosen->first) +
+                              (deeper_is_free ? "deeper, the pads would close on air" : "deeper, a finger would pass through the object"));
+    } else if (chosen) {
+        reach.fit = chosen->second;
+    }
+    if (!reach.fit.X_WA.isApprox(goal.X_WA))
+        reach.notes.push_back(formatText("the fingers come straight in along the approach axis from %.0f mm back: from the approach "
+                                         "frame they would come down across the object",
+                                         1000.0 * run_in));
+}
+
+// The reach for a goal the gripper can take, the same for either arm: clear of the table, the
+// opening, clear of the object, then how far the closed pads end from the contacts.
+Reach reachFor(const GraspGoal& goal, const PlanOptions& o) {
+    Reach reach = reachClearOfTable(goal, o);
+    reach.open_m = openingWidth(goal, reach.fit, o, reach.notes);
+    if (!reach.near.empty()) retreatFromObject(goal, o, reach);
+    const Fit& fit = reach.fit;
+    if (std::abs(fit.slide_m) > 0.0005 || std::abs(fit.width_m - goal.width_m) > 0.0005)
+        reach.notes.push_back(formatText("the pads close on the object's surface: the target slides %+.1f mm along the closing axis, "
+                                         "the width is %.1f mm (mapped %.1f mm)",
+                                         1000.0 * fit.slide_m, 1000.0 * fit.width_m, 1000.0 * goal.width_m));
+    const Eigen::Vector3d x_G = goal.X_WT.linear().col(0);
+    const Eigen::Isometry3d& X_WT = fit.X_WT;
+    const double close = fit.close_m;
+    // How far the closed pads end from the line C1-C2 (moved back with the target), as the sim measures.
+    const Eigen::Vector3d moved_back = -reach.raised_m * x_G;
+    reach.contact_miss_m = padsOffContactLine(X_WT * Eigen::Vector3d(0, -0.5 * close, 0), X_WT * Eigen::Vector3d(0, 0.5 * close, 0),
+                                              goal.c1_W + moved_back, goal.c2_W + moved_back);
+    return reach;
+}
+
+// The key poses of the reach with the pre-approach `back_m` behind the approach frame.
+std::vector<KeyPose> keyPoses(const GraspGoal& goal, const Reach& reach, const PlanOptions& o, double back_m, bool turned) {
+    const Eigen::Isometry3d& X_WT = reach.fit.X_WT;
+    const Eigen::Isometry3d& X_WA = reach.fit.X_WA;
+    const double open = reach.open_m, close = reach.fit.close_m;
+    const Eigen::Vector3d up = o.lift_m * goal.table.normal_W;
+    // The two fingers are alike, so the gripper turned half a turn about its approach axis makes
+    // the same grasp with the pads swapped; that wrist can put the hand where the other cannot.
+    const Eigen::Isometry3d half_turn(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+    const Eigen::Vector3d back = -back_m * X_WA.linear().col(0);
+    const Eigen::Isometry3d A = turned ? X_WA * half_turn : X_WA, T = turned ? X_WT * half_turn : X_WT;
+    return std::vector<KeyPose>{
+        {"pre_approach", translated(A, back), open, false},
+        {"approach", A, open, true},
+        {"target", T, open, true},
+        {"close", T, close, false},
+        {"lift", translated(T, up), close, true},
+    };
+}
+
+// One arm's inverse kinematics for the reach, and the pre-approach and wrist it took.
+struct ArmReach {
+    ArmPlan solved;
+    double back_m;  ///< the pre-approach distance used
+    bool turned;    ///< the gripper turned half a turn about the approach axis
+};
+
+ArmReach solveReach(const HiroModel& model, Arm arm, const GraspGoal& goal, const Reach& reach, const PlanOptions& o) {
+    const double close = reach.fit.close_m;
+    // Shorter pre-approach distances where the arm cannot reach the full one.
+    ArmPlan solved;
+    double back = o.pre_approach_m;
+    bool turned = false;
+    for (;; back = std::max(o.min_pre_approach_m, back - 0.02)) {
+        solved = solveArm(model, arm, keyPoses(goal, reach, o, back, false), close, o);
+        if (!solved.reason.empty()) {
+            ArmPlan other = solveArm(model, arm, keyPoses(goal, reach, o, back, true), close, o);
+            turned = other.reason.empty();
+            if (turned) solved = std::move(other);
+        }
+        if (solved.reason.empty() || back <= o.min_pre_approach_m) break;
+    }
+    return ArmReach{std::move(solved), back, turned};
+}
+
+// The plan of an arm that reaches: the reach's figures and notes with the arm's own, timed and checked.
+Plan armPlan(const HiroModel& model, const GraspGoal& goal, Arm arm, const Reach& reach, const ArmReach& arm_reach,
+             const PlanOptions& o) {
+    const double close = reach.fit.close_m, back = arm_reach.back_m;
+    const bool turned = arm_reach.turned;
+    Plan plan;
+    plan.arm = arm;
+    plan.goal = goal;
+    for (const auto& j : model.armJoints(arm)) plan.joint_names.push_back(j.name);
+    plan.waypoints = arm_reach.solved.waypoints;
+    plan.close_width_m = close;
+    plan.hand_angles_rad = *handAnglesForWidth(close);
+    plan.joint5_offset_x_m = model.options().joint5_offset_x_m;
+    plan.open_width_m = reach.open_m;
+    plan.pre_approach_m = back;
+    plan.target_raised_m = reach.raised_m;
+    plan.target_slide_m = reach.fit.slide_m;
+    plan.closes_on_surface = reach.fit.on_surface;
+    plan.contact_miss_m = reach.contact_miss_m;
+    plan.gripper_turned = turned;
+    plan.notes = reach.notes;
+    if (turned)
+        plan.notes.push_back("the gripper is turned half a turn about the approach axis (the pads swap C1 and C2): the " +
+                             armName(arm) + " arm does not reach the grasp as mapped");
+    if (back < o.pre_approach_m - 1e-9)
+        plan.notes.push_back(formatText("pre-approach %.0f mm back instead of %.0f mm: ", 1000.0 * back,
+                                        1000.0 * o.pre_approach_m) +
+                             "the " + armName(arm) + " arm does not reach further back");
+    timeWaypoints(plan, model.armJoints(arm), o);
+    runChecks(plan, model, arm_reach.solved, o);
+    return plan;
+}
+
 PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const PlanOptions& o) {
     if (!std::isfinite(goal.width_m)) throw InputError("the grasp width is not a number");
     if (goal.width_m > kGripperMaxWidthM && !goal.object_points_W.empty()) {
@@ -309,124 +522,7 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
                                     1000.0 * kGripperMaxWidthM);
         return refused;
     }
-    std::vector<std::string> notes;
-    const Eigen::Vector3d n = goal.table.normal_W;
-    const Eigen::Vector3d x_G = goal.X_WT.linear().col(0), y_G = goal.X_WT.linear().col(1);
-    std::vector<Eigen::Vector3d> near;  // the object's surface within reach of the fingers
-    for (const auto& p : goal.object_points_W)
-        if ((p - goal.X_WT.translation()).norm() < 0.2) near.push_back(p);
-
-    auto fitAt = [&](const Eigen::Isometry3d& X_WT_mapped, double back) {
-        return fitOnSurface(goal, X_WT_mapped, back, near, o);
-    };
-    Fit fit = fitAt(goal.X_WT, 0.0);
-
-    // The closed fingertips must clear the table; along a downward approach the target can move
-    // back (a shallower grasp) instead.
-    const double lowest = lowestTipHeight(goal, fit.X_WT, fit.close_m, fit.close_m);
-    double raised = 0.0;
-    Eigen::Isometry3d X_WT_mapped = goal.X_WT;
-    if (lowest < o.finger_clearance_m && x_G.dot(n) < -0.5) {
-        raised = (o.finger_clearance_m + 1e-4 - lowest) / -x_G.dot(n);
-        X_WT_mapped.translation() -= raised * x_G;
-        fit = fitAt(X_WT_mapped, 0.0);
-        notes.push_back(formatText("target moved back %.1f mm along the approach so the closed fingertips stay %.0f mm above the table",
-                            1000.0 * raised, 1000.0 * o.finger_clearance_m));
-    }
-
-    // Open wide for the reach, but where the hand closes across the table's normal the lower finger
-    // must stay above the table: open no wider than the target's height allows.
-    double open = std::min(kGripperMaxWidthM, std::max(o.open_width_m, goal.width_m + 0.02));
-    const double tilt = std::abs(y_G.dot(n));
-    if (tilt > 0.1) {
-        const double height = goal.table.heightOf(fit.X_WT.translation());
-        const double fits = 2.0 * (height - o.finger_clearance_m - o.finger_half_thickness_m) / tilt;
-        if (fits < open) {
-            open = std::max(fits, goal.width_m + 2.0 * o.min_open_gap_m);
-            notes.push_back(formatText("the hand opens only to %.1f mm: it closes across the table %.1f mm below the target",
-                                1000.0 * open, 1000.0 * height));
-        }
-    }
-    open = std::min(open, kGripperMaxWidthM);
-
-    // Stop short where the open fingers, sliding in along the approach, would pass through the object.
-    if (!near.empty()) {
-        const auto fingers = fingerSegmentsL(open, o.finger_radius_m);
-        auto collides = [&](const Fit& f) {
-            const Eigen::Isometry3d X_GL = X_LGForWidth(f.close_m).inverse();
-            const Eigen::Vector3d from = f.X_WA.translation(), to = f.X_WT.translation();
-            const int steps = std::max(1, static_cast<int>((to - from).norm() / 0.005));
-            for (int i = 0; i <= steps; ++i) {
-                Eigen::Isometry3d X = f.X_WT;
-                X.translation() = from + (to - from) * (double(i) / steps);
-                const Eigen::Isometry3d X_LW = (X * X_GL).inverse();
-                for (const auto& p : near)
-                    if (insideFingers(fingers, X_LW * p, o.finger_radius_m)) return true;
-            }
-            return false;
-        };
-        // The least retreat at which the open fingers slide in freely, the fingertips clear the
-        // table and the pads meet material; where the pads meet none at any (the candidates' far
-        // extreme lies over a dish's hollow, and the rim is further back than the search), the
-        // least free one. No further back than the approach frame: the last stretch still moves
-        // towards the object. Where the stretch from the approach frame comes down across the
-        // object (it starts off the target's approach line), the fingers may come straight in
-        // along the approach axis from as far back instead.
-        const double room = std::max(0.0, (X_WT_mapped.translation() - goal.X_WA.translation()).dot(x_G));
-        const double run_in = std::max(room, o.min_pre_approach_m);
-        std::optional<std::pair<double, Fit>> free, gripping;  // (retreat, fit)
-        for (double back = 0.0; back <= std::min(o.max_retreat_m, room) + 1e-9 && !gripping; back += 0.0025) {
-            Fit f = fitAt(X_WT_mapped, back);
-            if (collides(f)) {
-                f.X_WA = translated(f.X_WT, -run_in * x_G);
-                if (collides(f)) continue;
-            }
-            const bool tips_clear = std::min(lowestTipHeight(goal, f.X_WT, open, f.close_m),
-                                             lowestTipHeight(goal, f.X_WT, f.close_m, f.close_m)) >= o.finger_clearance_m;
-            if (!tips_clear) continue;
-            if (!free) free.emplace(back, f);
-            if (f.on_surface) gripping.emplace(back, f);
-        }
-        const auto& chosen = gripping ? gripping : free;
-        if (chosen && chosen->first > 0.0) {
-            fit = chosen->second;
-            raised += chosen->first;
-            const bool deeper_is_free = gripping && free && free->first < gripping->first;
-            notes.push_back(formatText("target moved back %.1f mm along the approach: ", 1000.0 * chosen->first) +
-                            (deeper_is_free ? "deeper, the pads would close on air" : "deeper, a finger would pass through the object"));
-        } else if (chosen) {
-            fit = chosen->second;
-        }
-        if (!fit.X_WA.isApprox(goal.X_WA))
-            notes.push_back(formatText("the fingers come straight in along the approach axis from %.0f mm back: from the approach "
-                                       "frame they would come down across the object",
-                                       1000.0 * run_in));
-    }
-    if (std::abs(fit.slide_m) > 0.0005 || std::abs(fit.width_m - goal.width_m) > 0.0005)
-        notes.push_back(formatText("the pads close on the object's surface: the target slides %+.1f mm along the closing axis, "
-                                   "the width is %.1f mm (mapped %.1f mm)",
-                                   1000.0 * fit.slide_m, 1000.0 * fit.width_m, 1000.0 * goal.width_m));
-    const Eigen::Isometry3d X_WT = fit.X_WT, X_WA = fit.X_WA;
-    const double close = fit.close_m;
-    // How far the closed pads end from the line C1-C2 (moved back with the target), as the sim measures.
-    const Eigen::Vector3d moved_back = -raised * x_G;
-    const double contact_miss = padsOffContactLine(X_WT * Eigen::Vector3d(0, -0.5 * close, 0), X_WT * Eigen::Vector3d(0, 0.5 * close, 0),
-                                                   goal.c1_W + moved_back, goal.c2_W + moved_back);
-    const Eigen::Vector3d up = o.lift_m * n;
-    // The two fingers are alike, so the gripper turned half a turn about its approach axis makes
-    // the same grasp with the pads swapped; that wrist can put the hand where the other cannot.
-    const Eigen::Isometry3d half_turn(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
-    auto keysFor = [&](double back_m, bool turned) {
-        const Eigen::Vector3d back = -back_m * X_WA.linear().col(0);
-        const Eigen::Isometry3d A = turned ? X_WA * half_turn : X_WA, T = turned ? X_WT * half_turn : X_WT;
-        return std::vector<KeyPose>{
-            {"pre_approach", translated(A, back), open, false},
-            {"approach", A, open, true},
-            {"target", T, open, true},
-            {"close", T, close, false},
-            {"lift", translated(T, up), close, true},
-        };
-    };
+    const Reach reach = reachFor(goal, o);
 
     std::vector<Arm> arms;
     if (o.arm != ArmChoice::Right) arms.push_back(Arm::Left);
@@ -435,47 +531,12 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
     std::optional<Plan> best;
     double best_margin = -std::numeric_limits<double>::infinity();
     for (Arm arm : arms) {
-        // Shorter pre-approach distances where the arm cannot reach the full one.
-        ArmPlan solved;
-        double back = o.pre_approach_m;
-        bool turned = false;
-        for (;; back = std::max(o.min_pre_approach_m, back - 0.02)) {
-            solved = solveArm(model, arm, keysFor(back, false), close, o);
-            if (!solved.reason.empty()) {
-                ArmPlan other = solveArm(model, arm, keysFor(back, true), close, o);
-                turned = other.reason.empty();
-                if (turned) solved = std::move(other);
-            }
-            if (solved.reason.empty() || back <= o.min_pre_approach_m) break;
-        }
+        const ArmReach arm_reach = solveReach(model, arm, goal, reach, o);
+        const ArmPlan& solved = arm_reach.solved;
         ArmAttempt attempt{arm, solved.reason.empty(), solved.reason.empty() ? solved.margin_rad : 0.0, solved.reason};
         result.attempts.push_back(attempt);
         if (!attempt.reached) continue;
-        Plan plan;
-        plan.arm = arm;
-        plan.goal = goal;
-        for (const auto& j : model.armJoints(arm)) plan.joint_names.push_back(j.name);
-        plan.waypoints = solved.waypoints;
-        plan.close_width_m = close;
-        plan.hand_angles_rad = *handAnglesForWidth(close);
-        plan.joint5_offset_x_m = model.options().joint5_offset_x_m;
-        plan.open_width_m = open;
-        plan.pre_approach_m = back;
-        plan.target_raised_m = raised;
-        plan.target_slide_m = fit.slide_m;
-        plan.closes_on_surface = fit.on_surface;
-        plan.contact_miss_m = contact_miss;
-        plan.gripper_turned = turned;
-        plan.notes = notes;
-        if (turned)
-            plan.notes.push_back("the gripper is turned half a turn about the approach axis (the pads swap C1 and C2): the " +
-                                 armName(arm) + " arm does not reach the grasp as mapped");
-        if (back < o.pre_approach_m - 1e-9)
-            plan.notes.push_back(formatText("pre-approach %.0f mm back instead of %.0f mm: ", 1000.0 * back,
-                                     1000.0 * o.pre_approach_m) +
-                                 "the " + armName(arm) + " arm does not reach further back");
-        timeWaypoints(plan, model.armJoints(arm), o);
-        runChecks(plan, model, solved, o);
+        Plan plan = armPlan(model, goal, arm, reach, arm_reach, o);
         // Auto: a safe plan beats an unsafe one; then the larger joint-limit margin.
         const double score = (plan.safe() ? 100.0 : 0.0) + solved.margin_rad;
         if (!best || score > best_margin) best_margin = score, best = std::move(plan);

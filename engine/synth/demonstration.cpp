@@ -539,11 +539,11 @@ nlohmann::json DemonstrationJob::finish() {
     if (o.with_hand) {
         // Truth: the surface of the item (not its marker board) the hand hides from the camera in
         // the final grasp, where the Kinect reads it before the hand comes: the paper's hidden
-        // reference points, noise free. (A side seen at 88 degrees shows as a sliver of a pixel or
-        // two that no Kinect reads; counted, a thumb in front of it put box 7's contacts at its foot,
-        // 9 cm below the hand. The kettle's spout, where it meets the lid's edge in the image, is a
-        // step in depth no Kinect reads; counted, it put the contacts 2.4 cm below any it reads.)
-        // Only the hand counts: where the sleeve hides the object, nothing touches it.
+        // reference points, noise free. Surface no Kinect reads (a side seen almost edge-on, a
+        // sliver of a pixel or two; a step in depth where one part meets another's edge in the
+        // image) does not count: a finger in front of it would put the true contacts centimetres
+        // from any surface the observer can read. Only the hand counts: where the sleeve hides the
+        // object, nothing touches it.
         render::Renderer& r = *st.renderer;
         r.begin(st.view, {0, 0, 0});
         r.drawMesh(render::GpuMesh(object.mesh(1.0, false)), st.X_WO);
@@ -556,7 +556,7 @@ nlohmann::json DemonstrationJob::finish() {
         r.finish();
         const cv::Mat reference_depth = r.readDepth();
         // Read both in the reference and on the item alone: the reference alone would take a box's
-        // side seen at 88 degrees, where it meets the table in the image, for surface facing the
+        // side seen almost edge-on, where it meets the table in the image, for surface facing the
         // camera (the central differences there mix in the table).
         const cv::Mat read_in_reference = kinectReadable(reference_depth, st.info.intrinsics, st.noise);
         const cv::Mat read_on_item = kinectReadable(object_depth, st.info.intrinsics, st.noise);

@@ -1,13 +1,6 @@
 #include "app/document.h"
 
-#include <algorithm>
-#include <cstdlib>
-
 #include "core/errors.h"
-#include "core/format.h"
-#include "core/json_fields.h"
-#include "db/import_export.h"
-#include "pipeline/recognise_pre_grasp.h"
 #include "synth/demonstration.h"
 
 namespace fs = std::filesystem;
@@ -15,21 +8,21 @@ namespace fs = std::filesystem;
 namespace grasp::studio {
 
 Document::Document() = default;
-Document::~Document() = default;  // the tasks' destructors cancel them and wait
+Document::~Document() = default;  // the sessions' tasks cancel and wait in their destructors
 
 void Document::openProject(const fs::path& dir) {
     project::Project p = project::Project::load(dir);
     log.info("opened project '" + p.name + "' (" + std::to_string(p.recordings.size()) + " recordings)");
     project_ = std::move(p);
-    dropTasks();
-    recording_.reset();
-    recording_name_.clear();
-    frame_.reset();
-    frame_index_ = -1;
-    ++frame_revision_;
+    observation.drop();
+    observation.clear();
+    observation.setWorkArea(project_->work_area);
+    grasp.reset(false);
+    playback.close();
+    updateDispatchDir();
     if (fs::exists(project_->database)) {
         try {
-            openDatabase(project_->database);
+            database.open(project_->database);
         } catch (const InputError& e) {
             log.error(e.what());
         }
@@ -53,64 +46,45 @@ void Document::openRecording(const std::string& name_or_path) {
             name = entry->name;
         }
     }
-    auto reader = std::make_unique<rgbd::RecordingReader>(path);
-    dropTasks();
-    recording_ = std::move(reader);
-    recording_name_ = name;
-    truth_distances_.clear();
-    if (const fs::path truth = path / "truth.json"; fs::exists(truth)) {
-        // Only for the plot beside the observation's: a truth without the field leaves it empty.
-        try {
-            for (const auto& d : readJsonFile(truth).value("hand_object_distance_m", nlohmann::json::array()))
-                truth_distances_.emplace_back(d.at(0).get<int>(), d.at(1).get<double>());
-        } catch (const std::exception& e) {
-            truth_distances_.clear();
-            log.warning(truth.string() + ": hand_object_distance_m unreadable (" + e.what() + "); no truth in the plot");
-        }
-    }
-    observed_.reset();
-    resetGrasp(false);
-    playing_ = false;
-    frame_index_ = -1;
-    log.info("opened recording '" + name + "': " + std::to_string(recording_->frameCount()) + " frames, source " +
-             recording_->info().source);
-    goToFrame(0);
+    const rgbd::RecordingReader check(path);  // a folder that is no recording leaves the open one as it is
+    observation.drop();
+    observation.clear();
+    grasp.reset(false);
+    playback.open(path, name);
+    updateDispatchDir();
     frameCamera();
 }
 
-void Document::goToFrame(int index) {
-    if (!recording_) return;
-    index = std::clamp(index, 0, recording_->frameCount() - 1);
-    if (index == frame_index_ && frame_) return;
-    rgbd::RgbdFrame f = recording_->readFrame(index);
-    const auto& info = recording_->info();
-    cloud_W_ = rgbd::depthToCloudW(f.depth_mm, info.intrinsics, info.depth_unit_m, info.X_WC);
-    frame_ = std::move(f);
-    frame_index_ = index;
-    ++frame_revision_;
+void Document::updateDispatchDir() {
+    const std::string name = playback.recordingName().empty() ? "plan" : playback.recordingName();
+    // Without a project: beside where the studio was started.
+    grasp.setDefaultDispatchDir(project_ ? project_->dir / "dispatch" / name : fs::path("dispatch") / name);
 }
 
-void Document::setPlaying(bool playing) {
-    playing_ = playing && recording_ != nullptr;
-    play_clock_s_ = 0.0;
-}
-
-void Document::advancePlayback(double dt_s) {
-    if (!playing_ || !recording_) return;
-    play_clock_s_ += dt_s;
-    const double period = 1.0 / recording_->info().fps;
-    int steps = 0;
-    while (play_clock_s_ >= period) {
-        play_clock_s_ -= period;
-        ++steps;
-    }
-    if (steps == 0) return;
-    if (frame_index_ + steps >= recording_->frameCount()) {
-        goToFrame(recording_->frameCount() - 1);
-        playing_ = false;  // stop at the end rather than loop: the operator reviews the final grasp
+void Document::startObservation(int reference_frame, int approach_end) {
+    if (!playback.recording()) {
+        log.warning("open a recording to observe it");
         return;
     }
-    goToFrame(frame_index_ + steps);
+    observation.start(playback.recording()->path(), playback.recordingName(), database, reference_frame, approach_end);
+}
+
+void Document::observeRecording(int reference_frame, int approach_end) {
+    startObservation(reference_frame, approach_end);
+    waitForTasks();
+}
+
+void Document::pollTasks() {
+    if (observation.poll()) grasp.reset(true);  // the grasp was made on the last observation
+    grasp.pollDispatch();
+    database.pollEvaluation();
+}
+
+void Document::waitForTasks() {
+    observation.wait();
+    grasp.waitForDispatch();
+    database.waitForEvaluation();
+    pollTasks();
 }
 
 void Document::frameCamera() {
@@ -122,10 +96,6 @@ void Document::frameCamera() {
     camera.yaw_deg = 205.0;
     camera.pitch_deg = 38.0;
 }
-
-}  // namespace grasp::studio
-
-namespace grasp::studio {
 
 void Document::startGeneration(const std::string& name, const nlohmann::json& generator) {
     if (!project_) throw InputError("open a project first: demonstrations are generated into it");
@@ -167,172 +137,6 @@ void Document::cancelGeneration() {
 std::pair<int, int> Document::generationProgress() const {
     if (!generation_) return {0, 0};
     return {generation_->framesDone(), generation_->frameCount()};
-}
-
-}  // namespace grasp::studio
-
-namespace grasp::studio {
-namespace {
-std::string who() {
-    for (const char* var : {"GRASP_USER", "USER", "LOGNAME"})
-        if (const char* v = std::getenv(var); v && *v) return v;
-    return "studio";
-}
-}  // namespace
-
-void Document::openDatabase(const fs::path& path) {
-    database_.emplace(db::Database::open(path));
-    ++database_revision_;
-    log.info("opened hand-pose database " + path.filename().string() + " (" +
-             std::to_string(database_->samples({}).size()) + " samples)");
-}
-
-void Document::relabelSample(std::int64_t id, const std::string& label) {
-    if (!database_) return;
-    const db::LabelChange change = database_->relabel(id, label, who());
-    ++database_revision_;
-    if (change.history_id) log.info("sample " + std::to_string(id) + ": label " + change.old_label + " -> " + label);
-}
-
-void Document::setSampleStatus(std::int64_t id, db::SampleStatus status) {
-    if (!database_) return;
-    database_->setStatus(id, status);
-    ++database_revision_;
-    log.info("sample " + std::to_string(id) + (status == db::SampleStatus::Rejected ? " rejected" : " restored"));
-}
-
-void Document::undoLabel() {
-    if (!database_) return;
-    if (const auto change = database_->undo()) {
-        ++database_revision_;
-        log.info("undo: sample " + std::to_string(change->sample_id) + " back to " + change->old_label);
-    } else {
-        log.warning("nothing to undo");
-    }
-}
-
-void Document::redoLabel() {
-    if (!database_) return;
-    if (const auto change = database_->redo()) {
-        ++database_revision_;
-        log.info("redo: sample " + std::to_string(change->sample_id) + " to " + change->new_label);
-    } else {
-        log.warning("nothing to redo");
-    }
-}
-
-}  // namespace grasp::studio
-
-namespace grasp::studio {
-
-void Document::startObservation(int reference_frame, int approach_end) {
-    if (!recording_) {
-        log.warning("open a recording to observe it");
-        return;
-    }
-    if (observing_) {
-        log.warning("already observing '" + recording_name_ + "'");
-        return;
-    }
-    pipeline::DemonstrationOptions options;
-    if (project_) options.observe.scene.work_area = project_->work_area;
-    if (reference_frame >= 0) options.observe.reference_frame = reference_frame;
-    if (approach_end >= 0) options.observe.approach_end_frame = approach_end;
-    // The recogniser is built here, from the database the panels share; the worker only reads it.
-    std::shared_ptr<const handpose::Recogniser> recogniser;
-    if (database_) {
-        try {
-            recogniser = std::make_shared<const handpose::Recogniser>(pipeline::buildRecogniser(*database_, options.recognition));
-        } catch (const InputError& e) {
-            log.error(e.what());
-        }
-    }
-    const fs::path path = recording_->path();
-    // Only copies go to the worker: it reads the recording through a reader of its own.
-    observing_ = std::make_unique<BackgroundTask<pipeline::DemonstrationObservation>>(
-        recording_name_,
-        [path, options, recogniser](const BackgroundTask<pipeline::DemonstrationObservation>::Progress& progress) {
-            const rgbd::RecordingReader reader(path, rgbd::FrameCaching::Keep);
-            return pipeline::observeDemonstration(reader, options, recogniser.get(), progress);
-        });
-}
-
-bool Document::observing() const { return observing_ != nullptr; }
-
-std::pair<int, int> Document::observationProgress() const {
-    return observing_ ? observing_->progress() : std::pair<int, int>{0, 0};
-}
-
-void Document::cancelObservation() {
-    if (observing_) observing_->cancel();
-}
-
-void Document::observeRecording(int reference_frame, int approach_end) {
-    startObservation(reference_frame, approach_end);
-    waitForTasks();
-}
-
-void Document::pollTasks() {
-    if (observing_ && observing_->done()) {
-        const auto task = std::move(observing_);
-        try {
-            pipeline::DemonstrationObservation outcome = task->take();
-            if (task->cancelled()) log.warning("observation of '" + task->what() + "' cancelled");
-            else applyObservation(std::move(outcome));
-        } catch (const InputError& e) {
-            // A refused run (a frame the operator chose that does not fit, a frame that will not
-            // read) loses nothing: what the last run found, and the edits made on it, stay.
-            log.error(e.what());
-        }
-    }
-    if (dispatching_ && dispatching_->done()) {
-        const auto task = std::move(dispatching_);
-        finishDispatch(task->take());
-    }
-}
-
-void Document::waitForTasks() {
-    if (observing_) observing_->wait();
-    if (dispatching_) dispatching_->wait();
-    pollTasks();
-}
-
-void Document::dropTasks() {
-    // What a running observation finds belongs to the recording it was started on.
-    if (observing_) log.warning("observation of '" + observing_->what() + "' cancelled");
-    observing_.reset();  // cancels and waits
-}
-
-void Document::applyObservation(pipeline::DemonstrationObservation outcome) {
-    observed_ = std::move(outcome);
-    resetGrasp(true);
-    const perception::Observation& o = observed_->observation;
-    if (o.status != perception::ObservationStatus::Ok) {
-        log.warning(o.message);
-        return;
-    }
-    log.info("observed '" + recording_name_ + "': reference frame " + std::to_string(o.reference_frame) +
-             ", approach ends at frame " + std::to_string(o.approach_end_frame) + ", " +
-             std::to_string(o.contact_count) + " contact candidates");
-    for (const pipeline::ObservationNote& note : observed_->notes) {
-        if (note.kind == pipeline::ObservationNote::Kind::Warning) log.warning(note.text);
-        else log.info(note.text);
-    }
-}
-
-void Document::addRoiToDatabase(const std::string& label) {
-    const pipeline::PreGraspRecognition* recognised = recognition();
-    if (!database_ || !recognised) return;
-    const std::string& group = observed_->observation.approach_group;
-    db::NewSample sample;
-    sample.label = label;
-    sample.group = group.empty() ? handpose::ApproachGroup::None : handpose::parseApproachGroup(group);
-    sample.source = db::SampleSource::fromRecording(recording_->path().string(), recognised->frame, recognised->roi);
-    sample.binary = recognised->binary;
-    const auto ids = database_->addSamples({sample}, db::defaultFeatureSets());
-    ++database_revision_;
-    log.info("added the ROI of frame " + std::to_string(recognised->frame) + " as sample " + std::to_string(ids.front()) +
-             " with label " + label);
 }
 
 }  // namespace grasp::studio

@@ -63,7 +63,7 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                 if (a.has("name")) d.openRecording(a.string("name"));
                 else d.openRecording((base / a.string("path")).string());
             } else if (what == "go_to_frame") {
-                d.goToFrame(a.integer("frame"));
+                d.playback.goToFrame(a.integer("frame"));
             } else if (what == "set_orbit_camera") {
                 if (a.has("target")) d.camera.target_W = a.vector3("target");
                 if (a.has("distance")) d.camera.distance_m = a.number("distance");
@@ -93,34 +93,34 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                 d.startObservation(a.has("reference_frame") ? a.integer("reference_frame") : -1,
                                    a.has("approach_end") ? a.integer("approach_end") : -1);
                 const bool wait = !a.has("wait_until_done") || a.field("wait_until_done").get<bool>();
-                while (wait && d.observing()) studio.renderFrames(1);
+                while (wait && d.observation.running()) studio.renderFrames(1);
             } else if (what == "map") {
                 // As the Mapping panel does; "type" and "mode" are edits made first (undoable).
                 if (a.has("type")) {
                     const int t = a.integer("type");
                     if (t < 0 || t > 9) a.fail("type", "must be within 1..9 (0: the recognised type)");
-                    d.setHumanTypeOverride(t);
+                    d.grasp.setHumanTypeOverride(t);
                 }
-                if (a.has("mode")) d.setMappingMode(grasping::parseMode(a.string("mode"), "mode"));
-                d.mapObservation();
+                if (a.has("mode")) d.grasp.setMappingMode(grasping::parseMode(a.string("mode"), "mode"));
+                d.grasp.mapObservation();
             } else if (what == "nudge_target") {
                 const std::string axis = a.string("axis");
                 if (axis != "x" && axis != "y" && axis != "z") a.fail("axis", "must be \"x\", \"y\" or \"z\" (of the target frame)");
-                d.nudgeTarget(axis[0] - 'x', a.number("mm"));
+                d.grasp.nudgeTarget(axis[0] - 'x', a.number("mm"));
             } else if (what == "plan") {
-                d.planMapped(robot::parseArmChoice(a.has("arm") ? a.string("arm") : "auto", "arm"));
+                d.grasp.planMapped(robot::parseArmChoice(a.has("arm") ? a.string("arm") : "auto", "arm"));
             } else if (what == "plan_time") {
-                d.setPlanPlaying(false);
-                d.setPlanTime(a.number("t"));
+                d.grasp.setPlanPlaying(false);
+                d.grasp.setPlanTime(a.number("t"));
             } else if (what == "play_plan") {
-                d.setPlanTime(0.0);
-                d.setPlanPlaying(true);
+                d.grasp.setPlanTime(0.0);
+                d.grasp.setPlanPlaying(true);
             } else if (what == "dispatch") {
                 // The script stands for the operator who confirmed: no modal.
                 std::string to = a.string("to");
                 if (to.rfind("file:", 0) == 0 && fs::path(to.substr(5)).is_relative()) to = "file:" + (out_dir / to.substr(5)).string();
-                d.dispatchPlan(to);
-                while (d.dispatching()) studio.renderFrames(1);  // ros: until it is sent or refused
+                d.grasp.dispatchPlan(to);
+                while (d.grasp.dispatching()) studio.renderFrames(1);  // ros: until it is sent or refused
             } else if (what == "open_database") {
                 d.openDatabase(base / a.string("path"));
             } else if (what == "press_key") {

@@ -4,7 +4,6 @@
 
 #include <imgui.h>
 
-#include "app/document.h"
 #include "core/errors.h"
 
 namespace grasp::studio {
@@ -44,11 +43,10 @@ void DatabasePanel::reload(db::Database& database) {
     neighbours_for_ = -1;
 }
 
-void DatabasePanel::evaluate(db::Database& database) {
+void DatabasePanel::startEvaluation() {
     db::EvalOptions options;
     options.recogniser = handpose::RecogniserOptions::best();
-    report_ = db::evaluate(database, options);
-    confusion_.upload(db::drawConfusionMatrix(*report_));
+    database_.startEvaluation(options);
 }
 
 void DatabasePanel::findNeighbours() {
@@ -74,22 +72,22 @@ const render::Texture2D& DatabasePanel::thumbnail(db::Database& database, std::i
     return thumbnails_.emplace(id, render::Texture2D(database.image(id))).first->second;
 }
 
-void DatabasePanel::handleKeys(Document& doc) {
+void DatabasePanel::handleKeys() {
     if (!ImGui::IsWindowFocused(ImGuiFocusedFlags_RootAndChildWindows)) return;
     const ImGuiIO& io = ImGui::GetIO();
-    if (io.KeyCtrl && ImGui::IsKeyPressed('Z', false)) doc.undoLabel();
-    if (io.KeyCtrl && ImGui::IsKeyPressed('Y', false)) doc.redoLabel();
+    if (io.KeyCtrl && ImGui::IsKeyPressed('Z', false)) database_.undo();
+    if (io.KeyCtrl && ImGui::IsKeyPressed('Y', false)) database_.redo();
     if (selected_ < 0 || io.KeyCtrl) return;
     for (char c = '1'; c <= '9'; ++c)
-        if (ImGui::IsKeyPressed(c, false)) doc.relabelSample(selected_, std::string(1, c));
+        if (ImGui::IsKeyPressed(c, false)) database_.relabel(selected_, std::string(1, c));
     if (ImGui::IsKeyPressed('R', false)) {
-        const auto s = doc.database()->sample(selected_);
-        if (s) doc.setSampleStatus(selected_, s->status == db::SampleStatus::Active ? db::SampleStatus::Rejected
+        const auto s = database_.database()->sample(selected_);
+        if (s) database_.setStatus(selected_, s->status == db::SampleStatus::Active ? db::SampleStatus::Rejected
                                                                                        : db::SampleStatus::Active);
     }
 }
 
-void DatabasePanel::drawGrid(Document& doc, db::Database& database) {
+void DatabasePanel::drawGrid(db::Database& database) {
     const float cell = 76.0f;
     const int columns = std::max(1, static_cast<int>(ImGui::GetContentRegionAvail().x / cell));
     ImGui::BeginChild("##grid", ImVec2(0, 0), false);
@@ -107,11 +105,10 @@ void DatabasePanel::drawGrid(Document& doc, db::Database& database) {
         ImGui::EndGroup();
     }
     if (samples_.empty()) ImGui::TextDisabled("No sample matches the filters.");
-    (void)doc;
     ImGui::EndChild();
 }
 
-void DatabasePanel::drawDetails(Document& doc, db::Database& database) {
+void DatabasePanel::drawDetails(db::Database& database) {
     const auto s = selected_ >= 0 ? database.sample(selected_) : std::nullopt;
     if (!s) {
         ImGui::TextDisabled("Click a sample. Keys: 1-9 label, R reject/restore,");
@@ -126,7 +123,7 @@ void DatabasePanel::drawDetails(Document& doc, db::Database& database) {
         ImGui::Text("group  %s", handpose::groupName(s->group).c_str());
         ImGui::Text("status %s", s->status == db::SampleStatus::Active ? "active" : "rejected");
         if (ImGui::Button(s->status == db::SampleStatus::Active ? "Reject (R)" : "Restore (R)"))
-            doc.setSampleStatus(s->id, s->status == db::SampleStatus::Active ? db::SampleStatus::Rejected
+            database_.setStatus(s->id, s->status == db::SampleStatus::Active ? db::SampleStatus::Rejected
                                                                               : db::SampleStatus::Active);
         ImGui::EndGroup();
         ImGui::TextWrapped("from %s", s->source.describe().c_str());
@@ -143,14 +140,28 @@ void DatabasePanel::drawDetails(Document& doc, db::Database& database) {
         ImGui::NewLine();
     }
     ImGui::Separator();
-    if (ImGui::Button("Evaluate (leave-one-out)")) evaluate(database);
-    if (report_) {
+    // The evaluation runs off the UI thread: a progress bar and Cancel while it does.
+    if (database_.evaluating()) {
+        const auto [done, total] = database_.evaluationProgress();
+        ImGui::ProgressBar(total > 0 ? static_cast<float>(done) / total : 0.0f, ImVec2(160, 0),
+                           (std::to_string(done) + " / " + std::to_string(total)).c_str());
         ImGui::SameLine();
-        ImGui::Text("accuracy %.3f", report_->accuracy());
+        if (ImGui::Button("Cancel##evaluation")) database_.cancelEvaluation();
+    } else if (ImGui::Button("Evaluate (leave-one-out)")) {
+        startEvaluation();
+    }
+    const auto& report = database_.evaluation();
+    if (report && shown_evaluation_ != database_.evaluationRevision()) {
+        confusion_.upload(db::drawConfusionMatrix(*report));
+        shown_evaluation_ = database_.evaluationRevision();
+    }
+    if (report) {
+        ImGui::SameLine();
+        ImGui::Text("accuracy %.3f", report->accuracy());
         const float w = std::min(ImGui::GetContentRegionAvail().x, 260.0f);
         ImGui::Image(textureId(confusion_), ImVec2(w, w * confusion_.height() / std::max(1, confusion_.width())));
-        ImGui::Text("Likely mislabelled: %zu", report_->suspects.size());
-        for (const auto& suspect : report_->suspects) {
+        ImGui::Text("Likely mislabelled: %zu", report->suspects.size());
+        for (const auto& suspect : report->suspects) {
             const std::string item = "sample " + std::to_string(suspect.id) + ": " + suspect.label + ", neighbours say " +
                                      suspect.suggested;
             if (ImGui::Selectable(item.c_str(), suspect.id == selected_)) selected_ = suspect.id;
@@ -158,8 +169,8 @@ void DatabasePanel::drawDetails(Document& doc, db::Database& database) {
     }
 }
 
-void DatabasePanel::drawContents(Document& doc) {
-    db::Database* database = doc.database();
+void DatabasePanel::drawContents() {
+    db::Database* database = database_.database();
     if (!database) {
         ImGui::TextDisabled("No hand-pose database open (the project's database file does not exist yet).");
         ImGui::TextDisabled("Create and fill one: grasp-studio db init DB; grasp-studio db seed DB --per-type 20");
@@ -176,26 +187,26 @@ void DatabasePanel::drawContents(Document& doc) {
     ImGui::SetNextItemWidth(140);
     changed |= ImGui::InputText("source", source_filter_, sizeof(source_filter_));
     ImGui::SameLine();
-    if (ImGui::Button("Undo")) doc.undoLabel();
+    if (ImGui::Button("Undo")) database_.undo();
     ImGui::SameLine();
-    if (ImGui::Button("Redo")) doc.redoLabel();
+    if (ImGui::Button("Redo")) database_.redo();
     const std::string filters = label_filter_ + "|" + group_filter_ + "|" + status_filter_ + "|" + source_filter_;
-    if (changed || doc.databaseRevision() != loaded_revision_ || filters != loaded_filters_) {
+    if (changed || database_.revision() != loaded_revision_ || filters != loaded_filters_) {
         reload(*database);
-        loaded_revision_ = doc.databaseRevision();
+        loaded_revision_ = database_.revision();
         loaded_filters_ = filters;
     }
     ImGui::SameLine();
     ImGui::Text("%zu samples", samples_.size());
-    handleKeys(doc);
+    handleKeys();
 
     const float details_width = 300.0f;
     ImGui::BeginChild("##samples", ImVec2(ImGui::GetContentRegionAvail().x - details_width, 0), true);
-    drawGrid(doc, *database);
+    drawGrid(*database);
     ImGui::EndChild();
     ImGui::SameLine();
     ImGui::BeginChild("##details", ImVec2(0, 0), true);
-    drawDetails(doc, *database);
+    drawDetails(*database);
     ImGui::EndChild();
 }
 

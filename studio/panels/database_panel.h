@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "app/database_session.h"
 #include "db/database.h"
 #include "db/evaluation.h"
 #include "handpose/recogniser.h"
@@ -22,20 +23,22 @@ class DatabasePanel : public Panel {
 public:
     std::string id() const override { return "database"; }
     std::string title() const override { return "Database"; }
-    void drawContents(Document& doc) override;
+    explicit DatabasePanel(DatabaseSession& database) : database_(database) {}
+    void drawContents() override;
 
     /// The sample the keys act on, or -1.
     std::int64_t selected() const { return selected_; }
 
 private:
     void reload(db::Database& database);
-    void evaluate(db::Database& database);
+    void startEvaluation();
     void findNeighbours();
-    void handleKeys(Document& doc);
+    void handleKeys();
     const render::Texture2D& thumbnail(db::Database& database, std::int64_t id);
-    void drawGrid(Document& doc, db::Database& database);
-    void drawDetails(Document& doc, db::Database& database);
+    void drawGrid(db::Database& database);
+    void drawDetails(db::Database& database);
 
+    DatabaseSession& database_;
     // Filters: "" = any.
     std::string label_filter_, group_filter_, status_filter_ = "active";
     char source_filter_[96] = "";
@@ -50,7 +53,7 @@ private:
     std::int64_t selected_ = -1;
     std::int64_t neighbours_for_ = -1;
     std::vector<handpose::Neighbour> neighbours_;
-    std::optional<db::EvalReport> report_;
+    std::uint64_t shown_evaluation_ = 0;  ///< the evaluation report confusion_ shows
     render::Texture2D confusion_;
 };
 

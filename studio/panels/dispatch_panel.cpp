@@ -7,7 +7,6 @@
 
 #include <imgui.h>
 
-#include "app/document.h"
 
 namespace grasp::studio {
 namespace {
@@ -24,17 +23,17 @@ const robot::Waypoint* waypointAt(const robot::Plan& plan, double t_s) {
 
 }  // namespace
 
-void DispatchPanel::drawContents(Document& doc) {
-    if (!doc.mapping()) {
+void DispatchPanel::drawContents() {
+    if (!grasp_.mapping()) {
         ImGui::TextDisabled("Map the observation (Mapping tab), then plan it here.");
-        if (!doc.dispatchLog().empty()) drawSend(doc);
+        if (!grasp_.dispatchLog().empty()) drawSend();
         return;
     }
-    drawPlan(doc);
-    if (doc.plan()) drawSend(doc);
+    drawPlan();
+    if (grasp_.plan()) drawSend();
 }
 
-void DispatchPanel::drawPlan(Document& doc) {
+void DispatchPanel::drawPlan() {
     ImGui::RadioButton("auto", &arm_, 0);
     ImGui::SameLine();
     ImGui::RadioButton("left", &arm_, 1);
@@ -42,18 +41,18 @@ void DispatchPanel::drawPlan(Document& doc) {
     ImGui::RadioButton("right", &arm_, 2);
     ImGui::SameLine();
     if (ImGui::Button("Plan", ImVec2(-1, 0)))
-        doc.planMapped(arm_ == 0 ? robot::ArmChoice::Auto : arm_ == 1 ? robot::ArmChoice::Left : robot::ArmChoice::Right);
+        grasp_.planMapped(arm_ == 0 ? robot::ArmChoice::Auto : arm_ == 1 ? robot::ArmChoice::Left : robot::ArmChoice::Right);
 
-    const auto& plan = doc.plan();
+    const auto& plan = grasp_.plan();
     if (!plan) {
-        if (doc.planReason().empty()) {
+        if (grasp_.planReason().empty()) {
             ImGui::TextDisabled("Not planned yet.");
         } else {
             ImGui::PushStyleColor(ImGuiCol_Text, kRed);
-            ImGui::TextWrapped("No plan: %s", doc.planReason().c_str());
+            ImGui::TextWrapped("No plan: %s", grasp_.planReason().c_str());
             ImGui::PopStyleColor();
         }
-        for (const auto& a : doc.planAttempts())
+        for (const auto& a : grasp_.planAttempts())
             ImGui::TextWrapped("%s: %s", robot::armName(a.arm).c_str(), a.reached ? "reaches" : a.reason.c_str());
         return;
     }
@@ -89,32 +88,32 @@ void DispatchPanel::drawPlan(Document& doc) {
 
     // HIRO's playback along the plan.
     ImGui::Separator();
-    if (ImGui::Button(doc.planPlaying() ? "Pause##plan" : "Play##plan", ImVec2(48, 0))) doc.setPlanPlaying(!doc.planPlaying());
+    if (ImGui::Button(grasp_.planPlaying() ? "Pause##plan" : "Play##plan", ImVec2(48, 0))) grasp_.setPlanPlaying(!grasp_.planPlaying());
     ImGui::SameLine();
-    float t = static_cast<float>(doc.planTime());
+    float t = static_cast<float>(grasp_.planTime());
     ImGui::SetNextItemWidth(-90);
     if (ImGui::SliderFloat("##plan_time", &t, 0.0f, static_cast<float>(plan->duration_s()), "%.2f s")) {
-        doc.setPlanPlaying(false);
-        doc.setPlanTime(t);
+        grasp_.setPlanPlaying(false);
+        grasp_.setPlanTime(t);
     }
     ImGui::SameLine();
-    const robot::Waypoint* w = waypointAt(*plan, doc.planTime());
+    const robot::Waypoint* w = waypointAt(*plan, grasp_.planTime());
     ImGui::TextUnformatted(w ? w->name.c_str() : "");
 }
 
-void DispatchPanel::drawSend(Document& doc) {
-    if (folder_for_ != doc.recordingName() || folder_[0] == '\0') {
-        const std::string dir = doc.defaultDispatchDir().string();
+void DispatchPanel::drawSend() {
+    if (folder_for_ != playback_.recordingName() || folder_[0] == '\0') {
+        const std::string dir = grasp_.defaultDispatchDir().string();
         std::snprintf(folder_.data(), folder_.size(), "%s", dir.c_str());
-        folder_for_ = doc.recordingName();
+        folder_for_ = playback_.recordingName();
     }
     ImGui::Separator();
-    if (doc.dispatching()) {
+    if (grasp_.dispatching()) {
         // The buttons come back when ROS answers, or its timeouts say why not.
         const char* master = std::getenv("ROS_MASTER_URI");
         ImGui::Text("Sending to ros (%s)...", master ? master : "no ROS_MASTER_URI");
-    } else if (doc.plan()) {
-        if (ImGui::Button("Sim")) doc.dispatchPlan("sim");  // harmless: no confirmation
+    } else if (grasp_.plan()) {
+        if (ImGui::Button("Sim")) grasp_.dispatchPlan("sim");  // harmless: no confirmation
         ImGui::SameLine();
         if (ImGui::Button("File")) pending_target_ = std::string("file:") + folder_.data();
         ImGui::SameLine();
@@ -127,7 +126,7 @@ void DispatchPanel::drawSend(Document& doc) {
     const ImVec2 centre(ImGui::GetIO().DisplaySize.x * 0.5f, ImGui::GetIO().DisplaySize.y * 0.5f);
     ImGui::SetNextWindowPos(centre, ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
     if (ImGui::BeginPopupModal("Confirm dispatch", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
-        const auto& plan = doc.plan();
+        const auto& plan = grasp_.plan();
         if (pending_target_ == "ros") {
             const char* master = std::getenv("ROS_MASTER_URI");
             ImGui::Text("Publish the plan to HIRO's arm controller on the ROS master");
@@ -141,20 +140,20 @@ void DispatchPanel::drawSend(Document& doc) {
                         1000.0 * plan->close_width_m);
         if (plan && !plan->safe()) ImGui::TextColored(kRed, "The plan is unsafe: it will be refused.");
         if (ImGui::Button("Send", ImVec2(100, 0))) {
-            doc.dispatchPlan(pending_target_);
+            grasp_.dispatchPlan(pending_target_);
             pending_target_.clear();
             ImGui::CloseCurrentPopup();
         }
         ImGui::SameLine();
         if (ImGui::Button("Cancel", ImVec2(100, 0)) || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape))) {
-            doc.log.info("dispatch to " + pending_target_ + " cancelled");
+            log_.info("dispatch to " + pending_target_ + " cancelled");
             pending_target_.clear();
             ImGui::CloseCurrentPopup();
         }
         ImGui::EndPopup();
     }
     // What was sent, newest first.
-    const auto& sent = doc.dispatchLog();
+    const auto& sent = grasp_.dispatchLog();
     if (sent.empty()) {
         ImGui::TextDisabled("Nothing sent yet.");
         return;

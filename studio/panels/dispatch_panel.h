@@ -3,6 +3,9 @@
 #include <array>
 #include <string>
 
+#include "app/grasp_session.h"
+#include "app/log_buffer.h"
+#include "app/playback_session.h"
 #include "panels/panel.h"
 
 namespace grasp::studio {
@@ -15,11 +18,17 @@ class DispatchPanel : public Panel {
 public:
     std::string id() const override { return "dispatch"; }
     std::string title() const override { return "Dispatch"; }
-    void drawContents(Document& doc) override;
+    DispatchPanel(GraspSession& grasp, const PlaybackSession& playback, LogBuffer& log)
+        : grasp_(grasp), playback_(playback), log_(log) {}
+    void drawContents() override;
 
 private:
-    void drawPlan(Document& doc);
-    void drawSend(Document& doc);
+    void drawPlan();
+    void drawSend();
+
+    GraspSession& grasp_;
+    const PlaybackSession& playback_;
+    LogBuffer& log_;
 
     int arm_ = 0;                   ///< 0 auto, 1 left, 2 right
     std::array<char, 512> folder_{};  ///< file: target folder

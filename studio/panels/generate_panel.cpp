@@ -7,12 +7,12 @@
 
 namespace grasp::studio {
 
-void GeneratePanel::drawContents(Document& doc) {
-    if (doc.generating()) {
-        const auto [done, total] = doc.generationProgress();
-        ImGui::Text("Rendering %s", doc.generationName().c_str());
+void GeneratePanel::drawContents() {
+    if (doc_.generating()) {
+        const auto [done, total] = doc_.generationProgress();
+        ImGui::Text("Rendering %s", doc_.generationName().c_str());
         ImGui::ProgressBar(total ? float(done) / total : 0.0f, ImVec2(-1, 0));
-        if (ImGui::Button("Cancel")) doc.cancelGeneration();
+        if (ImGui::Button("Cancel")) doc_.cancelGeneration();
         return;
     }
     const auto& names = synth::objectNames();
@@ -45,13 +45,13 @@ void GeneratePanel::drawContents(Document& doc) {
     ImGui::SliderFloat("variation", &variation_, 0.0f, 1.0f, "%.2f");
     ImGui::SameLine();
     ImGui::Checkbox("noise", &noise_);
-    const bool can = doc.project().has_value();
+    const bool can = doc_.project().has_value();
     if (!can) ImGui::BeginDisabled();
     if (ImGui::Button("Generate into project")) {
         nlohmann::json generator = {{"kind", "virtual-kinect"}, {"object", names[object_]}, {"grasp", type},
                                     {"seed", seed_}, {"object_pose", {pose_[0], pose_[1], pose_[2]}},
                                     {"frames", frames_}, {"variation", variation_}, {"noise", noise_}};
-        doc.startGeneration(names[object_] + "_" + std::to_string(type) + "_seed" + std::to_string(seed_), generator);
+        doc_.startGeneration(names[object_] + "_" + std::to_string(type) + "_seed" + std::to_string(seed_), generator);
     }
     if (!can) {
         ImGui::EndDisabled();

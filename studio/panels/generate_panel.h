@@ -6,6 +6,8 @@
 
 namespace grasp::studio {
 
+class Document;
+
 /// Generates a demonstration with the virtual Kinect into the open project: the object, the
 /// human type (those the paper demonstrates on it), the object's pose, seed, variation and noise.
 /// Rendering runs one frame per UI frame with a progress bar; the result opens on the timeline.
@@ -13,9 +15,11 @@ class GeneratePanel : public Panel {
 public:
     std::string id() const override { return "generate"; }
     std::string title() const override { return "Generate demonstration"; }
-    void drawContents(Document& doc) override;
+    explicit GeneratePanel(Document& doc) : doc_(doc) {}  ///< the project the demonstration is generated into
+    void drawContents() override;
 
 private:
+    Document& doc_;
     int object_ = 3;  // index into synth::objectNames(): the mug
     int type_index_ = 0;
     int seed_ = 1;

@@ -9,32 +9,32 @@
 #include "core/errors.h"
 
 namespace grasp::studio {
-void InfoPanel::drawContents(Document& doc) {
-    if (doc.project()) {
-        const auto& p = *doc.project();
+void InfoPanel::drawContents() {
+    if (doc_.project()) {
+        const auto& p = *doc_.project();
         ImGui::Text("Project  %s", p.name.c_str());
         for (const auto& entry : p.recordings) {
             const bool exists = std::filesystem::exists(entry.path / "recording.json");
-            const bool open = entry.name == doc.recordingName();
+            const bool open = entry.name == doc_.playback.recordingName();
             if (!exists) ImGui::BeginDisabled();
             if (ImGui::Selectable(entry.name.c_str(), open) && !open) {
                 try {
-                    doc.openRecording(entry.name);
+                    doc_.openRecording(entry.name);
                 } catch (const InputError& e) {
-                    doc.log.error(e.what());
+                    doc_.log.error(e.what());
                 }
             }
             if (!exists) ImGui::EndDisabled();
         }
         ImGui::Separator();
     }
-    const auto* rec = doc.recording();
+    const auto* rec = doc_.playback.recording();
     if (!rec) {
         ImGui::TextDisabled("No recording open.");
         return;
     }
     const auto& info = rec->info();
-    ImGui::Text("Recording  %s", doc.recordingName().c_str());
+    ImGui::Text("Recording  %s", doc_.playback.recordingName().c_str());
     ImGui::Text("source     %s", info.source.c_str());
     ImGui::Text("frames     %d at %.1f fps", info.frame_count, info.fps);
     ImGui::Text("image      %d x %d", info.intrinsics.width, info.intrinsics.height);
@@ -45,9 +45,9 @@ void InfoPanel::drawContents(Document& doc) {
     const Eigen::Vector3d z = info.X_WC.linear().col(2);
     ImGui::Text("z_C in W   %.3f, %.3f, %.3f", z.x(), z.y(), z.z());
     ImGui::Separator();
-    if (!doc.frame()) return;
-    const auto& frame = *doc.frame();
-    if (facts_revision_ != doc.frameRevision()) {
+    if (!doc_.playback.frame()) return;
+    const auto& frame = *doc_.playback.frame();
+    if (facts_revision_ != doc_.playback.frameRevision()) {
         valid_depth_ = 0;
         depth_lo_mm_ = 0xffff;
         depth_hi_mm_ = 0;
@@ -60,7 +60,7 @@ void InfoPanel::drawContents(Document& doc) {
                 depth_hi_mm_ = std::max(depth_hi_mm_, row[u]);
             }
         }
-        facts_revision_ = doc.frameRevision();
+        facts_revision_ = doc_.playback.frameRevision();
     }
     const double total = double(frame.depth_mm.rows) * frame.depth_mm.cols;
     ImGui::Text("Frame %d", frame.index);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "app/log_buffer.h"
 #include "panels/panel.h"
 
 namespace grasp::studio {
@@ -9,9 +10,11 @@ class LogPanel : public Panel {
 public:
     std::string id() const override { return "log"; }
     std::string title() const override { return "Log"; }
-    void drawContents(Document& doc) override;
+    explicit LogPanel(const LogBuffer& log) : log_(log) {}
+    void drawContents() override;
 
 private:
+    const LogBuffer& log_;
     size_t seen_lines_ = 0;
 };
 

@@ -6,7 +6,6 @@
 
 #include <imgui.h>
 
-#include "app/document.h"
 #include "grasp/grasp_types.h"
 
 namespace grasp::studio {
@@ -18,29 +17,29 @@ void vectorRow(const char* label, const Eigen::Vector3d& v, const char* unit, do
 
 }  // namespace
 
-void MappingPanel::drawContents(Document& doc) {
+void MappingPanel::drawContents() {
     const ImGuiIO& io = ImGui::GetIO();
     const bool focused = ImGui::IsWindowFocused(ImGuiFocusedFlags_RootAndChildWindows) && !io.WantTextInput;
-    if (focused && io.KeyCtrl && ImGui::IsKeyPressed('Z', false)) doc.undoMapping();
-    if (focused && io.KeyCtrl && ImGui::IsKeyPressed('Y', false)) doc.redoMapping();
+    if (focused && io.KeyCtrl && ImGui::IsKeyPressed('Z', false)) grasp_.undoMapping();
+    if (focused && io.KeyCtrl && ImGui::IsKeyPressed('Y', false)) grasp_.redoMapping();
     if (focused && !io.KeyCtrl)
         for (int t = 1; t <= 9; ++t)
-            if (ImGui::IsKeyPressed('0' + t, false)) doc.setHumanTypeOverride(t);
+            if (ImGui::IsKeyPressed('0' + t, false)) grasp_.setHumanTypeOverride(t);
 
-    if (!doc.observation()) {
+    if (!observation_.observation()) {
         ImGui::TextDisabled("Observe the recording (Observation tab), then map it.");
         return;
     }
-    if (ImGui::Button("Map")) doc.mapObservation();
+    if (ImGui::Button("Map")) grasp_.mapObservation();
     ImGui::SameLine();
-    int mode = doc.mappingSettings().mode == grasping::MappingMode::Paper ? 0 : 1;
-    if (ImGui::RadioButton("paper", &mode, 0)) doc.setMappingMode(grasping::MappingMode::Paper);
+    int mode = grasp_.mappingSettings().mode == grasping::MappingMode::Paper ? 0 : 1;
+    if (ImGui::RadioButton("paper", &mode, 0)) grasp_.setMappingMode(grasping::MappingMode::Paper);
     ImGui::SameLine();
-    if (ImGui::RadioButton("oriented", &mode, 1)) doc.setMappingMode(grasping::MappingMode::Oriented);
+    if (ImGui::RadioButton("oriented", &mode, 1)) grasp_.setMappingMode(grasping::MappingMode::Oriented);
 
     // The type: recognised or overridden, and the override buttons.
-    const MappingSettings& s = doc.mappingSettings();
-    const int human = doc.mappingHumanType();
+    const MappingSettings& s = grasp_.mappingSettings();
+    const int human = grasp_.mappingHumanType();
     if (human > 0)
         ImGui::Text("human type %d (%s) -> robot type %d", human, s.human_type_override ? "override" : "recognised",
                     grasping::robotType(human));
@@ -50,17 +49,17 @@ void MappingPanel::drawContents(Document& doc) {
         if (t > 1) ImGui::SameLine(0, 3);
         const bool on = s.human_type_override == t;
         if (on) ImGui::PushStyleColor(ImGuiCol_Button, ImGui::GetStyleColorVec4(ImGuiCol_ButtonActive));
-        if (ImGui::Button(std::to_string(t).c_str(), ImVec2(22, 0))) doc.setHumanTypeOverride(t);
+        if (ImGui::Button(std::to_string(t).c_str(), ImVec2(22, 0))) grasp_.setHumanTypeOverride(t);
         if (on) ImGui::PopStyleColor();
     }
     ImGui::SameLine(0, 3);
-    if (ImGui::Button("recog.")) doc.setHumanTypeOverride(0);
+    if (ImGui::Button("recog.")) grasp_.setHumanTypeOverride(0);
 
-    const auto& g = doc.mapping();
+    const auto& g = grasp_.mapping();
     if (!g) {
         ImGui::Separator();
-        if (doc.mappingReason().empty()) ImGui::TextDisabled("Not mapped yet.");
-        else ImGui::TextWrapped("No mapping: %s", doc.mappingReason().c_str());
+        if (grasp_.mappingReason().empty()) ImGui::TextDisabled("Not mapped yet.");
+        else ImGui::TextWrapped("No mapping: %s", grasp_.mappingReason().c_str());
     } else {
         ImGui::Separator();
         ImGui::Text("width      %.1f mm (%s mode)", 1000.0 * g->width_m, grasping::modeName(g->mode).c_str());
@@ -86,20 +85,20 @@ void MappingPanel::drawContents(Document& doc) {
         ImGui::PushID(axis);
         ImGui::Text("%c", "xyz"[axis]);
         ImGui::SameLine(0, 3);
-        if (ImGui::Button("-", ImVec2(22, 0))) doc.nudgeTarget(axis, -step_mm_);
+        if (ImGui::Button("-", ImVec2(22, 0))) grasp_.nudgeTarget(axis, -step_mm_);
         ImGui::SameLine(0, 2);
-        if (ImGui::Button("+", ImVec2(22, 0))) doc.nudgeTarget(axis, +step_mm_);
+        if (ImGui::Button("+", ImVec2(22, 0))) grasp_.nudgeTarget(axis, +step_mm_);
         ImGui::PopID();
     }
     ImGui::Text("offset    %+.0f %+.0f %+.0f mm along T", s.target_nudge_mm.x(), s.target_nudge_mm.y(),
                 s.target_nudge_mm.z());
-    if (!doc.canUndoMapping()) ImGui::BeginDisabled();
-    if (ImGui::Button("Undo")) doc.undoMapping();
-    if (!doc.canUndoMapping()) ImGui::EndDisabled();
+    if (!grasp_.canUndoMapping()) ImGui::BeginDisabled();
+    if (ImGui::Button("Undo")) grasp_.undoMapping();
+    if (!grasp_.canUndoMapping()) ImGui::EndDisabled();
     ImGui::SameLine();
-    if (!doc.canRedoMapping()) ImGui::BeginDisabled();
-    if (ImGui::Button("Redo")) doc.redoMapping();
-    if (!doc.canRedoMapping()) ImGui::EndDisabled();
+    if (!grasp_.canRedoMapping()) ImGui::BeginDisabled();
+    if (ImGui::Button("Redo")) grasp_.redoMapping();
+    if (!grasp_.canRedoMapping()) ImGui::EndDisabled();
     ImGui::SameLine();
     ImGui::TextDisabled("Ctrl+Z, Ctrl+Y");
 }

@@ -1,5 +1,7 @@
 #pragma once
 
+#include "app/grasp_session.h"
+#include "app/observation_session.h"
 #include "panels/panel.h"
 
 namespace grasp::studio {
@@ -12,9 +14,12 @@ class MappingPanel : public Panel {
 public:
     std::string id() const override { return "mapping"; }
     std::string title() const override { return "Mapping"; }
-    void drawContents(Document& doc) override;
+    MappingPanel(GraspSession& grasp, const ObservationSession& observation) : grasp_(grasp), observation_(observation) {}
+    void drawContents() override;
 
 private:
+    GraspSession& grasp_;
+    const ObservationSession& observation_;
     int step_mm_ = 5;  ///< the nudge step
 };
 

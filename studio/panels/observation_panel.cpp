@@ -8,7 +8,9 @@
 
 #include <imgui.h>
 
-#include "app/document.h"
+#include "app/database_session.h"
+#include "app/observation_session.h"
+#include "app/playback_session.h"
 
 namespace grasp::studio {
 namespace {
@@ -37,19 +39,19 @@ void drawSeries(ImDrawList* draw, const Items& items, Sample sample, X x_of, Y y
 // The closest hand-object distance per frame, as measured (and, for a synthetic recording, as
 // the truth has it), against the threshold that ended the approach: what the operator looks at
 // before naming the approach end by hand. A click goes to that frame.
-void drawDistancePlot(Document& doc, const perception::Observation& o) {
+void drawDistancePlot(PlaybackSession& playback, const ObservationSession& observation, const perception::Observation& o) {
     constexpr double kTopM = 0.10;  // higher distances sit on the top edge: only the approach's end matters
-    const int count = doc.frameCount();
+    const int count = playback.frameCount();
     if (count < 2 || o.track.empty()) return;
     const ImU32 measured = IM_COL32(90, 170, 255, 255), truth = IM_COL32(170, 170, 170, 255),
                 green = IM_COL32(80, 240, 100, 255), orange = IM_COL32(255, 150, 50, 255);
     const double threshold = o.approachThreshold();
-    const auto& model = doc.handModel();
+    const auto& model = observation.handModel();
     const ImU32 model_colour = IM_COL32(240, 200, 60, 255);
     ImGui::Text("closest hand-object distance, 0..%.0f cm:", kTopM * 100);
     ImGui::SameLine();
     ImGui::TextColored(ImColor(measured), "measured");
-    if (!doc.truthDistances().empty()) {
+    if (!playback.truthDistances().empty()) {
         ImGui::SameLine();
         ImGui::TextColored(ImColor(truth), "truth");
     }
@@ -100,20 +102,20 @@ void drawDistancePlot(Document& doc, const perception::Observation& o) {
         }
         drawSeries(draw, model->distances_m, [](const std::pair<int, double>& d) { return d; }, x_of, y_of, model_colour, 1.5f);
     }
-    drawSeries(draw, doc.truthDistances(), [](const std::pair<int, double>& d) { return d; }, x_of, y_of, truth, 1.5f);
+    drawSeries(draw, playback.truthDistances(), [](const std::pair<int, double>& d) { return d; }, x_of, y_of, truth, 1.5f);
     drawSeries(draw, o.track, [](const perception::HandObservation& h) { return std::pair(h.frame, h.object_distance_m); },
                x_of, y_of, measured, 2.0f);
     if (o.approach_end_frame >= 0)
         draw->AddLine(ImVec2(x_of(o.approach_end_frame), lo.y), ImVec2(x_of(o.approach_end_frame), hi.y), green, 2.0f);
-    if (doc.frameIndex() >= 0)
-        draw->AddLine(ImVec2(x_of(doc.frameIndex()), lo.y), ImVec2(x_of(doc.frameIndex()), hi.y),
+    if (playback.frameIndex() >= 0)
+        draw->AddLine(ImVec2(x_of(playback.frameIndex()), lo.y), ImVec2(x_of(playback.frameIndex()), hi.y),
                       IM_COL32(235, 235, 235, 200));
 
     if (!hovered) return;
     const int frame = std::clamp(
         static_cast<int>(std::lround((ImGui::GetIO().MousePos.x - lo.x - 4.0f) / (size.x - 8.0f) * (count - 1))), 0,
         count - 1);
-    if (ImGui::IsItemClicked()) doc.goToFrame(frame);
+    if (ImGui::IsItemClicked()) playback.goToFrame(frame);
     std::string tip = "frame " + std::to_string(frame) + ":";
     const auto h = std::find_if(o.track.begin(), o.track.end(), [&](const auto& t) { return t.frame == frame; });
     char text[96];
@@ -124,7 +126,7 @@ void drawDistancePlot(Document& doc, const perception::Observation& o) {
                       h->read_fraction * 100, o.reliable(*h) ? "" : ": a guess");
         tip += text;
     }
-    const auto& truth_distances = doc.truthDistances();
+    const auto& truth_distances = playback.truthDistances();
     if (const auto t = std::find_if(truth_distances.begin(), truth_distances.end(),
                                     [&](const auto& d) { return d.first == frame; });
         t != truth_distances.end()) {
@@ -143,37 +145,42 @@ void drawDistancePlot(Document& doc, const perception::Observation& o) {
 }
 }  // namespace
 
-void ObservationPanel::drawContents(Document& doc) {
-    if (!doc.recording()) {
+void ObservationPanel::startObservation(int reference_frame, int approach_end) {
+    if (!playback_.recording()) return;
+    observation_.start(playback_.recording()->path(), playback_.recordingName(), database_, reference_frame, approach_end);
+}
+
+void ObservationPanel::drawContents() {
+    if (!playback_.recording()) {
         ImGui::TextDisabled("Open a recording to observe it.");
         return;
     }
-    if (doc.observing()) {
-        const auto [done, total] = doc.observationProgress();
-        ImGui::Text("Observing %s: frame %d of %d", doc.recordingName().c_str(), done, total);
+    if (observation_.running()) {
+        const auto [done, total] = observation_.progress();
+        ImGui::Text("Observing %s: frame %d of %d", playback_.recordingName().c_str(), done, total);
         ImGui::ProgressBar(total ? float(done) / total : 0.0f, ImVec2(-1, 0));
-        if (ImGui::Button("Cancel")) doc.cancelObservation();
+        if (ImGui::Button("Cancel")) observation_.cancel();
         return;
     }
     // Frames chosen for one recording mean nothing for the next.
-    if (doc.recordingName() != chosen_for_) {
-        chosen_for_ = doc.recordingName();
+    if (playback_.recordingName() != chosen_for_) {
+        chosen_for_ = playback_.recordingName();
         reference_frame_ = approach_end_ = -1;
     }
     ImGui::SetNextItemWidth(110);
     ImGui::InputInt("reference frame (-1: automatic)", &reference_frame_);
-    reference_frame_ = std::clamp(reference_frame_, -1, doc.frameCount() - 1);
+    reference_frame_ = std::clamp(reference_frame_, -1, playback_.frameCount() - 1);
     // Where the part of the hand that comes closest is hidden from the camera (a thumb under the
     // hand), the distance rule ends the approach late; the operator, scrubbing the timeline, can
     // tell the frame the hand reaches the object.
     ImGui::SetNextItemWidth(110);
     ImGui::InputInt("approach end (-1: hand-object distance)", &approach_end_);
-    approach_end_ = std::clamp(approach_end_, -1, doc.frameCount() - 1);
+    approach_end_ = std::clamp(approach_end_, -1, playback_.frameCount() - 1);
     ImGui::SameLine();
-    if (ImGui::Button("This frame") && doc.frameIndex() >= 0) approach_end_ = doc.frameIndex();
+    if (ImGui::Button("This frame") && playback_.frameIndex() >= 0) approach_end_ = playback_.frameIndex();
     ImGui::SameLine();
-    if (ImGui::Button("Observe")) doc.startObservation(reference_frame_, approach_end_);
-    const auto& o = doc.observation();
+    if (ImGui::Button("Observe")) startObservation(reference_frame_, approach_end_);
+    const auto& o = observation_.observation();
     if (!o) {
         ImGui::TextDisabled("Not observed yet.");
         return;
@@ -194,33 +201,33 @@ void ObservationPanel::drawContents(Document& doc) {
         ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.85f, 0.35f, 1));
         ImGui::TextWrapped("%s", o->near_range_warning.c_str());
         ImGui::PopStyleColor();
-        if (doc.handModel() && !doc.handModel()->depth_frames.empty())
-            ImGui::TextWrapped("%s.", perception::nearRangeDepthNote(*doc.handModel()).c_str());
+        if (observation_.handModel() && !observation_.handModel()->depth_frames.empty())
+            ImGui::TextWrapped("%s.", perception::nearRangeDepthNote(*observation_.handModel()).c_str());
     }
-    drawDistancePlot(doc, *o);
+    drawDistancePlot(playback_, observation_, *o);
     ImGui::Separator();
-    const auto& r = doc.recognition();
+    const auto& r = observation_.recognition();
     if (!r) {
-        ImGui::TextDisabled(doc.database() ? "No pre-grasp recognition (too little skin in the ROI)."
+        ImGui::TextDisabled(database_.database() ? "No pre-grasp recognition (too little skin in the ROI)."
                                            : "Open a hand-pose database to recognise the pre-grasp type.");
         return;
     }
     // (Re)make the strip's textures when the recognition changes.
     // By what the strip shows, not by address: a new recognition (another recording observed) can
     // take the old one's place in memory, and the strip then kept the first recording's images.
-    std::string key = doc.recordingName() + "|" + std::to_string(r->frame) + "|" + std::to_string(r->roi.x) + "," +
+    std::string key = playback_.recordingName() + "|" + std::to_string(r->frame) + "|" + std::to_string(r->roi.x) + "," +
                       std::to_string(r->roi.y) + "," + std::to_string(r->roi.width) + "," +
-                      std::to_string(r->roi.height) + "|" + std::to_string(doc.databaseRevision());
+                      std::to_string(r->roi.height) + "|" + std::to_string(database_.revision());
     for (const auto& n : r->neighbours) key += "|" + std::to_string(n.id);
     if (key != shown_key_) {
-        const rgbd::RgbdFrame frame = doc.recording()->readFrame(r->frame);
+        const rgbd::RgbdFrame frame = playback_.recording()->readFrame(r->frame);
         const cv::Rect inside = r->roi & cv::Rect(0, 0, frame.color.cols, frame.color.rows);
         cv::Mat crop(r->roi.size(), CV_8UC3, cv::Scalar(0, 0, 0));
         frame.color(inside).copyTo(crop(inside - r->roi.tl()));
         roi_color_.upload(crop);
         roi_binary_.upload(r->binary);
         neighbours_.clear();
-        for (const auto& n : r->neighbours) neighbours_.emplace_back(doc.database()->image(n.id));
+        for (const auto& n : r->neighbours) neighbours_.emplace_back(database_.database()->image(n.id));
         shown_key_ = key;
     }
     ImGui::Text("Pre-grasp type %s (robot type %d) from frame %d", r->label.c_str(), r->robot_type, r->frame);
@@ -240,7 +247,7 @@ void ObservationPanel::drawContents(Document& doc) {
     ImGui::InputInt("##label", &add_label_);
     add_label_ = std::clamp(add_label_, 1, 9);
     ImGui::SameLine();
-    if (ImGui::Button("Add this ROI to the database with this label")) doc.addRoiToDatabase(std::to_string(add_label_));
+    if (ImGui::Button("Add this ROI to the database with this label")) observation_.addRoiTo(database_, std::to_string(add_label_));
 }
 
 }  // namespace grasp::studio

@@ -3,6 +3,9 @@
 #include <cstdint>
 #include <string>
 
+#include "app/database_session.h"
+#include "app/observation_session.h"
+#include "app/playback_session.h"
 #include "panels/panel.h"
 #include "render/texture.h"
 
@@ -18,9 +21,16 @@ class ObservationPanel : public Panel {
 public:
     std::string id() const override { return "observation"; }
     std::string title() const override { return "Observation"; }
-    void drawContents(Document& doc) override;
+    ObservationPanel(ObservationSession& observation, PlaybackSession& playback, DatabaseSession& database)
+        : observation_(observation), playback_(playback), database_(database) {}
+    void drawContents() override;
 
 private:
+    void startObservation(int reference_frame, int approach_end);
+
+    ObservationSession& observation_;
+    PlaybackSession& playback_;
+    DatabaseSession& database_;
     std::string shown_key_;  ///< recording, frame, ROI, database revision and neighbours the textures show
     render::Texture2D roi_color_, roi_binary_;
     std::vector<render::Texture2D> neighbours_;

@@ -1,11 +1,11 @@
-// A panel: one window of the studio's fixed layout, drawing the shared Document.
+// A panel: one window of the studio's fixed layout. Each panel is given the parts of the document
+// (its sessions) it works on when it is made, and holds only its own display state.
 #pragma once
 
 #include <string>
 
 namespace grasp::studio {
 
-class Document;
 
 /// Where the layout puts a panel, in pixels from the top-left of the window.
 struct PanelRect {
@@ -20,7 +20,7 @@ public:
     /// The window title.
     virtual std::string title() const = 0;
     /// Draws the panel's contents inside an already begun ImGui window.
-    virtual void drawContents(Document& doc) = 0;
+    virtual void drawContents() = 0;
 };
 
 }  // namespace grasp::studio

@@ -2,34 +2,33 @@
 
 #include <imgui.h>
 
-#include "app/document.h"
 
 namespace grasp::studio {
 
-void TimelinePanel::drawContents(Document& doc) {
-    const int count = doc.frameCount();
+void TimelinePanel::drawContents() {
+    const int count = playback_.frameCount();
     if (count == 0) {
         ImGui::TextDisabled("No recording open.");
         return;
     }
-    if (ImGui::Button("|<")) doc.goToFrame(0);
+    if (ImGui::Button("|<")) playback_.goToFrame(0);
     ImGui::SameLine();
-    if (ImGui::Button("<")) doc.step(-1);
+    if (ImGui::Button("<")) playback_.step(-1);
     ImGui::SameLine();
-    if (ImGui::Button(doc.playing() ? "Pause" : "Play ", ImVec2(56, 0))) doc.setPlaying(!doc.playing());
+    if (ImGui::Button(playback_.playing() ? "Pause" : "Play ", ImVec2(56, 0))) playback_.setPlaying(!playback_.playing());
     ImGui::SameLine();
-    if (ImGui::Button(">")) doc.step(+1);
+    if (ImGui::Button(">")) playback_.step(+1);
     ImGui::SameLine();
-    if (ImGui::Button(">|")) doc.goToFrame(count - 1);
+    if (ImGui::Button(">|")) playback_.goToFrame(count - 1);
     ImGui::SameLine();
-    const double fps = doc.recording()->info().fps;
-    ImGui::Text("frame %3d / %d   t = %6.3f s", doc.frameIndex(), count - 1, doc.frameIndex() / fps);
+    const double fps = playback_.recording()->info().fps;
+    ImGui::Text("frame %3d / %d   t = %6.3f s", playback_.frameIndex(), count - 1, playback_.frameIndex() / fps);
     ImGui::SetNextItemWidth(-1);
-    int frame = doc.frameIndex();
-    if (ImGui::SliderInt("##frame", &frame, 0, count - 1, "%d")) doc.goToFrame(frame);
+    int frame = playback_.frameIndex();
+    if (ImGui::SliderInt("##frame", &frame, 0, count - 1, "%d")) playback_.goToFrame(frame);
     // The observation's stages as marks on the slider: the approach end in green, the final grasp
     // stage as an orange bar.
-    if (const auto& o = doc.observation(); o && o->status == perception::ObservationStatus::Ok && count > 1) {
+    if (const auto& o = observation_.observation(); o && o->status == perception::ObservationStatus::Ok && count > 1) {
         const ImVec2 lo = ImGui::GetItemRectMin(), hi = ImGui::GetItemRectMax();
         auto x_of = [&](int f) { return lo.x + 6.0f + (hi.x - lo.x - 12.0f) * float(f) / float(count - 1); };
         ImDrawList* draw = ImGui::GetWindowDrawList();

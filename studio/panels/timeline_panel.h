@@ -1,5 +1,7 @@
 #pragma once
 
+#include "app/observation_session.h"
+#include "app/playback_session.h"
 #include "panels/panel.h"
 
 namespace grasp::studio {
@@ -10,7 +12,13 @@ class TimelinePanel : public Panel {
 public:
     std::string id() const override { return "timeline"; }
     std::string title() const override { return "Timeline"; }
-    void drawContents(Document& doc) override;
+    TimelinePanel(PlaybackSession& playback, const ObservationSession& observation)
+        : playback_(playback), observation_(observation) {}
+    void drawContents() override;
+
+private:
+    PlaybackSession& playback_;
+    const ObservationSession& observation_;
 };
 
 }  // namespace grasp::studio

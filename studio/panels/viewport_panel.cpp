@@ -8,8 +8,8 @@
 
 namespace grasp::studio {
 
-void ViewportPanel::drawGraspLabels(const Document& doc) const {
-    const auto& g = doc.mapping();
+void ViewportPanel::drawGraspLabels() const {
+    const auto& g = doc_.grasp.mapping();
     if (!g || !view_.options.show_mapping) return;
     // The labels of the mapped grasp's points, drawn by ImGui at their projections into the image.
     const render::CameraView& view = view_.renderer().view();
@@ -29,21 +29,21 @@ void ViewportPanel::drawGraspLabels(const Document& doc) const {
     draw->PopClipRect();
 }
 
-void ViewportPanel::drawContents(Document& doc) {
+void ViewportPanel::drawContents() {
     const ImVec2 size = ImGui::GetContentRegionAvail();
     const int w = std::max(8, static_cast<int>(size.x)), h = std::max(8, static_cast<int>(size.y));
-    view_.render(doc, w, h);
+    view_.render(doc_, w, h);
     const auto texture = reinterpret_cast<ImTextureID>(static_cast<intptr_t>(view_.renderer().framebuffer().colorTexture()));
     // GL textures start at the bottom row; flip v so the image is upright.
     ImGui::Image(texture, ImVec2(static_cast<float>(w), static_cast<float>(h)), ImVec2(0, 1), ImVec2(1, 0));
-    drawGraspLabels(doc);
+    drawGraspLabels();
 
     if (!ImGui::IsItemHovered()) return;
     const ImGuiIO& io = ImGui::GetIO();
-    if (ImGui::IsMouseDragging(ImGuiMouseButton_Left)) doc.camera.rotate(-0.3 * io.MouseDelta.x, 0.3 * io.MouseDelta.y);
+    if (ImGui::IsMouseDragging(ImGuiMouseButton_Left)) doc_.camera.rotate(-0.3 * io.MouseDelta.x, 0.3 * io.MouseDelta.y);
     if (ImGui::IsMouseDragging(ImGuiMouseButton_Right) || ImGui::IsMouseDragging(ImGuiMouseButton_Middle))
-        doc.camera.pan(-io.MouseDelta.x / h, io.MouseDelta.y / h);
-    if (io.MouseWheel != 0.0f) doc.camera.zoom(std::pow(0.9, io.MouseWheel));
+        doc_.camera.pan(-io.MouseDelta.x / h, io.MouseDelta.y / h);
+    if (io.MouseWheel != 0.0f) doc_.camera.zoom(std::pow(0.9, io.MouseWheel));
 }
 
 }  // namespace grasp::studio

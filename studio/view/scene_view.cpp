@@ -14,9 +14,9 @@ SceneView::SceneView()
 void SceneView::uploadFrame(const Document& doc) {
     std::vector<Eigen::Vector3f> points;
     std::vector<cv::Vec3b> colors;
-    if (doc.frame()) {
-        const cv::Mat& color = doc.frame()->color;
-        const auto& cloud = doc.cloudW();
+    if (doc.playback.frame()) {
+        const cv::Mat& color = doc.playback.frame()->color;
+        const auto& cloud = doc.playback.cloudW();
         points = cloud.points;
         colors.resize(points.size());
         for (int v = 0; v < cloud.height; ++v) {
@@ -25,11 +25,11 @@ void SceneView::uploadFrame(const Document& doc) {
         }
     }
     cloud_->upload(points, colors);
-    uploaded_revision_ = doc.frameRevision();
+    uploaded_revision_ = doc.playback.frameRevision();
 }
 
 void SceneView::render(const Document& doc, int width, int height) {
-    if (doc.frameRevision() != uploaded_revision_) uploadFrame(doc);
+    if (doc.playback.frameRevision() != uploaded_revision_) uploadFrame(doc);
     width = std::max(width, 8);
     height = std::max(height, 8);
     renderer_->begin(doc.camera.view(width, height));
@@ -45,7 +45,7 @@ void SceneView::render(const Document& doc, int width, int height) {
         X_WA.translation() = 0.5 * (area.min_W + area.max_W);
         renderer_->drawBoxWire(X_WA, (area.max_W - area.min_W).cast<float>(), {0.95f, 0.8f, 0.25f});
     }
-    if (const auto& o = doc.observation(); o && o->status == perception::ObservationStatus::Ok) {
+    if (const auto& o = doc.observation.observation(); o && o->status == perception::ObservationStatus::Ok) {
         // The centroid track: green during the approach, orange afterwards; the current frame's
         // centroid as a small box; the contact candidates' box in red; the table plane's outline.
         // Drawn over the cloud, so the hand's own points never hide them.
@@ -61,7 +61,7 @@ void SceneView::render(const Document& doc, int width, int height) {
         }
         renderer_->drawLines(track);
         for (const auto& h : o->track) {
-            if (h.frame != doc.frameIndex()) continue;
+            if (h.frame != doc.playback.frameIndex()) continue;
             Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
             X.translation() = h.centroid_W;
             renderer_->drawBoxSolid(X, Eigen::Vector3f::Constant(0.012f), {1.0f, 1.0f, 0.3f});
@@ -90,13 +90,13 @@ void SceneView::render(const Document& doc, int width, int height) {
     if (options.show_mapping) drawMapping(doc);
     if (options.show_frames) {
         renderer_->drawTriad(Eigen::Isometry3d::Identity(), 0.15f);
-        if (doc.recording()) renderer_->drawTriad(doc.recording()->info().X_WC, 0.08f);
+        if (doc.playback.recording()) renderer_->drawTriad(doc.playback.recording()->info().X_WC, 0.08f);
     }
     renderer_->finish();
 }
 
 void SceneView::drawMapping(const Document& doc) {
-    const auto& g = doc.mapping();
+    const auto& g = doc.grasp.mapping();
     if (!g) return;
     // The gripper at the target, opened to the grasp width (solid, so it sits in the scene).
     const Eigen::Isometry3d X_WL = g->X_WT * robot::X_LG().inverse();
@@ -121,12 +121,12 @@ void SceneView::drawMapping(const Document& doc) {
 }
 
 void SceneView::drawRobot(const Document& doc) {
-    const auto& plan = doc.plan();
-    const robot::HiroModel* model = doc.robotModel();
+    const auto& plan = doc.grasp.plan();
+    const robot::HiroModel* model = doc.grasp.robotModel();
     if (!plan || !model) return;
     robot::ArmJoints left = robot::initPose(robot::Arm::Left), right = robot::initPose(robot::Arm::Right);
     double left_w = robot::kHandOpenWidthM, right_w = robot::kHandOpenWidthM;
-    const double t = doc.planTime();
+    const double t = doc.grasp.planTime();
     (plan->arm == robot::Arm::Left ? left : right) = robot::jointsAt(*plan, t);
     (plan->arm == robot::Arm::Left ? left_w : right_w) = robot::gripperWidthAt(*plan, t);
     drawHiro(*renderer_, *model, left, right, left_w, right_w);

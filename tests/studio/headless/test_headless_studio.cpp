@@ -51,10 +51,10 @@ protected:
     }
     // Mapped as the demonstrated type 7 and planned, as the Mapping and Dispatch tabs do.
     static void planAsType7(Document& doc) {
-        doc.setHumanTypeOverride(7);
-        doc.mapObservation();
-        doc.planMapped(robot::ArmChoice::Auto);
-        ASSERT_TRUE(doc.plan()) << doc.planReason();
+        doc.grasp.setHumanTypeOverride(7);
+        doc.grasp.mapObservation();
+        doc.grasp.planMapped(robot::ArmChoice::Auto);
+        ASSERT_TRUE(doc.grasp.plan()) << doc.grasp.planReason();
     }
     void SetUp() override {
         if (!studio_) GTEST_SKIP() << "no EGL device here: " << skip_reason_;
@@ -73,7 +73,7 @@ std::string HeadlessStudioTest::skip_reason_;
 
 TEST_F(HeadlessStudioTest, WindowAndViewMatchTheirGoldens) {
     Document& doc = studio_->document();
-    doc.goToFrame(20);
+    doc.playback.goToFrame(20);
     doc.camera.target_W = Eigen::Vector3d(0.45, 0.0, -0.08);
     doc.camera.distance_m = 1.2;
     doc.camera.yaw_deg = 215.0;
@@ -95,38 +95,38 @@ TEST_F(HeadlessStudioTest, WindowAndViewMatchTheirGoldens) {
 
 TEST_F(HeadlessStudioTest, TimelineKeys) {
     Document& doc = studio_->document();
-    ASSERT_EQ(doc.frameIndex(), 0);
+    ASSERT_EQ(doc.playback.frameIndex(), 0);
     studio_->pressKey("right");
     studio_->pressKey("right");
-    EXPECT_EQ(doc.frameIndex(), 2);
+    EXPECT_EQ(doc.playback.frameIndex(), 2);
     studio_->pressKey("left");
-    EXPECT_EQ(doc.frameIndex(), 1);
+    EXPECT_EQ(doc.playback.frameIndex(), 1);
     studio_->pressKey("end");
-    EXPECT_EQ(doc.frameIndex(), doc.frameCount() - 1);
+    EXPECT_EQ(doc.playback.frameIndex(), doc.playback.frameCount() - 1);
     studio_->pressKey("right");
-    EXPECT_EQ(doc.frameIndex(), doc.frameCount() - 1) << "stepping past the end stays on the last frame";
+    EXPECT_EQ(doc.playback.frameIndex(), doc.playback.frameCount() - 1) << "stepping past the end stays on the last frame";
     studio_->pressKey("home");
-    EXPECT_EQ(doc.frameIndex(), 0);
+    EXPECT_EQ(doc.playback.frameIndex(), 0);
     EXPECT_THROW(studio_->pressKey("f13"), InputError);
 }
 
 TEST_F(HeadlessStudioTest, SpacePlaysAtTheRecordingsFrameRate) {
     Document& doc = studio_->document();
     studio_->pressKey("space");  // two UI frames of 1/30 s each: the press and the release
-    ASSERT_TRUE(doc.playing());
-    const int start = doc.frameIndex();
+    ASSERT_TRUE(doc.playback.playing());
+    const int start = doc.playback.frameIndex();
     studio_->renderFrames(10);  // 10 more frames of 1/30 s at 30 fps
-    EXPECT_EQ(doc.frameIndex() - start, 10);
+    EXPECT_EQ(doc.playback.frameIndex() - start, 10);
     studio_->pressKey("space");
-    EXPECT_FALSE(doc.playing());
-    const int paused_at = doc.frameIndex();
+    EXPECT_FALSE(doc.playback.playing());
+    const int paused_at = doc.playback.frameIndex();
     studio_->renderFrames(5);
-    EXPECT_EQ(doc.frameIndex(), paused_at);
+    EXPECT_EQ(doc.playback.frameIndex(), paused_at);
     // Playing to the end stops there.
     studio_->pressKey("space");
     studio_->renderFrames(100);
-    EXPECT_FALSE(doc.playing());
-    EXPECT_EQ(doc.frameIndex(), doc.frameCount() - 1);
+    EXPECT_FALSE(doc.playback.playing());
+    EXPECT_EQ(doc.playback.frameIndex(), doc.playback.frameCount() - 1);
 }
 
 TEST_F(HeadlessStudioTest, ABadFrameIsLoggedNotFatal) {
@@ -138,7 +138,7 @@ TEST_F(HeadlessStudioTest, ABadFrameIsLoggedNotFatal) {
     studio_->pressKey("right");
     studio_->pressKey("right");
     studio_->pressKey("right");  // frame 3 is unreadable
-    EXPECT_EQ(doc.frameIndex(), 2);
+    EXPECT_EQ(doc.playback.frameIndex(), 2);
     ASSERT_FALSE(doc.log.lines().empty());
     EXPECT_EQ(doc.log.lines().back().level, LogLevel::Error);
     EXPECT_NE(doc.log.lines().back().text.find("000003.png: unreadable PNG"), std::string::npos);
@@ -211,8 +211,8 @@ TEST(GeneratePanel, RendersADemonstrationIntoTheProjectAndOpensIt) {
     int guard = 0;
     while (doc.generating() && guard++ < 100) studio.renderFrames(1);
     ASSERT_FALSE(doc.generating());
-    EXPECT_EQ(doc.recordingName(), "bottle_1");
-    EXPECT_EQ(doc.frameCount(), 40);
+    EXPECT_EQ(doc.playback.recordingName(), "bottle_1");
+    EXPECT_EQ(doc.playback.frameCount(), 40);
     EXPECT_TRUE(fs::exists(tmp / "recordings" / "bottle_1" / "truth.json"));
     // project.json lists it, and keeps what it held before.
     const project::Project reloaded = project::Project::load(tmp.path());
@@ -244,25 +244,28 @@ TEST(DatabasePanel, CuratesWithClicksKeysAndUndo) {
     doc.focus_request = "database";
     studio.renderFrames(4);
     ASSERT_EQ(studio.ui().activeWorkspaceTab(), "database");
-    const auto before = doc.database()->samples();
+    const auto before = doc.database.database()->samples();
     ASSERT_GE(before.size(), 16u);
 
     // Click the first thumbnail, relabel it with a key, undo, redo, reject.
     studio.click(40, 80);
     const std::int64_t first = before.front().id;
     studio.pressKey("5");
-    EXPECT_EQ(doc.database()->sample(first)->label, "5");
+    EXPECT_EQ(doc.database.database()->sample(first)->label, "5");
     studio.pressKey("ctrl+z");
-    EXPECT_EQ(doc.database()->sample(first)->label, before.front().label);
+    EXPECT_EQ(doc.database.database()->sample(first)->label, before.front().label);
     studio.pressKey("ctrl+y");
-    EXPECT_EQ(doc.database()->sample(first)->label, "5");
+    EXPECT_EQ(doc.database.database()->sample(first)->label, "5");
     studio.pressKey("ctrl+z");
     studio.pressKey("r");
-    EXPECT_EQ(doc.database()->sample(first)->status, db::SampleStatus::Rejected);
+    EXPECT_EQ(doc.database.database()->sample(first)->status, db::SampleStatus::Rejected);
     studio.pressKey("r");
-    EXPECT_EQ(doc.database()->sample(first)->status, db::SampleStatus::Active);
+    EXPECT_EQ(doc.database.database()->sample(first)->status, db::SampleStatus::Active);
 
-    studio.click(745, 318);  // Evaluate (leave-one-out): the confusion matrix and the suspects appear
+    studio.click(745, 318);  // Evaluate (leave-one-out), off the UI thread: a progress bar, then the
+    doc.waitForTasks();      // confusion matrix and the suspects
+    ASSERT_TRUE(doc.database.evaluation());
+    EXPECT_GT(doc.database.evaluation()->total, 0);
     studio.renderFrames(2);
     const auto result = test::compareWithGolden(studio.screenshotWindow(), "studio", "database_panel");
     EXPECT_TRUE(result.passed) << result.report;
@@ -286,15 +289,15 @@ TEST(ObservationPanel, ObservesRecognisesAndShowsTheDistancePlotAndTheRoiStrip) 
     doc.openDatabase(tmp / "hands.sqlite");
     doc.openRecording((tmp / "mug_4").string());
     doc.observeRecording();
-    ASSERT_TRUE(doc.observation());
-    ASSERT_EQ(doc.observation()->status, perception::ObservationStatus::Ok) << doc.observation()->message;
-    ASSERT_TRUE(doc.recognition());
-    EXPECT_EQ((doc.recognition()->human_type - 1) / 3, 1) << "a y-group type for a y approach";
+    ASSERT_TRUE(doc.observation.observation());
+    ASSERT_EQ(doc.observation.observation()->status, perception::ObservationStatus::Ok) << doc.observation.observation()->message;
+    ASSERT_TRUE(doc.observation.recognition());
+    EXPECT_EQ((doc.observation.recognition()->human_type - 1) / 3, 1) << "a y-group type for a y approach";
     // The plot's truth curve is the recording's own, frame for frame.
     const auto truth_distances = readJsonFile(tmp / "mug_4" / "truth.json").at("hand_object_distance_m");
-    ASSERT_EQ(doc.truthDistances().size(), truth_distances.size());
-    EXPECT_EQ(doc.truthDistances().back().first, truth_distances.back().at(0).get<int>());
-    doc.goToFrame(doc.recognition()->frame);
+    ASSERT_EQ(doc.playback.truthDistances().size(), truth_distances.size());
+    EXPECT_EQ(doc.playback.truthDistances().back().first, truth_distances.back().at(0).get<int>());
+    doc.playback.goToFrame(doc.observation.recognition()->frame);
     doc.focus_request = "observation";
     studio.renderFrames(4);
     EXPECT_EQ(studio.ui().activeWorkspaceTab(), "observation");
@@ -310,16 +313,16 @@ TEST(ObservationPanel, ObservesRecognisesAndShowsTheDistancePlotAndTheRoiStrip) 
     doc.focus_request = "observation";
     studio.renderFrames(2);
     studio.click(322, 200);
-    EXPECT_NEAR(doc.frameIndex(), 30, 1);
+    EXPECT_NEAR(doc.playback.frameIndex(), 30, 1);
     // One click adds the ROI to the database.
-    const size_t before = doc.database()->samples().size();
+    const size_t before = doc.database.database()->samples().size();
     doc.addRoiToDatabase("4");
-    EXPECT_EQ(doc.database()->samples().size(), before + 1);
+    EXPECT_EQ(doc.database.database()->samples().size(), before + 1);
 
     // Observing another recording shows its own ROI: the strip's colour image (x 2..130, y 294..422
     // in this layout) is the dish's now, not the mug's.
     const cv::Rect roi_image(6, 298, 120, 120);
-    doc.goToFrame(doc.recognition()->frame);
+    doc.playback.goToFrame(doc.observation.recognition()->frame);
     studio.renderFrames(2);
     const cv::Mat mug_roi = studio.screenshotWindow()(roi_image).clone();
     synth::DemoOptions dish;
@@ -331,8 +334,8 @@ TEST(ObservationPanel, ObservesRecognisesAndShowsTheDistancePlotAndTheRoiStrip) 
     synth::generateDemonstration(dish, tmp / "dish_5");
     doc.openRecording((tmp / "dish_5").string());
     doc.observeRecording();
-    ASSERT_TRUE(doc.recognition());
-    doc.goToFrame(doc.recognition()->frame);
+    ASSERT_TRUE(doc.observation.recognition());
+    doc.playback.goToFrame(doc.observation.recognition()->frame);
     studio.renderFrames(2);
     cv::Mat difference;
     cv::absdiff(studio.screenshotWindow()(roi_image), mug_roi, difference);
@@ -375,17 +378,17 @@ protected:
     }
     // Mapped as the demonstrated type 7 and planned, as the Mapping and Dispatch tabs do.
     static void planAsType7(Document& doc) {
-        doc.setHumanTypeOverride(7);
-        doc.mapObservation();
-        doc.planMapped(robot::ArmChoice::Auto);
-        ASSERT_TRUE(doc.plan()) << doc.planReason();
+        doc.grasp.setHumanTypeOverride(7);
+        doc.grasp.mapObservation();
+        doc.grasp.planMapped(robot::ArmChoice::Auto);
+        ASSERT_TRUE(doc.grasp.plan()) << doc.grasp.planReason();
     }
     void SetUp() override {
         if (!studio_) GTEST_SKIP() << "no EGL device here: " << skip_reason_;
         Document& doc = studio_->document();
-        ASSERT_TRUE(doc.observation());
-        ASSERT_EQ(doc.observation()->status, perception::ObservationStatus::Ok) << doc.observation()->message;
-        doc.editMapping(MappingSettings{}, "test: start from the observation alone");
+        ASSERT_TRUE(doc.observation.observation());
+        ASSERT_EQ(doc.observation.observation()->status, perception::ObservationStatus::Ok) << doc.observation.observation()->message;
+        doc.grasp.editMapping(MappingSettings{}, "test: start from the observation alone");
         // Each test's screenshots start from the same view and keyboard focus (a click in the
         // log), whichever tests ran before it in this process.
         doc.frameCamera();
@@ -413,35 +416,35 @@ nlohmann::json GraspReviewTest::truth_;
 TEST_F(GraspReviewTest, MapsWithTheTypeAndUndoesEveryEdit) {
     Document& doc = studio_->document();
     // No database, so no recognised type: no mapping, and the reason says what to do.
-    doc.mapObservation();
-    EXPECT_FALSE(doc.mapping());
-    EXPECT_NE(doc.mappingReason().find("override the type"), std::string::npos) << doc.mappingReason();
+    doc.grasp.mapObservation();
+    EXPECT_FALSE(doc.grasp.mapping());
+    EXPECT_NE(doc.grasp.mappingReason().find("override the type"), std::string::npos) << doc.grasp.mappingReason();
 
-    doc.setHumanTypeOverride(7);  // maps again, as it was tried before
-    ASSERT_TRUE(doc.mapping()) << doc.mappingReason();
-    const grasping::GraspMapping g = *doc.mapping();
+    doc.grasp.setHumanTypeOverride(7);  // maps again, as it was tried before
+    ASSERT_TRUE(doc.grasp.mapping()) << doc.grasp.mappingReason();
+    const grasping::GraspMapping g = *doc.grasp.mapping();
     EXPECT_EQ(g.robot_type, truth_.at("robot_type").get<int>());
     // Against the synthetic truth: the approach (down) and the width.
     EXPECT_LT(angleDeg(g.X_WA.linear().col(0), truthVector("approach_direction_W")), 5.0);
     EXPECT_NEAR(g.width_m, truth_.at("grasp_width_m").get<double>(), 0.005);
     // Table I, row 5, over the observed candidates' box: T at (x_ave, y_ave, z_min). (The camera
     // sees only the box's top, so z_min is the lowest covered point it saw, not the truth's.)
-    const perception::Observation& o = *doc.observation();
+    const perception::Observation& o = *doc.observation.observation();
     EXPECT_NEAR(g.X_WT.translation().x(), 0.5 * (o.contact_min_W.x() + o.contact_max_W.x()), 1e-6);
     EXPECT_NEAR(g.X_WT.translation().y(), 0.5 * (o.contact_min_W.y() + o.contact_max_W.y()), 1e-6);
     EXPECT_NEAR(g.X_WT.translation().z(), o.contact_min_W.z(), 1e-6);
 
     // A nudge moves T (and C1, C2) along T's own z by the step; A stays.
-    doc.nudgeTarget(2, 10.0);
-    ASSERT_TRUE(doc.mapping());
-    const Eigen::Vector3d moved = doc.mapping()->X_WT.translation() - g.X_WT.translation();
+    doc.grasp.nudgeTarget(2, 10.0);
+    ASSERT_TRUE(doc.grasp.mapping());
+    const Eigen::Vector3d moved = doc.grasp.mapping()->X_WT.translation() - g.X_WT.translation();
     EXPECT_LT((moved - 0.010 * g.X_WT.linear().col(2)).norm(), 1e-9);
-    EXPECT_LT((doc.mapping()->c1_W - g.c1_W - moved).norm(), 1e-9);
-    EXPECT_LT((doc.mapping()->X_WA.translation() - g.X_WA.translation()).norm(), 1e-12);
-    doc.undoMapping();
-    EXPECT_LT((doc.mapping()->X_WT.translation() - g.X_WT.translation()).norm(), 1e-12);
-    doc.redoMapping();
-    EXPECT_LT((doc.mapping()->X_WT.translation() - g.X_WT.translation() - moved).norm(), 1e-12);
+    EXPECT_LT((doc.grasp.mapping()->c1_W - g.c1_W - moved).norm(), 1e-9);
+    EXPECT_LT((doc.grasp.mapping()->X_WA.translation() - g.X_WA.translation()).norm(), 1e-12);
+    doc.grasp.undoMapping();
+    EXPECT_LT((doc.grasp.mapping()->X_WT.translation() - g.X_WT.translation()).norm(), 1e-12);
+    doc.grasp.redoMapping();
+    EXPECT_LT((doc.grasp.mapping()->X_WT.translation() - g.X_WT.translation() - moved).norm(), 1e-12);
 
     // Keys with the Mapping tab focused: 8 overrides the type (robot type 6), Ctrl+Z undoes it and
     // then the nudge, Ctrl+Y redoes.
@@ -450,35 +453,35 @@ TEST_F(GraspReviewTest, MapsWithTheTypeAndUndoesEveryEdit) {
     EXPECT_EQ(studio_->ui().activeSideTab(), "mapping");
     focusSideColumn();
     studio_->pressKey("8");
-    EXPECT_EQ(doc.mappingSettings().human_type_override, 8);
-    EXPECT_EQ(doc.mapping()->robot_type, 6);
+    EXPECT_EQ(doc.grasp.mappingSettings().human_type_override, 8);
+    EXPECT_EQ(doc.grasp.mapping()->robot_type, 6);
     studio_->pressKey("ctrl+z");
-    EXPECT_EQ(doc.mapping()->robot_type, 5);
+    EXPECT_EQ(doc.grasp.mapping()->robot_type, 5);
     studio_->pressKey("ctrl+z");
-    EXPECT_LT((doc.mapping()->X_WT.translation() - g.X_WT.translation()).norm(), 1e-12);
+    EXPECT_LT((doc.grasp.mapping()->X_WT.translation() - g.X_WT.translation()).norm(), 1e-12);
     studio_->pressKey("ctrl+y");
-    EXPECT_EQ(doc.mappingSettings().target_nudge_mm, Eigen::Vector3d(0, 0, 10));
+    EXPECT_EQ(doc.grasp.mappingSettings().target_nudge_mm, Eigen::Vector3d(0, 0, 10));
     studio_->pressKey("ctrl+z");
-    EXPECT_EQ(doc.mappingSettings().target_nudge_mm, Eigen::Vector3d::Zero());
+    EXPECT_EQ(doc.grasp.mappingSettings().target_nudge_mm, Eigen::Vector3d::Zero());
 
     // Oriented mode, and back.
-    doc.setMappingMode(grasping::MappingMode::Oriented);
-    EXPECT_EQ(doc.mapping()->mode, grasping::MappingMode::Oriented);
-    doc.undoMapping();
-    EXPECT_EQ(doc.mapping()->mode, grasping::MappingMode::Paper);
-    EXPECT_THROW(doc.setHumanTypeOverride(10), InputError);
+    doc.grasp.setMappingMode(grasping::MappingMode::Oriented);
+    EXPECT_EQ(doc.grasp.mapping()->mode, grasping::MappingMode::Oriented);
+    doc.grasp.undoMapping();
+    EXPECT_EQ(doc.grasp.mapping()->mode, grasping::MappingMode::Paper);
+    EXPECT_THROW(doc.grasp.setHumanTypeOverride(10), InputError);
 }
 
 TEST_F(GraspReviewTest, PlansPosesHiroAndMatchesTheReviewGolden) {
     Document& doc = studio_->document();
-    doc.setHumanTypeOverride(7);
-    doc.mapObservation();
-    ASSERT_TRUE(doc.mapping()) << doc.mappingReason();
-    doc.planMapped(robot::ArmChoice::Auto);
-    ASSERT_TRUE(doc.plan()) << doc.planReason();
-    const robot::Plan& plan = *doc.plan();
+    doc.grasp.setHumanTypeOverride(7);
+    doc.grasp.mapObservation();
+    ASSERT_TRUE(doc.grasp.mapping()) << doc.grasp.mappingReason();
+    doc.grasp.planMapped(robot::ArmChoice::Auto);
+    ASSERT_TRUE(doc.grasp.plan()) << doc.grasp.planReason();
+    const robot::Plan& plan = *doc.grasp.plan();
     EXPECT_TRUE(plan.safe()) << plan.refusal();
-    ASSERT_NE(doc.robotModel(), nullptr);
+    ASSERT_NE(doc.grasp.robotModel(), nullptr);
 
     // The plan's goal is the mapped grasp (the planner may lift the target a little to keep the
     // fingers above the table); at the target waypoint the wrist holds the gripper frame there.
@@ -486,31 +489,31 @@ TEST_F(GraspReviewTest, PlansPosesHiroAndMatchesTheReviewGolden) {
     for (const auto& w : plan.waypoints)
         if (w.name == "target") t_target = w.time_from_start_s;
     ASSERT_GE(t_target, 0.0);
-    doc.setPlanTime(t_target);
+    doc.grasp.setPlanTime(t_target);
     const Eigen::Isometry3d X_WG =
-        doc.robotModel()->forward(plan.arm, robot::jointsAt(plan, doc.planTime())) * robot::X_LG();
-    EXPECT_LT((plan.goal.X_WT.translation() - doc.mapping()->X_WT.translation()).norm(), 0.01);
+        doc.grasp.robotModel()->forward(plan.arm, robot::jointsAt(plan, doc.grasp.planTime())) * robot::X_LG();
+    EXPECT_LT((plan.goal.X_WT.translation() - doc.grasp.mapping()->X_WT.translation()).norm(), 0.01);
     const Eigen::Vector3d p_WT_planned =
         plan.goal.X_WT.translation() - plan.target_raised_m * plan.goal.X_WT.linear().col(0);
     // (Within 5 mm: the planner's own adjustments, e.g. its approach tilt, move it a little.)
     EXPECT_LT((X_WG.translation() - p_WT_planned).norm(), 5e-3);
-    EXPECT_LT(angleDeg(X_WG.linear().col(0), doc.mapping()->X_WT.linear().col(0)), 0.5);
+    EXPECT_LT(angleDeg(X_WG.linear().col(0), doc.grasp.mapping()->X_WT.linear().col(0)), 0.5);
 
     // Playback runs on the UI's frame time, apart from the recording's timeline, and stops at the end.
-    const int frame = doc.frameIndex();
-    doc.setPlanTime(0.0);
-    doc.setPlanPlaying(true);
+    const int frame = doc.playback.frameIndex();
+    doc.grasp.setPlanTime(0.0);
+    doc.grasp.setPlanPlaying(true);
     studio_->renderFrames(15);
-    EXPECT_NEAR(doc.planTime(), 15.0 / 30.0, 1e-6);
-    EXPECT_EQ(doc.frameIndex(), frame);
+    EXPECT_NEAR(doc.grasp.planTime(), 15.0 / 30.0, 1e-6);
+    EXPECT_EQ(doc.playback.frameIndex(), frame);
     studio_->renderFrames(static_cast<int>(plan.duration_s() * 30.0) + 5);
-    EXPECT_FALSE(doc.planPlaying());
-    EXPECT_DOUBLE_EQ(doc.planTime(), plan.duration_s());
+    EXPECT_FALSE(doc.grasp.planPlaying());
+    EXPECT_DOUBLE_EQ(doc.grasp.planTime(), plan.duration_s());
 
     // The review: the line, the contact box, the frames, the gripper at the target and HIRO with
     // its hand closing on the box.
-    doc.setPlanTime(t_target);
-    doc.goToFrame(doc.observation()->reference_frame);  // the box alone, before the hand came
+    doc.grasp.setPlanTime(t_target);
+    doc.playback.goToFrame(doc.observation.observation()->reference_frame);  // the box alone, before the hand came
     doc.camera.target_W = Eigen::Vector3d(0.33, 0.0, -0.07);
     doc.camera.distance_m = 0.8;
     doc.camera.yaw_deg = 320.0;
@@ -527,27 +530,27 @@ TEST_F(GraspReviewTest, PlansPosesHiroAndMatchesTheReviewGolden) {
 TEST_F(GraspReviewTest, DispatchesSafePlansAndRefusesUnsafeOnes) {
     Document& doc = studio_->document();
     ASSERT_NO_FATAL_FAILURE(planAsType7(doc));
-    const size_t sent_before = doc.dispatchLog().size();
+    const size_t sent_before = doc.grasp.dispatchLog().size();
 
     // file: writes the trajectory and the script (a relative folder, so the panel's text, which the
     // golden holds, does not name the random temporary folder).
     const fs::path cwd = fs::current_path();
     fs::current_path(tmp_->path());
     const fs::path out = *tmp_ / "dispatch" / "box_7";
-    doc.dispatchPlan("file:dispatch/box_7");
+    doc.grasp.dispatchPlan("file:dispatch/box_7");
     fs::current_path(cwd);
-    ASSERT_EQ(doc.dispatchLog().size(), sent_before + 1);
-    EXPECT_TRUE(doc.dispatchLog().back().sent) << doc.dispatchLog().back().message;
+    ASSERT_EQ(doc.grasp.dispatchLog().size(), sent_before + 1);
+    EXPECT_TRUE(doc.grasp.dispatchLog().back().sent) << doc.grasp.dispatchLog().back().message;
     EXPECT_TRUE(fs::exists(out / "trajectory.json"));
-    doc.dispatchPlan("usb");
-    EXPECT_FALSE(doc.dispatchLog().back().sent);
+    doc.grasp.dispatchPlan("usb");
+    EXPECT_FALSE(doc.grasp.dispatchLog().back().sent);
     // sim knows the box from its marker in the demonstration: the grasp is held where it was shown.
-    ASSERT_TRUE(doc.objectPose());
-    EXPECT_EQ(doc.objectPose()->object, "box");
-    ASSERT_TRUE(doc.plan()->goal.X_WO);
-    doc.dispatchPlan("sim");
-    EXPECT_TRUE(doc.dispatchLog().back().sent) << doc.dispatchLog().back().message;
-    EXPECT_NE(doc.dispatchLog().back().message.find("grasp held"), std::string::npos) << doc.dispatchLog().back().message;
+    ASSERT_TRUE(doc.observation.objectPose());
+    EXPECT_EQ(doc.observation.objectPose()->object, "box");
+    ASSERT_TRUE(doc.grasp.plan()->goal.X_WO);
+    doc.grasp.dispatchPlan("sim");
+    EXPECT_TRUE(doc.grasp.dispatchLog().back().sent) << doc.grasp.dispatchLog().back().message;
+    EXPECT_NE(doc.grasp.dispatchLog().back().message.find("grasp held"), std::string::npos) << doc.grasp.dispatchLog().back().message;
 
     // The panel: the checks in green, the playback, the targets and what was sent.
     doc.focus_request = "dispatch";
@@ -558,29 +561,29 @@ TEST_F(GraspReviewTest, DispatchesSafePlansAndRefusesUnsafeOnes) {
 
     // Moved 60 cm sideways the target is out of HIRO's reach: no plan, with each arm's reason, and
     // dispatch refuses (writes nothing).
-    doc.nudgeTarget(1, 600.0);
-    doc.planMapped(robot::ArmChoice::Auto);
-    EXPECT_FALSE(doc.plan());
-    EXPECT_FALSE(doc.planReason().empty());
+    doc.grasp.nudgeTarget(1, 600.0);
+    doc.grasp.planMapped(robot::ArmChoice::Auto);
+    EXPECT_FALSE(doc.grasp.plan());
+    EXPECT_FALSE(doc.grasp.planReason().empty());
     const fs::path refused = *tmp_ / "dispatch" / "refused";
-    doc.dispatchPlan("file:" + refused.string());
-    EXPECT_FALSE(doc.dispatchLog().back().sent);
-    EXPECT_NE(doc.dispatchLog().back().message.find("no plan"), std::string::npos) << doc.dispatchLog().back().message;
+    doc.grasp.dispatchPlan("file:" + refused.string());
+    EXPECT_FALSE(doc.grasp.dispatchLog().back().sent);
+    EXPECT_NE(doc.grasp.dispatchLog().back().message.find("no plan"), std::string::npos) << doc.grasp.dispatchLog().back().message;
     EXPECT_FALSE(fs::exists(refused));
-    doc.undoMapping();
+    doc.grasp.undoMapping();
 }
 
 // Observing runs off the UI thread: the window keeps drawing with a progress bar, the result is
 // the same as the one the suite started with, and a cancelled run leaves the observation as it was.
 TEST_F(GraspReviewTest, ObservesOffTheUiThreadWithProgressAndCancels) {
     Document& doc = studio_->document();
-    const perception::Observation before = *doc.observation();
+    const perception::Observation before = *doc.observation.observation();
     doc.startObservation();
-    EXPECT_TRUE(doc.observing());
+    EXPECT_TRUE(doc.observation.running());
     int frames_drawn = 0, last_done = 0;
     bool progress_in_order = true;
-    while (doc.observing()) {
-        const auto [done, total] = doc.observationProgress();
+    while (doc.observation.running()) {
+        const auto [done, total] = doc.observation.progress();
         progress_in_order = progress_in_order && done >= last_done && done <= total;
         last_done = done;
         doc.focus_request = "observation";
@@ -589,19 +592,19 @@ TEST_F(GraspReviewTest, ObservesOffTheUiThreadWithProgressAndCancels) {
     }
     EXPECT_GT(frames_drawn, 0);
     EXPECT_TRUE(progress_in_order);
-    ASSERT_TRUE(doc.observation());
-    EXPECT_EQ(doc.observation()->approach_end_frame, before.approach_end_frame);
-    EXPECT_EQ(doc.observation()->contact_count, before.contact_count);
-    EXPECT_EQ(doc.observation()->track.size(), before.track.size());
-    ASSERT_TRUE(doc.objectPose());
+    ASSERT_TRUE(doc.observation.observation());
+    EXPECT_EQ(doc.observation.observation()->approach_end_frame, before.approach_end_frame);
+    EXPECT_EQ(doc.observation.observation()->contact_count, before.contact_count);
+    EXPECT_EQ(doc.observation.observation()->track.size(), before.track.size());
+    ASSERT_TRUE(doc.observation.objectPose());
 
     doc.log.clear();
     doc.startObservation();
-    doc.cancelObservation();
+    doc.observation.cancel();
     doc.waitForTasks();
-    EXPECT_FALSE(doc.observing());
-    ASSERT_TRUE(doc.observation());
-    EXPECT_EQ(doc.observation()->track.size(), before.track.size()) << "a cancelled run changes nothing";
+    EXPECT_FALSE(doc.observation.running());
+    ASSERT_TRUE(doc.observation.observation());
+    EXPECT_EQ(doc.observation.observation()->track.size(), before.track.size()) << "a cancelled run changes nothing";
     bool logged = false;
     for (const auto& line : doc.log.lines()) logged = logged || line.text.find("cancelled") != std::string::npos;
     EXPECT_TRUE(logged);
@@ -611,24 +614,24 @@ TEST_F(GraspReviewTest, ObservesOffTheUiThreadWithProgressAndCancels) {
 // hand is refused in the log, naming it, and leaves the observation as it was.
 TEST_F(GraspReviewTest, TakesTheOperatorsApproachEnd) {
     Document& doc = studio_->document();
-    const perception::Observation before = *doc.observation();
+    const perception::Observation before = *doc.observation.observation();
     const int chosen = before.approach_end_frame - 3;
     doc.observeRecording(-1, chosen);
-    ASSERT_TRUE(doc.observation());
-    EXPECT_EQ(doc.observation()->approach_end_frame, chosen);
-    EXPECT_TRUE(doc.observation()->approach_end_by_operator);
+    ASSERT_TRUE(doc.observation.observation());
+    EXPECT_EQ(doc.observation.observation()->approach_end_frame, chosen);
+    EXPECT_TRUE(doc.observation.observation()->approach_end_by_operator);
 
     doc.log.clear();
     doc.observeRecording(-1, 0);
-    ASSERT_TRUE(doc.observation());
-    EXPECT_EQ(doc.observation()->approach_end_frame, chosen) << "a refused frame changes nothing";
+    ASSERT_TRUE(doc.observation.observation());
+    EXPECT_EQ(doc.observation.observation()->approach_end_frame, chosen) << "a refused frame changes nothing";
     bool named = false;
     for (const auto& line : doc.log.lines()) named = named || line.text.find("frame 0, shows no hand") != std::string::npos;
     EXPECT_TRUE(named);
 
     doc.observeRecording();  // as the suite found it
-    EXPECT_EQ(doc.observation()->approach_end_frame, before.approach_end_frame);
-    EXPECT_FALSE(doc.observation()->approach_end_by_operator);
+    EXPECT_EQ(doc.observation.observation()->approach_end_frame, before.approach_end_frame);
+    EXPECT_FALSE(doc.observation.observation()->approach_end_by_operator);
 }
 
 // A ros dispatch waits seconds for the master: it runs off the UI thread, and with no master there
@@ -639,20 +642,20 @@ TEST_F(GraspReviewTest, RosDispatchRunsOffTheUiThread) {
     const char* saved = std::getenv("ROS_MASTER_URI");
     const std::string restore = saved ? saved : "";
     ::setenv("ROS_MASTER_URI", "http://127.0.0.1:9", 1);  // the discard port: nothing answers XML-RPC there
-    const size_t sent_before = doc.dispatchLog().size();
-    doc.dispatchPlan("ros");
-    EXPECT_TRUE(doc.dispatching());
-    EXPECT_EQ(doc.dispatchLog().size(), sent_before) << "nothing lands before the worker is done";
-    doc.dispatchPlan("sim");  // refused while ros is under way
-    EXPECT_NE(doc.dispatchLog().back().message.find("still sending"), std::string::npos) << doc.dispatchLog().back().message;
-    while (doc.dispatching()) studio_->renderFrames(1);
+    const size_t sent_before = doc.grasp.dispatchLog().size();
+    doc.grasp.dispatchPlan("ros");
+    EXPECT_TRUE(doc.grasp.dispatching());
+    EXPECT_EQ(doc.grasp.dispatchLog().size(), sent_before) << "nothing lands before the worker is done";
+    doc.grasp.dispatchPlan("sim");  // refused while ros is under way
+    EXPECT_NE(doc.grasp.dispatchLog().back().message.find("still sending"), std::string::npos) << doc.grasp.dispatchLog().back().message;
+    while (doc.grasp.dispatching()) studio_->renderFrames(1);
     if (saved) ::setenv("ROS_MASTER_URI", restore.c_str(), 1);
     else ::unsetenv("ROS_MASTER_URI");
-    ASSERT_EQ(doc.dispatchLog().size(), sent_before + 2);
-    EXPECT_EQ(doc.dispatchLog().back().target, "ros");
-    EXPECT_FALSE(doc.dispatchLog().back().sent);
-    EXPECT_NE(doc.dispatchLog().back().message.find("127.0.0.1:9"), std::string::npos) << doc.dispatchLog().back().message;
-    doc.setHumanTypeOverride(0);
+    ASSERT_EQ(doc.grasp.dispatchLog().size(), sent_before + 2);
+    EXPECT_EQ(doc.grasp.dispatchLog().back().target, "ros");
+    EXPECT_FALSE(doc.grasp.dispatchLog().back().sent);
+    EXPECT_NE(doc.grasp.dispatchLog().back().message.find("127.0.0.1:9"), std::string::npos) << doc.grasp.dispatchLog().back().message;
+    doc.grasp.setHumanTypeOverride(0);
 }
 
 TEST(HeadlessScript, MapsPlansPosesAndDispatches) {

@@ -1,11 +1,9 @@
-// The Document's grasp half: mapping the observation (with undoable settings), planning it for
-// HIRO, plan playback and dispatch. The engine does the work (engine/grasp, engine/robot); this
-// file keeps the results, the undo history and the log lines.
+#include "app/grasp_session.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
-#include "app/document.h"
 #include "core/errors.h"
 #include "core/format.h"
 #include "dispatch/send.h"
@@ -20,7 +18,7 @@ std::string vec3(const Eigen::Vector3d& v) { return formatText("[%.3f %.3f %.3f]
 
 }  // namespace
 
-void Document::resetPlan() {
+void GraspSession::resetPlan() {
     plan_.reset();
     plan_reason_.clear();
     plan_attempts_.clear();
@@ -28,7 +26,9 @@ void Document::resetPlan() {
     plan_playing_ = false;
 }
 
-void Document::resetGrasp(bool keep_settings) {
+GraspSession::~GraspSession() = default;  // the task's destructor cancels it and waits
+
+void GraspSession::reset(bool keep_settings) {
     mapping_.reset();
     mapping_reason_.clear();
     resetPlan();
@@ -39,28 +39,29 @@ void Document::resetGrasp(bool keep_settings) {
     }
 }
 
-int Document::mappingHumanType() const {
+int GraspSession::mappingHumanType() const {
     if (mapping_settings_.human_type_override > 0) return mapping_settings_.human_type_override;
-    return recognition() ? recognition()->human_type : 0;
+    return observation_.recognition() ? observation_.recognition()->human_type : 0;
 }
 
-void Document::mapObservation() {
+void GraspSession::mapObservation() {
     const bool had_plan = plan_.has_value();
-    resetGrasp(true);
-    if (had_plan) log.info("the mapping changed: plan it again");
+    reset(true);
+    if (had_plan) log_.info("the mapping changed: plan it again");
     auto fail = [&](const std::string& reason) {
         mapping_reason_ = reason;
-        log.warning("no mapping: " + reason);
+        log_.warning("no mapping: " + reason);
     };
-    if (!observed_) return fail("observe the recording first");
-    if (!observed_->ok()) return fail(observed_->observation.message);
+    const pipeline::DemonstrationObservation* observed = observation_.result();
+    if (!observed) return fail("observe the recording first");
+    if (!observed->ok()) return fail(observed->observation.message);
     const int human_type = mappingHumanType();
     if (human_type < 1 || human_type > 9)
-        return fail(recognition() ? "the recognised label '" + recognition()->label + "' is not a type 1..9: override it"
+        return fail(observed->recognition ? "the recognised label '" + observed->recognition->label + "' is not a type 1..9: override it"
                                  : "no pre-grasp type: open a database and observe again, or override the type");
     try {
-        const std::string source = (recording_ ? recording_->path().string() : std::string("recording")) + " (observation)";
-        const grasping::MappingInput input = pipeline::mappingInputOf(*observed_, source, human_type);
+        const std::string source = observation_.recordingPath().string() + " (observation)";
+        const grasping::MappingInput input = pipeline::mappingInputOf(*observed, source, human_type);
         grasping::MappingOptions options;
         options.mode = mapping_settings_.mode;
         const grasping::MappingResult r = grasping::mapGrasp(input, options);
@@ -72,7 +73,7 @@ void Document::mapObservation() {
         g.c1_W += d_W;
         g.c2_W += d_W;
         mapping_ = g;
-        log.info(formatText("mapped (%s mode): human type %d -> robot type %d, width %.1f mm, target ",
+        log_.info(formatText("mapped (%s mode): human type %d -> robot type %d, width %.1f mm, target ",
                             grasping::modeName(g.mode).c_str(), g.human_type, g.robot_type, 1000.0 * g.width_m) +
                  vec3(g.X_WT.translation()) + " m, approach " + vec3(g.X_WA.linear().col(0)));
     } catch (const InputError& e) {
@@ -80,21 +81,21 @@ void Document::mapObservation() {
     }
 }
 
-void Document::applyMappingSettings(const MappingSettings& settings) {
+void GraspSession::applyMappingSettings(const MappingSettings& settings) {
     const bool remap = mapping_.has_value() || !mapping_reason_.empty();
     mapping_settings_ = settings;
     if (remap) mapObservation();
 }
 
-void Document::editMapping(const MappingSettings& settings, const std::string& what) {
+void GraspSession::editMapping(const MappingSettings& settings, const std::string& what) {
     if (settings == mapping_settings_) return;
     mapping_undo_.emplace_back(mapping_settings_, what);
     mapping_redo_.clear();
-    log.info("mapping: " + what);
+    log_.info("mapping: " + what);
     applyMappingSettings(settings);
 }
 
-void Document::setHumanTypeOverride(int human_type) {
+void GraspSession::setHumanTypeOverride(int human_type) {
     if (human_type < 0 || human_type > 9) throw InputError("human type " + std::to_string(human_type) + " is not within 1..9");
     MappingSettings s = mapping_settings_;
     s.human_type_override = human_type;
@@ -102,7 +103,7 @@ void Document::setHumanTypeOverride(int human_type) {
                               : "the recognised type");
 }
 
-void Document::nudgeTarget(int axis, double step_mm) {
+void GraspSession::nudgeTarget(int axis, double step_mm) {
     if (axis < 0 || axis > 2) throw InputError("axis " + std::to_string(axis) + " is not 0, 1 or 2 (x, y, z)");
     MappingSettings s = mapping_settings_;
     s.target_nudge_mm[axis] += step_mm;
@@ -110,45 +111,41 @@ void Document::nudgeTarget(int axis, double step_mm) {
                               s.target_nudge_mm.x(), s.target_nudge_mm.y(), s.target_nudge_mm.z()));
 }
 
-void Document::setMappingMode(grasping::MappingMode mode) {
+void GraspSession::setMappingMode(grasping::MappingMode mode) {
     MappingSettings s = mapping_settings_;
     s.mode = mode;
     editMapping(s, grasping::modeName(mode) + " mode");
 }
 
-void Document::undoMapping() {
+void GraspSession::undoMapping() {
     if (mapping_undo_.empty()) {
-        log.warning("nothing to undo in the mapping");
+        log_.warning("nothing to undo in the mapping");
         return;
     }
     auto [before, what] = mapping_undo_.back();
     mapping_undo_.pop_back();
     mapping_redo_.emplace_back(mapping_settings_, what);
-    log.info("undo: " + what);
+    log_.info("undo: " + what);
     applyMappingSettings(before);
 }
 
-void Document::redoMapping() {
+void GraspSession::redoMapping() {
     if (mapping_redo_.empty()) {
-        log.warning("nothing to redo in the mapping");
+        log_.warning("nothing to redo in the mapping");
         return;
     }
     auto [after, what] = mapping_redo_.back();
     mapping_redo_.pop_back();
     mapping_undo_.emplace_back(mapping_settings_, what);
-    log.info("redo: " + what);
+    log_.info("redo: " + what);
     applyMappingSettings(after);
 }
 
-}  // namespace grasp::studio
-
-namespace grasp::studio {
-
-void Document::planMapped(robot::ArmChoice arm) {
+void GraspSession::planMapped(robot::ArmChoice arm) {
     resetPlan();
     if (!mapping_) {
         plan_reason_ = "map the observation first";
-        log.warning("no plan: " + plan_reason_);
+        log_.warning("no plan: " + plan_reason_);
         return;
     }
     try {
@@ -159,7 +156,7 @@ void Document::planMapped(robot::ArmChoice arm) {
         std::optional<robot::GraspGoal> goal = pipeline::goalInScene(*mapping_, nullptr, &why);
         if (!goal) {
             plan_reason_ = why;
-            log.warning("no plan: " + why);
+            log_.warning("no plan: " + why);
             return;
         }
         robot::PlanOptions options;
@@ -168,31 +165,31 @@ void Document::planMapped(robot::ArmChoice arm) {
         plan_attempts_ = r.attempts;
         if (!r.plan) {
             plan_reason_ = r.reason;
-            log.warning("no plan: " + r.reason);
+            log_.warning("no plan: " + r.reason);
             return;
         }
         plan_ = std::move(*r.plan);
-        log.info(formatText("planned for the %s arm: %zu waypoints, %.2f s, closing to %.1f mm",
+        log_.info(formatText("planned for the %s arm: %zu waypoints, %.2f s, closing to %.1f mm",
                             robot::armName(plan_->arm).c_str(), plan_->waypoints.size(), plan_->duration_s(),
                             1000.0 * plan_->close_width_m));
-        if (!plan_->safe()) log.warning("the plan is unsafe and will not be dispatched: " + plan_->refusal());
+        if (!plan_->safe()) log_.warning("the plan is unsafe and will not be dispatched: " + plan_->refusal());
     } catch (const InputError& e) {
         plan_reason_ = e.what();
-        log.error(std::string("no plan: ") + e.what());
+        log_.error(std::string("no plan: ") + e.what());
     }
 }
 
-void Document::setPlanTime(double t_s) {
+void GraspSession::setPlanTime(double t_s) {
     plan_time_s_ = plan_ ? std::clamp(t_s, 0.0, plan_->duration_s()) : 0.0;
 }
 
-void Document::setPlanPlaying(bool playing) {
+void GraspSession::setPlanPlaying(bool playing) {
     plan_playing_ = playing && plan_.has_value();
     // Play from the start again once the end was reached.
     if (plan_playing_ && plan_time_s_ >= plan_->duration_s()) plan_time_s_ = 0.0;
 }
 
-void Document::advancePlanPlayback(double dt_s) {
+void GraspSession::advancePlanPlayback(double dt_s) {
     if (!plan_playing_ || !plan_) return;
     plan_time_s_ += dt_s;
     if (plan_time_s_ >= plan_->duration_s()) {
@@ -201,16 +198,10 @@ void Document::advancePlanPlayback(double dt_s) {
     }
 }
 
-fs::path Document::defaultDispatchDir() const {
-    const std::string name = recording_name_.empty() ? "plan" : recording_name_;
-    if (project_) return project_->dir / "dispatch" / name;
-    return fs::path("dispatch") / name;  // no project: beside where the studio was started
-}
-
-void Document::finishDispatch(DispatchRecord record) {
-    if (record.sent) log.info("dispatched to " + record.target + ": " + record.message);
-    else log.warning("not dispatched to " + record.target + ": " + record.message);
-    for (const auto& line : record.details) log.info("  " + line);
+void GraspSession::finishDispatch(DispatchRecord record) {
+    if (record.sent) log_.info("dispatched to " + record.target + ": " + record.message);
+    else log_.warning("not dispatched to " + record.target + ": " + record.message);
+    for (const auto& line : record.details) log_.info("  " + line);
     dispatch_log_.push_back(std::move(record));
 }
 
@@ -245,7 +236,19 @@ DispatchRecord sendPlan(const robot::Plan& plan, const dispatch::DispatchTarget&
 
 }  // namespace
 
-void Document::dispatchPlan(const std::string& target_text) {
+void GraspSession::pollDispatch() {
+    if (dispatching_ && dispatching_->done()) {
+        const auto task = std::move(dispatching_);
+        finishDispatch(task->take());
+    }
+}
+
+void GraspSession::waitForDispatch() {
+    if (dispatching_) dispatching_->wait();
+    pollDispatch();
+}
+
+void GraspSession::dispatchPlan(const std::string& target_text) {
     DispatchRecord record;
     record.target = target_text;
     dispatch::DispatchTarget target;
@@ -270,7 +273,7 @@ void Document::dispatchPlan(const std::string& target_text) {
     if (target.kind == dispatch::TargetKind::Ros) {
         // Waiting for the master and the controller's subscriber takes seconds: off the UI thread,
         // with a copy of the plan (the operator may plan again meanwhile).
-        log.info("sending to ros...");
+        log_.info("sending to ros...");
         dispatching_ = std::make_unique<BackgroundTask<DispatchRecord>>(
             target_text, [plan = *plan_, target, target_text](const BackgroundTask<DispatchRecord>::Progress&) {
                 return sendPlan(plan, target, target_text);
@@ -280,6 +283,5 @@ void Document::dispatchPlan(const std::string& target_text) {
     finishDispatch(sendPlan(*plan_, target, target_text));
 }
 
-bool Document::dispatching() const { return dispatching_ != nullptr; }
 
 }  // namespace grasp::studio

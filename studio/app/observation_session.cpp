@@ -1,0 +1,105 @@
+#include "app/observation_session.h"
+
+#include "core/errors.h"
+#include "pipeline/recognise_pre_grasp.h"
+
+namespace fs = std::filesystem;
+
+namespace grasp::studio {
+
+ObservationSession::~ObservationSession() = default;  // the task's destructor cancels it and waits
+
+void ObservationSession::start(const fs::path& recording, const std::string& name, const DatabaseSession& database,
+                               int reference_frame, int approach_end) {
+    if (task_) {
+        log_.warning("already observing '" + task_->what() + "'");
+        return;
+    }
+    pipeline::DemonstrationOptions options;
+    options.observe.scene.work_area = work_area_;
+    if (reference_frame >= 0) options.observe.reference_frame = reference_frame;
+    if (approach_end >= 0) options.observe.approach_end_frame = approach_end;
+    // The recogniser is built here, from the database the panels share; the worker only reads it.
+    std::shared_ptr<const handpose::Recogniser> recogniser;
+    if (database.database()) {
+        try {
+            recogniser = std::make_shared<const handpose::Recogniser>(
+                pipeline::buildRecogniser(*const_cast<DatabaseSession&>(database).database(), options.recognition));
+        } catch (const InputError& e) {
+            log_.error(e.what());
+        }
+    }
+    // Only copies go to the worker: it reads the recording through a reader of its own.
+    task_ = std::make_unique<BackgroundTask<Run>>(
+        name, [recording, name, options, recogniser](const BackgroundTask<Run>::Progress& progress) {
+            const rgbd::RecordingReader reader(recording, rgbd::FrameCaching::Keep);
+            return Run{recording, name, pipeline::observeDemonstration(reader, options, recogniser.get(), progress)};
+        });
+}
+
+std::pair<int, int> ObservationSession::progress() const {
+    return task_ ? task_->progress() : std::pair<int, int>{0, 0};
+}
+
+void ObservationSession::cancel() {
+    if (task_) task_->cancel();
+}
+
+void ObservationSession::drop() {
+    if (task_) log_.warning("observation of '" + task_->what() + "' cancelled");
+    task_.reset();  // cancels and waits
+}
+
+void ObservationSession::wait() const {
+    if (task_) task_->wait();
+}
+
+bool ObservationSession::poll() {
+    if (!task_ || !task_->done()) return false;
+    const auto task = std::move(task_);
+    try {
+        Run run = task->take();
+        if (task->cancelled()) {
+            log_.warning("observation of '" + task->what() + "' cancelled");
+            return false;
+        }
+        apply(std::move(run));
+        return true;
+    } catch (const InputError& e) {
+        log_.error(e.what());
+        return false;
+    }
+}
+
+void ObservationSession::apply(Run run) {
+    result_ = std::move(run.result);
+    result_recording_ = run.recording;
+    const perception::Observation& o = result_->observation;
+    if (!result_->ok()) {
+        log_.warning(o.message);
+        return;
+    }
+    log_.info("observed '" + run.name + "': reference frame " + std::to_string(o.reference_frame) +
+              ", approach ends at frame " + std::to_string(o.approach_end_frame) + ", " + std::to_string(o.contact_count) +
+              " contact candidates");
+    for (const pipeline::ObservationNote& note : result_->notes) {
+        if (note.kind == pipeline::ObservationNote::Kind::Warning) log_.warning(note.text);
+        else log_.info(note.text);
+    }
+}
+
+void ObservationSession::addRoiTo(DatabaseSession& database, const std::string& label) {
+    const pipeline::PreGraspRecognition* recognised = recognition();
+    if (!database.database() || !recognised) return;
+    const std::string& group = result_->observation.approach_group;
+    db::NewSample sample;
+    sample.label = label;
+    sample.group = group.empty() ? handpose::ApproachGroup::None : handpose::parseApproachGroup(group);
+    sample.source = db::SampleSource::fromRecording(result_recording_.string(), recognised->frame, recognised->roi);
+    sample.binary = recognised->binary;
+    const std::int64_t id = database.add(sample);
+    log_.info("added the ROI of frame " + std::to_string(recognised->frame) + " as sample " + std::to_string(id) +
+              " with label " + label);
+}
+
+}  // namespace grasp::studio
