@@ -1,73 +1,256 @@
 #include "handpose/hlac.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <utility>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "core/errors.h"
+#if defined(__SSE2__) || defined(_M_X64)
+#include <emmintrin.h>
+#define GRASP_HLAC_SSE2 1
+#endif
 
+#include "core/errors.h"
 namespace grasp::handpose {
 namespace {
 
-constexpr int kCodeCount = 512;  // 2^9 neighbourhood codes
-constexpr int kCentreBit = 4;    // cell 4 of the 3x3 string is the reference pixel itself
+// How the counts are computed: every image row is packed into 64-bit words (bit x = pixel x), and each
+// packed row is also kept shifted by r both ways, so that bit x of a shifted word is pixel x-r or x+r.
+// For a reference row y the nine cells of the stretched 3x3 window are then nine words (rows y-r, y,
+// y+r, each unshifted and shifted), and the count of mask m over 64 reference pixels at once is the
+// popcount of the AND of its cells' words with the reference-column mask. Pixels outside the image are
+// zero bits, which is the ZeroPad rule; Valid only narrows the reference rows and columns.
 
-// Bit i of a neighbourhood code (and of a mask) is cell i of the 3x3 string, read row by row from the
-// top-left, so the codes and kHlac25Masks share one layout.
-constexpr std::uint32_t maskBits(std::string_view cells) {
-    std::uint32_t bits = 0;
-    for (std::size_t i = 0; i < cells.size(); ++i) {
-        if (cells[i] == '1') bits |= 1u << i;
-    }
-    return bits;
-}
+#if defined(__GNUC__) || defined(__clang__)
+#define GRASP_HLAC_INLINE inline __attribute__((always_inline))
+#else
+#define GRASP_HLAC_INLINE inline
+#endif
 
-// The 512x25 0/1 table of hlac.md's tip, one packed word per code: bit m of kContained[code] is set
-// when every cell of mask m is foreground in `code`. Then count(m) = sum of hist[code] over those codes.
-constexpr std::array<std::uint32_t, kCodeCount> buildContainedTable() {
-    std::array<std::uint32_t, kCodeCount> table{};
-    for (int code = 0; code < kCodeCount; ++code) {
-        std::uint32_t contained = 0;
-        for (int m = 0; m < kHlac25Size; ++m) {
-            const std::uint32_t bits = maskBits(kHlac25Masks[static_cast<std::size_t>(m)]);
-            if ((static_cast<std::uint32_t>(code) & bits) == bits) contained |= 1u << m;
-        }
-        table[static_cast<std::size_t>(code)] = contained;
-    }
-    return table;
-}
-constexpr std::array<std::uint32_t, kCodeCount> kContained = buildContainedTable();
+using Word = std::uint64_t;
+constexpr int kWordBits = 64;
+constexpr int kCentreBit = 4;  // cell 4 of the 3x3 string is the reference pixel itself
+constexpr int kNoCell = -1;
 
-// Compile-time guards on the table: every mask is 9 cells and uses the centre (else "count of
-// positions where the pattern fits" would not be anchored at the reference pixel).
+// Compile-time guards on the table: every mask is 9 cells, uses the centre (else "count of positions
+// where the pattern fits" would not be anchored at the reference pixel) and at most two other cells.
 constexpr bool masksWellFormed() {
     for (const std::string_view cells : kHlac25Masks) {
         if (cells.size() != 9 || cells[kCentreBit] != '1') return false;
+        int others = 0;
+        for (std::size_t i = 0; i < cells.size(); ++i) others += (i != kCentreBit && cells[i] == '1') ? 1 : 0;
+        if (others > 2) return false;
     }
     return true;
 }
-static_assert(masksWellFormed(), "each HLAC mask is a 9-cell string that uses the centre");
-static_assert(kContained[kCodeCount - 1] == (1u << kHlac25Size) - 1, "a full window contains every mask");
+static_assert(masksWellFormed(), "each HLAC mask is a 9-cell string that uses the centre and at most 2 more cells");
 
-// Histogram of the 9-bit codes of the reference pixels (rows and columns r..size-1-r of `img`).
-// Pixels whose centre is background are skipped: every mask uses the centre, so their codes never
-// contribute, and on silhouettes most pixels are background.
-void histogramCodes(const cv::Mat& img, int r, std::array<std::uint64_t, kCodeCount>& hist) {
-    for (int y = r; y < img.rows - r; ++y) {
-        const std::uint8_t* up = img.ptr<std::uint8_t>(y - r);
-        const std::uint8_t* mid = img.ptr<std::uint8_t>(y);
-        const std::uint8_t* down = img.ptr<std::uint8_t>(y + r);
-        for (int x = r; x < img.cols - r; ++x) {
-            if (mid[x] == 0) continue;
-            const unsigned code = (up[x - r] != 0) << 0 | (up[x] != 0) << 1 | (up[x + r] != 0) << 2 |
-                                  (mid[x - r] != 0) << 3 | 1u << kCentreBit | (mid[x + r] != 0) << 5 |
-                                  (down[x - r] != 0) << 6 | (down[x] != 0) << 7 | (down[x + r] != 0) << 8;
-            ++hist[code];
+// The cells a mask uses besides the centre, in 3x3 string order; kNoCell when fewer than two.
+struct OtherCells {
+    int first = kNoCell;
+    int second = kNoCell;
+};
+constexpr std::array<OtherCells, kHlac25Size> buildOtherCells() {
+    std::array<OtherCells, kHlac25Size> table{};
+    for (std::size_t m = 0; m < kHlac25Masks.size(); ++m) {
+        for (int i = 0; i < 9; ++i) {
+            if (i == kCentreBit || kHlac25Masks[m][static_cast<std::size_t>(i)] != '1') continue;
+            (table[m].first == kNoCell ? table[m].first : table[m].second) = i;
+        }
+    }
+    return table;
+}
+constexpr std::array<OtherCells, kHlac25Size> kOtherCells = buildOtherCells();
+
+// Which of a packed row's three planes a cell column reads: x - r, x, x + r.
+enum Plane { kWest = 0, kSame = 1, kEast = 2, kPlanes = 3 };
+
+// The packed image: for row y and plane p, `words` words at planes[(y * kPlanes + p) * words]. Row
+// `rows` is all zeros and stands for every row outside the image. Small images use the inline buffer.
+class PackedImage {
+public:
+    PackedImage(int rows, int words) : rows_(rows), words_(words) {
+        const std::size_t n = static_cast<std::size_t>(rows + 1) * kPlanes * static_cast<std::size_t>(words);
+        if (n > inline_.size()) {
+            heap_.assign(n, 0);
+            data_ = heap_.data();
+        } else {
+            data_ = inline_.data();
+            std::fill_n(data_ + n - kPlanes * static_cast<std::size_t>(words), kPlanes * words, Word{0});
+        }
+    }
+    PackedImage(const PackedImage&) = delete;
+    PackedImage& operator=(const PackedImage&) = delete;
+
+    int words() const { return words_; }
+    Word* plane(int y, Plane p) {
+        return data_ + (static_cast<std::size_t>(y) * kPlanes + p) * static_cast<std::size_t>(words_);
+    }
+    // Row y's planes, or the zero row when y lies outside the image.
+    const Word* row(int y) const {
+        const int clamped = (y < 0 || y >= rows_) ? rows_ : y;
+        return data_ + static_cast<std::size_t>(clamped) * kPlanes * static_cast<std::size_t>(words_);
+    }
+
+private:
+    int rows_;
+    int words_;
+    Word* data_ = nullptr;
+    std::array<Word, 2048> inline_;  // 16 KiB: up to 680 rows of 64 columns without allocating
+    std::vector<Word> heap_;
+};
+
+// Bits of up to 64 pixels px[0, n) (nonzero = foreground): bit i = pixel i, bits from n on are 0.
+inline Word packWord(const std::uint8_t* px, int n) {
+    Word bits = 0;
+    int x = 0;
+#ifdef GRASP_HLAC_SSE2
+    const __m128i zero = _mm_setzero_si128();
+    const auto background16 = [&](int at) {
+        const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(px + at));
+        return static_cast<Word>(static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, zero))));
+    };
+    if (n == kWordBits) {  // a full word, the common case: four blocks, constant shifts
+        return ~(background16(0) | background16(16) << 16 | background16(32) << 32 | background16(48) << 48);
+    }
+    for (; x + 16 <= n; x += 16) {
+        const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(px + x));
+        const auto background = static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, zero)));
+        bits |= static_cast<Word>(~background & 0xFFFFu) << x;
+    }
+#elif defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+    for (; x + 8 <= n; x += 8) {  // 8 bytes at a time; byte i of v is pixel x + i
+        std::uint64_t v;
+        std::memcpy(&v, px + x, sizeof v);
+        v |= v >> 4;  // OR each byte's bits into its lowest bit
+        v |= v >> 2;
+        v |= v >> 1;
+        v &= 0x0101010101010101ull;
+        bits |= ((v * 0x0102040810204080ull) >> 56) << x;  // bit i = byte i
+    }
+#endif
+    for (; x < n; ++x) bits |= static_cast<Word>(px[x] != 0) << x;
+    return bits;
+}
+
+// Packs a row of `cols` pixels into ceil(cols / 64) words; bits past cols are 0.
+void packRow(const std::uint8_t* px, int cols, Word* out, int words) {
+    for (int w = 0; w < words; ++w) out[w] = packWord(px + w * kWordBits, std::min(kWordBits, cols - w * kWordBits));
+}
+
+// Word i of a packed row, 0 outside it.
+inline Word wordAt(const Word* row, int words, long i) { return (i >= 0 && i < words) ? row[i] : Word{0}; }
+
+// West plane: bit x of out is bit x - r of in (out = in << r across words); zeros shift in.
+void shiftWest(const Word* in, int words, int r, Word* out) {
+    const long q = r / kWordBits;
+    const int b = r % kWordBits;
+    for (long w = 0; w < words; ++w) {
+        const Word lo = wordAt(in, words, w - q);
+        out[w] = b == 0 ? lo : (lo << b) | (wordAt(in, words, w - q - 1) >> (kWordBits - b));
+    }
+}
+
+// East plane: bit x of out is bit x + r of in (out = in >> r across words); zeros shift in.
+void shiftEast(const Word* in, int words, int r, Word* out) {
+    const long q = r / kWordBits;
+    const int b = r % kWordBits;
+    for (long w = 0; w < words; ++w) {
+        const Word lo = wordAt(in, words, w + q);
+        out[w] = b == 0 ? lo : (lo >> b) | (wordAt(in, words, w + q + 1) << (kWordBits - b));
+    }
+}
+
+// Bits [lo, hi) of word w of a row: the reference columns x in [lo, hi) that word w holds.
+Word columnMask(int w, int lo, int hi) {
+    const int a = std::max(lo - w * kWordBits, 0);
+    const int b = std::min(hi - w * kWordBits, kWordBits);
+    if (b <= a) return 0;
+    const Word ones = b - a == kWordBits ? ~Word{0} : (Word{1} << (b - a)) - 1;
+    return ones << a;
+}
+
+GRASP_HLAC_INLINE int popcount64(Word v) {
+#if defined(__GNUC__) || defined(__clang__)
+    return __builtin_popcountll(v);
+#else
+    v = v - ((v >> 1) & 0x5555555555555555ull);
+    v = (v & 0x3333333333333333ull) + ((v >> 2) & 0x3333333333333333ull);
+    v = (v + (v >> 4)) & 0x0F0F0F0F0F0F0F0Full;
+    return static_cast<int>((v * 0x0101010101010101ull) >> 56);
+#endif
+}
+
+// The word of reference pixels of mask M: the centre word `c` ANDed with the words of its other cells.
+template <std::size_t M>
+GRASP_HLAC_INLINE Word maskWord(const Word (&cell)[9], Word c) {
+    constexpr OtherCells o = kOtherCells[M];
+    if constexpr (o.first != kNoCell) c &= cell[o.first];
+    if constexpr (o.second != kNoCell) c &= cell[o.second];
+    return c;
+}
+
+template <std::size_t... M>
+GRASP_HLAC_INLINE void addCounts(const Word (&cell)[9], Word c, std::uint64_t* counts, std::index_sequence<M...>) {
+    ((counts[M] += static_cast<std::uint64_t>(popcount64(maskWord<M>(cell, c)))), ...);
+}
+
+// Adds the counts of reference rows [y0, y1), reference columns given per word by col_mask, with
+// displacement r. kWords is the number of words per row when known at compile time (0: img.words()).
+// Inlined, with its helpers, into the entry points below, which differ only in the popcount
+// instruction the compiler may use.
+template <int kWords>
+GRASP_HLAC_INLINE void countRows(const PackedImage& img, int y0, int y1, int r, const Word* col_mask,
+                                 std::uint64_t* counts) {
+    const int words = kWords > 0 ? kWords : img.words();
+    for (int y = y0; y < y1; ++y) {
+        const Word* up = img.row(y - r);
+        const Word* mid = img.row(y);
+        const Word* down = img.row(y + r);
+        for (int w = 0; w < words; ++w) {
+            const Word c = mid[kSame * words + w] & col_mask[w];
+            if (c == 0) continue;  // every mask uses the centre
+            const Word cell[9] = {up[kWest * words + w],   up[kSame * words + w],   up[kEast * words + w],
+                                  mid[kWest * words + w],  c,                       mid[kEast * words + w],
+                                  down[kWest * words + w], down[kSame * words + w], down[kEast * words + w]};
+            addCounts(cell, c, counts, std::make_index_sequence<kHlac25Size>{});
         }
     }
 }
+
+// Rows of up to 64 columns (one word, the hand crops) get a loop of their own.
+GRASP_HLAC_INLINE void countAllRows(const PackedImage& img, int y0, int y1, int r, const Word* col_mask,
+                                    std::uint64_t* counts) {
+    if (img.words() == 1) {
+        countRows<1>(img, y0, y1, r, col_mask, counts);
+    } else {
+        countRows<0>(img, y0, y1, r, col_mask, counts);
+    }
+}
+
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__)) && !defined(__POPCNT__)
+// x86 builds for the baseline ISA have no popcount instruction; nearly every x86-64 CPU has one, so the
+// same loop is compiled twice and the CPU picks.
+__attribute__((target("popcnt"))) void countAllPopcnt(const PackedImage& img, int y0, int y1, int r,
+                                                      const Word* col_mask, std::uint64_t* counts) {
+    countAllRows(img, y0, y1, r, col_mask, counts);
+}
+void countAllPortable(const PackedImage& img, int y0, int y1, int r, const Word* col_mask, std::uint64_t* counts) {
+    countAllRows(img, y0, y1, r, col_mask, counts);
+}
+void countAll(const PackedImage& img, int y0, int y1, int r, const Word* col_mask, std::uint64_t* counts) {
+    static const bool has_popcnt = __builtin_cpu_supports("popcnt");
+    (has_popcnt ? countAllPopcnt : countAllPortable)(img, y0, y1, r, col_mask, counts);
+}
+#else
+void countAll(const PackedImage& img, int y0, int y1, int r, const Word* col_mask, std::uint64_t* counts) {
+    countAllRows(img, y0, y1, r, col_mask, counts);
+}
+#endif
 
 }  // namespace
 
@@ -80,26 +263,36 @@ std::array<std::uint64_t, kHlac25Size> hlac25Counts(const cv::Mat& binary, const
     const int r = options.width;
     if (r < 1) throw InputError("hlac25Counts: width must be >= 1 pixel, got " + std::to_string(r));
 
-    std::array<std::uint64_t, kCodeCount> hist{};
-    if (options.border == HlacBorder::ZeroPad) {
-        // An r-pixel background margin makes every original pixel a "valid" reference pixel.
-        // BORDER_ISOLATED: without it, a ROI view would be padded with its parent's pixels, not zeros.
-        cv::Mat padded;
-        cv::copyMakeBorder(binary, padded, r, r, r, r, cv::BORDER_CONSTANT | cv::BORDER_ISOLATED, cv::Scalar(0));
-        histogramCodes(padded, r, hist);
-    } else {
-        histogramCodes(binary, r, hist);  // an image smaller than 2r+1 has no reference pixel: zeros
-    }
-
     std::array<std::uint64_t, kHlac25Size> counts{};
-    for (int code = 1 << kCentreBit; code < kCodeCount; ++code) {
-        const std::uint64_t n = hist[static_cast<std::size_t>(code)];
-        if (n == 0) continue;  // a silhouette uses few of the 256 codes
-        const std::uint32_t contained = kContained[static_cast<std::size_t>(code)];
-        for (int m = 0; m < kHlac25Size; ++m) {
-            if (contained & (1u << m)) counts[static_cast<std::size_t>(m)] += n;
+    // Reference pixels: all of them (ZeroPad), or rows and columns r..size-1-r (Valid; none when the
+    // image is smaller than 2r+1).
+    const int margin = options.border == HlacBorder::Valid ? r : 0;
+    if (binary.rows - margin <= margin || binary.cols - margin <= margin) return counts;
+
+    const int words = (binary.cols + kWordBits - 1) / kWordBits;
+    PackedImage img(binary.rows, words);
+    for (int y = 0; y < binary.rows; ++y) {
+        Word* same = img.plane(y, kSame);
+        packRow(binary.ptr<std::uint8_t>(y), binary.cols, same, words);
+        if (words == 1) {
+            *img.plane(y, kWest) = r < kWordBits ? *same << r : 0;
+            *img.plane(y, kEast) = r < kWordBits ? *same >> r : 0;
+        } else {
+            shiftWest(same, words, r, img.plane(y, kWest));
+            shiftEast(same, words, r, img.plane(y, kEast));
         }
     }
+    std::vector<Word> heap_mask;
+    Word inline_mask[16];
+    Word* col_mask = inline_mask;
+    if (words > 16) {
+        heap_mask.resize(static_cast<std::size_t>(words));
+        col_mask = heap_mask.data();
+    }
+    for (int w = 0; w < words; ++w) col_mask[w] = columnMask(w, margin, binary.cols - margin);
+
+    // A row offset of rows or more leaves the image either way; clamping keeps y + r from overflowing.
+    countAll(img, margin, binary.rows - margin, std::min(r, binary.rows), col_mask, counts.data());
     return counts;
 }
 

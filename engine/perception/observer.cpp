@@ -323,28 +323,39 @@ void FrameObserver::Impl::placeFill(int p, float z, bool near_range) {
 // wide): it is put just inside the range, or at `near_depth`, instead of at the far readings beside it.
 void FrameObserver::Impl::placeUnreadSkin(const rgbd::RgbdFrame& frame, const cv::Rect& roi, float near_depth) {
     nearest_z.clear();
+    // The nearest reading of each pixel without one, over the box of the hand's pixels of both kinds:
+    // in an L1 distance with no obstacles a way out of that box and back is never the shortest, so
+    // the box gives what the whole search area would.
+    cv::Rect area;
     if (!fill_pixel.empty()) {
-        known.create(roi.size(), CV_8UC1);
+        int u0 = width, v0 = height, u1 = -1, v1 = -1;
+        for (const std::vector<int>* pixels : {&cand_pixel, &fill_pixel})
+            for (int p : *pixels) {
+                const int u = p % width, v = p / width;
+                u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
+            }
+        area = cv::Rect(cv::Point(u0, v0), cv::Point(u1 + 1, v1 + 1));
+        known.create(area.size(), CV_8UC1);
         known.setTo(255);
-        for (int p : cand_pixel) known.at<std::uint8_t>(p / width - roi.y, p % width - roi.x) = 0;
+        for (int p : cand_pixel) known.at<std::uint8_t>(p / width - area.y, p % width - area.x) = 0;
         cv::distanceTransform(known, distance, nearest, cv::DIST_L1, 3, cv::DIST_LABEL_PIXEL);
         // DIST_LABEL_PIXEL numbers the zero pixels in scan order.
         nearest_z.push_back(0.0f);
-        for (int v = 0; v < roi.height; ++v) {
+        for (int v = 0; v < area.height; ++v) {
             const auto* k = known.ptr<std::uint8_t>(v);
-            for (int u = 0; u < roi.width; ++u)
-                if (!k[u]) nearest_z.push_back(unit * frame.depth_mm.at<std::uint16_t>(v + roi.y, u + roi.x));
+            for (int u = 0; u < area.width; ++u)
+                if (!k[u]) nearest_z.push_back(unit * frame.depth_mm.at<std::uint16_t>(v + area.y, u + area.x));
         }
     }
     const float near_readings = static_cast<float>(options.sensor_min_range_m + options.near_range_band_m);
     unread_pixel.clear();
     for (int p : fill_pixel) {
-        const int u = p % width - roi.x, v = p / width - roi.y;
-        if (blob_read[labels.at<int>(v, u)] < options.min_read_pixels) {
+        if (blob_read[labelAt(p, roi)] < options.min_read_pixels) {
             mask.data[p] = 0;
             if (options.near_range_join_px > 0) unread_pixel.push_back(p);
             continue;
         }
+        const int u = p % width - area.x, v = p / width - area.y;
         float z = nearest_z[nearest.at<int>(v, u)];
         bool near_range = false;
         if (z < near_readings && distance.at<float>(v, u) > options.deep_unread_px) {
@@ -444,17 +455,36 @@ void FrameObserver::Impl::cutForearm() {
     cand_W.resize(k);
 }
 
-// Closest squared distance to the object: points whose distance to the object's box already exceeds
-// the best found are skipped; at most max_distance_queries points, evenly strided. The camera sees
-// the hand's near side. Where the hand lies in front of the object, its far side, about a finger's
-// thickness further along the ray, is what comes closest (from above, the back of the hand is all
-// there is to see), so there the gap along the ray less that thickness bounds the distance too.
+// Closest squared distance to the object over at most max_distance_queries hand points, evenly
+// strided. The camera sees the hand's near side. Where the hand lies in front of the object, its far
+// side, about a finger's thickness further along the ray, is what comes closest (from above, the back
+// of the hand is all there is to see), so there the gap along the ray less that thickness bounds the
+// distance too. The kd-tree is asked only where a point could still come nearer than the best so far
+// (its distance to the object's box, or to the last point asked, less that point's distance, says it
+// cannot otherwise), the point nearest the box first, and not at all once the best is 0: the minimum
+// is the same as asking at every point.
 float FrameObserver::Impl::closestObjectDistanceSq() const {
     const Eigen::RowVector3f depth_axis = R_WC.col(2).transpose();  // camera z of a point in W
     const size_t stride = std::max<size_t>(1, cand_W.size() / std::max(1, options.max_distance_queries));
     const float thickness = static_cast<float>(options.hand_thickness_m);
     float best_sq = std::numeric_limits<float>::infinity();
+    auto nearestSq = [&](size_t i) {
+        unsigned int index = 0;
+        float dist_sq = 0;
+        tree->knnSearch(cand_W[i].data(), 1, &index, &dist_sq);
+        return dist_sq;
+    };
+    // Seed the best with the point nearest the object's box.
+    size_t seed = 0;
+    float seed_box = std::numeric_limits<float>::infinity();
     for (size_t i = 0; i < cand_W.size(); i += stride) {
+        const float bd = boxDistance(cand_W[i], object_lo, object_hi);
+        if (bd < seed_box) seed_box = bd, seed = i;
+    }
+    if (!cand_W.empty()) best_sq = nearestSq(seed);
+    Eigen::Vector3f last_p = cand_W.empty() ? Eigen::Vector3f::Zero() : cand_W[seed];
+    float last_d = std::sqrt(best_sq);
+    for (size_t i = 0; i < cand_W.size() && best_sq > 0.0f; i += stride) {
         const int pixel = cand_pixel[i];
         if (const std::uint16_t z_object = reinterpret_cast<const std::uint16_t*>(object_depth_mm.data)[pixel]) {
             const float ray = std::sqrt(1.0f + ray_x[pixel % width] * ray_x[pixel % width] + ray_y[pixel / width] * ray_y[pixel / width]);
@@ -462,11 +492,13 @@ float FrameObserver::Impl::closestObjectDistanceSq() const {
             best_sq = std::min(best_sq, std::max(0.0f, gap) * std::max(0.0f, gap));
         }
         const float bd = boxDistance(cand_W[i], object_lo, object_hi);
-        if (bd * bd >= best_sq) continue;
-        unsigned int index = 0;
-        float dist_sq = 0;
-        tree->knnSearch(cand_W[i].data(), 1, &index, &dist_sq);
+        if (bd * bd >= best_sq || i == seed) continue;
+        const float bound = last_d - (cand_W[i] - last_p).norm();  // triangle inequality
+        if (bound > 0.0f && bound * bound >= best_sq * 1.0001f) continue;
+        const float dist_sq = nearestSq(i);
         best_sq = std::min(best_sq, dist_sq);
+        last_p = cand_W[i];
+        last_d = std::sqrt(dist_sq);
     }
     return best_sq;
 }

@@ -8,10 +8,7 @@
 
 namespace grasp::perception {
 
-bool SkinRule::operator()(std::uint8_t b, std::uint8_t g, std::uint8_t r) const {
-    const int mx = std::max({r, g, b}), mn = std::min({r, g, b});
-    if (mx != r || mx == mn) return false;  // skin hues lie between red and yellow: red is the largest
-    if (mx - mn < chroma_min) return false;
+bool SkinRule::valueSaturationHue(int mx, int mn, std::uint8_t g, std::uint8_t b) const {
     const double v = mx / 255.0;
     if (v < value_min || v > value_max) return false;
     const double s = double(mx - mn) / mx;

@@ -2,6 +2,7 @@
 // model learned from labelled pixels that a project can store.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <string>
@@ -30,7 +31,16 @@ struct SkinRule {
     /// darker demo hands' pixels are at 32 or more, 1.3 % of the carpet scene's points).
     double chroma_min = 32.0;
 
-    bool operator()(std::uint8_t b, std::uint8_t g, std::uint8_t r) const;
+    bool operator()(std::uint8_t b, std::uint8_t g, std::uint8_t r) const {
+        // Inline, the integer tests turn most pixels away before any division.
+        const int mx = std::max({r, g, b}), mn = std::min({r, g, b});
+        if (mx != r || mx == mn) return false;  // skin hues lie between red and yellow: red is the largest
+        if (mx - mn < chroma_min) return false;
+        return valueSaturationHue(mx, mn, g, b);
+    }
+
+private:
+    bool valueSaturationHue(int mx, int mn, std::uint8_t g, std::uint8_t b) const;
 };
 
 /// A CV_8UC1 mask (255 = skin) of a CV_8UC3 BGR image under `rule`.

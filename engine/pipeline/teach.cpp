@@ -4,6 +4,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
+#include <memory>
 #include <mutex>
 #include <thread>
 
@@ -81,32 +83,50 @@ Observed observeOne(const project::RecordingEntry& entry, const DemonstrationOpt
     return out;
 }
 
-// Every recording observed; they are independent, so on all cores, each worker with a recogniser of
-// its own over the same examples (a recogniser's index notes what its last search visited, so it
-// serves one thread). The results are in the project's order.
+// Runs work(i) for every i < count on all cores (at most 8 threads); each thread sets up its own
+// state once with `per_thread` (a recogniser's index notes its last search, so it serves one thread).
+// What work(i) throws ends the run: the first error is rethrown here once every thread has stopped.
+template <class PerThread, class Work>
+void onAllCores(size_t count, const PerThread& per_thread, const Work& work) {
+    std::atomic<size_t> next{0};
+    std::mutex error_mutex;
+    std::exception_ptr error;
+    auto worker = [&]() {
+        try {
+            auto state = per_thread();
+            for (size_t i = next++; i < count; i = next++) work(i, state);
+        } catch (...) {
+            const std::lock_guard<std::mutex> lock(error_mutex);
+            if (!error) error = std::current_exception();
+            next = count;  // the others stop after their current item
+        }
+    };
+    const unsigned threads = std::clamp(std::thread::hardware_concurrency(), 1u, 8u);
+    std::vector<std::thread> pool;
+    for (unsigned k = 1; k < threads; ++k) pool.emplace_back(worker);
+    worker();
+    for (auto& t : pool) t.join();
+    if (error) std::rethrow_exception(error);
+}
+
+// Every recording observed; they are independent, so on all cores, each thread with a recogniser of
+// its own over the same examples. The results are in the project's order.
 std::vector<Observed> observeAll(const project::Project& project, const DemonstrationOptions& options,
                                  const std::vector<handpose::Example>& examples, const TeachProgress& progress,
                                  int& done) {
     std::vector<Observed> observed(project.recordings.size());
     const int total = static_cast<int>(project.recordings.size());
-    std::atomic<size_t> next{0};
     std::mutex progress_mutex;
-    auto work = [&]() {
-        const handpose::Recogniser own(options.recognition.recogniser, examples);
-        for (size_t i = next++; i < observed.size(); i = next++) {
+    onAllCores(
+        observed.size(), [&] { return std::make_unique<handpose::Recogniser>(options.recognition.recogniser, examples); },
+        [&](size_t i, const std::unique_ptr<handpose::Recogniser>& recogniser) {
             const project::RecordingEntry& e = project.recordings[i];
             if (progress) {
                 const std::lock_guard<std::mutex> lock(progress_mutex);
                 progress(done++, total, "observing " + e.name);
             }
-            observed[i] = observeOne(e, options, &own);
-        }
-    };
-    const unsigned workers = std::clamp(std::thread::hardware_concurrency(), 1u, 8u);
-    std::vector<std::thread> pool;
-    for (unsigned k = 1; k < workers; ++k) pool.emplace_back(work);
-    work();
-    for (auto& t : pool) t.join();
+            observed[i] = observeOne(e, options, recogniser.get());
+        });
     return observed;
 }
 
@@ -114,7 +134,6 @@ std::vector<Observed> observeAll(const project::Project& project, const Demonstr
 struct TeachRun {
     const fs::path& out_dir;
     const TeachOptions& options;
-    const robot::HiroModel& model;
     const std::map<std::string, SceneObservation>& scenes;  ///< object -> its first scene
     const std::map<std::string, CameraImage>& scene_images;  ///< scene recording -> its reference frame
 };
@@ -197,8 +216,8 @@ bool carryToScene(CaseRun& r, const TeachRun& run) {
     return true;
 }
 
-bool planAndSimulate(CaseRun& r, const TeachRun& run) {
-    const robot::PlanResult planned = robot::planGrasp(run.model, *r.goal);
+bool planAndSimulate(CaseRun& r, const TeachRun& run, const robot::HiroModel& model) {
+    const robot::PlanResult planned = robot::planGrasp(model, *r.goal);
     if (!planned.plan) return r.stop("plan", planned.reason);
     const robot::Plan& plan = *planned.plan;
     nlohmann::json plan_doc = robot::planToJson(plan);
@@ -212,7 +231,7 @@ bool planAndSimulate(CaseRun& r, const TeachRun& run) {
     r.c.notes.insert(r.c.notes.end(), plan.notes.begin(), plan.notes.end());
     dispatch::SimResult sim;
     if (plan.safe()) {
-        sim = dispatch::simulatePlan(run.model, plan);
+        sim = dispatch::simulatePlan(model, plan);
         writeJsonFileAtomic(r.dir / "sim.json", dispatch::simResultToJson(sim));
         r.c.files["sim"] = r.c.demonstration + "/sim.json";
         r.c.sim_ok = sim.ok;
@@ -220,14 +239,15 @@ bool planAndSimulate(CaseRun& r, const TeachRun& run) {
     }
     const CameraImage& scene_image =
         r.scene ? run.scene_images.at(r.scene->recording) : r.observed->reference_image;
-    drawPlanPicture(scene_image, r.c.demonstration + " in " + r.c.scene, run.model, plan, sim, r.dir / "plan.png");
+    drawPlanPicture(scene_image, r.c.demonstration + " in " + r.c.scene, model, plan, sim, r.dir / "plan.png");
     r.c.images["plan"] = r.c.demonstration + "/plan.png";
     if (!plan.safe()) return r.stop("plan", "unsafe: " + plan.refusal());
     if (!sim.ok) return r.stop("sim", sim.summary);
     return true;
 }
 
-TeachCase teachCase(const project::RecordingEntry& entry, const Observed& observed, const TeachRun& run) {
+TeachCase teachCase(const project::RecordingEntry& entry, const Observed& observed, const TeachRun& run,
+                    const robot::HiroModel& model) {
     const auto started = std::chrono::steady_clock::now();
     CaseRun r;
     r.c.demonstration = entry.name;
@@ -241,7 +261,7 @@ TeachCase teachCase(const project::RecordingEntry& entry, const Observed& observ
     r.truth = readTruth(entry.path);
     r.c.human_type_truth = r.truth.human_type;
     r.c.approach_end_truth = r.truth.approach_end_frame;
-    writeObservation(r) && mapCase(r, run) && carryToScene(r, run) && planAndSimulate(r, run);
+    writeObservation(r) && mapCase(r, run) && carryToScene(r, run) && planAndSimulate(r, run, model);
     r.c.seconds = seconds(started);
     return r.c;
 }
@@ -258,7 +278,7 @@ TeachReport teachProject(const project::Project& project, const fs::path& out_di
         throw InputError(db_path.string() + ": the project's hand-pose database is missing (grasp-studio prepare " +
                          project.dir.string() + " seeds it)");
     db::Database database = db::Database::open(db_path);
-    const robot::HiroModel model = robot::HiroModel::load();
+    robot::HiroModel::load();  // here, before any work, so that a broken URDF fails first
     fs::create_directories(out_dir);
 
     DemonstrationOptions observe;
@@ -288,12 +308,24 @@ TeachReport teachProject(const project::Project& project, const fs::path& out_di
             failed_observations.push_back(c);
         }
     }
-    const TeachRun run{out_dir, options, model, scenes, scene_images};
-    for (size_t i = 0; i < observed.size(); ++i) {
-        if (!observed[i].demonstration || !observed[i].demonstration->ok()) continue;
-        report.cases.push_back(teachCase(project.recordings[i], observed[i], run));
-        if (progress && report.cases.back().stopped_at.empty()) progress(done, total, report.cases.back().demonstration + " taught");
-    }
+    // The cases are independent too (each writes its own folder; the scenes are only read): on all
+    // cores, reported in the project's order. Each thread has a HIRO model of its own: KDL's joints
+    // keep their last pose in the chain, so one chain serves one thread.
+    const TeachRun run{out_dir, options, scenes, scene_images};
+    std::vector<std::optional<TeachCase>> taught(observed.size());
+    std::mutex progress_mutex;
+    onAllCores(
+        observed.size(), [&] { return robot::HiroModel::load(); },
+        [&](size_t i, const robot::HiroModel& own_model) {
+            if (!observed[i].demonstration || !observed[i].demonstration->ok()) return;
+            taught[i] = teachCase(project.recordings[i], observed[i], run, own_model);
+            if (progress && taught[i]->stopped_at.empty()) {
+                const std::lock_guard<std::mutex> lock(progress_mutex);
+                progress(done, total, taught[i]->demonstration + " taught");
+            }
+        });
+    for (auto& c : taught)
+        if (c) report.cases.push_back(std::move(*c));
     for (TeachCase& c : failed_observations) report.cases.push_back(c);
     report.seconds = seconds(t0);
     return report;

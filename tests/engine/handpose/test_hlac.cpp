@@ -147,6 +147,41 @@ Counts bruteForceCounts(const cv::Mat& img, int r, HlacBorder border) {
     return counts;
 }
 
+// The per-pixel implementation hlac25Counts() used before its bit-parallel rewrite, kept as a second
+// reference: a histogram of the 9-bit neighbourhood codes of the foreground reference pixels, then
+// count(m) = the number of reference pixels whose code contains mask m. ZeroPad pads with zeros first.
+Counts codeHistogramCounts(const cv::Mat& binary, int r, HlacBorder border) {
+    cv::Mat img = binary;
+    if (border == HlacBorder::ZeroPad) {
+        cv::copyMakeBorder(binary, img, r, r, r, r, cv::BORDER_CONSTANT | cv::BORDER_ISOLATED, cv::Scalar(0));
+    }
+    std::vector<std::uint64_t> hist(512, 0);
+    for (int y = r; y < img.rows - r; ++y) {
+        const std::uint8_t* up = img.ptr<std::uint8_t>(y - r);
+        const std::uint8_t* mid = img.ptr<std::uint8_t>(y);
+        const std::uint8_t* down = img.ptr<std::uint8_t>(y + r);
+        for (int x = r; x < img.cols - r; ++x) {
+            if (mid[x] == 0) continue;
+            const unsigned code = (up[x - r] != 0) << 0 | (up[x] != 0) << 1 | (up[x + r] != 0) << 2 |
+                                  (mid[x - r] != 0) << 3 | 1u << 4 | (mid[x + r] != 0) << 5 |
+                                  (down[x - r] != 0) << 6 | (down[x] != 0) << 7 | (down[x + r] != 0) << 8;
+            ++hist[code];
+        }
+    }
+    Counts counts{};
+    for (unsigned code = 0; code < 512; ++code) {
+        if (hist[code] == 0) continue;
+        for (int m = 0; m < kHlac25Size; ++m) {
+            unsigned bits = 0;
+            for (int i = 0; i < 9; ++i) {
+                if (kHlac25Masks[static_cast<std::size_t>(m)][static_cast<std::size_t>(i)] == '1') bits |= 1u << i;
+            }
+            if ((code & bits) == bits) counts[static_cast<std::size_t>(m)] += hist[code];
+        }
+    }
+    return counts;
+}
+
 cv::Mat randomBinary(int rows, int cols, double p, unsigned seed) {
     std::mt19937 rng(seed);
     std::bernoulli_distribution on(p);
@@ -354,6 +389,62 @@ TEST(Hlac, AgreesWithBruteForce) {
                                     << describeMask(m) << ": brute force " << want[static_cast<std::size_t>(m)]
                                     << ", computed " << got[static_cast<std::size_t>(m)];
                 }
+            }
+        }
+    }
+}
+
+// Random images of random sizes (narrower than the window, several 64-bit words wide, widths that are
+// not multiples of 64), densities, widths r (up to past one word) and borders, many of them ROI views
+// into a larger random image, against both references.
+TEST(Hlac, AgreesWithReferencesOnRandomImagesAndViews) {
+    std::mt19937 rng(2024);
+    const auto uniform = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+    int cases = 0;
+    for (int t = 0; t < 800; ++t) {
+        const int size_class = t % 4;
+        const int rows = size_class == 0 ? uniform(1, 9) : size_class == 3 ? uniform(60, 140) : uniform(1, 70);
+        const int cols = size_class == 0 ? uniform(1, 9) : size_class == 3 ? uniform(60, 260) : uniform(1, 140);
+        const double density = std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+        const bool view = t % 2 == 1;
+        cv::Mat img = randomBinary(rows, cols, density, 7000u + static_cast<unsigned>(t));
+        if (t % 3 == 2) img.setTo(cv::Scalar(uniform(1, 254)), img);  // any nonzero value is foreground
+        if (view) {
+            // Foreground all around the view: a padding bug would count it.
+            const int left = uniform(1, 70), top = uniform(1, 5);
+            cv::Mat parent = randomBinary(rows + top + uniform(1, 5), cols + left + uniform(1, 70), 0.7,
+                                          9000u + static_cast<unsigned>(t));
+            img.copyTo(parent(cv::Rect(left, top, cols, rows)));
+            img = parent(cv::Rect(left, top, cols, rows));
+        }
+        const int r = t % 10 == 9 ? uniform(60, 140) : t % 5 == 4 ? uniform(5, 20) : uniform(1, 4);
+        for (const HlacBorder border : {HlacBorder::Valid, HlacBorder::ZeroPad}) {
+            const Counts got = hlac25Counts(img, {r, border});
+            const Counts want = codeHistogramCounts(img.clone(), r, border);
+            const int m = firstDifference(got, want);
+            ASSERT_LT(m, 0) << rows << "x" << cols << (view ? " view" : "") << " density " << density << " r " << r
+                            << (border == HlacBorder::Valid ? " valid" : " zeropad") << " mask " << describeMask(m)
+                            << ": reference " << want[static_cast<std::size_t>(m)] << ", computed "
+                            << got[static_cast<std::size_t>(m)];
+            if (t % 6 == 1 && rows * cols <= 6000) {  // the slow reference on the smaller images
+                ASSERT_EQ(got, bruteForceCounts(img, r, border)) << rows << "x" << cols << " r " << r;
+            }
+            ++cases;
+        }
+    }
+    EXPECT_EQ(cases, 1600);
+}
+
+// Sizes past the implementation's inline buffers (many rows, more than 16 words per row).
+TEST(Hlac, AgreesWithReferenceOnLargeImages) {
+    const std::vector<cv::Size> sizes = {{70, 700}, {1100, 3}, {1100, 9}, {130, 257}};
+    unsigned seed = 500;
+    for (const cv::Size size : sizes) {
+        const cv::Mat img = randomBinary(size.height, size.width, 0.55, seed++);
+        for (const int r : {1, 2, 65}) {
+            for (const HlacBorder border : {HlacBorder::Valid, HlacBorder::ZeroPad}) {
+                EXPECT_EQ(hlac25Counts(img, {r, border}), codeHistogramCounts(img, r, border))
+                    << size << " r " << r << (border == HlacBorder::Valid ? " valid" : " zeropad");
             }
         }
     }
