@@ -130,6 +130,35 @@ static void BM_ObserveFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_ObserveFrame)->Unit(benchmark::kMillisecond);
 
+// Each step of BM_ObserveFrame on its own: the same frames, the step's time alone (manual time,
+// per frame), so the steps add up to the frame.
+static void BM_ObserveFrameStep(benchmark::State& state, int step) {
+    Fixture& f = fixture();
+    if (!f.error.empty()) {
+        state.SkipWithError(f.error.c_str());
+        return;
+    }
+    perception::FrameObserver observer(*f.scene, f.options);
+    observer.enableProfile(true);
+    std::vector<std::uint8_t> hidden;
+    size_t i = 0;
+    double before = 0.0;
+    for (auto _ : state) {
+        benchmark::DoNotOptimize(observer.observe(f.frames[i++ % f.frames.size()], &hidden));
+        const double after = observer.profile().seconds[static_cast<size_t>(step)];
+        state.SetIterationTime(after - before);
+        before = after;
+    }
+}
+static const bool kObserveFrameStepsRegistered = [] {
+    for (int step = 0; step < perception::FrameObserverProfile::kSteps; ++step)
+        benchmark::RegisterBenchmark((std::string("BM_ObserveFrameStep/") + perception::FrameObserverProfile::stepName(step)).c_str(),
+                                     BM_ObserveFrameStep, step)
+            ->UseManualTime()
+            ->Unit(benchmark::kMicrosecond);
+    return true;
+}();
+
 static void BM_NaivePclPipelineFrame(benchmark::State& state) {
     Fixture& f = fixture();
     if (!f.error.empty()) {

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <optional>
 #include <sstream>
+#include <type_traits>
 
 #include <Eigen/Eigenvalues>
 #include <nanoflann.hpp>
@@ -76,6 +78,8 @@ struct FrameObserver::Impl {
     std::vector<Eigen::Vector3d> blob_sum;
     std::vector<std::uint8_t> blob_keep;
     cv::Mat near_roi;  // the hand mask, dilated, over the object's ROI
+    bool profiling = false;
+    FrameObserverProfile profile;
 
     int labelAt(int pixel, const cv::Rect& roi) const { return labels.at<int>(pixel / width - roi.y, pixel % width - roi.x); }
     bool inWorkArea(const Eigen::Vector3f& p) const {
@@ -504,7 +508,7 @@ float FrameObserver::Impl::closestObjectDistanceSq() const {
 }
 
 // The seen hand's figures: where each pixel's depth came from, its shares of readings and of skin
-// nearer than the range, whether it touches the image's border, its centroid, area and distance.
+// nearer than the range, whether it touches the image's border, its centroid and area.
 void FrameObserver::Impl::measureHand(const rgbd::RgbdFrame& frame, double near_range_depth_m, HandObservation& h) {
     h.seen = true;
     int read = 0, near_range = 0;
@@ -545,13 +549,25 @@ void FrameObserver::Impl::measureHand(const rgbd::RgbdFrame& frame, double near_
         h.area_m2 += z * z * pixel_area;
     }
     h.centroid_W = c / h.pixels;
-    h.object_distance_m = std::sqrt(static_cast<double>(closestObjectDistanceSq()));
 }
 
 FrameObserver::FrameObserver(const SceneModel& scene, const ObserveOptions& options)
     : scene_(scene), options_(options), impl_(std::make_unique<Impl>(scene_, options_, mask_)) {}
 
 FrameObserver::~FrameObserver() = default;
+
+const char* FrameObserverProfile::stepName(int step) {
+    static const char* const names[kSteps] = {"read_skin",  "unread_skin", "shaded_skin",  "blobs",    "unread_depth",
+                                              "hand_blobs", "forearm",     "hand_figures", "distance", "hidden"};
+    return step >= 0 && step < kSteps ? names[step] : "?";
+}
+
+void FrameObserver::enableProfile(bool on) {
+    impl_->profiling = on;
+    impl_->profile = {};
+}
+
+const FrameObserverProfile& FrameObserver::profile() const { return impl_->profile; }
 
 HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector<std::uint8_t>* hidden,
                                        double near_range_depth_m) {
@@ -562,6 +578,20 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
                          "x" + std::to_string(K.height));
     if (frame.color.type() != CV_8UC3 || frame.color.size() != frame.depth_mm.size())
         throw InputError("frame " + std::to_string(frame.index) + ": colour must be 8-bit BGR of the depth's size");
+    // Each step, timed where profiling is on.
+    auto step = [&](FrameObserverProfile::Step which, auto&& run) {
+        if (!m.profiling) return run();
+        const auto t0 = std::chrono::steady_clock::now();
+        const auto done = [&] { m.profile.seconds[which] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+        if constexpr (std::is_void_v<decltype(run())>) {
+            run();
+            done();
+        } else {
+            auto result = run();
+            done();
+            return result;
+        }
+    };
 
     HandObservation h;
     h.frame = frame.index;
@@ -571,30 +601,35 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
     if (!m.touched.empty()) mask_(m.touched).setTo(0);  // only the last frame wrote there
     m.touched = m.work_area_px;
     cv::Rect roi;
-    if (m.collectReadSkin(frame, roi)) {
+    if (step(FrameObserverProfile::ReadSkin, [&] { return m.collectReadSkin(frame, roi); })) {
         // Skin without a reading counts only as part of a blob with readings, and takes the depth of
         // the nearest hand pixel with one.
-        roi = m.collectUnreadSkin(frame, roi);
+        roi = step(FrameObserverProfile::UnreadSkin, [&] { return m.collectUnreadSkin(frame, roi); });
         m.touched |= roi;
-        if (options_.shaded_skin_grow_px > 0) m.growShadedSkin(frame, roi);
-        const int count = m.labelBlobs(roi);
+        if (options_.shaded_skin_grow_px > 0) step(FrameObserverProfile::ShadedSkin, [&] { m.growShadedSkin(frame, roi); });
+        const int count = step(FrameObserverProfile::Blobs, [&] { return m.labelBlobs(roi); });
         const float too_near = justInsideRange(options_);
         const float near_depth = near_range_depth_m > 0 ? std::min(too_near, static_cast<float>(near_range_depth_m)) : too_near;
-        m.placeUnreadSkin(frame, roi, near_depth);
-        if (options_.near_range_join_px > 0 && !m.unread_pixel.empty()) m.joinNearRangeFingers(roi, count, near_depth);
-        m.keepHandBlobs(roi, count);
-        m.cutForearm();
+        step(FrameObserverProfile::UnreadDepth, [&] {
+            m.placeUnreadSkin(frame, roi, near_depth);
+            if (options_.near_range_join_px > 0 && !m.unread_pixel.empty()) m.joinNearRangeFingers(roi, count, near_depth);
+        });
+        step(FrameObserverProfile::HandBlobs, [&] { m.keepHandBlobs(roi, count); });
+        step(FrameObserverProfile::Forearm, [&] { m.cutForearm(); });
     }
     h.pixels = static_cast<int>(m.cand_W.size());
     m.cand_depth.assign(m.cand_pixel.size(), Depth::Neighbour);
     if (h.pixels >= options_.min_hand_pixels) {
-        m.measureHand(frame, near_range_depth_m, h);
+        step(FrameObserverProfile::HandFigures, [&] { m.measureHand(frame, near_range_depth_m, h); });
+        const float distance_sq = step(FrameObserverProfile::Distance, [&] { return m.closestObjectDistanceSq(); });
+        h.object_distance_m = std::sqrt(static_cast<double>(distance_sq));
     } else {
         mask_(m.touched).setTo(0);
         m.cand_W.clear();
         m.cand_pixel.clear();
     }
-    if (hidden) markHidden(frame, *hidden);
+    if (hidden) step(FrameObserverProfile::Hidden, [&] { markHidden(frame, *hidden); });
+    ++m.profile.frames;
     return h;
 }
 

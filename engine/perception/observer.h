@@ -3,6 +3,7 @@
 // grasp stage and the contact candidates.
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <limits>
 #include <memory>
@@ -112,6 +113,15 @@ struct HandObservation {
     double object_distance_m = std::numeric_limits<double>::infinity();  ///< closest hand-object distance
 };
 
+/// Where FrameObserver::observe's time goes, step by step, summed over the frames observed since
+/// profiling was enabled (for grasp-bench's per-step figures).
+struct FrameObserverProfile {
+    enum Step { ReadSkin, UnreadSkin, ShadedSkin, Blobs, UnreadDepth, HandBlobs, Forearm, HandFigures, Distance, Hidden, kSteps };
+    static const char* stepName(int step);
+    std::array<double, kSteps> seconds{};  ///< per step, summed
+    int frames = 0;
+};
+
 /// The per-frame detector over a scene model; the kd-tree on the object points is built once here.
 class FrameObserver {
 public:
@@ -143,6 +153,10 @@ public:
     const std::vector<int>& handPixels() const;
     const std::vector<Eigen::Vector3f>& handPointsW() const;
     const std::vector<Depth>& handPixelDepths() const;
+
+    /// Times each step of observe() from now on (a clock read per step), or stops doing so.
+    void enableProfile(bool on);
+    const FrameObserverProfile& profile() const;
 
 private:
     struct Impl;
