@@ -102,7 +102,8 @@ const handpose::NnIndex& indexOf(std::int64_t n, bool isotropic) {
             if (isotropic) {
                 for (float& x : row) x = gauss(rng);
             } else {
-                row = jittered(pool[static_cast<std::size_t>(rng() % (pool.size() / 2))], rng);  // first half of the pool
+                row = jittered(pool[static_cast<std::size_t>(rng() % (pool.size() / 2))],
+                               rng);  // first half of the pool
             }
             slot->add(i, row.data());
         }
@@ -139,7 +140,8 @@ void runQueries(benchmark::State& state, bool isotropic, bool brute_force) {
         visited += brute_force ? index.size() : index.lastVisited();
         ++count;
     }
-    state.counters["rows_visited"] = static_cast<double>(visited) / static_cast<double>(std::max<std::size_t>(count, 1));
+    state.counters["rows_visited"] = static_cast<double>(visited) /
+                                     static_cast<double>(std::max<std::size_t>(count, 1));
 }
 
 void BM_NnQuery_Hlac25(benchmark::State& state) { runQueries(state, false, false); }
@@ -147,7 +149,12 @@ void BM_NnQuery_Hlac25_BruteForce(benchmark::State& state) { runQueries(state, f
 void BM_NnQuery_Isotropic25(benchmark::State& state) { runQueries(state, true, false); }
 
 BENCHMARK(BM_NnQuery_Hlac25)->Arg(1000)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_NnQuery_Hlac25_BruteForce)->Arg(1000)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NnQuery_Hlac25_BruteForce)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(100000)
+    ->Arg(1000000)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_NnQuery_Isotropic25)->Arg(1000)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMicrosecond);
 
 // `db import --csv` of 10k rows (the pool's images, repeated) into a new database: reading and
@@ -159,7 +166,8 @@ void BM_DbImport10k(benchmark::State& state) {
     {
         std::ofstream csv(dir / "import.csv");
         csv << "path,label\n";
-        for (int i = 0; i < 10000; ++i) csv << pool.files[static_cast<std::size_t>(i) % pool.files.size()].string() << ",l" << i % 7 << "\n";
+        for (int i = 0; i < 10000; ++i)
+            csv << pool.files[static_cast<std::size_t>(i) % pool.files.size()].string() << ",l" << i % 7 << "\n";
     }
     int run = 0;
     for (auto _ : state) {

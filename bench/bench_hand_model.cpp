@@ -40,7 +40,8 @@ static void BM_RefineNearRangeTrack(benchmark::State& state) {
     if (!found) return;
     const fs::path rec = *found;
     static const perception::Observation observation = perception::observeRecording(rec);
-    static const std::optional<perception::HandModelApproach> fitted = perception::fitHandModelApproach(rgbd::RecordingReader(rec), observation, 7);
+    static const std::optional<perception::HandModelApproach> fitted = perception::fitHandModelApproach(
+        rgbd::RecordingReader(rec), observation, 7);
     if (!fitted) {
         state.SkipWithError("no hand model fitted on the demo's kettle");
         return;

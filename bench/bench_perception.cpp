@@ -46,7 +46,8 @@ Fixture& fixture() {
         }
         x.reader = std::make_unique<rgbd::RecordingReader>(rec);
         const int ref = perception::chooseReferenceFrame(*x.reader, x.options.scene);
-        x.scene = std::make_unique<perception::SceneModel>(perception::buildSceneModel(*x.reader, ref, x.options.scene));
+        x.scene = std::make_unique<perception::SceneModel>(
+            perception::buildSceneModel(*x.reader, ref, x.options.scene));
         for (int i = 30; i < std::min(x.reader->frameCount(), 70); i += 4) x.frames.push_back(x.reader->readFrame(i));
         return x;
     }();
@@ -152,8 +153,9 @@ static void BM_ObserveFrameStep(benchmark::State& state, int step) {
 }
 static const bool kObserveFrameStepsRegistered = [] {
     for (int step = 0; step < perception::FrameObserverProfile::kSteps; ++step)
-        benchmark::RegisterBenchmark((std::string("BM_ObserveFrameStep/") + perception::FrameObserverProfile::stepName(step)).c_str(),
-                                     BM_ObserveFrameStep, step)
+        benchmark::RegisterBenchmark(
+            (std::string("BM_ObserveFrameStep/") + perception::FrameObserverProfile::stepName(step)).c_str(),
+            BM_ObserveFrameStep, step)
             ->UseManualTime()
             ->Unit(benchmark::kMicrosecond);
     return true;
@@ -168,15 +170,15 @@ static void BM_NaivePclPipelineFrame(benchmark::State& state) {
     const auto& info = f.reader->info();
     const perception::SkinRule skin;
     // The reference: object points above the table, once; the kd-tree on them, once.
-    const CloudT::Ptr reference = removeTable(passThrough(toCloudW(f.reader->readFrame(f.scene->reference_frame), info),
-                                                          f.options.scene.work_area));
+    const CloudT::Ptr reference = removeTable(
+        passThrough(toCloudW(f.reader->readFrame(f.scene->reference_frame), info), f.options.scene.work_area));
     pcl::KdTreeFLANN<pcl::PointXYZRGB> kdtree;
     kdtree.setInputCloud(reference);
     size_t i = 0;
     double closest_sum = 0;
     for (auto _ : state) {
-        const CloudT::Ptr current =
-            removeTable(passThrough(toCloudW(f.frames[i++ % f.frames.size()], info), f.options.scene.work_area));
+        const CloudT::Ptr current = removeTable(
+            passThrough(toCloudW(f.frames[i++ % f.frames.size()], info), f.options.scene.work_area));
         pcl::octree::OctreePointCloudChangeDetector<pcl::PointXYZRGB> octree(0.01);
         octree.setInputCloud(reference);
         octree.addPointsFromInputCloud();

@@ -59,11 +59,13 @@ PanelRect StudioUi::layoutOf(const std::string& id) const {
 void StudioUi::handleShortcuts() {
     const ImGuiIO& io = ImGui::GetIO();
     if (io.WantTextInput) return;
-    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space), false)) doc_.playback.setPlaying(!doc_.playback.playing());
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space), false))
+        doc_.playback.setPlaying(!doc_.playback.playing());
     if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow))) doc_.playback.step(-1);
     if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_RightArrow))) doc_.playback.step(+1);
     if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Home), false)) doc_.playback.goToFrame(0);
-    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_End), false)) doc_.playback.goToFrame(doc_.playback.frameCount() - 1);
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_End), false))
+        doc_.playback.goToFrame(doc_.playback.frameCount() - 1);
 }
 
 void StudioUi::drawTabs(const std::string& layout_id, const char* window_name, bool (*member)(const std::string&),

@@ -40,9 +40,7 @@ void JsonReader::fail(const std::string& key, const std::string& problem) const 
     throw InputError(file_ + ": field '" + name + "' " + problem);
 }
 
-bool JsonReader::has(const std::string& key) const {
-    return doc_.is_object() && doc_.contains(key);
-}
+bool JsonReader::has(const std::string& key) const { return doc_.is_object() && doc_.contains(key); }
 
 const nlohmann::json& JsonReader::field(const std::string& key) const {
     if (!doc_.is_object()) fail(key, "cannot be read: the enclosing value is not an object");
@@ -118,8 +116,8 @@ void JsonReader::expectFormat(const std::string& format, int max_version) const 
     if (string("format") != format) fail("format", "must be \"" + format + "\"");
     const int version = integer("version");
     if (version < 1 || version > max_version)
-        fail("version", "is " + std::to_string(version) + "; this build reads versions 1.." +
-                            std::to_string(max_version));
+        fail("version",
+             "is " + std::to_string(version) + "; this build reads versions 1.." + std::to_string(max_version));
 }
 
 nlohmann::json poseToJson(const Eigen::Isometry3d& X) {

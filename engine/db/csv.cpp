@@ -72,16 +72,13 @@ CsvTable readCsv(const std::filesystem::path& file) {
                 row_has_content = true;
                 endField();
                 break;
-            case '\r':
-                break;
+            case '\r': break;
             case '\n':
                 endRow();
                 ++line;
                 row.line = line;
                 break;
-            default:
-                field += c;
-                field_started = row_has_content = true;
+            default: field += c; field_started = row_has_content = true;
         }
     }
     if (quoted) throw InputError(file.string() + ":" + std::to_string(quote_line) + ": unterminated quoted field");
@@ -97,7 +94,8 @@ CsvTable readCsv(const std::filesystem::path& file) {
 }
 
 std::string csvField(const std::string& value) {
-    if (value.find_first_of(",\"\r\n") == std::string::npos && (value.empty() || (value.front() != ' ' && value.back() != ' ')))
+    if (value.find_first_of(",\"\r\n") == std::string::npos &&
+        (value.empty() || (value.front() != ' ' && value.back() != ' ')))
         return value;
     std::string out = "\"";
     for (const char c : value) {

@@ -245,7 +245,8 @@ Database Database::create(const fs::path& path, SqliteOptions options) {
 Database Database::open(const fs::path& path, SqliteOptions options) {
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) {
-        throw InputError(path.string() + ": no such database (make one with: grasp-studio db init " + path.string() + ")");
+        throw InputError(path.string() + ": no such database (make one with: grasp-studio db init " + path.string() +
+                         ")");
     }
     Database db(Connection(path, false, options));
     int app = 0;
@@ -290,7 +291,8 @@ void Database::migrate() {
     connection_.readTransaction([&] { found = pragmaInt(connection_, "user_version"); });
     if (found > latest) {
         throw InputError(path().string() + ": schema version " + std::to_string(found) +
-                         " is newer than this grasp-studio knows (" + std::to_string(latest) + "); update grasp-studio");
+                         " is newer than this grasp-studio knows (" + std::to_string(latest) +
+                         "); update grasp-studio");
     }
     if (found == latest) return;
     // Each step in its own transaction; the version is re-read inside it, so two processes opening
@@ -319,7 +321,8 @@ std::vector<std::int64_t> Database::addSamples(const std::vector<NewSample>& sam
         const NewSample& s = samples[i];
         const std::string where = "sample " + std::to_string(i + 1) + " (" + s.source.describe() + ")";
         checkLabel(s.label, where);
-        if (s.binary.empty() || s.binary.type() != CV_8UC1) throw InputError(where + ": the image is empty or not CV_8UC1");
+        if (s.binary.empty() || s.binary.type() != CV_8UC1)
+            throw InputError(where + ": the image is empty or not CV_8UC1");
         prepared[i].png = encodeBinaryPng(s.binary);
         for (const FeatureSet& set : feature_sets) prepared[i].vectors.push_back(vectorBlob(set.compute(s.binary)));
     }
@@ -332,8 +335,8 @@ std::vector<std::int64_t> Database::addSamples(const std::vector<NewSample>& sam
             "INSERT INTO samples (label, approach_group, status, source_kind, source_file, source_recording, "
             "source_frame, roi_x, roi_y, roi_w, roi_h, image_width, image_height, image_png) "
             "VALUES (?, ?, 'active', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-        Statement feature =
-            connection_.prepare("INSERT INTO features (sample_id, feature_set, vector) VALUES (?, ?, ?)");
+        Statement feature = connection_.prepare(
+            "INSERT INTO features (sample_id, feature_set, vector) VALUES (?, ?, ?)");
         for (std::size_t i = 0; i < samples.size(); ++i) {
             const NewSample& s = samples[i];
             insert.reset();
@@ -343,7 +346,10 @@ std::vector<std::int64_t> Database::addSamples(const std::vector<NewSample>& sam
                 for (int col = 5; col <= 10; ++col) insert.bindNull(col);
             } else {
                 insert.bind(3, "recording").bindNull(4).bind(5, s.source.recording).bind(6, s.source.frame);
-                insert.bind(7, s.source.roi.x).bind(8, s.source.roi.y).bind(9, s.source.roi.width).bind(10, s.source.roi.height);
+                insert.bind(7, s.source.roi.x)
+                    .bind(8, s.source.roi.y)
+                    .bind(9, s.source.roi.width)
+                    .bind(10, s.source.roi.height);
             }
             insert.bind(11, s.binary.cols).bind(12, s.binary.rows);
             insert.bindBlob(13, prepared[i].png.data(), prepared[i].png.size());
@@ -520,7 +526,8 @@ int Database::ensureFeatures(const FeatureSet& set, const ProgressFn& progress) 
         missing.bind(1, set.name());
         std::vector<std::pair<std::int64_t, std::vector<unsigned char>>> todo;
         while (missing.step()) todo.emplace_back(missing.integer(0), missing.blob(1));
-        Statement insert = connection_.prepare("INSERT INTO features (sample_id, feature_set, vector) VALUES (?, ?, ?)");
+        Statement insert = connection_.prepare(
+            "INSERT INTO features (sample_id, feature_set, vector) VALUES (?, ?, ?)");
         for (const auto& [id, png] : todo) {
             const cv::Mat img = decodeBinaryPng(png, path().string() + ": sample " + std::to_string(id));
             const auto blob = vectorBlob(set.compute(img));

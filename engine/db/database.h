@@ -63,7 +63,7 @@ struct Sample {
     handpose::ApproachGroup group = handpose::ApproachGroup::None;
     SampleStatus status = SampleStatus::Active;
     SampleSource source;
-    int width = 0, height = 0;  ///< of the binary image, pixels
+    int width = 0, height = 0;           ///< of the binary image, pixels
     std::string created_at, updated_at;  ///< ISO 8601 UTC, e.g. 2024-05-01T12:00:00.000Z
 };
 

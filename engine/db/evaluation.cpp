@@ -82,7 +82,8 @@ void findSuspectsAndDuplicates(const std::vector<Example>& examples, const EvalO
             if (nb.distance > dup_limit && nb.distance > 0.0) break;
             const auto key = std::minmax(e.id, nb.id);
             if (!seen.insert(key).second) continue;
-            report.duplicates.push_back({key.first, key.second, label_of[key.first], label_of[key.second], nb.distance});
+            report.duplicates.push_back(
+                {key.first, key.second, label_of[key.first], label_of[key.second], nb.distance});
         }
     }
     std::stable_sort(report.suspects.begin(), report.suspects.end(), [](const Suspect& a, const Suspect& b) {
@@ -137,7 +138,8 @@ EvalReport evaluate(Database& db, const EvalOptions& options, const ProgressFn& 
     return evaluateExamples(db.examples(options.recogniser.features), options, progress);
 }
 
-EvalReport evaluateExamples(const std::vector<Example>& examples, const EvalOptions& options, const ProgressFn& progress) {
+EvalReport evaluateExamples(const std::vector<Example>& examples, const EvalOptions& options,
+                            const ProgressFn& progress) {
     EvalReport report;
     report.method = options.recogniser.describe();
 
@@ -194,7 +196,8 @@ cv::Mat drawConfusionMatrix(const EvalReport& report) {
     int label_w = cv::getTextSize("true", font, label_scale, 1, &baseline).width;
     std::vector<std::string> col_labels = report.labels;
     if (none_column) col_labels.push_back("(none)");
-    for (const auto& l : col_labels) label_w = std::max(label_w, cv::getTextSize(l, font, label_scale, 1, &baseline).width);
+    for (const auto& l : col_labels)
+        label_w = std::max(label_w, cv::getTextSize(l, font, label_scale, 1, &baseline).width);
     label_w = std::min(label_w, 220) + 12;
     const int cell = 44, title_h = 52, caption_h = 22;
     const int left = label_w, top = title_h + caption_h + label_w;
@@ -212,7 +215,8 @@ cv::Mat drawConfusionMatrix(const EvalReport& report) {
     // Column labels, written bottom-up: render horizontally, then rotate 90 degrees.
     for (int c = 0; c < cols; ++c) {
         cv::Mat strip(cell, label_w, CV_8UC3, cv::Scalar(255, 255, 255));
-        cv::putText(strip, col_labels[static_cast<std::size_t>(c)], {6, cell / 2 + 5}, font, label_scale, black, 1, cv::LINE_AA);
+        cv::putText(strip, col_labels[static_cast<std::size_t>(c)], {6, cell / 2 + 5}, font, label_scale, black, 1,
+                    cv::LINE_AA);
         cv::Mat rotated;
         cv::rotate(strip, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
         rotated.copyTo(img(cv::Rect(left + c * cell, title_h + caption_h, cell, label_w)));
@@ -221,8 +225,8 @@ cv::Mat drawConfusionMatrix(const EvalReport& report) {
         const auto& row = report.confusion[static_cast<std::size_t>(r)];
         int row_total = 0;
         for (const int v : row) row_total += v;
-        cv::putText(img, report.labels[static_cast<std::size_t>(r)], {6, top + r * cell + cell / 2 + 5}, font, label_scale,
-                    black, 1, cv::LINE_AA);
+        cv::putText(img, report.labels[static_cast<std::size_t>(r)], {6, top + r * cell + cell / 2 + 5}, font,
+                    label_scale, black, 1, cv::LINE_AA);
         for (int c = 0; c < cols; ++c) {
             const int count = c < n ? row[static_cast<std::size_t>(c)] : row.back();
             const double f = row_total > 0 ? static_cast<double>(count) / row_total : 0.0;
@@ -235,8 +239,8 @@ cv::Mat drawConfusionMatrix(const EvalReport& report) {
             if (count == 0) continue;
             const std::string text = std::to_string(count);
             const cv::Size size = cv::getTextSize(text, font, count_scale, 1, &baseline);
-            cv::putText(img, text, {box.x + (cell - size.width) / 2, box.y + (cell + size.height) / 2}, font, count_scale,
-                        f > 0.5 ? cv::Scalar(255, 255, 255) : black, 1, cv::LINE_AA);
+            cv::putText(img, text, {box.x + (cell - size.width) / 2, box.y + (cell + size.height) / 2}, font,
+                        count_scale, f > 0.5 ? cv::Scalar(255, 255, 255) : black, 1, cv::LINE_AA);
         }
     }
     return img;
@@ -305,16 +309,16 @@ std::vector<fs::path> writeEvalReport(const EvalReport& report, const fs::path& 
             labels += (i ? " " : "") + s.neighbours[i].label;
         }
         text += std::to_string(s.id) + "," + csvField(s.label) + "," + csvField(s.suggested) + "," +
-                std::to_string(s.agree) + "," + std::to_string(s.neighbours.size()) + "," + ids + "," + csvField(labels) +
-                "," + fixed6(s.neighbours.front().distance) + "\n";
+                std::to_string(s.agree) + "," + std::to_string(s.neighbours.size()) + "," + ids + "," +
+                csvField(labels) + "," + fixed6(s.neighbours.front().distance) + "\n";
     }
     written.push_back(dir / "mislabelled.csv");
     writeText(written.back(), text);
 
     text = "id_a,id_b,label_a,label_b,same_label,distance,median_nn_distance\n";
     for (const auto& d : report.duplicates) {
-        text += std::to_string(d.a) + "," + std::to_string(d.b) + "," + csvField(d.label_a) + "," + csvField(d.label_b) +
-                "," + (d.label_a == d.label_b ? "yes" : "no") + "," + fixed6(d.distance) + "," +
+        text += std::to_string(d.a) + "," + std::to_string(d.b) + "," + csvField(d.label_a) + "," +
+                csvField(d.label_b) + "," + (d.label_a == d.label_b ? "yes" : "no") + "," + fixed6(d.distance) + "," +
                 fixed6(report.median_nn_distance) + "\n";
     }
     written.push_back(dir / "duplicates.csv");

@@ -55,15 +55,15 @@ struct DuplicatePair {
 };
 
 struct EvalReport {
-    std::string method;  ///< RecogniserOptions::describe()
-    std::string mode;    ///< "leave-one-out", "blocks(5)", "queries FILE"
-    std::vector<std::string> labels;         ///< rows and columns of `confusion`, natural order
-    std::vector<std::vector<int>> confusion; ///< [truth][predicted]; one extra last column: no result
+    std::string method;                       ///< RecogniserOptions::describe()
+    std::string mode;                         ///< "leave-one-out", "blocks(5)", "queries FILE"
+    std::vector<std::string> labels;          ///< rows and columns of `confusion`, natural order
+    std::vector<std::vector<int>> confusion;  ///< [truth][predicted]; one extra last column: no result
     int total = 0, correct = 0, no_result = 0;
     std::vector<EvalPrediction> predictions;
-    std::vector<Suspect> suspects;           ///< strongest disagreement first
-    std::vector<DuplicatePair> duplicates;   ///< closest first
-    double median_nn_distance = 0.0;         ///< of the database, in the recogniser's space
+    std::vector<Suspect> suspects;          ///< strongest disagreement first
+    std::vector<DuplicatePair> duplicates;  ///< closest first
+    double median_nn_distance = 0.0;        ///< of the database, in the recogniser's space
 
     double accuracy() const { return total > 0 ? static_cast<double>(correct) / total : 0.0; }
 };

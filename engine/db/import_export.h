@@ -25,7 +25,7 @@ struct LabelledImage {
     std::string path;   ///< absolute path of the image
     std::string label;
     handpose::ApproachGroup group = handpose::ApproachGroup::None;
-    cv::Mat binary;     ///< CV_8UC1, 0 / 255
+    cv::Mat binary;  ///< CV_8UC1, 0 / 255
 };
 
 /// Reads and checks every row and image of an image CSV. Throws grasp::InputError naming the CSV

@@ -83,8 +83,8 @@ void Connection::readTransaction(const std::function<void()>& body) { transactio
 void Connection::transaction(const char* begin, const std::function<void()>& body) {
     using Clock = std::chrono::steady_clock;
     const auto deadline = Clock::now() + std::chrono::milliseconds(options_.retry_for_ms);
-    std::minstd_rand jitter(static_cast<unsigned>(reinterpret_cast<std::uintptr_t>(this) ^
-                                                  static_cast<std::uintptr_t>(Clock::now().time_since_epoch().count())));
+    std::minstd_rand jitter(static_cast<unsigned>(
+        reinterpret_cast<std::uintptr_t>(this) ^ static_cast<std::uintptr_t>(Clock::now().time_since_epoch().count())));
     for (int attempt = 0;; ++attempt) {
         try {
             exec(begin);

@@ -42,8 +42,9 @@ double sentTime(const robot::Plan& plan, std::size_t i, const DispatchOptions& o
 
 void checkDispatchable(const robot::Plan& plan, const DispatchOptions& options, const std::string& where) {
     if (plan.checks.empty())
-        throw PlanRefusedError("the plan carries no safety checks (joint limits, speeds, table clearance), nothing "
-                               "was sent; plan it again with grasp-studio plan");
+        throw PlanRefusedError(
+            "the plan carries no safety checks (joint limits, speeds, table clearance), nothing "
+            "was sent; plan it again with grasp-studio plan");
     if (!plan.safe()) {
         const std::string why = plan.refusal();
         throw PlanRefusedError("the plan is unsafe, nothing was sent: " +
@@ -77,8 +78,8 @@ void checkDispatchable(const robot::Plan& plan, const DispatchOptions& options, 
             if (!std::isfinite(w.q[j])) fail(field + ".positions_rad[" + std::to_string(j) + "]", "is not finite");
         if (!std::isfinite(w.gripper_width_m) || w.gripper_width_m < 0.0 ||
             w.gripper_width_m > robot::kGripperMaxWidthM + 1e-9) {
-            fail(field + ".gripper_width_m", formatText("is %.4f m, outside the hand's 0..%.4f m", w.gripper_width_m,
-                                                         robot::kGripperMaxWidthM));
+            fail(field + ".gripper_width_m",
+                 formatText("is %.4f m, outside the hand's 0..%.4f m", w.gripper_width_m, robot::kGripperMaxWidthM));
         }
     }
 }

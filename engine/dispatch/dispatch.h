@@ -55,8 +55,7 @@ struct DispatchOptions {
 ///  - throws InputError naming `where` (the plan file) for a plan that cannot be sent: no
 ///    waypoints, times not increasing, a non-finite joint value, joint names of the other arm, a
 ///    gripper width outside 0..115.8 mm, or options.lead_in_s < 0.
-void checkDispatchable(const robot::Plan& plan, const DispatchOptions& options = {},
-                       const std::string& where = "plan");
+void checkDispatchable(const robot::Plan& plan, const DispatchOptions& options = {}, const std::string& where = "plan");
 
 /// The arm's six joint names as the robot knows them: LARM_JOINT0..5 or RARM_JOINT0..5.
 std::vector<std::string> robotJointNames(robot::Arm arm);

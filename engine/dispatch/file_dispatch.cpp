@@ -259,15 +259,16 @@ if __name__ == '__main__':
 DispatchReport dispatchToFiles(const robot::Plan& plan, const fs::path& dir, const FileDispatchOptions& options) {
     checkDispatchable(plan, options, options.plan_file.empty() ? "plan" : options.plan_file);
     const std::string trajectory = trajectoryToJson(plan, options).dump(2) + "\n";
-    writeFolderAtomically(dir, {{"trajectory.json", {trajectory, 0644}},
-                                {"hironx_grasp.py", {hironxScript(plan, options), 0755}}});
+    writeFolderAtomically(
+        dir, {{"trajectory.json", {trajectory, 0644}}, {"hironx_grasp.py", {hironxScript(plan, options), 0755}}});
 
     DispatchReport report{"file:" + dir.string(), {}};
     const robot::Waypoint& last = plan.waypoints.back();
     report.lines.push_back("file: " + (dir / "trajectory.json").string() + ": " +
                            std::to_string(plan.waypoints.size()) + " points for " + robotJointNames(plan.arm)[0] +
                            "..5, " + formatText("%.3f", sentTime(plan, plan.waypoints.size() - 1, options)) +
-                           " s with a lead-in of " + formatText("%.3f", options.lead_in_s) + " s (last: " + last.name + ")");
+                           " s with a lead-in of " + formatText("%.3f", options.lead_in_s) + " s (last: " + last.name +
+                           ")");
     report.lines.push_back("file: " + (dir / "hironx_grasp.py").string() + ": hironx_client.HIRONX, group '" +
                            armGroup(plan.arm) + "', hand '" + handGroup(plan.arm) + "' (run it with --dry-run first)");
     report.lines.push_back("hand: open " + formatText("%.1f", 1000.0 * plan.waypoints.front().gripper_width_m) +

@@ -203,8 +203,7 @@ DispatchReport dispatchToRos(const robot::Plan& plan, const RosDispatchOptions& 
         throw UnavailableError("ros: the ROS master at " + uri + " does not answer within " +
                                formatText("%.1f", options.master_timeout_s) + " s (" + why + "); is roscore running?");
     ensureRosInit(uri, options.master_timeout_s);
-    if (!ros::master::check())
-        throw UnavailableError("ros: the ROS master at " + uri + " stopped answering");
+    if (!ros::master::check()) throw UnavailableError("ros: the ROS master at " + uri + " stopped answering");
 
     const std::string topic = controllerTopic(plan.arm);
     trajectory_msgs::JointTrajectory msg;
@@ -240,10 +239,9 @@ DispatchReport dispatchToRos(const robot::Plan& plan, const RosDispatchOptions& 
     const std::size_t n = plan.waypoints.size();
     report.lines.push_back("ros: " + topic + " on " + uri + " (" + std::to_string(subscribers) +
                            (subscribers == 1 ? " subscriber" : " subscribers") +
-                           "): trajectory_msgs/JointTrajectory, " +
-                           std::to_string(n) + " points for " + msg.joint_names.front() + "..5 over " +
-                           formatText("%.3f", sentTime(plan, n - 1, options)) + " s (lead-in " +
-                           formatText("%.3f", options.lead_in_s) + " s to the start pose)");
+                           "): trajectory_msgs/JointTrajectory, " + std::to_string(n) + " points for " +
+                           msg.joint_names.front() + "..5 over " + formatText("%.3f", sentTime(plan, n - 1, options)) +
+                           " s (lead-in " + formatText("%.3f", options.lead_in_s) + " s to the start pose)");
     for (std::size_t i = 0; i < n; ++i)
         report.lines.push_back(pointLine(i, plan.waypoints[i], sentTime(plan, i, options)));
     std::string hand = "hand: not sent (the hand has no ROS controller on HIRO; use the file target's script):";

@@ -46,8 +46,10 @@ SimResult simulatePlan(const robot::HiroModel& model, const robot::Plan& plan, c
     r.c2_error_m = (on_c2 - (plan.goal.c2_W + back)).norm();
     r.off_contact_line_m = robot::padsOffContactLine(pad1_W, pad2_W, plan.goal.c1_W + back, plan.goal.c2_W + back);
     if (r.off_contact_line_m > o.contact_tolerance_m)
-        fail(formatText("the pads end %.1f mm off the line from C1 to C2 (%.1f mm and %.1f mm from C1 and C2; tolerance %.0f mm)",
-                 1000.0 * r.off_contact_line_m, 1000.0 * r.c1_error_m, 1000.0 * r.c2_error_m, 1000.0 * o.contact_tolerance_m));
+        fail(formatText(
+            "the pads end %.1f mm off the line from C1 to C2 (%.1f mm and %.1f mm from C1 and C2; tolerance %.0f mm)",
+            1000.0 * r.off_contact_line_m, 1000.0 * r.c1_error_m, 1000.0 * r.c2_error_m,
+            1000.0 * o.contact_tolerance_m));
 
     r.object_known = !plan.goal.object.empty() && plan.goal.X_WO.has_value();
     if (!r.object_known) {
@@ -57,13 +59,13 @@ SimResult simulatePlan(const robot::HiroModel& model, const robot::Plan& plan, c
         for (auto& p : samples) p = *plan.goal.X_WO * p;
 
         // 2. On the way in (open hand), no finger passes through the object.
-        const robot::FingerCollision hit =
-            robot::fingersThroughObject(model, plan, samples, t_close_start, o.time_step_s, o.finger_radius_m);
+        const robot::FingerCollision hit = robot::fingersThroughObject(model, plan, samples, t_close_start,
+                                                                       o.time_step_s, o.finger_radius_m);
         r.collision_points = hit.points;
         r.collision_time_s = hit.time_s;
         if (r.collision_points > 0)
-            fail(formatText("a finger passes through the object at t = %.2f s (%d surface samples inside it)", r.collision_time_s,
-                     r.collision_points));
+            fail(formatText("a finger passes through the object at t = %.2f s (%d surface samples inside it)",
+                            r.collision_time_s, r.collision_points));
 
         // 3. Closed: the object fills the space between the pads and reaches both faces.
         const Eigen::Isometry3d X_LW = X_WL_closed.inverse();
@@ -83,8 +85,8 @@ SimResult simulatePlan(const robot::HiroModel& model, const robot::Plan& plan, c
             r.gap_c1_m = y_min - (-half_closed);
             r.gap_c2_m = half_closed - y_max;
             if (r.gap_c1_m > o.grip_tolerance_m || r.gap_c2_m > o.grip_tolerance_m)
-                fail(formatText("the closed pads miss the object by %.1f mm and %.1f mm (it is not held)", 1000.0 * r.gap_c1_m,
-                         1000.0 * r.gap_c2_m));
+                fail(formatText("the closed pads miss the object by %.1f mm and %.1f mm (it is not held)",
+                                1000.0 * r.gap_c1_m, 1000.0 * r.gap_c2_m));
         }
         // 4. Held, the object rises with the gripper.
         if (r.failures.empty()) {
@@ -94,7 +96,7 @@ SimResult simulatePlan(const robot::HiroModel& model, const robot::Plan& plan, c
     }
     r.ok = r.failures.empty();
     r.summary = r.ok ? formatText("grasp held: pads within %.1f mm of the line C1-C2, object lifted %.0f mm",
-                           1000.0 * r.off_contact_line_m, 1000.0 * r.lifted_m)
+                                  1000.0 * r.off_contact_line_m, 1000.0 * r.lifted_m)
                      : r.failures.front();
     return r;
 }
@@ -111,11 +113,13 @@ DispatchReport simulationReport(const SimResult& r) {
     DispatchReport report;
     report.target = "sim";
     report.lines.push_back(std::string(r.ok ? "sim: success: " : "sim: FAILED: ") + r.summary);
-    report.lines.push_back(formatText("sim: pads end %.1f mm from C1 and %.1f mm from C2", 1000.0 * r.c1_error_m, 1000.0 * r.c2_error_m));
+    report.lines.push_back(
+        formatText("sim: pads end %.1f mm from C1 and %.1f mm from C2", 1000.0 * r.c1_error_m, 1000.0 * r.c2_error_m));
     if (r.object_known)
-        report.lines.push_back(formatText("sim: %d object surface samples between the pads; gaps to the pad faces %.1f / %.1f mm",
-                                   r.object_points_between, 1000.0 * r.gap_c1_m, 1000.0 * r.gap_c2_m) +
-                               (r.collision_points ? formatText(", a finger passes through it at t = %.2f s", r.collision_time_s) : ""));
+        report.lines.push_back(
+            formatText("sim: %d object surface samples between the pads; gaps to the pad faces %.1f / %.1f mm",
+                       r.object_points_between, 1000.0 * r.gap_c1_m, 1000.0 * r.gap_c2_m) +
+            (r.collision_points ? formatText(", a finger passes through it at t = %.2f s", r.collision_time_s) : ""));
     for (size_t i = 1; i < r.failures.size(); ++i) report.lines.push_back("sim: also: " + r.failures[i]);
     return report;
 }

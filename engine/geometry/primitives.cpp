@@ -112,9 +112,11 @@ TriangleMesh LatheSolid::mesh(double detail) const {
             const double t = 2.0 * M_PI * j / segments;
             const double c = std::cos(t), s = std::sin(t);
             const Eigen::Vector3f normal(float(n2.x() * c), float(n2.x() * s), float(n2.y()));
-            m.vertices.emplace_back(float(origin_.x() + a.x() * c), float(origin_.y() + a.x() * s), float(origin_.z() + a.y()));
+            m.vertices.emplace_back(float(origin_.x() + a.x() * c), float(origin_.y() + a.x() * s),
+                                    float(origin_.z() + a.y()));
             m.normals.push_back(normal);
-            m.vertices.emplace_back(float(origin_.x() + b.x() * c), float(origin_.y() + b.x() * s), float(origin_.z() + b.y()));
+            m.vertices.emplace_back(float(origin_.x() + b.x() * c), float(origin_.y() + b.x() * s),
+                                    float(origin_.z() + b.y()));
             m.normals.push_back(normal);
         }
         for (int j = 0; j < segments; ++j) {

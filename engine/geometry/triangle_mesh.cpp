@@ -46,22 +46,18 @@ void TriangleMesh::append(const TriangleMesh& other) {
         normals.resize(offset, Eigen::Vector3f::UnitZ());
         if (other.normals.size() == other.vertices.size())
             normals.insert(normals.end(), other.normals.begin(), other.normals.end());
-        else
-            normals.resize(vertices.size(), Eigen::Vector3f::UnitZ());
+        else normals.resize(vertices.size(), Eigen::Vector3f::UnitZ());
     }
     if (first || had_colors || !other.colors.empty()) {
         colors.resize(offset, Eigen::Vector3f::Ones());
         if (other.colors.size() == other.vertices.size())
             colors.insert(colors.end(), other.colors.begin(), other.colors.end());
-        else
-            colors.resize(vertices.size(), Eigen::Vector3f::Ones());
+        else colors.resize(vertices.size(), Eigen::Vector3f::Ones());
     }
     if (had_uvs || !other.uvs.empty()) {
         uvs.resize(offset, Eigen::Vector2f::Zero());
-        if (other.uvs.size() == other.vertices.size())
-            uvs.insert(uvs.end(), other.uvs.begin(), other.uvs.end());
-        else
-            uvs.resize(vertices.size(), Eigen::Vector2f::Zero());
+        if (other.uvs.size() == other.vertices.size()) uvs.insert(uvs.end(), other.uvs.begin(), other.uvs.end());
+        else uvs.resize(vertices.size(), Eigen::Vector2f::Zero());
     }
     for (const auto& t : other.triangles) triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
 }
@@ -111,9 +107,9 @@ TriangleMesh makeBox(const Eigen::Vector3f& size) {
 TriangleMesh loadMesh(const std::filesystem::path& path) {
     if (!std::filesystem::exists(path)) throw InputError(path.string() + ": mesh file is missing");
     Assimp::Importer importer;
-    const aiScene* scene = importer.ReadFile(
-        path.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_GenSmoothNormals |
-                           aiProcess_PreTransformVertices | aiProcess_SortByPType);
+    const aiScene* scene = importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                                                                aiProcess_GenSmoothNormals |
+                                                                aiProcess_PreTransformVertices | aiProcess_SortByPType);
     if (!scene || !scene->mRootNode) {
         throw InputError(path.string() + ": cannot read mesh (" + importer.GetErrorString() + ")");
     }
@@ -134,8 +130,7 @@ TriangleMesh loadMesh(const std::filesystem::path& path) {
                 part.normals.emplace_back(mesh->mNormals[v].x, mesh->mNormals[v].y, mesh->mNormals[v].z);
             if (mesh->HasVertexColors(0))
                 part.colors.emplace_back(mesh->mColors[0][v].r, mesh->mColors[0][v].g, mesh->mColors[0][v].b);
-            else
-                part.colors.push_back(material_color);
+            else part.colors.push_back(material_color);
         }
         for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
             const aiFace& face = mesh->mFaces[f];
@@ -163,7 +158,8 @@ void writeMeshPly(const TriangleMesh& mesh, const std::filesystem::path& path) {
         if (has_normals) out.write(reinterpret_cast<const char*>(mesh.normals[i].data()), 12);
         if (has_colors) {
             for (int c = 0; c < 3; ++c) {
-                const auto byte = static_cast<unsigned char>(std::lround(std::clamp(mesh.colors[i][c], 0.f, 1.f) * 255.f));
+                const auto byte = static_cast<unsigned char>(
+                    std::lround(std::clamp(mesh.colors[i][c], 0.f, 1.f) * 255.f));
                 out.put(static_cast<char>(byte));
             }
         }

@@ -36,9 +36,12 @@ Eigen::Vector3d approachDirectionW(ApproachGroup g) {
 
 Eigen::Vector3d closingAxisW(int robot_type) {
     switch (robot_type) {
-        case 1: case 5: return Eigen::Vector3d::UnitY();
-        case 2: case 4: return Eigen::Vector3d::UnitZ();
-        case 3: case 6: return Eigen::Vector3d::UnitX();
+        case 1:
+        case 5: return Eigen::Vector3d::UnitY();
+        case 2:
+        case 4: return Eigen::Vector3d::UnitZ();
+        case 3:
+        case 6: return Eigen::Vector3d::UnitX();
         default: throw InputError("robot grasp type " + std::to_string(robot_type) + " is outside 1..6");
     }
 }

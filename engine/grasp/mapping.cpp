@@ -156,8 +156,9 @@ MappingResult mapGrasp(const MappingInput& in, const MappingOptions& options) {
     for (const auto& tp : in.track_W) {
         const bool in_stage = in.approach_end_frame < 0 || tp.frame <= in.approach_end_frame;
         if (in_stage) last_approach = tp.p_W;
-        const bool on_line = in.line_frames.empty() ? in_stage
-                                                    : std::binary_search(in.line_frames.begin(), in.line_frames.end(), tp.frame);
+        const bool on_line = in.line_frames.empty()
+                                 ? in_stage
+                                 : std::binary_search(in.line_frames.begin(), in.line_frames.end(), tp.frame);
         if (on_line) pts.push_back(tp.p_W);
     }
     MappingResult result;
@@ -193,8 +194,8 @@ MappingResult mapGrasp(const MappingInput& in, const MappingOptions& options) {
     }
     // A direction along the closing axis has no gripper frame for this type.
     if (std::abs(line->direction_W.dot(closingAxisW(robot_type))) > 0.98) {
-        result.reason = who + "the hand approached along the closing axis of robot type " +
-                        std::to_string(robot_type) + ": no gripper frame";
+        result.reason = who + "the hand approached along the closing axis of robot type " + std::to_string(robot_type) +
+                        ": no gripper frame";
         return result;
     }
 
@@ -212,13 +213,17 @@ MappingResult mapGrasp(const MappingInput& in, const MappingOptions& options) {
     if (options.mode == MappingMode::Paper && g.line_axis_deviation_deg > options.paper_max_axis_deviation_deg) {
         char buf[160];
         std::snprintf(buf, sizeof buf, "the approach line is %.0f deg from the %s axis human type %d approaches along",
-                      g.line_axis_deviation_deg, axis.z() < 0 ? "-z" : axis.x() > 0 ? "+x" : "+y", in.human_type);
+                      g.line_axis_deviation_deg,
+                      axis.z() < 0   ? "-z"
+                      : axis.x() > 0 ? "+x"
+                                     : "+y",
+                      in.human_type);
         result.reason = who + buf + " (paper mode allows " + std::to_string(int(options.paper_max_axis_deviation_deg)) +
                         " deg): the track and the type disagree";
         return result;
     }
-    const Eigen::Matrix3d R_WA =
-        gripperRotation(options.mode == MappingMode::Paper ? axis : line->direction_W, robot_type);
+    const Eigen::Matrix3d R_WA = gripperRotation(options.mode == MappingMode::Paper ? axis : line->direction_W,
+                                                 robot_type);
     g.X_WA = frame(R_WA, last_approach ? *last_approach : pts.back());  // at the last approach-stage point
 
     TableOneResult t;
@@ -282,8 +287,7 @@ MappingInput mappingInputFromObservation(const nlohmann::json& doc, const std::s
     if (cc.integer("count") <= 0 || cc.field("min_W").is_null())
         cc.fail("count", "is 0: the hand covered no part of the object");
     in.candidates_W = {cc.vector3("min_W"), cc.vector3("max_W")};
-    if (!(in.candidates_W.min.array() <= in.candidates_W.max.array()).all())
-        cc.fail("min_W", "must not exceed max_W");
+    if (!(in.candidates_W.min.array() <= in.candidates_W.max.array()).all()) cc.fail("min_W", "must not exceed max_W");
     if (r.has("X_WO") && !r.field("X_WO").is_null()) in.X_WO = r.pose("X_WO");
     if (r.has("object_pose") && r.field("object_pose").is_object() && r.field("object_pose").contains("object"))
         in.object = r.child("object_pose").string("object");
@@ -331,10 +335,15 @@ nlohmann::json graspToJson(const GraspMapping& g) {
         {"target_frame_W", poseToJson(g.X_WT)},
         {"contact_points_W", {vec(g.c1_W), vec(g.c2_W)}},
         {"width_m", g.width_m},
-        {"approach_line_W", {{"point", vec(g.line.point_W)}, {"direction", vec(g.line.direction_W)},
-                             {"inliers", g.line.inliers}, {"track_points", g.track_points},
-                             {"rms_m", g.line.rms_m}, {"extent_m", g.line.extent_m},
-                             {"axis_deviation_deg", g.line_axis_deviation_deg}, {"from_type", g.line_from_type}}},
+        {"approach_line_W",
+         {{"point", vec(g.line.point_W)},
+          {"direction", vec(g.line.direction_W)},
+          {"inliers", g.line.inliers},
+          {"track_points", g.track_points},
+          {"rms_m", g.line.rms_m},
+          {"extent_m", g.line.extent_m},
+          {"axis_deviation_deg", g.line_axis_deviation_deg},
+          {"from_type", g.line_from_type}}},
         {"frames", "gripper frame: x approach (towards the object), y closing (C1 -> C2), z = x cross y"},
     };
     if (!g.object.empty()) j["object"] = g.object;

@@ -27,17 +27,17 @@ struct TrackPoint {
 /// What mapping needs from an observation (observation.json, or a synthetic truth.json through
 /// mappingInputFromTruth).
 struct MappingInput {
-    std::string source;              ///< the file it came from, for messages
-    std::vector<TrackPoint> track_W; ///< hand centroids in frame order (any frames; see approach_end_frame)
-    int approach_end_frame = -1;     ///< last frame of the approach stage; -1: use the whole track
+    std::string source;               ///< the file it came from, for messages
+    std::vector<TrackPoint> track_W;  ///< hand centroids in frame order (any frames; see approach_end_frame)
+    int approach_end_frame = -1;      ///< last frame of the approach stage; -1: use the whole track
     /// The frames the line is fitted to, where the observation chose them (its reliable frames);
     /// empty: every track point up to approach_end_frame.
     std::vector<int> line_frames;
     /// The observation found too few reliable frames in the approach stage for a line (see
     /// perception's Observation::approach_track_unreliable).
     bool track_unreliable = false;
-    int human_type = 0;              ///< the recognised human pre-grasp type, 1..9
-    Extremes candidates_W;           ///< axis-aligned box of the contact candidates, metres, W
+    int human_type = 0;     ///< the recognised human pre-grasp type, 1..9
+    Extremes candidates_W;  ///< axis-aligned box of the contact candidates, metres, W
     /// The candidates themselves, when known (oriented mode then takes their extremes in A; without
     /// them it takes the extremes of the box's eight corners).
     std::vector<Eigen::Vector3d> candidate_points_W;
@@ -64,9 +64,9 @@ struct LineFitOptions {
 };
 
 struct LineFit {
-    Eigen::Vector3d point_W = Eigen::Vector3d::Zero();      ///< the inliers' centroid
-    Eigen::Vector3d direction_W = Eigen::Vector3d::UnitX(); ///< unit, oriented with the track's order
-    std::vector<bool> inlier;                               ///< per input point
+    Eigen::Vector3d point_W = Eigen::Vector3d::Zero();       ///< the inliers' centroid
+    Eigen::Vector3d direction_W = Eigen::Vector3d::UnitX();  ///< unit, oriented with the track's order
+    std::vector<bool> inlier;                                ///< per input point
     int inliers = 0;
     double rms_m = 0.0;     ///< RMS distance of the inliers from the line
     double extent_m = 0.0;  ///< the inliers' span along the line
@@ -95,15 +95,15 @@ struct GraspMapping {
     Eigen::Isometry3d X_WA = Eigen::Isometry3d::Identity();  ///< approach frame in W
     Eigen::Isometry3d X_WT = Eigen::Isometry3d::Identity();  ///< target frame in W (A's orientation)
     Eigen::Vector3d c1_W = Eigen::Vector3d::Zero(), c2_W = Eigen::Vector3d::Zero();  ///< contact points
-    double width_m = 0.0;                                    ///< grasp width W, metres
-    std::optional<Eigen::Isometry3d> X_WO;                   ///< object pose at the demonstration
-    std::string object;                                      ///< its name, where known
-    std::optional<Eigen::Vector4d> table_plane_W;            ///< n (xyz) and offset (w): n . p + w = 0 on the table top
-    LineFit line;                                            ///< the fitted approach line
+    double width_m = 0.0;                                                            ///< grasp width W, metres
+    std::optional<Eigen::Isometry3d> X_WO;         ///< object pose at the demonstration
+    std::string object;                            ///< its name, where known
+    std::optional<Eigen::Vector4d> table_plane_W;  ///< n (xyz) and offset (w): n . p + w = 0 on the table top
+    LineFit line;                                  ///< the fitted approach line
     /// The track's reliable part was too short for a line: paper mode took the type's axis.
     bool line_from_type = false;
-    double line_axis_deviation_deg = 0.0;                    ///< angle of the line from the type's axis
-    int track_points = 0;                                    ///< approach-stage points the fit saw
+    double line_axis_deviation_deg = 0.0;  ///< angle of the line from the type's axis
+    int track_points = 0;                  ///< approach-stage points the fit saw
 };
 
 /// A mapping, or why there is none (an expected "no result": too short a track, no candidates).

@@ -21,8 +21,7 @@ TableOneResult tableOne(int robot_type, const Extremes& e) {
             return {{av.x(), lo.y(), lo.z()}, {av.x(), hi.y(), lo.z()}, {av.x(), av.y(), lo.z()}, hi.y() - lo.y()};
         case 6:  // (x_min, y_ave, z_min) (x_max, y_ave, z_min) T (x_ave, y_ave, z_min) W x_max - x_min
             return {{lo.x(), av.y(), lo.z()}, {hi.x(), av.y(), lo.z()}, {av.x(), av.y(), lo.z()}, hi.x() - lo.x()};
-        default:
-            throw InputError("robot grasp type " + std::to_string(robot_type) + " is outside 1..6");
+        default: throw InputError("robot grasp type " + std::to_string(robot_type) + " is outside 1..6");
     }
 }
 

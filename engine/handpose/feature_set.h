@@ -18,7 +18,7 @@ inline constexpr int kHlacAlgorithmVersion = 1;
 
 /// The raw HLAC counts of each width, concatenated in the order of `widths` (25 values per width).
 struct FeatureSet {
-    std::vector<int> widths{1};          ///< displacement widths r in pixels, each >= 1
+    std::vector<int> widths{1};  ///< displacement widths r in pixels, each >= 1
     HlacBorder border = HlacBorder::Valid;
 
     /// "hlac25_r<w1>-<w2>..._<valid|pad>", e.g. "hlac25_r1_valid", "hlac25_r1-2-3_pad".

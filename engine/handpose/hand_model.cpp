@@ -15,9 +15,9 @@ using Eigen::Vector3d;
 constexpr double kPalmLength = 0.095;
 constexpr double kPalmRadius = 0.0125;  // half the palm's thickness
 struct FingerLayout {
-    Vector3d mcp_H;      // knuckle position, right hand
-    double proximal;     // phalanx lengths, metres
-    double radius;       // at the knuckle; tapers towards the tip
+    Vector3d mcp_H;   // knuckle position, right hand
+    double proximal;  // phalanx lengths, metres
+    double radius;    // at the knuckle; tapers towards the tip
 };
 const FingerLayout kFingers[4] = {
     {{0.091, 0.029, 0.0}, 0.041, 0.0095},   // index
@@ -78,7 +78,8 @@ PosedHand::PosedHand(const HandShape& shape, const HandPose& pose) {
     // Fingers: MCP (spread about z, flexion about y), PIP and DIP (flexion about y).
     for (int i = 0; i < 4; ++i) {
         const FingerAngles& f = pose.fingers[i];
-        const double len[3] = {s * kFingers[i].proximal, s * kFingers[i].proximal * 0.60, s * kFingers[i].proximal * 0.45};
+        const double len[3] = {s * kFingers[i].proximal, s * kFingers[i].proximal * 0.60,
+                               s * kFingers[i].proximal * 0.45};
         const double r0 = s * kFingers[i].radius;
         const double radii[4] = {r0, r0 * 0.90, r0 * 0.82, r0 * 0.74};
         Vector3d p = s * kFingers[i].mcp_H;

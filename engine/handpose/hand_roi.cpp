@@ -21,8 +21,8 @@ std::optional<HandRoi> extractHandRoi(const cv::Mat& skin_mask, const Eigen::Vec
     const Eigen::Vector2d side = K.project(p_C + Eigen::Vector3d(o.half_size_m, 0, 0));
     const int half = std::max(4, static_cast<int>(std::lround(side.x() - center.x())));
     HandRoi roi;
-    roi.rect = cv::Rect(static_cast<int>(std::lround(center.x())) - half, static_cast<int>(std::lround(center.y())) - half,
-                        2 * half, 2 * half);
+    roi.rect = cv::Rect(static_cast<int>(std::lround(center.x())) - half,
+                        static_cast<int>(std::lround(center.y())) - half, 2 * half, 2 * half);
     // Copy the ROI, with zeros where it leaves the image.
     cv::Mat crop(roi.rect.size(), CV_8UC1, cv::Scalar(0));
     const cv::Rect inside = roi.rect & cv::Rect(0, 0, K.width, K.height);

@@ -26,8 +26,8 @@ struct RoiOptions {
 };
 
 struct HandRoi {
-    cv::Rect rect;      ///< in the colour image, pixels (may extend beyond the image)
-    cv::Mat binary;     ///< CV_8UC1 size_px x size_px, 255 = hand
+    cv::Rect rect;        ///< in the colour image, pixels (may extend beyond the image)
+    cv::Mat binary;       ///< CV_8UC1 size_px x size_px, 255 = hand
     int hand_pixels = 0;  ///< skin pixels of the kept component, in the original ROI
 };
 

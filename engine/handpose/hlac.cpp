@@ -214,9 +214,9 @@ GRASP_HLAC_INLINE void countRows(const PackedImage& img, int y0, int y1, int r, 
         for (int w = 0; w < words; ++w) {
             const Word c = mid[kSame * words + w] & col_mask[w];
             if (c == 0) continue;  // every mask uses the centre
-            const Word cell[9] = {up[kWest * words + w],   up[kSame * words + w],   up[kEast * words + w],
-                                  mid[kWest * words + w],  c,                       mid[kEast * words + w],
-                                  down[kWest * words + w], down[kSame * words + w], down[kEast * words + w]};
+            const Word cell[9] = {
+                up[kWest * words + w],  up[kSame * words + w],   up[kEast * words + w],   mid[kWest * words + w], c,
+                mid[kEast * words + w], down[kWest * words + w], down[kSame * words + w], down[kEast * words + w]};
             addCounts(cell, c, counts, std::make_index_sequence<kHlac25Size>{});
         }
     }
@@ -257,8 +257,7 @@ void countAll(const PackedImage& img, int y0, int y1, int r, const Word* col_mas
 std::array<std::uint64_t, kHlac25Size> hlac25Counts(const cv::Mat& binary, const HlacOptions& options) {
     if (binary.empty()) throw InputError("hlac25Counts: the image is empty");
     if (binary.type() != CV_8UC1) {
-        throw InputError("hlac25Counts: expected a CV_8UC1 binary image, got type " +
-                         cv::typeToString(binary.type()));
+        throw InputError("hlac25Counts: expected a CV_8UC1 binary image, got type " + cv::typeToString(binary.type()));
     }
     const int r = options.width;
     if (r < 1) throw InputError("hlac25Counts: width must be >= 1 pixel, got " + std::to_string(r));
@@ -357,10 +356,9 @@ cv::Mat loadBinaryImage(const std::string& path) {
                 foreground = v;
                 continue;
             }
-            throw InputError(path + ": not a binary image: pixel (x " + std::to_string(x) + ", y " +
-                             std::to_string(y) + ") has value " + std::to_string(v) +
-                             " but the foreground value is " + std::to_string(foreground) +
-                             " (expected only 0 and one other value)");
+            throw InputError(path + ": not a binary image: pixel (x " + std::to_string(x) + ", y " + std::to_string(y) +
+                             ") has value " + std::to_string(v) + " but the foreground value is " +
+                             std::to_string(foreground) + " (expected only 0 and one other value)");
         }
     }
     cv::Mat binary;

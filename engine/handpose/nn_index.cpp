@@ -29,7 +29,7 @@ constexpr std::size_t kGroupCodes = kGroupAxes * kLanes;  // int16 per block and
 constexpr int kMaxCode = 16383;
 static_assert(2.0 * kMaxCode * kMaxCode * kGroupPairs < 2147483647.0, "a group's sum must fit in int32");
 constexpr std::size_t kFirstGroups = 2;  // groups every visited block sums (stored together per block)
-constexpr std::size_t kRunBlocks = 4;  // blocks per step of the walk, their first groups interleaved
+constexpr std::size_t kRunBlocks = 4;    // blocks per step of the walk, their first groups interleaved
 
 // The k best hits so far, kept sorted by (distance^2, id).
 class TopK {

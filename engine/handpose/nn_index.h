@@ -90,8 +90,8 @@ private:
     mutable double code_scale_ = 1.0;      // rotated units per code step, the same for every axis
     // The codes in blocks of 4 rows and groups of 8 axes (nn_index.cpp says how they are laid out).
     mutable std::vector<std::int16_t> codes_;
-    mutable double max_spread_ = 0.0;      // largest L1 distance of a row to mean_ (rounding bounds)
-    mutable double basis_error_ = 0.0;     // largest |entry of basis basis^T - identity|
+    mutable double max_spread_ = 0.0;   // largest L1 distance of a row to mean_ (rounding bounds)
+    mutable double basis_error_ = 0.0;  // largest |entry of basis basis^T - identity|
     mutable std::atomic<bool> built_{false};
     mutable std::mutex build_mutex_;
     mutable std::atomic<std::size_t> last_visited_{0};

@@ -25,8 +25,9 @@ Eigen::Vector3d forearmDirection(int human_type) {
     const ApproachGroup group = grasping::approachGroup(human_type);
     // From above, the forearm goes out to the operator's side and a little up, so that it does not
     // come between the head camera and the hand.
-    const Vector3d wanted = group == ApproachGroup::Z ? Vector3d(0.0, -0.9, 0.45)
-                                                      : Vector3d(-grasping::approachDirectionW(group) + Vector3d(0.25, -0.8, 0.35));
+    const Vector3d wanted = group == ApproachGroup::Z
+                                ? Vector3d(0.0, -0.9, 0.45)
+                                : Vector3d(-grasping::approachDirectionW(group) + Vector3d(0.25, -0.8, 0.35));
     return withinWristBend(wanted, handOrientation(human_type), kMaxWristBendRad);
 }
 

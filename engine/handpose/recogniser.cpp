@@ -67,9 +67,9 @@ std::string RecogniserOptions::describe() const {
 // The fitted map.
 
 struct FeatureMap {
-    bool identity = true;   // y = x (after normalisation)
-    Eigen::VectorXd offset; // subtracted first (d)
-    Eigen::MatrixXd P;      // m x d
+    bool identity = true;    // y = x (after normalisation)
+    Eigen::VectorXd offset;  // subtracted first (d)
+    Eigen::MatrixXd P;       // m x d
 
     int outDims(int d) const { return identity ? d : static_cast<int>(P.rows()); }
 };
@@ -83,8 +83,9 @@ void checkOptions(const RecogniserOptions& o) {
     if (o.k < 1) throw InputError("recogniser: k must be >= 1, got " + std::to_string(o.k));
     if (o.features.widths.empty()) throw InputError("recogniser: the feature set has no widths");
     if (o.normalisation == HlacNormalisation::PerPixel) {
-        throw InputError("recogniser: per-pixel normalisation needs the image size; stored vectors are per "
-                         "fixed-size ROI, so use raw (equivalent) instead");
+        throw InputError(
+            "recogniser: per-pixel normalisation needs the image size; stored vectors are per "
+            "fixed-size ROI, so use raw (equivalent) instead");
     }
 }
 
@@ -227,8 +228,9 @@ void checkDims(const RecogniserOptions& o, const std::vector<Example>& examples)
     const auto d = static_cast<std::size_t>(o.features.dims());
     for (const auto& e : examples) {
         if (e.features.size() != d) {
-            throw InputError("recogniser: example " + std::to_string(e.id) + " has " + std::to_string(e.features.size()) +
-                             " values, " + o.features.name() + " has " + std::to_string(d));
+            throw InputError("recogniser: example " + std::to_string(e.id) + " has " +
+                             std::to_string(e.features.size()) + " values, " + o.features.name() + " has " +
+                             std::to_string(d));
         }
     }
 }
@@ -278,7 +280,8 @@ Recogniser::Recogniser(RecogniserOptions options, std::vector<Example> examples)
         index_.add(static_cast<std::int64_t>(i), y.data(), static_cast<int>(examples_[i].group));
     }
     index_.build();
-    for (std::size_t i = 0; i < examples_.size(); ++i) index_of_id_.emplace_back(examples_[i].id, static_cast<std::int64_t>(i));
+    for (std::size_t i = 0; i < examples_.size(); ++i)
+        index_of_id_.emplace_back(examples_[i].id, static_cast<std::int64_t>(i));
     std::sort(index_of_id_.begin(), index_of_id_.end());
 }
 
@@ -303,7 +306,8 @@ std::vector<Neighbour> Recogniser::neighbours(const std::vector<float>& features
     q.k = std::max(k, 1);
     q.group = groupTag(options_, group);
     if (exclude_id >= 0) {
-        const auto it = std::lower_bound(index_of_id_.begin(), index_of_id_.end(), std::make_pair(exclude_id, std::int64_t{-1}));
+        const auto it = std::lower_bound(index_of_id_.begin(), index_of_id_.end(),
+                                         std::make_pair(exclude_id, std::int64_t{-1}));
         if (it != index_of_id_.end() && it->first == exclude_id) q.exclude_id = it->second;
     }
     std::vector<Neighbour> out;

@@ -65,8 +65,8 @@ struct Neighbour {
 
 struct Recognition {
     std::string label;
-    int votes = 0;                     ///< neighbours that voted for `label`
-    std::vector<Neighbour> neighbours; ///< nearest first; neighbours[0] is "the" neighbour
+    int votes = 0;                      ///< neighbours that voted for `label`
+    std::vector<Neighbour> neighbours;  ///< nearest first; neighbours[0] is "the" neighbour
 };
 
 /// Fitted map: y = W^T * D * (normalise(x) - mean) (D = 1/std when standardising, W = LDA or identity).

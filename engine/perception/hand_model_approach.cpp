@@ -38,8 +38,9 @@ Capsules modelCapsules(int human_type, double scale, double turn) {
     pose.X_WH.linear() = Eigen::AngleAxisd(turn, R_nominal.col(2)) * R_nominal;
     pose.forearm_dir_W = handpose::forearmDirection(human_type);
     Capsules out = handpose::PosedHand(shape, pose).capsules();
-    out.erase(std::remove_if(out.begin(), out.end(), [](const auto& c) { return c.part == handpose::HandPart::Sleeve; }),
-              out.end());
+    out.erase(
+        std::remove_if(out.begin(), out.end(), [](const auto& c) { return c.part == handpose::HandPart::Sleeve; }),
+        out.end());
     return out;
 }
 
@@ -179,7 +180,8 @@ struct FitFrames {
 // pixels: there the Kinect mixes hand and background depths and the shaded edge joins the
 // hand, and the fitted hand came out wider (with 1 pixel off, one box 9's model 9 % too large).
 // Nothing with fewer than three such frames.
-std::optional<FitFrames> readFitFrames(const RecordingScene& in, const Observation& o, const HandModelApproachOptions& options) {
+std::optional<FitFrames> readFitFrames(const RecordingScene& in, const Observation& o,
+                                       const HandModelApproachOptions& options) {
     const rgbd::RecordingReader& reader = in.reader;
     const rgbd::RecordingInfo& info = reader.info();
     FrameObserver observer(in.scene, options.observe);
@@ -231,8 +233,7 @@ Fit fitTurnAndScale(const FitData& data, int human_type, double k, HandModelAppr
     };
     const double deg = M_PI / 180.0;
     for (double turn : {-15.0, -7.5, 0.0, 7.5, 15.0})
-        for (double scale : {0.88, 1.0, 1.12})
-            tryPose(scale, turn * deg, std::nullopt);
+        for (double scale : {0.88, 1.0, 1.12}) tryPose(scale, turn * deg, std::nullopt);
     double turn_step = 3.75 * deg, scale_step = 0.03;
     for (int round = 0; round < 4; ++round, turn_step /= 2, scale_step /= 2) {
         const double s0 = m.scale, r0 = m.turn_rad;
@@ -247,7 +248,8 @@ Fit fitTurnAndScale(const FitData& data, int human_type, double k, HandModelAppr
 // The model at a frame: moved by that frame's centroid offset. Its distance to the object (the
 // seen points and the volume they hide, as the observer measures) and its nearest point.
 struct ModelOverTrack {
-    ModelOverTrack(const SceneModel& scene, Capsules fitted_model, const Vector3d& fit_t, const Vector3d& fit_mean_centroid)
+    ModelOverTrack(const SceneModel& scene, Capsules fitted_model, const Vector3d& fit_t,
+                   const Vector3d& fit_mean_centroid)
         : model(std::move(fitted_model)), t(fit_t), mean_centroid(fit_mean_centroid) {
         object.reserve(scene.object_points_W.size() + scene.object_hidden_W.size());
         for (const auto& p : scene.object_points_W) object.push_back(p.cast<double>());
@@ -314,7 +316,8 @@ Vector3d measureOverTrack(const ModelOverTrack& at, const Observation& o, const 
 // With no reading near it at all (a window grown to 17 x 17 pixels, wider than a projector
 // shadow), what lies in front is nearer than the sensor's minimum range (the forearm over box 9),
 // and at most that far from the camera. Returns how far p_W lies behind that surface at `frame_index`.
-double depthBehindSeen(const rgbd::RecordingReader& reader, int frame_index, const Vector3d& p_W, const ObserveOptions& observe) {
+double depthBehindSeen(const rgbd::RecordingReader& reader, int frame_index, const Vector3d& p_W,
+                       const ObserveOptions& observe) {
     const rgbd::RecordingInfo& info = reader.info();
     const Eigen::Isometry3d X_CW = info.X_WC.inverse();
     const Vector3d p_C = X_CW * p_W;
@@ -372,7 +375,9 @@ int refineInScene(const RecordingScene& in, Observation& o, HandModelApproach& m
     const Matrix3d R_WC = info.X_WC.linear();
     const rgbd::PinholeIntrinsics& K = info.intrinsics;
     const double k = options.huber_m;
-    auto rayOf = [&](int pixel) { return Vector3d((R_WC * K.backProject(pixel % K.width, pixel / K.width, 1.0)).normalized()); };
+    auto rayOf = [&](int pixel) {
+        return Vector3d((R_WC * K.backProject(pixel % K.width, pixel / K.width, 1.0)).normalized());
+    };
     // Backwards from the hand at rest, each frame's fit starting from the one after it: the hand
     // moves a few millimetres a frame, its measured centroid there is centimetres off.
     std::optional<Vector3d> next_shift;
@@ -400,8 +405,7 @@ int refineInScene(const RecordingScene& in, Observation& o, HandModelApproach& m
         for (size_t j = 0; j < pixels.size(); ++j) {
             if (depths[j] == FrameObserver::Depth::Reading && inner.data[pixels[j]])
                 reads.push_back(points[j].cast<double>());
-            else if (depths[j] == FrameObserver::Depth::NearRange)
-                unread.push_back(j);
+            else if (depths[j] == FrameObserver::Depth::NearRange) unread.push_back(j);
         }
         if (reads.empty() || unread.empty()) {
             next_shift.reset();
@@ -451,12 +455,14 @@ int refineInScene(const RecordingScene& in, Observation& o, HandModelApproach& m
             const std::optional<RayHit> hit = firstHit(camera - shift, rayOf(pixels[j]), model);
             if (!hit) continue;
             ++hits;
-            if (hit->part == handpose::HandPart::Finger || hit->part == handpose::HandPart::Thumb) on_finger[j] = hit->point + shift;
+            if (hit->part == handpose::HandPart::Finger || hit->part == handpose::HandPart::Thumb)
+                on_finger[j] = hit->point + shift;
         }
         const bool fits = rms <= options.near_range_max_fit_rms_m &&
                           hits >= options.near_range_min_cover * static_cast<double>(unread.size());
         next_shift = fits ? std::optional<Vector3d>(shift) : std::nullopt;
-        if (!fits || std::none_of(on_finger.begin(), on_finger.end(), [](const auto& p) { return p.has_value(); })) continue;
+        if (!fits || std::none_of(on_finger.begin(), on_finger.end(), [](const auto& p) { return p.has_value(); }))
+            continue;
         Vector3d sum = Vector3d::Zero();
         for (size_t j = 0; j < pixels.size(); ++j) sum += on_finger[j] ? *on_finger[j] : points[j].cast<double>();
         h->centroid_W = sum / static_cast<double>(pixels.size());
@@ -469,9 +475,8 @@ int refineInScene(const RecordingScene& in, Observation& o, HandModelApproach& m
 
 }  // namespace
 
-std::optional<HandModelApproach> fitHandModelApproach(const rgbd::RecordingReader& recording,
-                                                      const Observation& o, int human_type,
-                                                      const HandModelApproachOptions& options) {
+std::optional<HandModelApproach> fitHandModelApproach(const rgbd::RecordingReader& recording, const Observation& o,
+                                                      int human_type, const HandModelApproachOptions& options) {
     grasping::checkHumanType(human_type);
     if (o.final_begin < 0 || o.track.empty()) return std::nullopt;
     return fitInScene(RecordingScene(recording, o.reference_frame, options.observe.scene), o, human_type, options);
@@ -486,16 +491,15 @@ int refineNearRangeTrack(const rgbd::RecordingReader& recording, Observation& o,
 
 std::string nearRangeDepthNote(const HandModelApproach& m) {
     if (m.depth_frames.empty()) return "";
-    const std::string frames = m.depth_frames.size() == 1
-                                   ? "1 frame (" + std::to_string(m.depth_frames.front()) + ")"
-                                   : std::to_string(m.depth_frames.size()) + " frames (" + std::to_string(m.depth_frames.front()) +
-                                         "-" + std::to_string(m.depth_frames.back()) + ")";
-    return "the type " + std::to_string(m.human_type) + " hand model gave the fingers nearer than the sensor's range their depth in " +
-           frames;
+    const std::string frames = m.depth_frames.size() == 1 ? "1 frame (" + std::to_string(m.depth_frames.front()) + ")"
+                                                          : std::to_string(m.depth_frames.size()) + " frames (" +
+                                                                std::to_string(m.depth_frames.front()) + "-" +
+                                                                std::to_string(m.depth_frames.back()) + ")";
+    return "the type " + std::to_string(m.human_type) +
+           " hand model gave the fingers nearer than the sensor's range their depth in " + frames;
 }
 
-bool applyHandModelApproach(Observation& o, const HandModelApproach& model,
-                            const ObserveOptions& options) {
+bool applyHandModelApproach(Observation& o, const HandModelApproach& model, const ObserveOptions& options) {
     if (!model.taken || o.approach_end_by_operator || model.approach_end_frame < 0) return false;
     o.approach_end_frame = model.approach_end_frame;
     o.approach_end_by_hand_model = true;
@@ -503,9 +507,8 @@ bool applyHandModelApproach(Observation& o, const HandModelApproach& model,
     return true;
 }
 
-std::optional<HandModelApproach> refineApproachEndByHandModel(const rgbd::RecordingReader& recording,
-                                                              Observation& o, int human_type,
-                                                              const HandModelApproachOptions& options) {
+std::optional<HandModelApproach> refineApproachEndByHandModel(const rgbd::RecordingReader& recording, Observation& o,
+                                                              int human_type, const HandModelApproachOptions& options) {
     if (human_type < 1 || human_type > 9 || o.status != ObservationStatus::Ok) return std::nullopt;
     if (o.final_begin < 0 || o.track.empty()) return std::nullopt;
     // One scene model for the fit and the near-range depth (0.14 s a recording).

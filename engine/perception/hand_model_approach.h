@@ -54,9 +54,9 @@ struct HandModelApproachOptions {
 /// The fitted model and the approach end it gives.
 struct HandModelApproach {
     int human_type = 0;
-    double scale = 1.0;          ///< hand length / 18.5 cm
-    double turn_rad = 0.0;       ///< about the palm normal, from the type's nominal orientation
-    double fit_rms_m = 0.0;      ///< read points to the model's surface, over the fitted frames
+    double scale = 1.0;      ///< hand length / 18.5 cm
+    double turn_rad = 0.0;   ///< about the palm normal, from the type's nominal orientation
+    double fit_rms_m = 0.0;  ///< read points to the model's surface, over the fitted frames
     int fitted_frames = 0;
     /// The model's distance to the object at rest: its offset (as the distance rule's hidden
     /// offset), added to the contact distance.
@@ -68,8 +68,8 @@ struct HandModelApproach {
     /// approach_end_frame (0 when in front, or when the pixel has no reading).
     double nearest_behind_m = 0.0;
     Eigen::Vector3d nearest_W = Eigen::Vector3d::Zero();  ///< that part, at approach_end_frame
-    bool taken = false;  ///< hidden enough to replace the distance rule's end
-    std::vector<std::pair<int, double>> distances_m;  ///< [frame, model-object distance], every tracked frame
+    bool taken = false;                                   ///< hidden enough to replace the distance rule's end
+    std::vector<std::pair<int, double>> distances_m;      ///< [frame, model-object distance], every tracked frame
     /// Where the model lies at a frame: its pose's translation is this plus the frame's centroid.
     Eigen::Vector3d shift_from_centroid_W = Eigen::Vector3d::Zero();
     /// The frames whose centroid refineNearRangeTrack took from the model's depth, in order.
@@ -90,8 +90,8 @@ std::optional<HandModelApproach> fitHandModelApproach(const rgbd::RecordingReade
 /// and under the unread pixels' rays, and where it fits, those rays' first hits on its fingers and
 /// thumb give their depth and the centroid is taken again; the approach line is then fitted again. Fills
 /// `model.depth_frames`; returns how many frames changed. Throws InputError for an unreadable frame.
-int refineNearRangeTrack(const rgbd::RecordingReader& recording, Observation& observation,
-                         HandModelApproach& model, const HandModelApproachOptions& options = {});
+int refineNearRangeTrack(const rgbd::RecordingReader& recording, Observation& observation, HandModelApproach& model,
+                         const HandModelApproachOptions& options = {});
 
 /// What refineNearRangeTrack did, for the operator: which frames took the model's depth; "" for none.
 std::string nearRangeDepthNote(const HandModelApproach& model);

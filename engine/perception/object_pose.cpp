@@ -175,10 +175,8 @@ std::vector<MarkerObject> loadMarkerCatalogue(const fs::path& objects_dir) {
 
 std::vector<MarkerDetection> detectMarkers(const cv::Mat& image) {
     cv::Mat grey;
-    if (image.channels() == 3)
-        cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
-    else
-        grey = image;
+    if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+    else grey = image;
     static const cv::Ptr<cv::aruco::Dictionary> dictionary = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_50);
     cv::Ptr<cv::aruco::DetectorParameters> params = cv::aruco::DetectorParameters::create();
     params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
@@ -222,7 +220,8 @@ namespace {
 
 // The catalogue's markers by id: all, or only the requested object's. Throws InputError for an
 // object the catalogue does not hold.
-std::map<int, const MarkerObject*> knownMarkers(const std::vector<MarkerObject>& catalogue, const ObjectPoseOptions& options) {
+std::map<int, const MarkerObject*> knownMarkers(const std::vector<MarkerObject>& catalogue,
+                                                const ObjectPoseOptions& options) {
     std::map<int, const MarkerObject*> known;
     for (const auto& m : catalogue)
         if (options.object.empty() || m.object == options.object) known[m.marker_id] = &m;
@@ -242,14 +241,13 @@ struct Detections {
     std::set<int> unknown_ids;
 };
 
-Detections detectKnownMarkers(const std::vector<rgbd::RgbdFrame>& frames, const std::map<int, const MarkerObject*>& known) {
+Detections detectKnownMarkers(const std::vector<rgbd::RgbdFrame>& frames,
+                              const std::map<int, const MarkerObject*>& known) {
     Detections out;
     for (size_t i = 0; i < frames.size(); ++i)
         for (auto& d : detectMarkers(frames[i].color)) {
-            if (known.count(d.id))
-                out.seen[d.id].emplace_back(i, std::move(d.corners_px));
-            else
-                out.unknown_ids.insert(d.id);
+            if (known.count(d.id)) out.seen[d.id].emplace_back(i, std::move(d.corners_px));
+            else out.unknown_ids.insert(d.id);
         }
     return out;
 }
@@ -286,16 +284,17 @@ int mostSeenMarker(const MarkerSightings& seen) {
     int best = -1;
     for (const auto& [id, list] : seen)
         if (best < 0 || list.size() > seen.at(best).size() ||
-            (list.size() == seen.at(best).size() && quadArea(list.front().second) > quadArea(seen.at(best).front().second)))
+            (list.size() == seen.at(best).size() &&
+             quadArea(list.front().second) > quadArea(seen.at(best).front().second)))
             best = id;
     return best;
 }
 
 // Median corners, then the mean of the frames that agree with it: into pose's corners and frames.
 // Returns the frames used (none where every frame disagrees with the median).
-std::vector<const rgbd::RgbdFrame*> averageAgreeingCorners(const std::vector<std::pair<size_t, std::vector<Eigen::Vector2d>>>& list,
-                                                           const std::vector<rgbd::RgbdFrame>& frames,
-                                                           const ObjectPoseOptions& options, ObjectPose& pose) {
+std::vector<const rgbd::RgbdFrame*> averageAgreeingCorners(
+    const std::vector<std::pair<size_t, std::vector<Eigen::Vector2d>>>& list,
+    const std::vector<rgbd::RgbdFrame>& frames, const ObjectPoseOptions& options, ObjectPose& pose) {
     std::vector<Eigen::Vector2d> median(4);
     for (int c = 0; c < 4; ++c)
         for (int k = 0; k < 2; ++k) {
@@ -388,7 +387,8 @@ std::optional<ObjectPose> estimateObjectPose(const std::vector<rgbd::RgbdFrame>&
     ObjectPose pose;
     pose.object = object.object;
     pose.marker_id = best;
-    const std::vector<const rgbd::RgbdFrame*> used = averageAgreeingCorners(detections.seen.at(best), frames, options, pose);
+    const std::vector<const rgbd::RgbdFrame*> used = averageAgreeingCorners(detections.seen.at(best), frames, options,
+                                                                            pose);
     if (used.empty()) return none("the marker of '" + object.object + "' moves between " + frameRange(frames));
 
     Eigen::Isometry3d X_CM = markerPoseFromCorners(pose.corners_px, object.size_m, info.intrinsics);
@@ -397,7 +397,8 @@ std::optional<ObjectPose> estimateObjectPose(const std::vector<rgbd::RgbdFrame>&
     return pose;
 }
 
-std::optional<ObjectPose> findObjectPose(const fs::path& recording, const ObjectPoseOptions& options, std::string* why) {
+std::optional<ObjectPose> findObjectPose(const fs::path& recording, const ObjectPoseOptions& options,
+                                         std::string* why) {
     return findObjectPose(rgbd::RecordingReader(recording), options, why);
 }
 

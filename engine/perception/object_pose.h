@@ -28,9 +28,9 @@ using grasp::objectAssetsDir;  // core/assets.h
 
 /// One object's marker, from assets/objects/NAME.json (format "grasp-studio-object", field `marker`).
 struct MarkerObject {
-    std::string object;      ///< the object's name
-    int marker_id = -1;      ///< id in DICT_4X4_50 (0..49)
-    double size_m = 0.0;     ///< side of the black square, metres
+    std::string object;                                      ///< the object's name
+    int marker_id = -1;                                      ///< id in DICT_4X4_50 (0..49)
+    double size_m = 0.0;                                     ///< side of the black square, metres
     Eigen::Isometry3d X_OM = Eigen::Isometry3d::Identity();  ///< the marker in O
 };
 
@@ -41,17 +41,17 @@ struct MarkerObject {
 std::vector<MarkerObject> loadMarkerCatalogue(const std::filesystem::path& objects_dir = {});
 
 struct ObjectPoseOptions {
-    int first_frame = 0;  ///< the first hand-free frame (the recording's start / the reference frame)
-    int max_frames = 5;   ///< hand-free frames used, from first_frame on
-    std::string object;   ///< only this object's marker ("" = the known marker seen in most frames)
+    int first_frame = 0;                ///< the first hand-free frame (the recording's start / the reference frame)
+    int max_frames = 5;                 ///< hand-free frames used, from first_frame on
+    std::string object;                 ///< only this object's marker ("" = the known marker seen in most frames)
     std::filesystem::path objects_dir;  ///< the catalogue ({} = objectAssetsDir())
     /// Frames whose corners lie further than this from the median corners (pixels) are dropped as
     /// occluded or misdetected.
     double corner_outlier_px = 1.5;
     /// Correct the marker's distance and tilt with a plane fitted to the depth inside the quad.
     bool use_depth = true;
-    double depth_inner_fraction = 0.8;  ///< the part of the quad (about its centre) whose depth is used
-    int min_depth_points = 60;          ///< fewer valid depth pixels: the PnP pose is kept
+    double depth_inner_fraction = 0.8;     ///< the part of the quad (about its centre) whose depth is used
+    int min_depth_points = 60;             ///< fewer valid depth pixels: the PnP pose is kept
     double depth_max_correction_m = 0.03;  ///< a larger disagreement with PnP: depth is not trusted
     /// Make O upright (z_O = z_W) when the marker's face normal is within this angle of z_W (degrees);
     /// 0 turns it off. The object then keeps its measured yaw and marker centre.
@@ -63,16 +63,16 @@ struct ObjectPose {
     int marker_id = -1;
     Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  ///< the object in W
     Eigen::Isometry3d X_WM = Eigen::Isometry3d::Identity();  ///< the marker in W, as measured
-    int frames_used = 0;             ///< frames whose detection entered the average
-    std::vector<int> frames;         ///< their indices
-    double reprojection_px = 0.0;    ///< RMS distance of the final marker corners from the averaged ones
-    bool depth_refined = false;      ///< the depth plane corrected distance and tilt
-    int depth_points = 0;            ///< depth pixels in the plane fit (0 when not used)
-    double depth_residual_mm = 0.0;  ///< RMS distance of those points from the fitted plane, millimetres
-    double depth_correction_m = 0.0; ///< how far the depth moved the marker centre from the PnP one
-    double tilt_deg = 0.0;           ///< angle between the measured marker normal and z_W
-    bool upright = false;            ///< X_WO was made upright
-    double yaw_deg = 0.0;            ///< rotation of x_O about z_W from x_W, degrees
+    int frames_used = 0;                                     ///< frames whose detection entered the average
+    std::vector<int> frames;                                 ///< their indices
+    double reprojection_px = 0.0;             ///< RMS distance of the final marker corners from the averaged ones
+    bool depth_refined = false;               ///< the depth plane corrected distance and tilt
+    int depth_points = 0;                     ///< depth pixels in the plane fit (0 when not used)
+    double depth_residual_mm = 0.0;           ///< RMS distance of those points from the fitted plane, millimetres
+    double depth_correction_m = 0.0;          ///< how far the depth moved the marker centre from the PnP one
+    double tilt_deg = 0.0;                    ///< angle between the measured marker normal and z_W
+    bool upright = false;                     ///< X_WO was made upright
+    double yaw_deg = 0.0;                     ///< rotation of x_O about z_W from x_W, degrees
     std::vector<Eigen::Vector2d> corners_px;  ///< the averaged corners, OpenCV order (TL, TR, BR, BL)
 };
 

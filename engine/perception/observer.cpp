@@ -25,9 +25,12 @@ struct PointsAdaptor {
     size_t kdtree_get_point_count() const { return points->size(); }
     float kdtree_get_pt(size_t i, size_t dim) const { return (*points)[i][static_cast<int>(dim)]; }
     template <class Box>
-    bool kdtree_get_bbox(Box&) const { return false; }
+    bool kdtree_get_bbox(Box&) const {
+        return false;
+    }
 };
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointsAdaptor>, PointsAdaptor, 3>;
+using KdTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointsAdaptor>, PointsAdaptor, 3>;
 
 // Distance from p to an axis-aligned box (0 inside).
 float boxDistance(const Eigen::Vector3f& p, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
@@ -53,25 +56,25 @@ struct FrameObserver::Impl {
     // The camera, the work area and the table: fixed for the recording.
     Eigen::Matrix3f R_WC;
     Eigen::Vector3f p_WC, area_lo, area_hi, table_normal;
-    float table_offset = 0;  ///< the plane hand_min_height_m above the table: n . p + offset >= 0 above it
-    float unit = 0;          ///< depth unit, metres
-    cv::Rect work_area_px;   ///< the work area's box in the image: no pixel outside it back-projects into it
-    cv::Rect touched;        ///< the part of the mask the last frame wrote
+    float table_offset = 0;           ///< the plane hand_min_height_m above the table: n . p + offset >= 0 above it
+    float unit = 0;                   ///< depth unit, metres
+    cv::Rect work_area_px;            ///< the work area's box in the image: no pixel outside it back-projects into it
+    cv::Rect touched;                 ///< the part of the mask the last frame wrote
     std::vector<float> ray_x, ray_y;  // (u - cx) / fx, (v - cy) / fy
     // The object: its points for the hand's distance, their box, its pixels.
     std::vector<Eigen::Vector3f> distance_points;
     PointsAdaptor adaptor;
     std::unique_ptr<KdTree> tree;
     Eigen::Vector3f object_lo, object_hi;
-    cv::Rect object_roi;         // the reference object's pixels' bounding box, with a margin
-    cv::Mat object_depth_mm;     // the reference depth at the object's pixels, 0 elsewhere
+    cv::Rect object_roi;      // the reference object's pixels' bounding box, with a margin
+    cv::Mat object_depth_mm;  // the reference depth at the object's pixels, 0 elsewhere
     // This frame's hand, reused from frame to frame.
     std::vector<int> cand_pixel;  // candidate pixels and their points in W
     std::vector<Eigen::Vector3f> cand_W;
     std::vector<FrameObserver::Depth> cand_depth;  // ... and where each one's depth came from
-    std::vector<int> fill_pixel;    // skin pixels without a usable reading
-    std::vector<int> unread_pixel;  // ... of them, those in blobs without enough readings
-    cv::Mat known, distance, nearest;  // for their depth: the nearest pixel with a reading
+    std::vector<int> fill_pixel;                   // skin pixels without a usable reading
+    std::vector<int> unread_pixel;                 // ... of them, those in blobs without enough readings
+    cv::Mat known, distance, nearest;              // for their depth: the nearest pixel with a reading
     std::vector<float> nearest_z;
     cv::Mat labels, stats, centroids;
     std::vector<int> blob_read, blob_members, grow_front, grow_next;
@@ -81,7 +84,9 @@ struct FrameObserver::Impl {
     bool profiling = false;
     FrameObserverProfile profile;
 
-    int labelAt(int pixel, const cv::Rect& roi) const { return labels.at<int>(pixel / width - roi.y, pixel % width - roi.x); }
+    int labelAt(int pixel, const cv::Rect& roi) const {
+        return labels.at<int>(pixel / width - roi.y, pixel % width - roi.x);
+    }
     bool inWorkArea(const Eigen::Vector3f& p) const {
         return !((p.array() < area_lo.array()).any() || (p.array() > area_hi.array()).any() ||
                  table_normal.dot(p) + table_offset < 0);
@@ -129,7 +134,8 @@ cv::Rect workAreaInImage(const project::WorkArea& area, const rgbd::RecordingInf
     const Eigen::Isometry3d X_CW = info.X_WC.inverse();
     double u0 = 1e30, v0 = 1e30, u1 = -1e30, v1 = -1e30;
     for (int corner = 0; corner < 8; ++corner) {
-        const Eigen::Vector3d p_W(corner & 1 ? area.max_W.x() : area.min_W.x(), corner & 2 ? area.max_W.y() : area.min_W.y(),
+        const Eigen::Vector3d p_W(corner & 1 ? area.max_W.x() : area.min_W.x(),
+                                  corner & 2 ? area.max_W.y() : area.min_W.y(),
                                   corner & 4 ? area.max_W.z() : area.min_W.z());
         const Eigen::Vector3d p_C = X_CW * p_W;
         if (p_C.z() <= 1e-3) return image;
@@ -178,11 +184,13 @@ FrameObserver::Impl::Impl(const SceneModel& scene_model, const ObserveOptions& o
         u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
     }
     const int pad = options.hidden_near_px + 1;
-    object_roi = cv::Rect(cv::Point(u0 - pad, v0 - pad), cv::Point(u1 + pad + 1, v1 + pad + 1)) & cv::Rect(0, 0, K.width, K.height);
+    object_roi = cv::Rect(cv::Point(u0 - pad, v0 - pad), cv::Point(u1 + pad + 1, v1 + pad + 1)) &
+                 cv::Rect(0, 0, K.width, K.height);
     mask = cv::Mat::zeros(K.height, K.width, CV_8UC1);
     object_depth_mm = cv::Mat::zeros(K.height, K.width, CV_16UC1);
     for (int p : scene.object_pixels)
-        reinterpret_cast<std::uint16_t*>(object_depth_mm.data)[p] = reinterpret_cast<const std::uint16_t*>(scene.reference_depth_mm.data)[p];
+        reinterpret_cast<std::uint16_t*>(object_depth_mm.data)[p] = reinterpret_cast<const std::uint16_t*>(
+            scene.reference_depth_mm.data)[p];
 }
 
 // Candidates with a reading: in front of the reference (or new where it had none), skin, in the work
@@ -201,7 +209,8 @@ bool FrameObserver::Impl::collectReadSkin(const rgbd::RgbdFrame& frame, cv::Rect
             const auto p = handPoint(u, v, d, limit[u]);
             if (!p) continue;
             addCandidate(v * width + u, *p, kRead);
-            u_min = std::min(u_min, u), u_max = std::max(u_max, u), v_min = std::min(v_min, v), v_max = std::max(v_max, v);
+            u_min = std::min(u_min, u), u_max = std::max(u_max, u), v_min = std::min(v_min, v),
+            v_max = std::max(v_max, v);
         }
     }
     bounds = cv::Rect(cv::Point(u_min, v_min), cv::Point(u_max + 1, v_max + 1));
@@ -413,7 +422,8 @@ void FrameObserver::Impl::keepHandBlobs(const cv::Rect& roi, int count) {
     if (largest > 0 && blob_members[largest] >= options.min_blob_pixels) {
         const Eigen::Vector3d c = blob_sum[largest] / blob_members[largest];
         for (int l = 1; l < count; ++l)
-            blob_keep[l] = blob_members[l] >= options.min_blob_pixels && (blob_sum[l] / blob_members[l] - c).norm() <= options.blob_join_m;
+            blob_keep[l] = blob_members[l] >= options.min_blob_pixels &&
+                           (blob_sum[l] / blob_members[l] - c).norm() <= options.blob_join_m;
     }
     size_t w = 0;
     for (size_t i = 0; i < cand_pixel.size(); ++i) {
@@ -440,7 +450,8 @@ void FrameObserver::Impl::cutForearm() {
     for (const auto& p : cand_W) cov += (p - mean) * (p - mean).transpose();
     const Eigen::Vector3f axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f>(cov).eigenvectors().col(2);
     float s_min = 1e9f, s_max = -1e9f;
-    for (const auto& p : cand_W) s_min = std::min(s_min, axis.dot(p - mean)), s_max = std::max(s_max, axis.dot(p - mean));
+    for (const auto& p : cand_W)
+        s_min = std::min(s_min, axis.dot(p - mean)), s_max = std::max(s_max, axis.dot(p - mean));
     const float L = static_cast<float>(options.max_hand_length_m);
     if (s_max - s_min <= L) return;
     const Eigen::Vector3f oc = 0.5f * (object_lo + object_hi);
@@ -491,7 +502,8 @@ float FrameObserver::Impl::closestObjectDistanceSq() const {
     for (size_t i = 0; i < cand_W.size() && best_sq > 0.0f; i += stride) {
         const int pixel = cand_pixel[i];
         if (const std::uint16_t z_object = reinterpret_cast<const std::uint16_t*>(object_depth_mm.data)[pixel]) {
-            const float ray = std::sqrt(1.0f + ray_x[pixel % width] * ray_x[pixel % width] + ray_y[pixel / width] * ray_y[pixel / width]);
+            const float ray = std::sqrt(1.0f + ray_x[pixel % width] * ray_x[pixel % width] +
+                                        ray_y[pixel / width] * ray_y[pixel / width]);
             const float gap = (unit * z_object - depth_axis * (cand_W[i] - p_WC)) * ray - thickness;
             best_sq = std::min(best_sq, std::max(0.0f, gap) * std::max(0.0f, gap));
         }
@@ -528,7 +540,8 @@ void FrameObserver::Impl::measureHand(const rgbd::RgbdFrame& frame, double near_
     }
     h.read_fraction = static_cast<double>(read) / h.pixels;
     h.near_range_fraction = static_cast<double>(near_range) / h.pixels;
-    if (near_range > 0 && near_range_depth_m > 0) h.near_range_depth_m = std::min<double>(justInsideRange(options), near_range_depth_m);
+    if (near_range > 0 && near_range_depth_m > 0)
+        h.near_range_depth_m = std::min<double>(justInsideRange(options), near_range_depth_m);
     // Within a few pixels of the image's border: the rows and columns there back-project out of the
     // work area or have no reading, so a hand reaching them is cut by the edge of the view.
     const int edge = options.view_edge_px;
@@ -582,7 +595,9 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
     auto step = [&](FrameObserverProfile::Step which, auto&& run) {
         if (!m.profiling) return run();
         const auto t0 = std::chrono::steady_clock::now();
-        const auto done = [&] { m.profile.seconds[which] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+        const auto done = [&] {
+            m.profile.seconds[which] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        };
         if constexpr (std::is_void_v<decltype(run())>) {
             run();
             done();
@@ -606,13 +621,16 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
         // the nearest hand pixel with one.
         roi = step(FrameObserverProfile::UnreadSkin, [&] { return m.collectUnreadSkin(frame, roi); });
         m.touched |= roi;
-        if (options_.shaded_skin_grow_px > 0) step(FrameObserverProfile::ShadedSkin, [&] { m.growShadedSkin(frame, roi); });
+        if (options_.shaded_skin_grow_px > 0)
+            step(FrameObserverProfile::ShadedSkin, [&] { m.growShadedSkin(frame, roi); });
         const int count = step(FrameObserverProfile::Blobs, [&] { return m.labelBlobs(roi); });
         const float too_near = justInsideRange(options_);
-        const float near_depth = near_range_depth_m > 0 ? std::min(too_near, static_cast<float>(near_range_depth_m)) : too_near;
+        const float near_depth = near_range_depth_m > 0 ? std::min(too_near, static_cast<float>(near_range_depth_m))
+                                                        : too_near;
         step(FrameObserverProfile::UnreadDepth, [&] {
             m.placeUnreadSkin(frame, roi, near_depth);
-            if (options_.near_range_join_px > 0 && !m.unread_pixel.empty()) m.joinNearRangeFingers(roi, count, near_depth);
+            if (options_.near_range_join_px > 0 && !m.unread_pixel.empty())
+                m.joinNearRangeFingers(roi, count, near_depth);
         });
         step(FrameObserverProfile::HandBlobs, [&] { m.keepHandBlobs(roi, count); });
         step(FrameObserverProfile::Forearm, [&] { m.cutForearm(); });
@@ -665,11 +683,14 @@ void FrameObserver::markHidden(const rgbd::RgbdFrame& frame, std::vector<std::ui
         const int u = p % K.width, v = p / K.width;
         if (mask_.at<std::uint8_t>(v, u)) return 1;
         if (!r.contains(cv::Point(u, v)) || !m.near_roi.at<std::uint8_t>(v - r.y, u - r.x)) return 0;
-        const std::uint16_t depth = frame.depth_mm.at<std::uint16_t>(v, u), limit = scene_.front_limit_mm.at<std::uint16_t>(v, u);
-        const bool in_front = limit && depth && depth < limit && !(colour && sleeveColoured(frame.color.at<cv::Vec3b>(v, u)));
+        const std::uint16_t depth = frame.depth_mm.at<std::uint16_t>(v, u),
+                            limit = scene_.front_limit_mm.at<std::uint16_t>(v, u);
+        const bool in_front = limit && depth && depth < limit &&
+                              !(colour && sleeveColoured(frame.color.at<cv::Vec3b>(v, u)));
         if (depth != 0 && !in_front) return 0;
-        return !reference_colour || colourDifference(frame.color.at<cv::Vec3b>(v, u), scene_.reference_color.at<cv::Vec3b>(v, u)) >
-                                        options_.colour_change;
+        return !reference_colour ||
+               colourDifference(frame.color.at<cv::Vec3b>(v, u), scene_.reference_color.at<cv::Vec3b>(v, u)) >
+                   options_.colour_change;
     };
     hidden.resize(scene_.object_pixels.size() + scene_.object_low_pixels.size());
     size_t i = 0;
@@ -686,12 +707,12 @@ std::string nearRangeWarning(const Observation& o, const ObserveOptions& options
     msg << "the hand came nearer than the sensor's " << options.sensor_min_range_m << " m minimum range in "
         << o.near_range_frames.size() << " frames (" << o.near_range_frames.front() << "-" << o.near_range_frames.back()
         << "): the depth of its unread part there is a guess";
-    const auto placed = std::count_if(o.track.begin(), o.track.end(), [](const HandObservation& h) { return h.near_range_depth_m > 0; });
+    const auto placed = std::count_if(o.track.begin(), o.track.end(),
+                                      [](const HandObservation& h) { return h.near_range_depth_m > 0; });
     if (placed > 0)
-        msg << " (placed in " << placed << " of them by the hand's depth profile in frame " << o.near_range_profile_frame
-            << "), so its track and distance there may be a centimetre or more off";
-    else
-        msg << ", so its track and distance there may be centimetres off";
+        msg << " (placed in " << placed << " of them by the hand's depth profile in frame "
+            << o.near_range_profile_frame << "), so its track and distance there may be a centimetre or more off";
+    else msg << ", so its track and distance there may be centimetres off";
     msg << "; show the grasp further from the camera";
     return msg.str();
 }
@@ -735,11 +756,13 @@ void fillApproachLine(Observation& o, const ObserveOptions& options) {
     o.approach_line_frames.clear();
     o.approach_group.clear();
     for (const auto& h : o.track)
-        if (lineFrame(h) && (o.approach_end_frame < 0 || h.frame <= o.approach_end_frame)) o.approach_line_frames.push_back(h.frame);
+        if (lineFrame(h) && (o.approach_end_frame < 0 || h.frame <= o.approach_end_frame))
+            o.approach_line_frames.push_back(h.frame);
     o.approach_track_unreliable = static_cast<int>(o.approach_line_frames.size()) < options.min_line_frames;
     if (o.approach_track_unreliable && o.final_begin >= 0)
         for (const auto& h : o.track)
-            if (lineFrame(h) && h.frame > o.approach_end_frame && h.frame <= o.final_begin) o.approach_line_frames.push_back(h.frame);
+            if (lineFrame(h) && h.frame > o.approach_end_frame && h.frame <= o.final_begin)
+                o.approach_line_frames.push_back(h.frame);
 
     // The approach group from the track's chord over the second half of the approach line's frames:
     // early on the hand is entering the view (or nearer than the sensor's minimum range), and its
@@ -782,7 +805,8 @@ struct NearRangeFrame {
 
 NearRangeFrame nearRangeFrame(const FrameObserver& observer, const HandObservation& h, const Eigen::Isometry3f& X_CW) {
     const auto& kinds = observer.handPixelDepths();
-    return {h.frame, h.pixels, static_cast<int>(std::count(kinds.begin(), kinds.end(), FrameObserver::Depth::NearRange)),
+    return {h.frame, h.pixels,
+            static_cast<int>(std::count(kinds.begin(), kinds.end(), FrameObserver::Depth::NearRange)),
             handCameraDepths(observer, X_CW, true)};
 }
 
@@ -807,7 +831,8 @@ std::map<int, double> nearRangeDepths(const rgbd::RecordingReader& reader, Frame
     if (profile_frame < 0 || !observer.observe(reader.readFrame(profile_frame)).seen) return depths;
     const DepthProfile profile(handCameraDepths(observer, X_CW, false));
     for (const NearRangeFrame& f : warned)
-        if (const auto z = nearRangeDepth(profile, f.read_m, f.pixels, f.near_range, justInsideRange(options))) depths[f.frame] = *z;
+        if (const auto z = nearRangeDepth(profile, f.read_m, f.pixels, f.near_range, justInsideRange(options)))
+            depths[f.frame] = *z;
     if (!depths.empty()) o.near_range_profile_frame = profile_frame;
     return depths;
 }
@@ -836,13 +861,15 @@ std::optional<NearRangeDepths> trackHand(const rgbd::RecordingReader& reader, Fr
     for (int i = 0; i < frames; ++i) {
         const HandObservation h = observer.observe(reader.readFrame(i));
         if (h.seen) o.track.push_back(h);
-        if (h.seen && h.near_range_fraction >= options.near_range_warn_share) warned.push_back(nearRangeFrame(observer, h, X_CW));
+        if (h.seen && h.near_range_fraction >= options.near_range_warn_share)
+            warned.push_back(nearRangeFrame(observer, h, X_CW));
         if (progress && !progress(i + 1, frames)) return std::nullopt;
     }
     NearRangeDepths near{nearRangeDepths(reader, observer, o, warned, X_CW, options)};
     for (auto& h : o.track)
         if (const double z = near.at(h.frame); z > 0)
-            if (const HandObservation again = observer.observe(reader.readFrame(h.frame), nullptr, z); again.seen) h = again;
+            if (const HandObservation again = observer.observe(reader.readFrame(h.frame), nullptr, z); again.seen)
+                h = again;
     return near;
 }
 
@@ -857,7 +884,8 @@ double findFinalStage(Observation& o, double fps, const ObserveOptions& options)
     double final_distance = 0.0;
     auto closeRun = [&](int last_frame) {
         if (run_length >= options.still_frames && run_length > best_length) {
-            std::nth_element(run_distances.begin(), run_distances.begin() + run_distances.size() / 2, run_distances.end());
+            std::nth_element(run_distances.begin(), run_distances.begin() + run_distances.size() / 2,
+                             run_distances.end());
             const double median = run_distances[run_distances.size() / 2];
             if (median < at_object_m) {
                 best_length = run_length;
@@ -880,7 +908,8 @@ double findFinalStage(Observation& o, double fps, const ObserveOptions& options)
         if (follows && k >= baseline) {
             const HandObservation& back = o.track[k - baseline];
             if (back.frame == h.frame - static_cast<int>(baseline))
-                still = (h.centroid_W - back.centroid_W).norm() * fps / static_cast<double>(baseline) < options.still_speed_mps;
+                still = (h.centroid_W - back.centroid_W).norm() * fps / static_cast<double>(baseline) <
+                        options.still_speed_mps;
         }
         if (still) {
             if (run_length == 0) run_begin = h.frame - 1;
@@ -910,7 +939,8 @@ void findApproachEnd(Observation& o, double final_distance_m, const ObserveOptio
         if (std::none_of(o.track.begin(), o.track.end(), [&](const HandObservation& h) { return h.frame == end; }))
             throw InputError(chosen + ", shows no hand");
         if (o.final_begin >= 0 && end > o.final_begin)
-            throw InputError(chosen + ", is after the final grasp stage begins (frame " + std::to_string(o.final_begin) + ")");
+            throw InputError(chosen + ", is after the final grasp stage begins (frame " +
+                             std::to_string(o.final_begin) + ")");
         o.approach_end_frame = end;
         o.approach_end_by_operator = true;
         return;
@@ -938,7 +968,8 @@ bool setNoResultStatus(Observation& o, const ObserveOptions& options) {
     }
     if (o.final_begin < 0) {
         o.status = ObservationStatus::NeverStill;
-        o.message = o.recording + ": hand never came to rest at the object after frame " + std::to_string(o.approach_end_frame);
+        o.message = o.recording + ": hand never came to rest at the object after frame " +
+                    std::to_string(o.approach_end_frame);
         return true;
     }
     return false;
@@ -963,7 +994,8 @@ void findContactCandidates(const rgbd::RecordingReader& reader, FrameObserver& o
     for (size_t i = 0; i < hidden_count.size(); ++i) {
         if (hidden_count[i] < need) continue;
         ++o.contact_count;
-        const Eigen::Vector3d p = (i < standing ? scene.object_points_W[i] : scene.object_low_points_W[i - standing]).cast<double>();
+        const Eigen::Vector3d p =
+            (i < standing ? scene.object_points_W[i] : scene.object_low_points_W[i - standing]).cast<double>();
         o.contact_min_W = o.contact_min_W.cwiseMin(p);
         o.contact_max_W = o.contact_max_W.cwiseMax(p);
     }
@@ -980,7 +1012,8 @@ Observation observeRecording(const std::filesystem::path& recording, const Obser
 Observation observeRecording(const rgbd::RecordingReader& reader, const ObserveOptions& options,
                              const rgbd::ProgressFn& progress) {
     checkRecordingGeometry(reader.info(), reader.path().string());
-    const int reference = options.reference_frame ? *options.reference_frame : chooseReferenceFrame(reader, options.scene);
+    const int reference = options.reference_frame ? *options.reference_frame
+                                                  : chooseReferenceFrame(reader, options.scene);
     const SceneModel scene = buildSceneModel(reader, reference, options.scene);
     FrameObserver observer(scene, options);
 
@@ -1022,7 +1055,8 @@ nlohmann::json observationToJson(const Observation& o) {
         near_range.push_back({h.frame, h.near_range_fraction});
         if (h.near_range_depth_m > 0) near_depth.push_back({h.frame, h.near_range_depth_m});
         area.push_back({h.frame, h.area_m2});
-        distance.push_back({h.frame, std::isfinite(h.object_distance_m) ? nlohmann::json(h.object_distance_m) : nlohmann::json()});
+        distance.push_back(
+            {h.frame, std::isfinite(h.object_distance_m) ? nlohmann::json(h.object_distance_m) : nlohmann::json()});
     }
     nlohmann::json j = {
         {"format", "grasp-studio-observation"},
@@ -1032,13 +1066,15 @@ nlohmann::json observationToJson(const Observation& o) {
         {"frame_count", o.frame_count},
         {"reference_frame", o.reference_frame},
         {"approach_end_frame", o.approach_end_frame >= 0 ? nlohmann::json(o.approach_end_frame) : nlohmann::json()},
-        {"approach_end_by", o.approach_end_by_operator ? "operator" : (o.approach_end_by_hand_model ? "hand model" : "distance")},
+        {"approach_end_by",
+         o.approach_end_by_operator ? "operator" : (o.approach_end_by_hand_model ? "hand model" : "distance")},
         {"hidden_offset_m", o.hidden_offset_m},
         {"hand_read_fraction", read},
         {"hand_near_range_fraction", near_range},
         {"hand_near_range_frames", o.near_range_frames},
         {"hand_near_range_depth_m", near_depth},
-        {"near_range_profile_frame", o.near_range_profile_frame >= 0 ? nlohmann::json(o.near_range_profile_frame) : nlohmann::json()},
+        {"near_range_profile_frame",
+         o.near_range_profile_frame >= 0 ? nlohmann::json(o.near_range_profile_frame) : nlohmann::json()},
         {"hand_area_m2", area},
         {"final_grasp_frames", o.final_begin >= 0 ? nlohmann::json({o.final_begin, o.final_end}) : nlohmann::json()},
         {"hand_track_W", track},
@@ -1049,16 +1085,18 @@ nlohmann::json observationToJson(const Observation& o) {
         {"roi", nullptr},
         {"hlac", nullptr},
         {"recognition", nullptr},
-        {"contact_candidates", o.contact_count > 0
-                                   ? nlohmann::json({{"count", o.contact_count}, {"min_W", vec(o.contact_min_W)},
-                                                     {"max_W", vec(o.contact_max_W)}})
-                                   : nlohmann::json({{"count", 0}, {"min_W", nullptr}, {"max_W", nullptr}})},
+        {"contact_candidates",
+         o.contact_count > 0
+             ? nlohmann::json(
+                   {{"count", o.contact_count}, {"min_W", vec(o.contact_min_W)}, {"max_W", vec(o.contact_max_W)}})
+             : nlohmann::json({{"count", 0}, {"min_W", nullptr}, {"max_W", nullptr}})},
         {"table_plane_W", {{"normal", vec(o.table_W.normal)}, {"offset", o.table_W.offset}}},
         {"object_W", {{"points", o.object_points}, {"min_W", vec(o.object_min_W)}, {"max_W", vec(o.object_max_W)}}},
         {"X_WO", nullptr},
     };
     if (o.status != ObservationStatus::Ok) j["message"] = o.message;
-    j["warnings"] = o.near_range_warning.empty() ? nlohmann::json::array() : nlohmann::json::array({o.near_range_warning});
+    j["warnings"] = o.near_range_warning.empty() ? nlohmann::json::array()
+                                                 : nlohmann::json::array({o.near_range_warning});
     return j;
 }
 

@@ -25,24 +25,24 @@ struct ObserveOptions {
     /// part of the hand that comes closest is hidden from the camera, the rule ends it late). It must
     /// show the hand and come no later than the final grasp stage's first frame.
     std::optional<int> approach_end_frame;
-    double hand_min_height_m = 0.012;    ///< hand points lie at least this high above the table
-    int min_blob_pixels = 40;            ///< smaller skin blobs are rejected
-    int min_hand_pixels = 150;           ///< fewer hand pixels in all: no hand in this frame
+    double hand_min_height_m = 0.012;  ///< hand points lie at least this high above the table
+    int min_blob_pixels = 40;          ///< smaller skin blobs are rejected
+    int min_hand_pixels = 150;         ///< fewer hand pixels in all: no hand in this frame
     /// Skin under the rule's chroma but otherwise skin, this many pixels out from the hand at most,
     /// joins it (shaded skin at its edge); 0: off.
     int shaded_skin_grow_px = 1;
     double shaded_skin_chroma_min = 16.0;  ///< the chroma (8-bit max - min) such skin needs; the rule's is 32
-    int min_read_pixels = 10;            ///< a blob needs this many pixels with a depth reading
-    int fill_margin_px = 60;             ///< skin without a reading is looked for this far around those with one
+    int min_read_pixels = 10;              ///< a blob needs this many pixels with a depth reading
+    int fill_margin_px = 60;               ///< skin without a reading is looked for this far around those with one
     /// ... and that far again, up to this many times, on a side where at least fill_grow_min_pixels
     /// of it lie within 2 pixels of the box's edge.
     int fill_grow_steps = 4;
     int fill_grow_min_pixels = 10;
-    double blob_join_m = 0.15;           ///< blobs whose centroid is this close to the largest one's join it
+    double blob_join_m = 0.15;  ///< blobs whose centroid is this close to the largest one's join it
     /// Skin without a reading more than deep_unread_px (L1) from any with one, whose nearest reading
     /// is within near_range_band_m of the sensor's minimum range, is taken as nearer than that range
     /// (1 cm inside it) rather than at its neighbour's depth.
-    double sensor_min_range_m = 0.5;     ///< the Kinect's (virtual-kinect.md)
+    double sensor_min_range_m = 0.5;  ///< the Kinect's (virtual-kinect.md)
     double near_range_band_m = 0.10;
     int deep_unread_px = 4;
     /// A skin blob without readings this close (pixels) to skin put nearer than the range is taken
@@ -58,21 +58,21 @@ struct ObserveOptions {
     /// Hand/forearm separation: when the skin region is longer than this along its main axis (a bare
     /// forearm), only the part within this length of its end nearest the object is kept. Metres.
     double max_hand_length_m = 0.24;
-    double contact_distance_m = 0.02;    ///< the approach ends when hand and object come this close
+    double contact_distance_m = 0.02;  ///< the approach ends when hand and object come this close
     /// How far behind its seen side the hand's hidden side lies, where the hand covers the object:
     /// about a finger's thickness (1.6-2 cm for adults; the palm is some 2.5 cm).
     double hand_thickness_m = 0.018;
     /// At most this much of the resting hand's distance to the object is taken for the part of the
     /// hand the camera cannot see (observeRecording's approach end).
     double max_hidden_offset_m = 0.03;
-    double still_speed_mps = 0.06;       ///< the centroid moving slower than this is "still"
-    int still_baseline_frames = 3;       ///< the speed is measured over this many frames
-    int still_frames = 4;                ///< the final grasp stage is at least this many still frames
-    int contact_window = 8;              ///< candidates are judged over the stage's last frames
+    double still_speed_mps = 0.06;          ///< the centroid moving slower than this is "still"
+    int still_baseline_frames = 3;          ///< the speed is measured over this many frames
+    int still_frames = 4;                   ///< the final grasp stage is at least this many still frames
+    int contact_window = 8;                 ///< candidates are judged over the stage's last frames
     double contact_stable_fraction = 0.75;  ///< hidden in at least this fraction of them
-    int hidden_near_px = 4;              ///< a missing reading this close to something in front counts as hidden
-    int colour_change = 30;              ///< ... where the colour differs from the reference's by more (sum over B, G, R)
-    int max_distance_queries = 3000;     ///< hand points sent to the kd-tree per frame, at most
+    int hidden_near_px = 4;                 ///< a missing reading this close to something in front counts as hidden
+    int colour_change = 30;           ///< ... where the colour differs from the reference's by more (sum over B, G, R)
+    int max_distance_queries = 3000;  ///< hand points sent to the kd-tree per frame, at most
     /// A frame whose hand has fewer own readings than this share of the resting hand's (the final
     /// stage's median read fraction) is a guess: the approach does not end on it and the approach
     /// line does not use it (a hand nearer than the sensor's minimum range shows only its far edge).
@@ -116,7 +116,19 @@ struct HandObservation {
 /// Where FrameObserver::observe's time goes, step by step, summed over the frames observed since
 /// profiling was enabled (for grasp-bench's per-step figures).
 struct FrameObserverProfile {
-    enum Step { ReadSkin, UnreadSkin, ShadedSkin, Blobs, UnreadDepth, HandBlobs, Forearm, HandFigures, Distance, Hidden, kSteps };
+    enum Step {
+        ReadSkin,
+        UnreadSkin,
+        ShadedSkin,
+        Blobs,
+        UnreadDepth,
+        HandBlobs,
+        Forearm,
+        HandFigures,
+        Distance,
+        Hidden,
+        kSteps
+    };
     static const char* stepName(int step);
     std::array<double, kSteps> seconds{};  ///< per step, summed
     int frames = 0;
@@ -184,7 +196,7 @@ struct Observation {
     /// Taken from the recognised type's hand model (perception/hand_model_approach.h), where the
     /// camera cannot see the hand's part nearest the object.
     bool approach_end_by_hand_model = false;
-    double hidden_offset_m = 0.0;  ///< added to the approach end's threshold: the unseen part of the resting hand
+    double hidden_offset_m = 0.0;      ///< added to the approach end's threshold: the unseen part of the resting hand
     double contact_distance_m = 0.02;  ///< ObserveOptions::contact_distance_m the approach end was judged by
     /// A frame whose hand has a smaller share of its own readings is a guess (ObserveOptions::
     /// reliable_read_share of the resting hand's): the approach does not end on it, nor does its line use it.
@@ -204,7 +216,7 @@ struct Observation {
     /// What the operator should know of them: which frames, and what to do (show the grasp further
     /// from the camera); "" when there are fewer than ObserveOptions::near_range_warn_frames.
     std::string near_range_warning;
-    std::string approach_group;            ///< "x", "y" or "z" from the track's chord; "" when unknown
+    std::string approach_group;  ///< "x", "y" or "z" from the track's chord; "" when unknown
     /// The frames the approach line is fitted to (and the group's chord taken over): the approach
     /// stage's reliable frames (ObserveOptions::reliable_read_share) whose hand is in full view
     /// (ObserveOptions::full_view_area_share), in order.

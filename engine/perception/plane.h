@@ -29,7 +29,7 @@ struct PlaneFitOptions {
     /// are accepted (e.g. z_W for a table).
     std::optional<Eigen::Vector3d> axis;
     double max_axis_angle_deg = 30.0;
-    int refine_iterations = 3;        ///< least-squares refits on the inliers
+    int refine_iterations = 3;  ///< least-squares refits on the inliers
 };
 
 struct PlaneFit {

@@ -89,8 +89,8 @@ void fillHiddenUnderObject(SceneModel& m, double step) {
     std::unordered_set<std::uint64_t> taken;
     auto key = [&](const Eigen::Vector3f& p) {
         const Eigen::Vector3i c = (p / s).array().floor().cast<int>();
-        return (static_cast<std::uint64_t>(c.x() & 0x1fffff) << 42) | (static_cast<std::uint64_t>(c.y() & 0x1fffff) << 21) |
-               static_cast<std::uint64_t>(c.z() & 0x1fffff);
+        return (static_cast<std::uint64_t>(c.x() & 0x1fffff) << 42) |
+               (static_cast<std::uint64_t>(c.y() & 0x1fffff) << 21) | static_cast<std::uint64_t>(c.z() & 0x1fffff);
     };
     for (const auto& p : m.object_points_W) taken.insert(key(p));
     for (const auto& top : m.object_points_W) {
@@ -116,7 +116,8 @@ void findLowSurface(SceneModel& m, const rgbd::OrganizedCloud& cloud_W, const st
     for (const ObjectCluster& object : m.objects) {
         std::vector<cv::Point> pixels, hull;
         for (size_t i = 0; i < labels.size(); ++i)
-            if (labels[i] == objectLabel(object.id)) pixels.emplace_back(static_cast<int>(i) % K.width, static_cast<int>(i) / K.width);
+            if (labels[i] == objectLabel(object.id))
+                pixels.emplace_back(static_cast<int>(i) % K.width, static_cast<int>(i) / K.width);
         if (pixels.size() < 3) continue;
         cv::convexHull(pixels, hull);
         cv::fillConvexPoly(inside, hull, cv::Scalar(255));
@@ -221,8 +222,8 @@ SceneModel buildSceneModel(const std::vector<rgbd::RgbdFrame>& frames, const rgb
             if (!d) continue;
             const double z = info.depth_unit_m * d;
             const double thr = depthChangeThreshold(z, o.change_k_sigma, o.change_margin_m);
-            m.front_limit_mm.at<std::uint16_t>(v, u) =
-                static_cast<std::uint16_t>(std::max(1.0, std::floor((z - thr) / info.depth_unit_m)));
+            m.front_limit_mm.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(
+                std::max(1.0, std::floor((z - thr) / info.depth_unit_m)));
         }
 
     m.reference_skin = cv::Mat::zeros(K.height, K.width, CV_8UC1);

@@ -20,15 +20,15 @@ struct SceneModelOptions {
     /// The table fit and object clusters; the crop, the viewpoint and the plane's axis (z_W) are set
     /// from the work area and the camera pose.
     SegmentOptions segment;
-    int reference_frames = 5;       ///< the reference depth is the per-pixel median of this many frames
-    int search_frames = 60;         ///< the automatic choice looks at most this far into the recording
+    int reference_frames = 5;             ///< the reference depth is the per-pixel median of this many frames
+    int search_frames = 60;               ///< the automatic choice looks at most this far into the recording
     double max_changed_fraction = 0.003;  ///< a stable frame changes at most this fraction of pixels
-    int max_skin_pixels = 2000;     ///< a frame with more skin pixels in the work area shows a hand
-                                    ///< (wood and a reddish object let a thousand through; a hand at 0.7 m is 3-5 thousand)
+    int max_skin_pixels = 2000;           ///< a frame with more skin pixels in the work area shows a hand
+        ///< (wood and a reddish object let a thousand through; a hand at 0.7 m is 3-5 thousand)
     SkinRule skin;
-    double change_k_sigma = 3.0;    ///< depthChangeThreshold's k (kinect_noise.h)
-    double change_margin_m = 0.002; ///< depthChangeThreshold's margin
-    double hidden_step_m = 0.004;   ///< object_hidden_W's spacing
+    double change_k_sigma = 3.0;     ///< depthChangeThreshold's k (kinect_noise.h)
+    double change_margin_m = 0.002;  ///< depthChangeThreshold's margin
+    double hidden_step_m = 0.004;    ///< object_hidden_W's spacing
     /// object_points_W average the reference depth over this radius (pixels) on the same surface
     /// (readings within smooth_band_m of the pixel's own); 0 keeps each pixel's own reading.
     int object_smooth_radius_px = 2;
@@ -40,7 +40,7 @@ struct SceneModelOptions {
 
 struct SceneModel {
     rgbd::RecordingInfo info;
-    int reference_frame = 0;     ///< the first of the frames the reference was made of
+    int reference_frame = 0;  ///< the first of the frames the reference was made of
     int reference_frame_count = 0;
     cv::Mat reference_depth_mm;  ///< CV_16UC1 median depth, 0 = no reading
     /// CV_16UC1: a reading below this value (mm) is in front of the reference; 0 where the reference
@@ -49,12 +49,12 @@ struct SceneModel {
     /// CV_8UC1, 255 where any reference frame (or a neighbour pixel) is skin-coloured: a skin pixel
     /// there is not evidence of the hand unless its depth says so.
     cv::Mat reference_skin;
-    cv::Mat reference_color;     ///< CV_8UC3, the first reference frame's colour; empty when it has none
-    Plane table_W;               ///< normal up (towards the camera)
+    cv::Mat reference_color;  ///< CV_8UC3, the first reference frame's colour; empty when it has none
+    Plane table_W;            ///< normal up (towards the camera)
     int table_inliers = 0;
     int work_area_points = 0;
-    std::vector<ObjectCluster> objects;      ///< in W, largest first
-    std::vector<int> object_pixels;          ///< v * width + u of every object point in the reference
+    std::vector<ObjectCluster> objects;            ///< in W, largest first
+    std::vector<int> object_pixels;                ///< v * width + u of every object point in the reference
     std::vector<Eigen::Vector3f> object_points_W;  ///< same order
     /// Samples of the space under the object's seen surface, down to the table, that the object
     /// itself hides from the camera: a box's far sides, a bottle's back. What stands on a table

@@ -49,8 +49,8 @@ std::vector<int> labelTable(const std::vector<Eigen::Vector3f>& points, const st
 }
 
 // Clusters: connected occupied cells (26-neighbourhood). Each cluster is its points' indices.
-std::vector<std::vector<int>> clusterByCells(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& candidates,
-                                             double cell_m) {
+std::vector<std::vector<int>> clusterByCells(const std::vector<Eigen::Vector3f>& points,
+                                             const std::vector<int>& candidates, double cell_m) {
     const double inv = 1.0 / cell_m;
     std::unordered_map<std::int64_t, std::vector<int>> cells;
     cells.reserve(candidates.size());
@@ -95,8 +95,9 @@ struct ObjectCandidates {
     std::vector<const std::vector<int>*> kept_members, floating_members;
 };
 
-ObjectCandidates objectCandidates(const std::vector<Eigen::Vector3f>& points, const std::vector<std::vector<int>>& clusters,
-                                  const Plane& plane, const SegmentOptions& o) {
+ObjectCandidates objectCandidates(const std::vector<Eigen::Vector3f>& points,
+                                  const std::vector<std::vector<int>>& clusters, const Plane& plane,
+                                  const SegmentOptions& o) {
     ObjectCandidates out;
     for (const auto& members : clusters) {
         if (static_cast<int>(members.size()) < o.min_object_points) continue;
@@ -143,10 +144,12 @@ std::vector<std::vector<int>> joinFloatingParts(ObjectCandidates& found, const S
     std::vector<std::vector<int>> joined(kept.size());
     for (size_t f = 0; f < floating.size(); ++f) {
         for (size_t k = 0; k < kept.size(); ++k) {
-            const double gap = (kept[k].min - floating[f].max).cwiseMax(floating[f].min - kept[k].max).cwiseMax(0.0).norm();
+            const double gap =
+                (kept[k].min - floating[f].max).cwiseMax(floating[f].min - kept[k].max).cwiseMax(0.0).norm();
             if (gap > o.attach_gap_m) continue;
             ObjectCluster& c = kept[k];
-            c.centroid = (c.centroid * c.points + floating[f].centroid * floating[f].points) / (c.points + floating[f].points);
+            c.centroid = (c.centroid * c.points + floating[f].centroid * floating[f].points) /
+                         (c.points + floating[f].points);
             c.points += floating[f].points;
             c.min = c.min.cwiseMin(floating[f].min);
             c.max = c.max.cwiseMax(floating[f].max);
@@ -159,7 +162,8 @@ std::vector<std::vector<int>> joinFloatingParts(ObjectCandidates& found, const S
 }
 
 // The objects, largest first, numbered from 1, into `s` with their points' labels.
-void addObjectsBySize(const ObjectCandidates& found, const std::vector<std::vector<int>>& joined, SceneSegmentation& s) {
+void addObjectsBySize(const ObjectCandidates& found, const std::vector<std::vector<int>>& joined,
+                      SceneSegmentation& s) {
     const std::vector<ObjectCluster>& kept = found.kept;
     std::vector<size_t> order(kept.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;

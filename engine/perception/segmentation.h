@@ -35,8 +35,8 @@ struct SegmentOptions {
     /// far from its own (a part whose ends the sensor lost: the kettle's handle; its spout's tip,
     /// 7 cm beyond the body's seen box, the spout's root hidden behind the body); else it is dropped.
     double attach_gap_m = 0.07;
-    double cluster_cell_m = 0.01;        ///< clusters connect through occupied cells of this size
-    int min_object_points = 150;         ///< smaller clusters are noise
+    double cluster_cell_m = 0.01;  ///< clusters connect through occupied cells of this size
+    int min_object_points = 150;   ///< smaller clusters are noise
 };
 
 struct ObjectCluster {
@@ -47,9 +47,9 @@ struct ObjectCluster {
 };
 
 struct SceneSegmentation {
-    Plane plane;            ///< oriented towards the viewpoint
-    int plane_inliers = 0;  ///< inside the crop
-    int cropped_points = 0; ///< finite points inside the crop
+    Plane plane;              ///< oriented towards the viewpoint
+    int plane_inliers = 0;    ///< inside the crop
+    int cropped_points = 0;   ///< finite points inside the crop
     std::vector<int> labels;  ///< one per input point, same order (kLabelOther, kLabelTable, objectLabel(k))
     std::vector<ObjectCluster> objects;
 };

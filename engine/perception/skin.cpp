@@ -64,8 +64,12 @@ double SkinColourModel::skinProbability(std::uint8_t b, std::uint8_t g, std::uin
 }
 
 nlohmann::json SkinColourModel::toJson() const {
-    return {{"format", "grasp-studio-skin-model"}, {"version", 1}, {"bins", kBins}, {"threshold", threshold},
-            {"skin", skin_}, {"other", other_}};
+    return {{"format", "grasp-studio-skin-model"},
+            {"version", 1},
+            {"bins", kBins},
+            {"threshold", threshold},
+            {"skin", skin_},
+            {"other", other_}};
 }
 
 SkinColourModel SkinColourModel::fromJson(const nlohmann::json& doc, const std::string& file) {

@@ -24,24 +24,27 @@ void refineByHandModel(const rgbd::RecordingReader& recording, const Demonstrati
     if (!d.hand_model->depth_frames.empty())
         d.notes.push_back({Kind::Correction, perception::nearRangeDepthNote(*d.hand_model)});
     if (d.observation.approach_end_by_hand_model)
-        d.notes.push_back({Kind::Correction,
-                           formatText("the hand's nearest part is hidden (%.0f mm behind what the camera sees): the type "
-                                      "%d hand model ends the approach at frame %d",
-                                      d.hand_model->nearest_behind_m * 1000, d.hand_model->human_type,
-                                      d.observation.approach_end_frame)});
+        d.notes.push_back(
+            {Kind::Correction,
+             formatText("the hand's nearest part is hidden (%.0f mm behind what the camera sees): the type "
+                        "%d hand model ends the approach at frame %d",
+                        d.hand_model->nearest_behind_m * 1000, d.hand_model->human_type,
+                        d.observation.approach_end_frame)});
 }
 
 void recognise(const rgbd::RecordingReader& recording, const DemonstrationOptions& options,
                const handpose::Recogniser& recogniser, DemonstrationObservation& d) {
     d.recognition = recognisePreGrasp(recording, d.observation, recogniser, options.recognition);
     if (!d.recognition) {
-        d.notes.push_back({Kind::Warning, "no pre-grasp recognition: too little skin in the ROI, or no example in group " +
-                                              d.observation.approach_group});
+        d.notes.push_back(
+            {Kind::Warning, "no pre-grasp recognition: too little skin in the ROI, or no example in group " +
+                                d.observation.approach_group});
         return;
     }
-    d.notes.push_back({Kind::Info, formatText("pre-grasp type %s (robot type %d), nearest sample %lld at %.3f",
-                                              d.recognition->label.c_str(), d.recognition->robot_type,
-                                              static_cast<long long>(d.recognition->neighbour_id), d.recognition->distance)});
+    d.notes.push_back(
+        {Kind::Info, formatText("pre-grasp type %s (robot type %d), nearest sample %lld at %.3f",
+                                d.recognition->label.c_str(), d.recognition->robot_type,
+                                static_cast<long long>(d.recognition->neighbour_id), d.recognition->distance)});
     refineByHandModel(recording, options, d);
 }
 
@@ -53,9 +56,10 @@ void findObjectPose(const rgbd::RecordingReader& recording, DemonstrationObserva
     }
     const perception::ObjectPose& pose = *d.object_pose;
     const Eigen::Vector3d p_WO = pose.X_WO.translation();
-    d.notes.push_back({Kind::Info, formatText("object %s (marker %d) at [%.3f %.3f %.3f] m, yaw %.1f deg, from %d frames",
-                                              pose.object.c_str(), pose.marker_id, p_WO.x(), p_WO.y(), p_WO.z(),
-                                              pose.yaw_deg, pose.frames_used)});
+    d.notes.push_back(
+        {Kind::Info,
+         formatText("object %s (marker %d) at [%.3f %.3f %.3f] m, yaw %.1f deg, from %d frames", pose.object.c_str(),
+                    pose.marker_id, p_WO.x(), p_WO.y(), p_WO.z(), pose.yaw_deg, pose.frames_used)});
 }
 
 }  // namespace

@@ -61,7 +61,7 @@ struct DemonstrationObservation {
 
 /// Observes `recording` (open it with rgbd::FrameCaching::Keep so that each frame is decoded once)
 /// with `options`. Recognises the pre-grasp type only with a `recogniser` (built once from the
-/// database; one thread at a time, as its index notes its last search). `progress` sees the observer's
+/// database; searches only read it, so threads may share it). `progress` sees the observer's
 /// pass over the frames and may cancel it (the result is then what the frames so far gave). Throws
 /// InputError for bad input (an unreadable frame, no table, an operator's approach end that does not
 /// fit), naming the file and frame.

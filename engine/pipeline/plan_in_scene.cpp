@@ -37,7 +37,7 @@ SceneObservation observeScene(const rgbd::RecordingReader& recording, const perc
 }
 
 std::optional<perception::ObjectPose> objectPoseOfDemonstration(const rgbd::RecordingReader& recording,
-                                                               const perception::Observation& o, std::string* why) {
+                                                                const perception::Observation& o, std::string* why) {
     perception::ObjectPoseOptions options;
     options.first_frame = std::max(0, o.reference_frame);
     const int hand_free_end = o.track.empty() ? options.first_frame + options.max_frames : o.track.front().frame;

@@ -17,10 +17,10 @@ namespace grasp::pipeline {
 /// What planning needs from a scene recording.
 struct SceneObservation {
     std::string recording;
-    int reference_frame = 0;       ///< the hand-free frame the table and marker were taken from
-    robot::TablePlane table;       ///< the table top in W
+    int reference_frame = 0;                       ///< the hand-free frame the table and marker were taken from
+    robot::TablePlane table;                       ///< the table top in W
     std::optional<perception::ObjectPose> object;  ///< the marker's object pose, if a marker was seen
-    std::string no_object_reason;  ///< why not, otherwise
+    std::string no_object_reason;                  ///< why not, otherwise
 };
 
 /// Finds the reference frame, the table plane and the object's pose. Throws InputError for an
@@ -34,8 +34,8 @@ SceneObservation observeScene(const rgbd::RecordingReader& recording, const perc
 /// reference frame and the first frame with a hand (at most ObjectPoseOptions' max_frames).
 /// nullopt with `why` when no marker is seen.
 std::optional<perception::ObjectPose> objectPoseOfDemonstration(const rgbd::RecordingReader& recording,
-                                                               const perception::Observation& observation,
-                                                               std::string* why);
+                                                                const perception::Observation& observation,
+                                                                std::string* why);
 
 /// Fills observation.json's X_WO and object_pose (null without a pose).
 void addObjectPoseToJson(const std::optional<perception::ObjectPose>& pose, nlohmann::json& observation_json);

@@ -41,8 +41,10 @@ std::optional<std::int64_t> importRecordingRoi(db::Database& database, const rgb
     if (!roi) return std::nullopt;
     db::NewSample sample;
     sample.label = label;
-    sample.group = o.approach_group.empty() ? handpose::ApproachGroup::None : handpose::parseApproachGroup(o.approach_group);
-    sample.source = db::SampleSource::fromRecording(std::filesystem::absolute(recording).string(), roi->frame, roi->roi);
+    sample.group = o.approach_group.empty() ? handpose::ApproachGroup::None
+                                            : handpose::parseApproachGroup(o.approach_group);
+    sample.source = db::SampleSource::fromRecording(std::filesystem::absolute(recording).string(), roi->frame,
+                                                    roi->roi);
     sample.binary = roi->binary;
     return database.addSamples({sample}, db::defaultFeatureSets()).front();
 }
@@ -68,8 +70,8 @@ std::optional<PreGraspRecognition> recognisePreGrasp(const rgbd::RecordingReader
     r.roi = roi->roi;
     r.binary = roi->binary;
     r.hlac = handpose::FeatureSet{}.compute(roi->binary);
-    const handpose::ApproachGroup group =
-        o.approach_group.empty() ? handpose::ApproachGroup::None : handpose::parseApproachGroup(o.approach_group);
+    const handpose::ApproachGroup group = o.approach_group.empty() ? handpose::ApproachGroup::None
+                                                                   : handpose::parseApproachGroup(o.approach_group);
     const auto result = recogniser.recognise(options.recogniser.features.compute(r.binary), group);
     if (!result || result->neighbours.empty()) return std::nullopt;
     r.label = result->label;
@@ -92,7 +94,8 @@ void addRecognitionToJson(const PreGraspRecognition& r, nlohmann::json& j) {
     j["roi"] = {{"frame", r.frame}, {"x", r.roi.x}, {"y", r.roi.y}, {"w", r.roi.width}, {"h", r.roi.height}};
     j["hlac"] = r.hlac;
     nlohmann::json neighbours = nlohmann::json::array();
-    for (const auto& n : r.neighbours) neighbours.push_back({{"id", n.id}, {"label", n.label}, {"distance", n.distance}});
+    for (const auto& n : r.neighbours)
+        neighbours.push_back({{"id", n.id}, {"label", n.label}, {"distance", n.distance}});
     j["recognition"] = {{"human_type", r.human_type ? nlohmann::json(r.human_type) : nlohmann::json()},
                         {"robot_type", r.robot_type ? nlohmann::json(r.robot_type) : nlohmann::json()},
                         {"label", r.label},

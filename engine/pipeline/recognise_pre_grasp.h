@@ -28,11 +28,11 @@ struct RecognitionOptions {
 
 struct PreGraspRecognition {
     int frame = -1;
-    cv::Rect roi;              ///< in the colour image, pixels
-    cv::Mat binary;            ///< the normalised hand image
-    std::vector<float> hlac;   ///< HLAC-25, r = 1, valid border: the paper's query vector
-    std::string label;         ///< the nearest neighbours' label
-    int human_type = 0;        ///< the label as a type 1..9, 0 when the label is not one
+    cv::Rect roi;             ///< in the colour image, pixels
+    cv::Mat binary;           ///< the normalised hand image
+    std::vector<float> hlac;  ///< HLAC-25, r = 1, valid border: the paper's query vector
+    std::string label;        ///< the nearest neighbours' label
+    int human_type = 0;       ///< the label as a type 1..9, 0 when the label is not one
     int robot_type = 0;
     std::int64_t neighbour_id = -1;
     double distance = 0.0;
@@ -61,8 +61,8 @@ std::optional<std::int64_t> importRecordingRoi(db::Database& database, const rgb
 /// ROI holds too little skin or the database has no example in the approach group. Throws
 /// InputError for an unreadable frame.
 std::optional<PreGraspRecognition> recognisePreGrasp(const rgbd::RecordingReader& recording,
-                                                     const perception::Observation& observation,
-                                                     db::Database& database, const RecognitionOptions& options = {});
+                                                     const perception::Observation& observation, db::Database& database,
+                                                     const RecognitionOptions& options = {});
 
 /// The same with a recogniser already built from the database (for many observations).
 std::optional<PreGraspRecognition> recognisePreGrasp(const rgbd::RecordingReader& recording,

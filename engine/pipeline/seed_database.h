@@ -16,9 +16,9 @@
 namespace grasp::pipeline {
 
 struct SeedOptions {
-    int per_type = 20;            ///< samples per human type 1..9
-    std::uint64_t seed = 1000;    ///< first demonstration seed; sample i uses seed + i
-    double variation = 1.0;       ///< the virtual Kinect's variation level
+    int per_type = 20;          ///< samples per human type 1..9
+    std::uint64_t seed = 1000;  ///< first demonstration seed; sample i uses seed + i
+    double variation = 1.0;     ///< the virtual Kinect's variation level
     bool noise = true;
     handpose::RoiOptions roi;
     perception::SkinRule skin;
@@ -26,8 +26,8 @@ struct SeedOptions {
 
 struct SeedReport {
     int added = 0;
-    int skipped = 0;                ///< renders whose ROI held too little skin
-    std::map<int, int> per_type;    ///< human type -> samples added
+    int skipped = 0;              ///< renders whose ROI held too little skin
+    std::map<int, int> per_type;  ///< human type -> samples added
 };
 
 /// Renders and stores the samples in one transaction. Needs a current GL context. `progress` gets

@@ -84,7 +84,7 @@ Observed observeOne(const project::RecordingEntry& entry, const DemonstrationOpt
 }
 
 // Runs work(i) for every i < count on all cores (at most 8 threads); each thread sets up its own
-// state once with `per_thread` (a recogniser's index notes its last search, so it serves one thread).
+// state once with `per_thread` (what must not be shared between threads, such as a HIRO model).
 // What work(i) throws ends the run: the first error is rethrown here once every thread has stopped.
 template <class PerThread, class Work>
 void onAllCores(size_t count, const PerThread& per_thread, const Work& work) {
@@ -118,7 +118,8 @@ std::vector<Observed> observeAll(const project::Project& project, const Demonstr
     const int total = static_cast<int>(project.recordings.size());
     std::mutex progress_mutex;
     onAllCores(
-        observed.size(), [&] { return std::make_unique<handpose::Recogniser>(options.recognition.recogniser, examples); },
+        observed.size(),
+        [&] { return std::make_unique<handpose::Recogniser>(options.recognition.recogniser, examples); },
         [&](size_t i, const std::unique_ptr<handpose::Recogniser>& recogniser) {
             const project::RecordingEntry& e = project.recordings[i];
             if (progress) {
@@ -134,7 +135,7 @@ std::vector<Observed> observeAll(const project::Project& project, const Demonstr
 struct TeachRun {
     const fs::path& out_dir;
     const TeachOptions& options;
-    const std::map<std::string, SceneObservation>& scenes;  ///< object -> its first scene
+    const std::map<std::string, SceneObservation>& scenes;   ///< object -> its first scene
     const std::map<std::string, CameraImage>& scene_images;  ///< scene recording -> its reference frame
 };
 
@@ -200,7 +201,8 @@ void measureAgainstTruth(CaseRun& r) {
         if (scene_truth.present) carry = scene_truth.X_WO * r.truth.X_WO.inverse();
     }
     const Eigen::Vector3d dir_true = carry.linear() * r.truth.direction_W;
-    r.c.direction_error_deg = std::acos(std::clamp(r.goal->X_WT.linear().col(0).dot(dir_true), -1.0, 1.0)) * 180.0 / M_PI;
+    r.c.direction_error_deg = std::acos(std::clamp(r.goal->X_WT.linear().col(0).dot(dir_true), -1.0, 1.0)) * 180.0 /
+                              M_PI;
     r.c.target_error_m = (r.goal->X_WT.translation() - carry * r.truth.target_W).norm();
     r.c.width_error_m = std::abs(r.goal->width_m - r.truth.width_m);
 }
@@ -237,8 +239,7 @@ bool planAndSimulate(CaseRun& r, const TeachRun& run, const robot::HiroModel& mo
         r.c.sim_ok = sim.ok;
         r.c.sim_summary = sim.summary;
     }
-    const CameraImage& scene_image =
-        r.scene ? run.scene_images.at(r.scene->recording) : r.observed->reference_image;
+    const CameraImage& scene_image = r.scene ? run.scene_images.at(r.scene->recording) : r.observed->reference_image;
     drawPlanPicture(scene_image, r.c.demonstration + " in " + r.c.scene, model, plan, sim, r.dir / "plan.png");
     r.c.images["plan"] = r.c.demonstration + "/plan.png";
     if (!plan.safe()) return r.stop("plan", "unsafe: " + plan.refusal());
@@ -256,7 +257,8 @@ TeachCase teachCase(const project::RecordingEntry& entry, const Observed& observ
     fs::create_directories(r.dir);
     // A case that stops earlier than in a previous run into the same folder must not leave that
     // run's later stages beside its own: they would say it was planned and held.
-    for (const char* stale : {"observation.json", "grasp.json", "plan.json", "sim.json", "observe.png", "map.png", "plan.png"})
+    for (const char* stale :
+         {"observation.json", "grasp.json", "plan.json", "sim.json", "observe.png", "map.png", "plan.png"})
         fs::remove(r.dir / stale);
     r.truth = readTruth(entry.path);
     r.c.human_type_truth = r.truth.human_type;

@@ -20,17 +20,17 @@ namespace grasp::pipeline {
 
 struct TeachOptions {
     grasping::MappingMode mode = grasping::MappingMode::Paper;
-    std::string method = "best";  ///< the recogniser: paper or best
+    std::string method = "best";     ///< the recogniser: paper or best
     std::filesystem::path database;  ///< {} = the project's
 };
 
 /// One demonstration through the pipeline. NaN figures were not measured (no truth, or a stage stopped).
 struct TeachCase {
-    std::string demonstration;   ///< recording name
-    std::string scene;           ///< the recording it was planned in (itself when the project has no other)
+    std::string demonstration;  ///< recording name
+    std::string scene;          ///< the recording it was planned in (itself when the project has no other)
     std::string object;
-    std::string stopped_at;      ///< "" when every stage ran, else observe, recognise, map, scene, plan or sim
-    std::string reason;          ///< why it stopped
+    std::string stopped_at;  ///< "" when every stage ran, else observe, recognise, map, scene, plan or sim
+    std::string reason;      ///< why it stopped
     int approach_end_frame = -1, approach_end_truth = -1;
     int human_type = 0, human_type_truth = 0, robot_type = 0;
     double direction_error_deg = std::numeric_limits<double>::quiet_NaN();  ///< at the scene, vs truth

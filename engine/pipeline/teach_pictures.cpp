@@ -34,7 +34,8 @@ public:
         cv::Point px;
         if (!pixel(p, px)) return;
         cv::circle(image_, px, radius, bgr, cv::FILLED, cv::LINE_AA);
-        if (!label.empty()) cv::putText(image_, label, px + cv::Point(5, -5), cv::FONT_HERSHEY_SIMPLEX, 0.45, bgr, 1, cv::LINE_AA);
+        if (!label.empty())
+            cv::putText(image_, label, px + cv::Point(5, -5), cv::FONT_HERSHEY_SIMPLEX, 0.45, bgr, 1, cv::LINE_AA);
     }
     void box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const cv::Scalar& bgr) {
         for (int i = 0; i < 8; ++i)
@@ -81,13 +82,16 @@ void drawObservationPicture(const CameraImage& shown, int shown_frame, const std
     Overlay img(shown.info, shown.color.clone());
     for (size_t i = 1; i < o.track.size(); ++i) {
         const auto &a = o.track[i - 1], &b = o.track[i];
-        img.line(a.centroid_W, b.centroid_W, b.frame <= o.approach_end_frame ? cv::Scalar(0, 200, 255) : cv::Scalar(255, 0, 255));
+        img.line(a.centroid_W, b.centroid_W,
+                 b.frame <= o.approach_end_frame ? cv::Scalar(0, 200, 255) : cv::Scalar(255, 0, 255));
     }
     if (o.contact_count > 0) img.box(o.contact_min_W, o.contact_max_W, {0, 255, 0});
     img.text(demonstration + ": observe, frame " + std::to_string(shown_frame) + " (approach end)", 0);
     img.text("track: approach (orange), final grasp (magenta); contact candidates (green)", 1);
     if (d.recognition)
-        img.text("recognised type " + d.recognition->label + " -> robot type " + std::to_string(d.recognition->robot_type), 2);
+        img.text("recognised type " + d.recognition->label + " -> robot type " +
+                     std::to_string(d.recognition->robot_type),
+                 2);
     img.save(file);
 }
 

@@ -46,8 +46,12 @@ nlohmann::json teachReportToJson(const TeachReport& report) {
                          {"images", c.images},
                          {"files", c.files},
                          {"seconds", c.seconds}});
-    return {{"format", "grasp-studio-teach-report"}, {"version", 1},         {"project", report.project},
-            {"seconds", report.seconds},             {"scenes", report.scenes}, {"succeeded", report.succeeded()},
+    return {{"format", "grasp-studio-teach-report"},
+            {"version", 1},
+            {"project", report.project},
+            {"seconds", report.seconds},
+            {"scenes", report.scenes},
+            {"succeeded", report.succeeded()},
             {"cases", cases}};
 }
 
@@ -73,11 +77,13 @@ void writeTeachReport(const TeachReport& report, const fs::path& out_dir) {
         const bool ok = c.stopped_at.empty() && c.sim_ok;
         h << "<tr class=\"" << (ok ? "ok" : "bad") << "\"><td>" << esc(c.demonstration) << "</td><td>" << esc(c.scene)
           << "</td><td>" << c.approach_end_frame << " (" << c.approach_end_truth << ")</td><td>" << c.human_type << " ("
-          << c.human_type_truth << ")</td><td>" << c.robot_type << "</td><td>" << formatFigure(c.direction_error_deg, "%.1f&deg;")
-          << "</td><td>" << formatFigure(1000.0 * c.target_error_m, "%.1f mm") << "</td><td>"
+          << c.human_type_truth << ")</td><td>" << c.robot_type << "</td><td>"
+          << formatFigure(c.direction_error_deg, "%.1f&deg;") << "</td><td>"
+          << formatFigure(1000.0 * c.target_error_m, "%.1f mm") << "</td><td>"
           << formatFigure(1000.0 * c.width_error_m, "%.1f mm") << "</td><td>" << esc(c.arm) << "</td><td>"
-          << formatFigure(c.plan_duration_s, "%.1f s") << (c.tilt_deg != 0.0 ? formatFigure(c.tilt_deg, ", tilt %.0f&deg;") : "")
-          << "</td><td>" << (ok ? "held: " + esc(c.sim_summary) : esc(c.stopped_at) + ": " + esc(c.reason)) << "</td></tr>\n";
+          << formatFigure(c.plan_duration_s, "%.1f s")
+          << (c.tilt_deg != 0.0 ? formatFigure(c.tilt_deg, ", tilt %.0f&deg;") : "") << "</td><td>"
+          << (ok ? "held: " + esc(c.sim_summary) : esc(c.stopped_at) + ": " + esc(c.reason)) << "</td></tr>\n";
     }
     h << "</table>\n";
     for (const TeachCase& c : report.cases) {

@@ -44,7 +44,8 @@ Project Project::load(const fs::path& dir_or_file) {
 
 void Project::addRecording(const std::string& name, const std::string& relative_path, const nlohmann::json& generator) {
     if (name.empty()) throw InputError("a recording needs a name");
-    if (find(name)) throw InputError((dir / "project.json").string() + ": a recording named '" + name + "' exists already");
+    if (find(name))
+        throw InputError((dir / "project.json").string() + ": a recording named '" + name + "' exists already");
     nlohmann::json updated = document;
     nlohmann::json entry = {{"name", name}, {"path", relative_path}};
     if (!generator.is_null()) entry["generator"] = generator;

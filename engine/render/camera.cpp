@@ -47,8 +47,8 @@ Eigen::Isometry3d lookAt(const Eigen::Vector3d& eye_W, const Eigen::Vector3d& ta
 
 Eigen::Vector3d OrbitCamera::eyeW() const {
     const double yaw = yaw_deg * kDegToRad, pitch = pitch_deg * kDegToRad;
-    return target_W + distance_m * Eigen::Vector3d(std::cos(pitch) * std::cos(yaw),
-                                                   std::cos(pitch) * std::sin(yaw), std::sin(pitch));
+    return target_W + distance_m * Eigen::Vector3d(std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw),
+                                                   std::sin(pitch));
 }
 
 CameraView OrbitCamera::view(int width, int height) const {

@@ -42,8 +42,8 @@ private:
     // Surfaceless Mesa needs no display server and no GPU (llvmpipe); an EGL device is what a
     // headless GPU machine offers; the default display is the last resort.
     bool tryDisplays(std::string& why) {
-        auto getPlatformDisplay =
-            reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
+        auto getPlatformDisplay = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
+            eglGetProcAddress("eglGetPlatformDisplayEXT"));
         if (getPlatformDisplay) {
             if (tryDisplay(getPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr), false, why))
                 return true;
@@ -71,9 +71,16 @@ private:
             why = "eglInitialize failed (" + eglErrorName(eglGetError()) + ")";
             return false;
         }
-        const EGLint config_attribs[] = {EGL_SURFACE_TYPE, needs_pbuffer ? EGL_PBUFFER_BIT : 0,
-                                         EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
-                                         EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8,
+        const EGLint config_attribs[] = {EGL_SURFACE_TYPE,
+                                         needs_pbuffer ? EGL_PBUFFER_BIT : 0,
+                                         EGL_RENDERABLE_TYPE,
+                                         EGL_OPENGL_BIT,
+                                         EGL_RED_SIZE,
+                                         8,
+                                         EGL_GREEN_SIZE,
+                                         8,
+                                         EGL_BLUE_SIZE,
+                                         8,
                                          EGL_NONE};
         EGLConfig config;
         EGLint num = 0;
@@ -82,9 +89,9 @@ private:
             eglTerminate(display);
             return false;
         }
-        const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3,
-                                          EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
-                                          EGL_NONE};
+        const EGLint context_attribs[] = {
+            EGL_CONTEXT_MAJOR_VERSION,           3,       EGL_CONTEXT_MINOR_VERSION, 3, EGL_CONTEXT_OPENGL_PROFILE_MASK,
+            EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
         EGLContext context = eglCreateContext(display, config, EGL_NO_CONTEXT, context_attribs);
         if (context == EGL_NO_CONTEXT) {
             why = "cannot create a GL 3.3 core context (" + eglErrorName(eglGetError()) + ")";
@@ -198,8 +205,8 @@ std::unique_ptr<GlContext> createGlContext(const std::string& kind, const Contex
         } catch (const UnavailableError&) {
         }
     }
-    throw UnavailableError("GL context '" + kind + "' is not available here (" + failures + "); available: " +
-                           (working.empty() ? std::string("none") : working));
+    throw UnavailableError("GL context '" + kind + "' is not available here (" + failures +
+                           "); available: " + (working.empty() ? std::string("none") : working));
 }
 
 }  // namespace grasp::render

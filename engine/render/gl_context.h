@@ -9,7 +9,7 @@
 namespace grasp::render {
 
 struct ContextOptions {
-    int width = 1280;   ///< window size, pixels (a headless context has no size of its own)
+    int width = 1280;  ///< window size, pixels (a headless context has no size of its own)
     int height = 800;
     std::string title = "Grasp Studio";
     bool vsync = true;

@@ -181,8 +181,8 @@ GpuMesh::GpuMesh(const geometry::TriangleMesh& mesh, const cv::Mat& texture_bgr)
         const Eigen::Vector3f n = has_normals ? mesh.normals[i] : Eigen::Vector3f::UnitZ();
         const Eigen::Vector3f c = has_colors ? mesh.colors[i] : Eigen::Vector3f::Constant(0.8f);
         const Eigen::Vector2f uv = has_uvs ? mesh.uvs[i] : Eigen::Vector2f::Zero();
-        interleaved.insert(interleaved.end(), {mesh.vertices[i].x(), mesh.vertices[i].y(), mesh.vertices[i].z(),
-                                               n.x(), n.y(), n.z(), c.x(), c.y(), c.z(), uv.x(), uv.y()});
+        interleaved.insert(interleaved.end(), {mesh.vertices[i].x(), mesh.vertices[i].y(), mesh.vertices[i].z(), n.x(),
+                                               n.y(), n.z(), c.x(), c.y(), c.z(), uv.x(), uv.y()});
     }
     if (!texture_bgr.empty()) {
         if (texture_bgr.type() != CV_8UC3) throw std::invalid_argument("mesh textures must be 8-bit BGR");
@@ -233,7 +233,8 @@ Renderer::Renderer(int width, int height)
     glEnableVertexAttribArray(0);
     glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(LineVertex), nullptr);
     glEnableVertexAttribArray(1);
-    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(LineVertex), reinterpret_cast<void*>(offsetof(LineVertex, color)));
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(LineVertex),
+                          reinterpret_cast<void*>(offsetof(LineVertex, color)));
     glBindVertexArray(0);
     view_.intrinsics.width = width;
     view_.intrinsics.height = height;

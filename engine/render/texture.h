@@ -11,7 +11,9 @@ public:
     /// Needs a current GL context. 8-bit grey or BGR images; row 0 at the top.
     explicit Texture2D(const cv::Mat& image) { upload(image); }
     ~Texture2D();
-    Texture2D(Texture2D&& other) noexcept : id_(other.id_), width_(other.width_), height_(other.height_) { other.id_ = 0; }
+    Texture2D(Texture2D&& other) noexcept : id_(other.id_), width_(other.width_), height_(other.height_) {
+        other.id_ = 0;
+    }
     Texture2D& operator=(Texture2D&& other) noexcept;
     Texture2D(const Texture2D&) = delete;
     Texture2D& operator=(const Texture2D&) = delete;

@@ -14,8 +14,8 @@ OrganizedCloud backProject(const cv::Mat& depth, const PinholeIntrinsics& K, dou
                            const Eigen::Matrix3f& R, const Eigen::Vector3f& t) {
     if (depth.type() != CV_16UC1 || depth.cols != K.width || depth.rows != K.height) {
         std::ostringstream msg;
-        msg << "depth image must be " << K.width << "x" << K.height << " 16-bit single-channel, got "
-            << depth.cols << "x" << depth.rows << " of type " << depth.type();
+        msg << "depth image must be " << K.width << "x" << K.height << " 16-bit single-channel, got " << depth.cols
+            << "x" << depth.rows << " of type " << depth.type();
         throw InputError(msg.str());
     }
     OrganizedCloud cloud;

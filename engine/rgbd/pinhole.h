@@ -27,8 +27,7 @@ struct PinholeIntrinsics {
         return {(u - cx) / fx * z, (v - cy) / fy * z, z};
     }
     bool operator==(const PinholeIntrinsics& o) const {
-        return width == o.width && height == o.height && fx == o.fx && fy == o.fy && cx == o.cx &&
-               cy == o.cy;
+        return width == o.width && height == o.height && fx == o.fx && fy == o.fy && cx == o.cx && cy == o.cy;
     }
 };
 

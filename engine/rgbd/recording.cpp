@@ -49,8 +49,8 @@ cv::Mat readPng(const fs::path& file, int expected_type, const PinholeIntrinsics
     if (img.empty()) throw InputError(file.string() + ": unreadable PNG");
     if (img.cols != K.width || img.rows != K.height) {
         std::ostringstream msg;
-        msg << file.string() << ": image is " << img.cols << "x" << img.rows << ", recording.json says "
-            << K.width << "x" << K.height;
+        msg << file.string() << ": image is " << img.cols << "x" << img.rows << ", recording.json says " << K.width
+            << "x" << K.height;
         throw InputError(msg.str());
     }
     if (img.type() != expected_type) {
@@ -61,13 +61,13 @@ cv::Mat readPng(const fs::path& file, int expected_type, const PinholeIntrinsics
     return img;
 }
 
-void checkFrameImage(const cv::Mat& img, int expected_type, const PinholeIntrinsics& K,
-                     const std::string& what, int index) {
+void checkFrameImage(const cv::Mat& img, int expected_type, const PinholeIntrinsics& K, const std::string& what,
+                     int index) {
     if (img.cols != K.width || img.rows != K.height || img.type() != expected_type) {
         std::ostringstream msg;
         msg << "frame " << index << ": " << what << " image must be " << K.width << "x" << K.height
-            << (expected_type == CV_16UC1 ? " 16-bit single-channel" : " 8-bit 3-channel") << ", got "
-            << img.cols << "x" << img.rows << " " << typeName(img);
+            << (expected_type == CV_16UC1 ? " 16-bit single-channel" : " 8-bit 3-channel") << ", got " << img.cols
+            << "x" << img.rows << " " << typeName(img);
         throw InputError(msg.str());
     }
 }
@@ -102,8 +102,7 @@ RecordingInfo readRecordingInfo(const fs::path& recording) {
     info.depth_unit_m = r.number("depth_unit_m");
     if (std::abs(info.depth_unit_m - kDepthUnitM) > 1e-12) {
         std::ostringstream msg;
-        msg << "is " << info.depth_unit_m << ", but depth PNGs of this format are millimetres ("
-            << kDepthUnitM << ")";
+        msg << "is " << info.depth_unit_m << ", but depth PNGs of this format are millimetres (" << kDepthUnitM << ")";
         r.fail("depth_unit_m", msg.str());
     }
     info.X_WC = r.pose("X_WC");
@@ -162,7 +161,8 @@ RecordingInfo validateRecording(const fs::path& recording, const ProgressFn& pro
             present.insert(index);
         }
         for (int i = 0; i < n; ++i) {
-            if (!present.count(i)) throw InputError(framePath(recording, kind, i).string() + ": frame image is missing");
+            if (!present.count(i))
+                throw InputError(framePath(recording, kind, i).string() + ": frame image is missing");
         }
     }
     for (int i = 0; i < n; ++i) {
@@ -181,8 +181,7 @@ RecordingWriter::RecordingWriter(fs::path target, RecordingInfo info)
     temp_ = parent / ("." + target_.filename().string() + ".partial-" + std::to_string(::getpid()));
     fs::remove_all(temp_, ec);
     if (!fs::create_directories(temp_ / "color", ec) || !fs::create_directories(temp_ / "depth", ec)) {
-        throw InputError(temp_.string() + ": cannot create the recording's temporary folder (" +
-                         ec.message() + ")");
+        throw InputError(temp_.string() + ": cannot create the recording's temporary folder (" + ec.message() + ")");
     }
     encoder_ = std::thread([this] { encodeLoop(); });
 }
@@ -226,8 +225,10 @@ void RecordingWriter::encodeLoop() {
     // Fast settings: sensor-noisy colour barely compresses beyond Huffman coding, and run-length
     // coding keeps depth (flat regions, 0 for no reading) small; the default settings cost several
     // times the time for a few per cent of size.
-    const std::vector<int> color_png = {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY};
-    const std::vector<int> depth_png = {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE};
+    const std::vector<int> color_png = {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY,
+                                        cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY};
+    const std::vector<int> depth_png = {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY,
+                                        cv::IMWRITE_PNG_STRATEGY_RLE};
     std::unique_lock<std::mutex> lock(mutex_);
     for (;;) {
         changed_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
@@ -275,7 +276,8 @@ fs::path RecordingWriter::commit() {
         {"version", kRecordingVersion},
         {"frame_count", frames_written_},
         {"fps", info_.fps},
-        {"intrinsics", {{"width", K.width}, {"height", K.height}, {"fx", K.fx}, {"fy", K.fy}, {"cx", K.cx}, {"cy", K.cy}}},
+        {"intrinsics",
+         {{"width", K.width}, {"height", K.height}, {"fx", K.fx}, {"fy", K.fy}, {"cx", K.cx}, {"cy", K.cy}}},
         {"depth_unit_m", kDepthUnitM},
         {"X_WC", poseToJson(info_.X_WC)},
         {"source", info_.source},
@@ -291,7 +293,8 @@ fs::path RecordingWriter::commit() {
         old = target_.parent_path() / ("." + target_.filename().string() + ".old-" + std::to_string(::getpid()));
         fs::remove_all(old, ec);
         fs::rename(target_, old, ec);
-        if (ec) throw InputError(target_.string() + ": cannot move the existing recording aside (" + ec.message() + ")");
+        if (ec)
+            throw InputError(target_.string() + ": cannot move the existing recording aside (" + ec.message() + ")");
     }
     fs::rename(temp_, target_, ec);
     if (ec) {

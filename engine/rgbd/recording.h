@@ -35,7 +35,7 @@ struct RecordingInfo {
     PinholeIntrinsics intrinsics;
     double depth_unit_m = kDepthUnitM;
     Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  ///< camera optical frame C in W
-    std::string source = "unknown";  ///< e.g. "virtual-kinect", "kinect", "import:<file>"
+    std::string source = "unknown";                          ///< e.g. "virtual-kinect", "kinect", "import:<file>"
 };
 
 /// One registered RGB-D frame.
@@ -46,8 +46,7 @@ struct RgbdFrame {
 };
 
 /// Path of frame `index`'s image in `kind` ("color" or "depth").
-std::filesystem::path framePath(const std::filesystem::path& recording, const std::string& kind,
-                                int index);
+std::filesystem::path framePath(const std::filesystem::path& recording, const std::string& kind, int index);
 
 /// Reads recording.json and checks every field. Throws InputError naming the file and field.
 RecordingInfo readRecordingInfo(const std::filesystem::path& recording);

@@ -20,9 +20,7 @@ std::optional<std::array<double, 4>> handAnglesForWidth(double width_m) {
     return std::array<double, 4>{*t, -*t, -*t, *t};
 }
 
-double widthForFingerAngle(double theta_rad) {
-    return 2.0 * (kProximalM * std::sin(theta_rad) + kDistalM - kSafetyM);
-}
+double widthForFingerAngle(double theta_rad) { return 2.0 * (kProximalM * std::sin(theta_rad) + kDistalM - kSafetyM); }
 
 Eigen::Isometry3d X_LG() {
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
@@ -58,7 +56,8 @@ double padsOffContactLine(const Eigen::Vector3d& pad1_W, const Eigen::Vector3d& 
 
 bool insideFingers(const std::array<FingerSegments, 2>& fingers, const Eigen::Vector3d& p, double radius_m) {
     for (const FingerSegments& f : fingers)
-        if (geometry::distanceToSegment(p, f.pivot, f.knuckle) < radius_m || geometry::distanceToSegment(p, f.knuckle, f.tip) < radius_m)
+        if (geometry::distanceToSegment(p, f.pivot, f.knuckle) < radius_m ||
+            geometry::distanceToSegment(p, f.knuckle, f.tip) < radius_m)
             return true;
     return false;
 }

@@ -9,8 +9,8 @@
 
 namespace grasp::robot {
 
-constexpr double kGripperMaxWidthM = 0.1158;   ///< 2 (41.9 + 19 - 3) mm
-constexpr double kHandOpenWidthM = 0.100;      ///< HandOpen
+constexpr double kGripperMaxWidthM = 0.1158;  ///< 2 (41.9 + 19 - 3) mm
+constexpr double kHandOpenWidthM = 0.100;     ///< HandOpen
 constexpr double kProximalM = 0.0419, kDistalM = 0.019, kSafetyM = 0.003;
 constexpr double kFingerPivotXM = -0.0299;  ///< x of the fingers' pivots in xARM_JOINT5_Link
 /// A finger as a capsule of this radius, for the planner's and the simulation's collision tests.

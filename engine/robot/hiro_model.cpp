@@ -125,12 +125,13 @@ HiroModel HiroModel::load(const HiroModelOptions& options) {
             const KDL::Frame F = toKdl(origin);
             const KDL::Vector axis(j->axis.x, j->axis.y, j->axis.z);
             // As kdl_parser builds it: the joint at the origin, its axis in the parent frame.
-            chain.addSegment(KDL::Segment(j->child_link_name,
-                                          KDL::Joint(name, F.p, F.M * axis, KDL::Joint::RotAxis), F));
+            chain.addSegment(
+                KDL::Segment(j->child_link_name, KDL::Joint(name, F.p, F.M * axis, KDL::Joint::RotAxis), F));
             impl->arm_joints[side][k] = {name, j->limits->lower, j->limits->upper, j->limits->velocity};
             parent = j->child_link_name;
         }
-        if (parent != prefix + "_JOINT5_Link") throw InputError(f + ": " + prefix + "_JOINT5 must lead to " + prefix + "_JOINT5_Link");
+        if (parent != prefix + "_JOINT5_Link")
+            throw InputError(f + ": " + prefix + "_JOINT5 must lead to " + prefix + "_JOINT5_Link");
         // Shoulder point and a reach bound: the sum of the segment lengths after the shoulder.
         double reach = 0.0;
         for (int k = 1; k < 6; ++k) reach += chain.getSegment(k).getFrameToTip().p.Norm();

@@ -107,7 +107,8 @@ IkResult solveIk(const HiroModel& model, Arm arm, const Eigen::Isometry3d& X_WL,
             if (score > best_score) best_score = score, best_ok = a;
             // With a reference, the first solution from it is what a continuous motion wants.
             if (reference && r.seeds_tried == 1) break;
-        } else if (!closest || a.pos + o.rotation_weight_m * a.rot < closest->pos + o.rotation_weight_m * closest->rot) {
+        } else if (!closest ||
+                   a.pos + o.rotation_weight_m * a.rot < closest->pos + o.rotation_weight_m * closest->rot) {
             closest = a;
         }
     }
@@ -125,8 +126,9 @@ IkResult solveIk(const HiroModel& model, Arm arm, const Eigen::Isometry3d& X_WL,
     const std::string who = armName(arm) + " arm";
     const double d = (X_WL.translation() - model.shoulderW(arm)).norm();
     if (d > model.maxReachM(arm)) {
-        r.reason = who + ": out of reach by " + formatText("%.3f m (the target is %.3f m from the shoulder, the arm reaches at most %.3f m)",
-                                                   d - model.maxReachM(arm), d, model.maxReachM(arm));
+        r.reason = who + ": out of reach by " +
+                   formatText("%.3f m (the target is %.3f m from the shoulder, the arm reaches at most %.3f m)",
+                              d - model.maxReachM(arm), d, model.maxReachM(arm));
         return r;
     }
     std::string at_limits;
@@ -138,9 +140,11 @@ IkResult solveIk(const HiroModel& model, Arm arm, const Eigen::Isometry3d& X_WL,
                                   : formatText(" at its upper limit %.3f rad", joints[k].upper_rad));
     }
     r.reason = who + ": no solution from " + std::to_string(r.seeds_tried) + " seeds; the closest misses by " +
-               formatText("%.1f mm in position and %.1f deg in orientation", 1000.0 * chosen.pos, chosen.rot * 180.0 / M_PI) +
-               (at_limits.empty() ? std::string(" (no joint at a limit: at the edge of the workspace for this orientation)")
-                                  : "; " + at_limits);
+               formatText("%.1f mm in position and %.1f deg in orientation", 1000.0 * chosen.pos,
+                          chosen.rot * 180.0 / M_PI) +
+               (at_limits.empty()
+                    ? std::string(" (no joint at a limit: at the edge of the workspace for this orientation)")
+                    : "; " + at_limits);
     return r;
 }
 

@@ -16,25 +16,25 @@
 namespace grasp::robot {
 
 struct IkOptions {
-    double position_tolerance_m = 1e-5;         ///< success: position error below this
-    double orientation_tolerance_rad = 1e-4;    ///< ... and orientation error below this
-    int max_iterations = 300;                   ///< per seed
-    double damping = 1e-3;                      ///< Levenberg-Marquardt damping (m^2)
-    double rotation_weight_m = 0.2;             ///< metres of error one radian counts for
-    double max_step_rad = 0.25;                 ///< largest joint change per iteration
-    int random_seeds = 12;                      ///< deterministic pseudo-random seeds beyond the named poses
-    double limit_epsilon_rad = 1e-3;            ///< a joint this close to a limit "sits at" it
+    double position_tolerance_m = 1e-5;       ///< success: position error below this
+    double orientation_tolerance_rad = 1e-4;  ///< ... and orientation error below this
+    int max_iterations = 300;                 ///< per seed
+    double damping = 1e-3;                    ///< Levenberg-Marquardt damping (m^2)
+    double rotation_weight_m = 0.2;           ///< metres of error one radian counts for
+    double max_step_rad = 0.25;               ///< largest joint change per iteration
+    int random_seeds = 12;                    ///< deterministic pseudo-random seeds beyond the named poses
+    double limit_epsilon_rad = 1e-3;          ///< a joint this close to a limit "sits at" it
 };
 
 struct IkResult {
     bool ok = false;
-    ArmJoints q = ArmJoints::Zero();      ///< the solution, or the closest attempt
-    double position_error_m = 0.0;        ///< of q
-    double orientation_error_rad = 0.0;   ///< of q
-    double margin_rad = 0.0;              ///< smallest distance of a joint of q to its limit
-    std::string margin_joint;             ///< the joint with that margin
+    ArmJoints q = ArmJoints::Zero();     ///< the solution, or the closest attempt
+    double position_error_m = 0.0;       ///< of q
+    double orientation_error_rad = 0.0;  ///< of q
+    double margin_rad = 0.0;             ///< smallest distance of a joint of q to its limit
+    std::string margin_joint;            ///< the joint with that margin
     int seeds_tried = 0, seeds_solved = 0;
-    std::string reason;                   ///< empty on success
+    std::string reason;  ///< empty on success
 };
 
 /// Solves for X_WL, the pose of xARM_JOINT5_Link in W. Among the seeds that succeed, returns the

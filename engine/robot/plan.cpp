@@ -83,7 +83,8 @@ ArmPlan solveArm(const HiroModel& model, Arm arm, const std::vector<KeyPose>& ke
                 double worst = 0.0;
                 for (int i = 1; i < 8; ++i) {
                     const double u = i / 8.0;
-                    const Eigen::Vector3d p = (model.forward(arm, q0 + u * (q1 - q0)) * X_LGForWidth(close_width)).translation();
+                    const Eigen::Vector3d p =
+                        (model.forward(arm, q0 + u * (q1 - q0)) * X_LGForWidth(close_width)).translation();
                     worst = std::max(worst, geometry::distanceToSegment(p, a, b));
                 }
                 if (worst <= o.max_line_deviation_m || depth >= 5) return true;
@@ -169,14 +170,18 @@ void runChecks(Plan& plan, const HiroModel& model, const ArmPlan& solved, const 
         }
         for (int k = 0; k + 1 < 6; ++k)
             for (int i = 0; i <= 4; ++i) {
-                const Eigen::Vector3d p = frames[k].translation() + (i / 4.0) * (frames[k + 1].translation() - frames[k].translation());
+                const Eigen::Vector3d p = frames[k].translation() +
+                                          (i / 4.0) * (frames[k + 1].translation() - frames[k].translation());
                 const double h = plan.goal.table.heightOf(p);
-                if (h < link_min) link_min = h, link_where = model.armJoints(plan.arm)[k + 1].name + formatText(" link at t = %.2f s", t);
+                if (h < link_min)
+                    link_min = h,
+                    link_where = model.armJoints(plan.arm)[k + 1].name + formatText(" link at t = %.2f s", t);
             }
     }
     addCheck(plan, "finger_table_clearance", finger_min >= o.finger_clearance_m, finger_min, o.finger_clearance_m, "m",
              finger_where);
-    addCheck(plan, "link_table_clearance", link_min >= o.link_clearance_m, link_min, o.link_clearance_m, "m", link_where);
+    addCheck(plan, "link_table_clearance", link_min >= o.link_clearance_m, link_min, o.link_clearance_m, "m",
+             link_where);
 
     // Where the object's surface is known: the open fingers reach the target without passing
     // through it, along the trajectory as the controller interpolates it (the sim's test). The
@@ -187,7 +192,8 @@ void runChecks(Plan& plan, const HiroModel& model, const ArmPlan& solved, const 
         double t_target = T;
         for (const Waypoint& w : plan.waypoints)
             if (w.name == "target") t_target = w.time_from_start_s;
-        const FingerCollision hit = fingersThroughObject(model, plan, plan.goal.object_points_W, t_target, 0.02, o.finger_radius_m);
+        const FingerCollision hit = fingersThroughObject(model, plan, plan.goal.object_points_W, t_target, 0.02,
+                                                         o.finger_radius_m);
         addCheck(plan, "fingers_clear_object", hit.points == 0, hit.points, 0.0, "surface samples inside a finger",
                  hit.points ? formatText("t = %.2f s", hit.time_s) : "open fingers, start to target");
     }
@@ -201,13 +207,15 @@ void runChecks(Plan& plan, const HiroModel& model, const ArmPlan& solved, const 
         const Eigen::Vector3d pa = (model.forward(plan.arm, a.q) * X_LGForWidth(plan.close_width_m)).translation();
         const Eigen::Vector3d pb = (model.forward(plan.arm, b.q) * X_LGForWidth(plan.close_width_m)).translation();
         for (int j = 1; j < 10; ++j) {
-            const Eigen::Vector3d p = (model.forward(plan.arm, a.q + (j / 10.0) * (b.q - a.q)) * X_LGForWidth(plan.close_width_m)).translation();
+            const Eigen::Vector3d p = (model.forward(plan.arm, a.q + (j / 10.0) * (b.q - a.q)) *
+                                       X_LGForWidth(plan.close_width_m))
+                                          .translation();
             const double d = geometry::distanceToSegment(p, pa, pb);
             if (d > stray) stray = d, where = a.name + " to " + b.name;
         }
     }
-    addCheck(plan, "straight_line_deviation", stray <= 2.0 * o.max_line_deviation_m, stray, 2.0 * o.max_line_deviation_m,
-             "m", where);
+    addCheck(plan, "straight_line_deviation", stray <= 2.0 * o.max_line_deviation_m, stray,
+             2.0 * o.max_line_deviation_m, "m", where);
 }
 
 }  // namespace
@@ -219,8 +227,8 @@ bool Plan::safe() const {
 std::string Plan::refusal() const {
     for (const PlanCheck& c : checks)
         if (!c.ok)
-            return c.name + " failed: " + formatText("%.4g", c.value) + " " + c.unit + " against " + formatText("%.4g", c.limit) +
-                   (c.detail.empty() ? "" : " (" + c.detail + ")");
+            return c.name + " failed: " + formatText("%.4g", c.value) + " " + c.unit + " against " +
+                   formatText("%.4g", c.limit) + (c.detail.empty() ? "" : " (" + c.detail + ")");
     return "";
 }
 
@@ -234,21 +242,23 @@ struct Pinch {
     double slide_m = 0.0;  ///< along the target frame's y (the closing axis)
     double width_m = 0.0;  ///< the material's thickness between the pads
 };
-std::optional<Pinch> pinchOnSurface(const Eigen::Isometry3d& X_WT, double width_m, const std::vector<Eigen::Vector3d>& points_W,
-                                    const PlanOptions& o) {
+std::optional<Pinch> pinchOnSurface(const Eigen::Isometry3d& X_WT, double width_m,
+                                    const std::vector<Eigen::Vector3d>& points_W, const PlanOptions& o) {
     const double window = 0.5 * width_m + o.pinch_search_m;
     const Eigen::Isometry3d X_TW = X_WT.inverse();
     double y_min = std::numeric_limits<double>::infinity(), y_max = -y_min;
     for (const Eigen::Vector3d& p_W : points_W) {
         const Eigen::Vector3d p = X_TW * p_W;
-        if (std::abs(p.x()) > o.pad_half_length_m || std::abs(p.z()) > o.pad_half_width_m || std::abs(p.y()) > window) continue;
+        if (std::abs(p.x()) > o.pad_half_length_m || std::abs(p.z()) > o.pad_half_width_m || std::abs(p.y()) > window)
+            continue;
         y_min = std::min(y_min, p.y()), y_max = std::max(y_max, p.y());
     }
     if (!(y_min <= y_max)) return std::nullopt;  // nothing there: the pads would close on air
     // As mapped where the mapped pads already close on it: material reaches within the grip
     // tolerance of each closed pad's face, or past it (pressed, as the sim has it).
     const double half_closed = 0.5 * std::max(0.0, width_m - o.squeeze_m);
-    if (y_min <= -half_closed + o.grip_tolerance_m && y_max >= half_closed - o.grip_tolerance_m) return Pinch{0.0, width_m};
+    if (y_min <= -half_closed + o.grip_tolerance_m && y_max >= half_closed - o.grip_tolerance_m)
+        return Pinch{0.0, width_m};
     // Material that runs out of the window goes on further than the pads could close around.
     const double edge = window - 0.002;
     if (y_min < -edge || y_max > edge) return std::nullopt;
@@ -312,8 +322,9 @@ Reach reachClearOfTable(const GraspGoal& goal, const PlanOptions& o) {
         reach.raised_m = (o.finger_clearance_m + 1e-4 - lowest) / -x_G.dot(n);
         reach.X_WT_mapped.translation() -= reach.raised_m * x_G;
         reach.fit = fitOnSurface(goal, reach.X_WT_mapped, 0.0, reach.near, o);
-        reach.notes.push_back(formatText("target moved back %.1f mm along the approach so the closed fingertips stay %.0f mm above the table",
-                                         1000.0 * reach.raised_m, 1000.0 * o.finger_clearance_m));
+        reach.notes.push_back(formatText(
+            "target moved back %.1f mm along the approach so the closed fingertips stay %.0f mm above the table",
+            1000.0 * reach.raised_m, 1000.0 * o.finger_clearance_m));
     }
     return reach;
 }
@@ -330,8 +341,9 @@ double openingWidth(const GraspGoal& goal, const Fit& fit, const PlanOptions& o,
         const double fits = 2.0 * (height - o.finger_clearance_m - o.finger_half_thickness_m) / tilt;
         if (fits < open) {
             open = std::max(fits, goal.width_m + 2.0 * o.min_open_gap_m);
-            notes.push_back(formatText("the hand opens only to %.1f mm: it closes across the table %.1f mm below the target",
-                                       1000.0 * open, 1000.0 * height));
+            notes.push_back(
+                formatText("the hand opens only to %.1f mm: it closes across the table %.1f mm below the target",
+                           1000.0 * open, 1000.0 * height));
         }
     }
     return std::min(open, kGripperMaxWidthM);
@@ -339,8 +351,8 @@ double openingWidth(const GraspGoal& goal, const Fit& fit, const PlanOptions& o,
 
 // Whether the open fingers, sliding in from f.X_WA to f.X_WT in 5 mm steps, pass through a point
 // of `near`.
-bool fingersPassThrough(const Fit& f, const std::array<FingerSegments, 2>& fingers, const std::vector<Eigen::Vector3d>& near,
-                        const PlanOptions& o) {
+bool fingersPassThrough(const Fit& f, const std::array<FingerSegments, 2>& fingers,
+                        const std::vector<Eigen::Vector3d>& near, const PlanOptions& o) {
     const Eigen::Isometry3d X_GL = X_LGForWidth(f.close_m).inverse();
     const Eigen::Vector3d from = f.X_WA.translation(), to = f.X_WT.translation();
     const int steps = std::max(1, static_cast<int>((to - from).norm() / 0.005));
@@ -387,14 +399,16 @@ void retreatFromObject(const GraspGoal& goal, const PlanOptions& o, Reach& reach
         reach.raised_m += chosen->first;
         const bool deeper_is_free = gripping && free && free->first < gripping->first;
         reach.notes.push_back(formatText("target moved back %.1f mm along the approach: ", 1000.0 * chosen->first) +
-                              (deeper_is_free ? "deeper, the pads would close on air" : "deeper, a finger would pass through the object"));
+                              (deeper_is_free ? "deeper, the pads would close on air"
+                                              : "deeper, a finger would pass through the object"));
     } else if (chosen) {
         reach.fit = chosen->second;
     }
     if (!reach.fit.X_WA.isApprox(goal.X_WA))
-        reach.notes.push_back(formatText("the fingers come straight in along the approach axis from %.0f mm back: from the approach "
-                                         "frame they would come down across the object",
-                                         1000.0 * run_in));
+        reach.notes.push_back(
+            formatText("the fingers come straight in along the approach axis from %.0f mm back: from the approach "
+                       "frame they would come down across the object",
+                       1000.0 * run_in));
 }
 
 // The reach for a goal the gripper can take, the same for either arm: clear of the table, the
@@ -405,21 +419,24 @@ Reach reachFor(const GraspGoal& goal, const PlanOptions& o) {
     if (!reach.near.empty()) retreatFromObject(goal, o, reach);
     const Fit& fit = reach.fit;
     if (std::abs(fit.slide_m) > 0.0005 || std::abs(fit.width_m - goal.width_m) > 0.0005)
-        reach.notes.push_back(formatText("the pads close on the object's surface: the target slides %+.1f mm along the closing axis, "
-                                         "the width is %.1f mm (mapped %.1f mm)",
-                                         1000.0 * fit.slide_m, 1000.0 * fit.width_m, 1000.0 * goal.width_m));
+        reach.notes.push_back(
+            formatText("the pads close on the object's surface: the target slides %+.1f mm along the closing axis, "
+                       "the width is %.1f mm (mapped %.1f mm)",
+                       1000.0 * fit.slide_m, 1000.0 * fit.width_m, 1000.0 * goal.width_m));
     const Eigen::Vector3d x_G = goal.X_WT.linear().col(0);
     const Eigen::Isometry3d& X_WT = fit.X_WT;
     const double close = fit.close_m;
     // How far the closed pads end from the line C1-C2 (moved back with the target), as the sim measures.
     const Eigen::Vector3d moved_back = -reach.raised_m * x_G;
-    reach.contact_miss_m = padsOffContactLine(X_WT * Eigen::Vector3d(0, -0.5 * close, 0), X_WT * Eigen::Vector3d(0, 0.5 * close, 0),
-                                              goal.c1_W + moved_back, goal.c2_W + moved_back);
+    reach.contact_miss_m = padsOffContactLine(X_WT * Eigen::Vector3d(0, -0.5 * close, 0),
+                                              X_WT * Eigen::Vector3d(0, 0.5 * close, 0), goal.c1_W + moved_back,
+                                              goal.c2_W + moved_back);
     return reach;
 }
 
 // The key poses of the reach with the pre-approach `back_m` behind the approach frame.
-std::vector<KeyPose> keyPoses(const GraspGoal& goal, const Reach& reach, const PlanOptions& o, double back_m, bool turned) {
+std::vector<KeyPose> keyPoses(const GraspGoal& goal, const Reach& reach, const PlanOptions& o, double back_m,
+                              bool turned) {
     const Eigen::Isometry3d& X_WT = reach.fit.X_WT;
     const Eigen::Isometry3d& X_WA = reach.fit.X_WA;
     const double open = reach.open_m, close = reach.fit.close_m;
@@ -485,12 +502,13 @@ Plan armPlan(const HiroModel& model, const GraspGoal& goal, Arm arm, const Reach
     plan.gripper_turned = turned;
     plan.notes = reach.notes;
     if (turned)
-        plan.notes.push_back("the gripper is turned half a turn about the approach axis (the pads swap C1 and C2): the " +
-                             armName(arm) + " arm does not reach the grasp as mapped");
+        plan.notes.push_back(
+            "the gripper is turned half a turn about the approach axis (the pads swap C1 and C2): the " + armName(arm) +
+            " arm does not reach the grasp as mapped");
     if (back < o.pre_approach_m - 1e-9)
-        plan.notes.push_back(formatText("pre-approach %.0f mm back instead of %.0f mm: ", 1000.0 * back,
-                                        1000.0 * o.pre_approach_m) +
-                             "the " + armName(arm) + " arm does not reach further back");
+        plan.notes.push_back(
+            formatText("pre-approach %.0f mm back instead of %.0f mm: ", 1000.0 * back, 1000.0 * o.pre_approach_m) +
+            "the " + armName(arm) + " arm does not reach further back");
     timeWaypoints(plan, model.armJoints(arm), o);
     runChecks(plan, model, arm_reach.solved, o);
     return plan;
@@ -507,10 +525,11 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
             PlanResult r = planAsGiven(model, fitting, o);
             if (r.plan) {
                 r.plan->goal = goal;  // the plan keeps the mapping it was given
-                r.plan->notes.insert(r.plan->notes.begin(),
-                                     formatText("the mapped width %.1f mm is more than the gripper opens (%.1f mm); the object "
-                                                "between the pads fits the open hand, and they close on it",
-                                                1000.0 * goal.width_m, 1000.0 * kGripperMaxWidthM));
+                r.plan->notes.insert(
+                    r.plan->notes.begin(),
+                    formatText("the mapped width %.1f mm is more than the gripper opens (%.1f mm); the object "
+                               "between the pads fits the open hand, and they close on it",
+                               1000.0 * goal.width_m, 1000.0 * kGripperMaxWidthM));
             }
             return r;
         }
@@ -518,8 +537,8 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
     if (goal.width_m < 0.0 || goal.width_m > kGripperMaxWidthM) {
         // A grasp HIRO's hand cannot make: refused like one no arm reaches.
         PlanResult refused;
-        refused.reason = formatText("the grasp is %.1f mm wide: HIRO's gripper opens 0 to %.1f mm", 1000.0 * goal.width_m,
-                                    1000.0 * kGripperMaxWidthM);
+        refused.reason = formatText("the grasp is %.1f mm wide: HIRO's gripper opens 0 to %.1f mm",
+                                    1000.0 * goal.width_m, 1000.0 * kGripperMaxWidthM);
         return refused;
     }
     const Reach reach = reachFor(goal, o);
@@ -542,8 +561,7 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
         if (!best || score > best_margin) best_margin = score, best = std::move(plan);
     }
     if (!best) {
-        for (const ArmAttempt& a : result.attempts)
-            result.reason += (result.reason.empty() ? "" : "; ") + a.reason;
+        for (const ArmAttempt& a : result.attempts) result.reason += (result.reason.empty() ? "" : "; ") + a.reason;
         return result;
     }
     best->attempts = result.attempts;
@@ -557,7 +575,8 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
 Eigen::Vector3d surfacePivot(const GraspGoal& goal, const PlanOptions& o) {
     const Eigen::Vector3d x_G = goal.X_WT.linear().col(0);
     const double room = std::max(0.0, (goal.X_WT.translation() - goal.X_WA.translation()).dot(x_G));
-    for (double back = 0.0; !goal.object_points_W.empty() && back <= std::min(o.max_retreat_m, room) + 1e-9; back += 0.0025) {
+    for (double back = 0.0; !goal.object_points_W.empty() && back <= std::min(o.max_retreat_m, room) + 1e-9;
+         back += 0.0025) {
         const Fit f = fitOnSurface(goal, goal.X_WT, back, goal.object_points_W, o);
         if (f.on_surface && lowestTipHeight(goal, f.X_WT, f.close_m, f.close_m) >= o.finger_clearance_m)
             return f.X_WT.translation();
@@ -612,9 +631,10 @@ PlanResult planGrasp(const HiroModel& model, const GraspGoal& goal, const PlanOp
             r.plan->tilt_deg = deg;
             r.plan->notes.push_back(formatText("approach tilted %.0f deg ", std::abs(deg)) +
                                     (deg < 0 ? "downward" : "upward") +
-                                    (pivot.isApprox(goal.X_WT.translation()) ? std::string(" about the target")
-                                                                             : formatText(" about where the pads meet the object, %.0f mm from the target",
-                                                                                          1000.0 * (pivot - goal.X_WT.translation()).norm())) +
+                                    (pivot.isApprox(goal.X_WT.translation())
+                                         ? std::string(" about the target")
+                                         : formatText(" about where the pads meet the object, %.0f mm from the target",
+                                                      1000.0 * (pivot - goal.X_WT.translation()).norm())) +
                                     ": as mapped, the grasp " + as_mapped);
             if (good(*r.plan)) return r;
             if (!safe || better(*r.plan, *safe->plan)) safe = std::move(r);
@@ -652,8 +672,9 @@ double gripperWidthAt(const Plan& plan, double t) {
     return a + u * (b - a);
 }
 
-FingerCollision fingersThroughObject(const HiroModel& model, const Plan& plan, const std::vector<Eigen::Vector3d>& points_W,
-                                     double t_end_s, double step_s, double finger_radius_m) {
+FingerCollision fingersThroughObject(const HiroModel& model, const Plan& plan,
+                                     const std::vector<Eigen::Vector3d>& points_W, double t_end_s, double step_s,
+                                     double finger_radius_m) {
     FingerCollision hit;
     for (double t = 0.0; t <= t_end_s + 1e-9 && hit.points == 0; t += step_s) {
         const Eigen::Isometry3d X_WL = model.forward(plan.arm, jointsAt(plan, t)), X_LW = X_WL.inverse();
@@ -686,11 +707,15 @@ nlohmann::json planToJson(const Plan& plan) {
                              {"positions_rad", std::vector<double>(w.q.data(), w.q.data() + 6)},
                              {"gripper_width_m", w.gripper_width_m}});
     for (const PlanCheck& c : plan.checks)
-        checks.push_back({{"name", c.name}, {"ok", c.ok}, {"value", c.value}, {"limit", c.limit}, {"unit", c.unit},
+        checks.push_back({{"name", c.name},
+                          {"ok", c.ok},
+                          {"value", c.value},
+                          {"limit", c.limit},
+                          {"unit", c.unit},
                           {"detail", c.detail}});
     for (const ArmAttempt& a : plan.attempts)
-        attempts.push_back({{"arm", armName(a.arm)}, {"reached", a.reached}, {"margin_rad", a.margin_rad},
-                            {"reason", a.reason}});
+        attempts.push_back(
+            {{"arm", armName(a.arm)}, {"reached", a.reached}, {"margin_rad", a.margin_rad}, {"reason", a.reason}});
     return {
         {"format", "grasp-studio-plan"},
         {"version", 1},
@@ -710,8 +735,9 @@ nlohmann::json planToJson(const Plan& plan) {
         {"waypoints", waypoints},
         {"gripper",
          {{"width_m", plan.close_width_m},
-          {"joint_names", {armPrefix(plan.arm).substr(0, 1) + "HAND_JOINT0", armPrefix(plan.arm).substr(0, 1) + "HAND_JOINT1",
-                           armPrefix(plan.arm).substr(0, 1) + "HAND_JOINT2", armPrefix(plan.arm).substr(0, 1) + "HAND_JOINT3"}},
+          {"joint_names",
+           {armPrefix(plan.arm).substr(0, 1) + "HAND_JOINT0", armPrefix(plan.arm).substr(0, 1) + "HAND_JOINT1",
+            armPrefix(plan.arm).substr(0, 1) + "HAND_JOINT2", armPrefix(plan.arm).substr(0, 1) + "HAND_JOINT3"}},
           {"joint_angles_rad", plan.hand_angles_rad}}},
         {"checks", checks},
         {"arms_tried", attempts},
@@ -803,8 +829,8 @@ Plan planFromJson(const nlohmann::json& doc, const std::string& file) {
             if (note.is_string()) plan.notes.push_back(note.get<std::string>());
     if (r.has("arms_tried"))
         for (const auto& a : r.field("arms_tried"))
-            plan.attempts.push_back({a.value("arm", "left") == "left" ? Arm::Left : Arm::Right, a.value("reached", false),
-                                     a.value("margin_rad", 0.0), a.value("reason", "")});
+            plan.attempts.push_back({a.value("arm", "left") == "left" ? Arm::Left : Arm::Right,
+                                     a.value("reached", false), a.value("margin_rad", 0.0), a.value("reason", "")});
     return plan;
 }
 

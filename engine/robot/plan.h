@@ -47,20 +47,20 @@ struct PlanOptions {
     ArmChoice arm = ArmChoice::Auto;
     HiroModelOptions model;
     IkOptions ik;
-    double pre_approach_m = 0.10;   ///< pre-approach pose: this far back along the approach axis
+    double pre_approach_m = 0.10;  ///< pre-approach pose: this far back along the approach axis
     /// Where the arm cannot reach so far back (close to HIRO's chest, low over the table), shorter
     /// distances are tried down to this one, and the plan says so in its notes.
     double min_pre_approach_m = 0.04;
-    double lift_m = 0.10;           ///< lift along the table normal after closing
-    double open_width_m = 0.100;    ///< the hand's width while reaching (HandOpen), widened to W + 2 cm if needed
-    double squeeze_m = 0.005;       ///< the gripper closes to W minus this (it holds by pressing)
-    double speed_fraction = 0.5;    ///< segments are timed at this fraction of each joint's speed limit
-    double min_segment_s = 0.5;     ///< no segment is shorter
-    double hand_close_s = 1.0;      ///< time the servo hand takes to close
+    double lift_m = 0.10;                 ///< lift along the table normal after closing
+    double open_width_m = 0.100;          ///< the hand's width while reaching (HandOpen), widened to W + 2 cm if needed
+    double squeeze_m = 0.005;             ///< the gripper closes to W minus this (it holds by pressing)
+    double speed_fraction = 0.5;          ///< segments are timed at this fraction of each joint's speed limit
+    double min_segment_s = 0.5;           ///< no segment is shorter
+    double hand_close_s = 1.0;            ///< time the servo hand takes to close
     double max_line_deviation_m = 0.003;  ///< straight segments are subdivided until closer than this
     double finger_clearance_m = 0.003;    ///< fingers stay at least this far above the table top
     double finger_half_thickness_m = 0.006;  ///< a finger's extent beyond its pad face (the open hand's lower finger)
-    double min_open_gap_m = 0.005;        ///< the open hand clears W by at least this on each side
+    double min_open_gap_m = 0.005;           ///< the open hand clears W by at least this on each side
     /// Where the grasp as mapped is unreachable or unsafe, the approach is tilted about the target
     /// (about the horizontal axis across the approach, downward first) in these steps up to the
     /// maximum, and the first safe plan is taken (a side grasp low over the table keeps the wrist
@@ -84,12 +84,13 @@ struct PlanOptions {
     double grip_tolerance_m = 0.004;  ///< mapped pads this near the material on both sides already grip it (the sim's)
     double pad_half_length_m = kPadHalfLengthM;
     double pad_half_width_m = kPadHalfWidthM;
-    double link_clearance_m = 0.03;       ///< arm link axes stay this far above it (the links' half thickness)
+    double link_clearance_m = 0.03;  ///< arm link axes stay this far above it (the links' half thickness)
 };
 
 /// One check written into plan.json: its figure and the limit it was held to.
 struct PlanCheck {
-    std::string name;    ///< "joint_limits", "speed_limits", "finger_table_clearance", "link_table_clearance", "fingers_clear_object", ...
+    std::string
+        name;  ///< "joint_limits", "speed_limits", "finger_table_clearance", "link_table_clearance", "fingers_clear_object", ...
     bool ok = false;
     double value = 0.0;  ///< the figure (units in `unit`)
     double limit = 0.0;  ///< the bound it is compared with
@@ -117,24 +118,24 @@ struct Plan {
     GraspGoal goal;
     std::vector<std::string> joint_names;  ///< xARM_JOINT0..5
     std::vector<Waypoint> waypoints;
-    double close_width_m = 0.0;              ///< the width the gripper closes to (W - squeeze, clamped)
-    std::array<double, 4> hand_angles_rad{}; ///< xHAND_JOINT0..3 for close_width_m
+    double close_width_m = 0.0;               ///< the width the gripper closes to (W - squeeze, clamped)
+    std::array<double, 4> hand_angles_rad{};  ///< xHAND_JOINT0..3 for close_width_m
     std::vector<PlanCheck> checks;
     std::vector<ArmAttempt> attempts;
-    double joint5_offset_x_m = -0.040;       ///< the model setting it was planned with
-    double open_width_m = 0.0;               ///< the hand's width while reaching
-    double pre_approach_m = 0.0;             ///< the pre-approach distance used
-    double target_raised_m = 0.0;            ///< how far the target was moved back so the fingers clear the table
+    double joint5_offset_x_m = -0.040;  ///< the model setting it was planned with
+    double open_width_m = 0.0;          ///< the hand's width while reaching
+    double pre_approach_m = 0.0;        ///< the pre-approach distance used
+    double target_raised_m = 0.0;       ///< how far the target was moved back so the fingers clear the table
     /// How far the target slid along the closing axis so the pads close on the object's surface.
     double target_slide_m = 0.0;
     /// The pads close on object material found between them (false: no surface known, or none there).
     bool closes_on_surface = false;
     /// The larger distance of the closed pads from the line C1-C2 (moved back with the target), m.
     double contact_miss_m = 0.0;
-    double tilt_deg = 0.0;                   ///< the approach tilt applied (negative: downward)
+    double tilt_deg = 0.0;  ///< the approach tilt applied (negative: downward)
     /// The gripper is turned half a turn about the approach axis: pad 1 closes on C2, pad 2 on C1.
     bool gripper_turned = false;
-    std::vector<std::string> notes;          ///< what the planner changed from the request, and why
+    std::vector<std::string> notes;  ///< what the planner changed from the request, and why
 
     bool safe() const;
     /// The first failed check as a sentence, empty when safe().
@@ -170,8 +171,9 @@ struct FingerCollision {
     int points = 0;
     double time_s = -1.0;  ///< -1: none
 };
-FingerCollision fingersThroughObject(const HiroModel& model, const Plan& plan, const std::vector<Eigen::Vector3d>& points_W,
-                                     double t_end_s, double step_s, double finger_radius_m);
+FingerCollision fingersThroughObject(const HiroModel& model, const Plan& plan,
+                                     const std::vector<Eigen::Vector3d>& points_W, double t_end_s, double step_s,
+                                     double finger_radius_m);
 
 /// plan.json (interfaces.md).
 nlohmann::json planToJson(const Plan& plan);

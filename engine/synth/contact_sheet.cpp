@@ -21,7 +21,8 @@ namespace {
 
 void label(cv::Mat& tile, const std::string& text) {
     cv::rectangle(tile, cv::Rect(0, 0, tile.cols, 22), cv::Scalar(30, 30, 30), cv::FILLED);
-    cv::putText(tile, text, cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(235, 235, 235), 1, cv::LINE_AA);
+    cv::putText(tile, text, cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(235, 235, 235), 1,
+                cv::LINE_AA);
 }
 
 void drawHand(render::Renderer& r, const PosedHand& hand, const HandShape& shape) {

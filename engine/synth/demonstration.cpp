@@ -35,9 +35,8 @@ using Eigen::Vector3d;
 using grasping::ApproachGroup;
 
 // Real skin tones from very light to very dark (linear RGB); hues stay close, lightness varies.
-const Eigen::Vector3f kSkinTones[] = {
-    {0.96f, 0.80f, 0.69f}, {0.90f, 0.71f, 0.59f}, {0.80f, 0.58f, 0.45f},
-    {0.67f, 0.48f, 0.35f}, {0.50f, 0.34f, 0.24f}, {0.34f, 0.22f, 0.16f}};
+const Eigen::Vector3f kSkinTones[] = {{0.96f, 0.80f, 0.69f}, {0.90f, 0.71f, 0.59f}, {0.80f, 0.58f, 0.45f},
+                                      {0.67f, 0.48f, 0.35f}, {0.50f, 0.34f, 0.24f}, {0.34f, 0.22f, 0.16f}};
 
 Eigen::Vector3f skinTone(double t) {
     t = std::clamp(t, 0.0, 1.0) * 5.0;
@@ -75,9 +74,9 @@ NearestHandPoint nearestHandPoint(const PosedHand& hand, const ObjectModel& obje
         const Vector3d e = h * Vector3d::Unit(k);
         gradient_O[k] = object.signedDistance(c_O + e, false) - object.signedDistance(c_O - e, false);
     }
-    out.point_W = gradient_O.norm() < 1e-12
-                      ? nearest.center
-                      : Vector3d(nearest.center - nearest.radius * (X_OW.linear().transpose() * gradient_O.normalized()));
+    out.point_W = gradient_O.norm() < 1e-12 ? nearest.center
+                                            : Vector3d(nearest.center - nearest.radius * (X_OW.linear().transpose() *
+                                                                                          gradient_O.normalized()));
     return out;
 }
 
@@ -142,7 +141,8 @@ cv::Mat labelImage(const cv::Mat& flat_bgr) {
     cv::Mat labels(flat_bgr.size(), CV_8UC1);
     for (int v = 0; v < flat_bgr.rows; ++v)
         for (int u = 0; u < flat_bgr.cols; ++u)
-            labels.at<std::uint8_t>(v, u) = static_cast<std::uint8_t>(std::lround(flat_bgr.at<cv::Vec3b>(v, u)[2] / 50.0));
+            labels.at<std::uint8_t>(v,
+                                    u) = static_cast<std::uint8_t>(std::lround(flat_bgr.at<cv::Vec3b>(v, u)[2] / 50.0));
     return labels;
 }
 
@@ -193,12 +193,13 @@ FinalGrasp planFinalGrasp(const ObjectModel& object, const Eigen::Isometry3d& X_
     pose.clampToLimits();
     // Wrist rotation jitter (up to 15 degrees) about the palm normal.
     const Eigen::Matrix3d R_nominal = handOrientation(human_type);
-    const Eigen::Matrix3d R = Eigen::AngleAxisd(15.0 * M_PI / 180.0 * variation * sym(rng), R_nominal.col(2)) * R_nominal;
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(15.0 * M_PI / 180.0 * variation * sym(rng), R_nominal.col(2)) *
+                              R_nominal;
     pose.X_WH.linear() = R;
     const Vector3d f = forearmDirection(human_type);
     const Vector3d jitter_axis = f.normalized().unitOrthogonal();
-    pose.forearm_dir_W = withinWristBend(Eigen::AngleAxisd(15.0 * M_PI / 180.0 * variation * sym(rng), jitter_axis) * f, R,
-                                         kMaxWristBendRad);
+    pose.forearm_dir_W = withinWristBend(Eigen::AngleAxisd(15.0 * M_PI / 180.0 * variation * sym(rng), jitter_axis) * f,
+                                         R, kMaxWristBendRad);
 
     // Put the grasp centre on the region, then back off along the approach until the open hand
     // clears the object by 2 mm.
@@ -217,7 +218,9 @@ FinalGrasp planFinalGrasp(const ObjectModel& object, const Eigen::Isometry3d& X_
     const HandPose closed = closedAngles(pose);
     HandPose final_pose = pose;
     for (int chain = 0; chain < 5; ++chain) {
-        auto pen_at = [&](double s) { return penetration(PosedHand(shape, blendAngles(final_pose, closed, s, chain)), object, X_OW, chain); };
+        auto pen_at = [&](double s) {
+            return penetration(PosedHand(shape, blendAngles(final_pose, closed, s, chain)), object, X_OW, chain);
+        };
         double lo = 0.0, hi = -1.0;
         for (double s = 0.05; s <= 1.0 + 1e-9; s += 0.05) {
             if (pen_at(s) > 0.0) {
@@ -287,8 +290,9 @@ struct DemonstrationJob::State {
 
     int next_frame = 0;
     nlohmann::json centroids = nlohmann::json::array();
-    nlohmann::json distances = nlohmann::json::array();  // [frame, hand-item distance], what the approach end is judged by
-    nlohmann::json closest = nlohmann::json::array();    // [frame, x, y, z, behind_m]: the hand's point nearest the item
+    nlohmann::json distances =
+        nlohmann::json::array();  // [frame, hand-item distance], what the approach end is judged by
+    nlohmann::json closest = nlohmann::json::array();  // [frame, x, y, z, behind_m]: the hand's point nearest the item
     int approach_end = -1;
     cv::Mat final_clean_depth;
     cv::Mat final_labels;
@@ -301,7 +305,7 @@ struct DemonstrationJob::State {
         const int t = i - k;
         if (t < approach_frames) {
             const double s = minimumJerk(double(t) / (approach_frames - 1));
-            const double fade = 1.0 - double(t) / (approach_frames - 1);  // tremor settles on arrival
+            const double fade = 1.0 - double(t) / (approach_frames - 1);               // tremor settles on arrival
             HandPose p = blendAngles(relaxed, grasp.pre_shape, minimumJerk(s / 0.7));  // pre-shaped by 70 %
             p.X_WH.translation() = start_W + s * (end_W - start_W) + bow * std::sin(M_PI * s) * bow_dir +
                                    tremor_m * fade * shake[i];
@@ -423,7 +427,8 @@ void renderFrameImages(DemonstrationJob::State& st, int i, std::optional<PosedHa
 }
 
 // The centroid of the visible skin surface in W, or nothing when under 20 pixels show skin.
-std::optional<Vector3d> skinCentroidW(const DemonstrationJob::State& st, const cv::Mat& labels, const cv::Mat& clean_depth);
+std::optional<Vector3d> skinCentroidW(const DemonstrationJob::State& st, const cv::Mat& labels,
+                                      const cv::Mat& clean_depth);
 
 HandView DemonstrationJob::handView(int frames_before_approach_end) {
     State& st = *s_;
@@ -452,7 +457,8 @@ HandView DemonstrationJob::handView(int frames_before_approach_end) {
     return view;
 }
 
-std::optional<Vector3d> skinCentroidW(const DemonstrationJob::State& st, const cv::Mat& labels, const cv::Mat& clean_depth) {
+std::optional<Vector3d> skinCentroidW(const DemonstrationJob::State& st, const cv::Mat& labels,
+                                      const cv::Mat& clean_depth) {
     Vector3d sum = Vector3d::Zero();
     int count = 0;
     for (int v = 0; v < labels.rows; ++v)
@@ -529,8 +535,11 @@ nlohmann::json DemonstrationJob::finish() {
         {"version", 1},
         {"object", o.object},
         {"X_WO", poseToJson(st.X_WO)},
-        {"marker", {{"dictionary", "DICT_4X4_50"}, {"id", object.marker.id}, {"size_m", object.marker.size_m},
-                    {"X_OM", poseToJson(object.marker.X_OM)}}},
+        {"marker",
+         {{"dictionary", "DICT_4X4_50"},
+          {"id", object.marker.id},
+          {"size_m", object.marker.size_m},
+          {"X_OM", poseToJson(object.marker.X_OM)}}},
         {"seed", o.seed},
         {"noise", o.noise},
         {"variation", o.variation},
@@ -567,8 +576,8 @@ nlohmann::json DemonstrationJob::finish() {
                 const float zo = object_depth.at<float>(v, u), zs = st.final_clean_depth.at<float>(v, u);
                 if (zo <= 0 || zs <= 0 || zs > zo - 0.003f || st.final_labels.at<std::uint8_t>(v, u) != kSkin) continue;
                 // Seen in the reference (nothing before it there) and read there.
-                if (std::abs(reference_depth.at<float>(v, u) - zo) > 0.001f || !read_in_reference.at<std::uint8_t>(v, u) ||
-                    !read_on_item.at<std::uint8_t>(v, u))
+                if (std::abs(reference_depth.at<float>(v, u) - zo) > 0.001f ||
+                    !read_in_reference.at<std::uint8_t>(v, u) || !read_on_item.at<std::uint8_t>(v, u))
                     continue;
                 const Vector3d p = st.info.X_WC * st.info.intrinsics.backProject(u, v, zo);
                 extremes.min = extremes.min.cwiseMin(p);
@@ -598,8 +607,10 @@ nlohmann::json DemonstrationJob::finish() {
             {"occluded_extremes_W", {{"min", vec(extremes.min)}, {"max", vec(extremes.max)}}},
             {"final_hand_object_distance_m", st.final_distance},
             {"max_interpenetration_m", st.grasp.max_interpenetration_m},
-            {"hand", {{"scale", st.shape.scale}, {"left", st.shape.left},
-                      {"skin_rgb", {st.shape.skin.x(), st.shape.skin.y(), st.shape.skin.z()}}}},
+            {"hand",
+             {{"scale", st.shape.scale},
+              {"left", st.shape.left},
+              {"skin_rgb", {st.shape.skin.x(), st.shape.skin.y(), st.shape.skin.z()}}}},
             {"final_grasp_frames", {k + st.approach_frames + st.closing_frames, o.frames - 1}},
         });
     } else {
@@ -610,11 +621,13 @@ nlohmann::json DemonstrationJob::finish() {
     return truth;
 }
 
-nlohmann::json generateDemonstration(const DemoOptions& options, const fs::path& out, const rgbd::ProgressFn& progress) {
+nlohmann::json generateDemonstration(const DemoOptions& options, const fs::path& out,
+                                     const rgbd::ProgressFn& progress) {
     DemonstrationJob job(options, out);
     while (!job.done()) {
         job.step();
-        if (progress && !progress(job.framesDone(), job.frameCount())) return {};  // the writer removes its partial folder
+        if (progress && !progress(job.framesDone(), job.frameCount()))
+            return {};  // the writer removes its partial folder
     }
     return job.finish();
 }

@@ -45,7 +45,7 @@ struct DemoOptions {
     double variation = 1.0;       ///< 0 = the nominal hand and path, 1 = the full variation
     bool noise = true;            ///< Kinect depth and colour noise
     bool left_hand = false;
-    bool with_hand = true;        ///< false: the object alone on the table (a scene for reproduction)
+    bool with_hand = true;  ///< false: the object alone on the table (a scene for reproduction)
     HeadCamera camera;
     TableScene scene;
 };
@@ -55,9 +55,9 @@ struct DemoOptions {
 struct HandView {
     int frame = 0;
     int approach_end_frame = 0;
-    cv::Mat color;        ///< CV_8UC3, with the demonstration's noise
-    cv::Mat depth_mm;     ///< CV_16UC1
-    cv::Mat skin_truth;   ///< CV_8UC1, 255 where the camera sees skin
+    cv::Mat color;       ///< CV_8UC3, with the demonstration's noise
+    cv::Mat depth_mm;    ///< CV_16UC1
+    cv::Mat skin_truth;  ///< CV_8UC1, 255 where the camera sees skin
     Eigen::Vector3d hand_centroid_W = Eigen::Vector3d::Zero();
     rgbd::PinholeIntrinsics intrinsics;
     Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();

@@ -16,12 +16,11 @@ Eigen::Isometry3d HeadCamera::X_WC() const {
     Eigen::Isometry3d X_WHead = Eigen::Isometry3d::Identity();
     X_WHead.translation() = Eigen::Vector3d(0, 0, 0.5695);  // CHEST_JOINT0 at 0: chest frame = W
     X_WHead.linear() = (Eigen::AngleAxisd(head_yaw_rad, Eigen::Vector3d::UnitZ()) *
-                        Eigen::AngleAxisd(head_pitch_rad, Eigen::Vector3d::UnitY())).toRotationMatrix();
+                        Eigen::AngleAxisd(head_pitch_rad, Eigen::Vector3d::UnitY()))
+                           .toRotationMatrix();
     Eigen::Isometry3d X_HeadC = Eigen::Isometry3d::Identity();
     // Optical frame: z_C along the link's x (where the head looks), x_C along -y, y_C along -z.
-    X_HeadC.linear() << 0, 0, 1,
-                       -1, 0, 0,
-                        0, -1, 0;
+    X_HeadC.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;
     X_HeadC.translation() = mount_in_head;
     return X_WHead * X_HeadC;
 }
@@ -74,7 +73,8 @@ cv::Mat readableSurface(const cv::Mat& depth_m, const rgbd::PinholeIntrinsics& K
                 }
                 while (tail > head && queue[head] > u + 48) ++head;
                 const float z = z_at(u, v);
-                if (z > 0 && tail > head && g[queue[head]] > 1.0 / z - u / shadow_scale) shadow.at<std::uint8_t>(v, u) = 1;
+                if (z > 0 && tail > head && g[queue[head]] > 1.0 / z - u / shadow_scale)
+                    shadow.at<std::uint8_t>(v, u) = 1;
             }
         }
     }
@@ -99,8 +99,8 @@ cv::Mat readableSurface(const cv::Mat& depth_m, const rgbd::PinholeIntrinsics& K
                 std::abs(zu - z) > jump || std::abs(zd - z) > jump)
                 continue;
             if (shadow.at<std::uint8_t>(v, u)) continue;
-            const double cos_theta =
-                surfaceCosToRay(point(u, v), point(u - 1, v), point(u + 1, v), point(u, v - 1), point(u, v + 1));
+            const double cos_theta = surfaceCosToRay(point(u, v), point(u - 1, v), point(u + 1, v), point(u, v - 1),
+                                                     point(u, v + 1));
             if (cos_theta < cos_limit) continue;  // grazing: the pattern is too stretched to match
             readable.at<std::uint8_t>(v, u) = 1;
             cos_to_ray.at<double>(v, u) = cos_theta;
@@ -167,8 +167,7 @@ void kinectColor(cv::Mat& bgr, double gain, const KinectNoiseOptions& o, NoiseRn
             // Lighting: an overall gain and a gentle fall-off towards the corners.
             const double r2 = ((u - cx) * (u - cx) + (v - cy) * (v - cy)) / r2max;
             const double g = gain * (1.0 - 0.08 * r2);
-            for (int c = 0; c < 3; ++c)
-                row[u][c] = cv::saturate_cast<std::uint8_t>(row[u][c] * g + noise(rng));
+            for (int c = 0; c < 3; ++c) row[u][c] = cv::saturate_cast<std::uint8_t>(row[u][c] * g + noise(rng));
         }
     }
 }

@@ -17,8 +17,8 @@ namespace grasp::synth {
 /// HEAD_JOINT1 (pitch, y; positive looks down) at the same point. Where the Kinect is fixed on the
 /// head is not in the robot's model: `mount_in_head` is ours, a named setting.
 struct HeadCamera {
-    double head_yaw_rad = 0.0;               ///< HEAD_JOINT0, limit +-1.22173
-    double head_pitch_rad = 1.20;            ///< HEAD_JOINT1 (68.8 deg down), limit -0.349066 .. 1.22173
+    double head_yaw_rad = 0.0;                       ///< HEAD_JOINT0, limit +-1.22173
+    double head_pitch_rad = 1.20;                    ///< HEAD_JOINT1 (68.8 deg down), limit -0.349066 .. 1.22173
     Eigen::Vector3d mount_in_head{0.08, 0.0, 0.16};  ///< optical centre in HEAD_JOINT1_Link, metres
 
     /// X_WC of the optical frame (x right, y down, z along the link's x). Throws InputError when a
@@ -29,12 +29,12 @@ struct HeadCamera {
 struct KinectNoiseOptions {
     bool depth_noise = true;
     bool color_noise = true;
-    double baseline_m = 0.075;       ///< IR projector to IR camera, for the shadow band
-    double min_range_m = 0.5;        ///< nearer readings are missing
+    double baseline_m = 0.075;  ///< IR projector to IR camera, for the shadow band
+    double min_range_m = 0.5;   ///< nearer readings are missing
     double max_range_m = 4.0;
-    double grazing_limit_deg = 78.0; ///< surfaces turned further from the ray give no reading
-    double lateral_sigma_px = 0.8;   ///< Nguyen et al. 2012
-    double color_sigma = 2.0;        ///< 8-bit levels
+    double grazing_limit_deg = 78.0;  ///< surfaces turned further from the ray give no reading
+    double lateral_sigma_px = 0.8;    ///< Nguyen et al. 2012
+    double color_sigma = 2.0;         ///< 8-bit levels
 };
 
 /// Axial noise, Nguyen, Izadi and Lovell 2012: sigma_z = 0.0012 + 0.0019 (z - 0.4)^2

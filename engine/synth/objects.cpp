@@ -25,9 +25,7 @@ Eigen::Isometry3d markerOnTop(double x, double y, double z) {
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     // Printed face up (z_M = z_O) and the marker's "up" (y_M) along +x_O, away from the robot, so
     // the head camera sees it upright: x_M = -y_O, y_M = x_O.
-    X.linear() << 0, 1, 0,
-                 -1, 0, 0,
-                  0, 0, 1;
+    X.linear() << 0, 1, 0, -1, 0, 0, 0, 0, 1;
     X.translation() = Vector3d(x, y, z + 0.0005);  // a hair above the surface: no z-fighting
     return X;
 }
@@ -46,9 +44,8 @@ ObjectModel makeDish() {
     ObjectModel m;
     m.name = "dish";
     // Profile (r, z), counter-clockwise: foot ring, flat inner bottom, flared wall, rounded rim.
-    const std::vector<Vector2d> profile = {
-        {0.0, 0.0}, {0.065, 0.0}, {0.070, 0.004}, {0.110, 0.021}, {0.111, 0.025}, {0.106, 0.025},
-        {0.066, 0.009}, {0.0, 0.009}};
+    const std::vector<Vector2d> profile = {{0.0, 0.0},     {0.065, 0.0},   {0.070, 0.004}, {0.110, 0.021},
+                                           {0.111, 0.025}, {0.106, 0.025}, {0.066, 0.009}, {0.0, 0.009}};
     m.parts.push_back({std::make_shared<LatheSolid>(profile), {0.93f, 0.93f, 0.95f}});
     m.marker = {2, 0.06, markerOnTop(0.0, 0.0, 0.009)};
     for (int t : {2, 3}) m.regions.push_back({t, Vector3d(-0.104, 0, 0.022)});
@@ -60,10 +57,11 @@ ObjectModel makeBottle() {
     ObjectModel m;
     m.name = "bottle";
     const double tray = 0.004;
-    m.parts.push_back({std::make_shared<BoxSolid>(Vector3d(-0.040, 0, tray / 2), Vector3d(0.18, 0.10, tray)), kTrayWhite, true});
-    const std::vector<Vector2d> profile = {
-        {0.0, 0.0}, {0.033, 0.0}, {0.035, 0.003}, {0.035, 0.150}, {0.030, 0.170}, {0.016, 0.190},
-        {0.014, 0.200}, {0.016, 0.201}, {0.016, 0.220}, {0.0, 0.220}};
+    m.parts.push_back(
+        {std::make_shared<BoxSolid>(Vector3d(-0.040, 0, tray / 2), Vector3d(0.18, 0.10, tray)), kTrayWhite, true});
+    const std::vector<Vector2d> profile = {{0.0, 0.0},     {0.033, 0.0},   {0.035, 0.003}, {0.035, 0.150},
+                                           {0.030, 0.170}, {0.016, 0.190}, {0.014, 0.200}, {0.016, 0.201},
+                                           {0.016, 0.220}, {0.0, 0.220}};
     m.parts.push_back({std::make_shared<LatheSolid>(profile, Vector3d(0, 0, tray)), {0.45f, 0.75f, 0.62f}});
     m.marker = {3, 0.06, markerOnTop(-0.085, 0.0, tray)};
     m.regions.push_back({1, Vector3d(-0.035, 0, 0.10)});
@@ -75,16 +73,15 @@ ObjectModel makeMug() {
     ObjectModel m;
     m.name = "mug";
     const double tray = 0.004;
-    m.parts.push_back({std::make_shared<BoxSolid>(Vector3d(-0.05, 0, tray / 2), Vector3d(0.20, 0.20, tray)), kTrayWhite, true});
+    m.parts.push_back(
+        {std::make_shared<BoxSolid>(Vector3d(-0.05, 0, tray / 2), Vector3d(0.20, 0.20, tray)), kTrayWhite, true});
     const Eigen::Vector3f green(0.10f, 0.45f, 0.30f);
-    const std::vector<Vector2d> profile = {
-        {0.0, 0.0}, {0.038, 0.0}, {0.040, 0.003}, {0.040, 0.095}, {0.036, 0.095}, {0.036, 0.008}, {0.0, 0.008}};
+    const std::vector<Vector2d> profile = {{0.0, 0.0},     {0.038, 0.0},   {0.040, 0.003}, {0.040, 0.095},
+                                           {0.036, 0.095}, {0.036, 0.008}, {0.0, 0.008}};
     m.parts.push_back({std::make_shared<LatheSolid>(profile, Vector3d(0, 0, tray)), green});
     // The handle on the -y side, its ring in the y-z plane.
     Eigen::Isometry3d X_OH = Eigen::Isometry3d::Identity();
-    X_OH.linear() << 0, 0, 1,
-                    -1, 0, 0,
-                     0, 1, 0;  // handle frame: x = -y_O, y = z_O, z = x_O
+    X_OH.linear() << 0, 0, 1, -1, 0, 0, 0, 1, 0;  // handle frame: x = -y_O, y = z_O, z = x_O
     X_OH.translation() = Vector3d(0, -0.040, tray + 0.050);
     m.parts.push_back({std::make_shared<TorusArcSolid>(X_OH, 0.028, 0.0065, -1.35, 1.35), green});
     m.marker = {4, 0.06, markerOnTop(-0.100, 0.0, tray)};
@@ -96,23 +93,21 @@ ObjectModel makeKettle() {
     ObjectModel m;
     m.name = "kettle";
     const double tray = 0.004;
-    m.parts.push_back({std::make_shared<BoxSolid>(Vector3d(-0.07, 0, tray / 2), Vector3d(0.34, 0.22, tray)), kTrayWhite, true});
+    m.parts.push_back(
+        {std::make_shared<BoxSolid>(Vector3d(-0.07, 0, tray / 2), Vector3d(0.34, 0.22, tray)), kTrayWhite, true});
     const Eigen::Vector3f steel(0.62f, 0.64f, 0.68f), black(0.08f, 0.08f, 0.09f);
-    const std::vector<Vector2d> body = {
-        {0.0, 0.0}, {0.075, 0.0}, {0.085, 0.015}, {0.088, 0.060}, {0.080, 0.110}, {0.060, 0.140},
-        {0.045, 0.150}, {0.0, 0.150}};
+    const std::vector<Vector2d> body = {{0.0, 0.0},     {0.075, 0.0},   {0.085, 0.015}, {0.088, 0.060},
+                                        {0.080, 0.110}, {0.060, 0.140}, {0.045, 0.150}, {0.0, 0.150}};
     m.parts.push_back({std::make_shared<LatheSolid>(body, Vector3d(0, 0, tray)), steel});
     const std::vector<Vector2d> knob = {{0.0, 0.0}, {0.012, 0.0}, {0.012, 0.012}, {0.0, 0.016}};
     m.parts.push_back({std::make_shared<LatheSolid>(knob, Vector3d(0, 0, tray + 0.150)), black});
     // The top handle arches over the lid along x.
     Eigen::Isometry3d X_OH = Eigen::Isometry3d::Identity();
-    X_OH.linear() << 1, 0, 0,
-                     0, 0, -1,
-                     0, 1, 0;  // ring in the x-z plane
+    X_OH.linear() << 1, 0, 0, 0, 0, -1, 0, 1, 0;  // ring in the x-z plane
     X_OH.translation() = Vector3d(0, 0, tray + 0.125);
     m.parts.push_back({std::make_shared<TorusArcSolid>(X_OH, 0.075, 0.010, 0.55, M_PI - 0.55), black});
-    m.parts.push_back({std::make_shared<CapsuleSolid>(Vector3d(0.070, 0, tray + 0.045), Vector3d(0.145, 0, tray + 0.115),
-                                                      0.018, 0.008),
+    m.parts.push_back({std::make_shared<CapsuleSolid>(Vector3d(0.070, 0, tray + 0.045),
+                                                      Vector3d(0.145, 0, tray + 0.115), 0.018, 0.008),
                        steel});
     m.marker = {5, 0.06, markerOnTop(-0.16, 0.0, tray)};
     m.regions.push_back({7, Vector3d(0, 0, tray + 0.125 + 0.075)});
@@ -187,7 +182,7 @@ cv::Mat markerTexture(const MarkerSpec& marker, int pixels_per_cell) {
 }
 
 std::vector<std::pair<std::string, int>> paperCases() {
-    return {{"box", 7}, {"box", 8}, {"box", 9}, {"dish", 2}, {"dish", 3}, {"dish", 5},
+    return {{"box", 7},  {"box", 8},    {"box", 9},    {"dish", 2},   {"dish", 3}, {"dish", 5},
             {"dish", 6}, {"bottle", 1}, {"bottle", 4}, {"kettle", 7}, {"mug", 4}};
 }
 

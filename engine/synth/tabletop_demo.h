@@ -12,17 +12,17 @@
 namespace grasp::synth {
 
 struct TabletopDemoOptions {
-    int frames = 24;     ///< number of frames
-    double fps = 30.0;   ///< frames per second written to recording.json
-    int enter_frame = 6; ///< first frame in which the block moves (frames before it: table and box only)
+    int frames = 24;      ///< number of frames
+    double fps = 30.0;    ///< frames per second written to recording.json
+    int enter_frame = 6;  ///< first frame in which the block moves (frames before it: table and box only)
 };
 
 /// The scene's facts, in W (metres).
 struct TabletopScene {
-    double table_top_z = -0.10;                                ///< height of the table top
-    Eigen::Vector3d table_size{0.9, 1.2, 0.04};                ///< x, y, z extent of the table slab
-    Eigen::Vector3d table_center_xy{0.50, 0.0, 0.0};           ///< x, y of its centre (z unused)
-    Eigen::Vector3d box_size{0.20, 0.12, 0.08};                ///< the object
+    double table_top_z = -0.10;                       ///< height of the table top
+    Eigen::Vector3d table_size{0.9, 1.2, 0.04};       ///< x, y, z extent of the table slab
+    Eigen::Vector3d table_center_xy{0.50, 0.0, 0.0};  ///< x, y of its centre (z unused)
+    Eigen::Vector3d box_size{0.20, 0.12, 0.08};       ///< the object
     Eigen::Vector3d box_center_xy{0.45, 0.0, 0.0};
 };
 

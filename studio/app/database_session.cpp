@@ -82,7 +82,8 @@ void DatabaseSession::startEvaluation(const db::EvalOptions& options) {
     // The examples are read here, on the thread that owns the database; the folds run on their own.
     auto examples = database_->examples(options.recogniser.features);
     evaluating_ = std::make_unique<BackgroundTask<db::EvalReport>>(
-        "evaluation", [examples = std::move(examples), options](const BackgroundTask<db::EvalReport>::Progress& progress) {
+        "evaluation",
+        [examples = std::move(examples), options](const BackgroundTask<db::EvalReport>::Progress& progress) {
             return db::evaluateExamples(examples, options, progress);
         });
 }

@@ -103,8 +103,8 @@ void Document::startGeneration(const std::string& name, const nlohmann::json& ge
     std::string free_name = name;
     for (int n = 2; project_->find(free_name) || fs::exists(project_->dir / "recordings" / free_name); ++n)
         free_name = name + "_" + std::to_string(n);
-    const synth::DemoOptions options =
-        synth::demoOptionsFromJson(generator, (project_->dir / "project.json").string(), "generator");
+    const synth::DemoOptions options = synth::demoOptionsFromJson(generator, (project_->dir / "project.json").string(),
+                                                                  "generator");
     generation_ = std::make_unique<synth::DemonstrationJob>(options, project_->dir / "recordings" / free_name);
     generation_name_ = free_name;
     generation_spec_ = generator;

@@ -57,8 +57,9 @@ void GraspSession::mapObservation() {
     if (!observed->ok()) return fail(observed->observation.message);
     const int human_type = mappingHumanType();
     if (human_type < 1 || human_type > 9)
-        return fail(observed->recognition ? "the recognised label '" + observed->recognition->label + "' is not a type 1..9: override it"
-                                 : "no pre-grasp type: open a database and observe again, or override the type");
+        return fail(observed->recognition
+                        ? "the recognised label '" + observed->recognition->label + "' is not a type 1..9: override it"
+                        : "no pre-grasp type: open a database and observe again, or override the type");
     try {
         const std::string source = observation_.recordingPath().string() + " (observation)";
         const grasping::MappingInput input = pipeline::mappingInputOf(*observed, source, human_type);
@@ -74,8 +75,8 @@ void GraspSession::mapObservation() {
         g.c2_W += d_W;
         mapping_ = g;
         log_.info(formatText("mapped (%s mode): human type %d -> robot type %d, width %.1f mm, target ",
-                            grasping::modeName(g.mode).c_str(), g.human_type, g.robot_type, 1000.0 * g.width_m) +
-                 vec3(g.X_WT.translation()) + " m, approach " + vec3(g.X_WA.linear().col(0)));
+                             grasping::modeName(g.mode).c_str(), g.human_type, g.robot_type, 1000.0 * g.width_m) +
+                  vec3(g.X_WT.translation()) + " m, approach " + vec3(g.X_WA.linear().col(0)));
     } catch (const InputError& e) {
         fail(e.what());
     }
@@ -96,7 +97,8 @@ void GraspSession::editMapping(const MappingSettings& settings, const std::strin
 }
 
 void GraspSession::setHumanTypeOverride(int human_type) {
-    if (human_type < 0 || human_type > 9) throw InputError("human type " + std::to_string(human_type) + " is not within 1..9");
+    if (human_type < 0 || human_type > 9)
+        throw InputError("human type " + std::to_string(human_type) + " is not within 1..9");
     MappingSettings s = mapping_settings_;
     s.human_type_override = human_type;
     editMapping(s, human_type ? "type " + std::to_string(human_type) + " instead of the recognised one"
@@ -170,8 +172,8 @@ void GraspSession::planMapped(robot::ArmChoice arm) {
         }
         plan_ = std::move(*r.plan);
         log_.info(formatText("planned for the %s arm: %zu waypoints, %.2f s, closing to %.1f mm",
-                            robot::armName(plan_->arm).c_str(), plan_->waypoints.size(), plan_->duration_s(),
-                            1000.0 * plan_->close_width_m));
+                             robot::armName(plan_->arm).c_str(), plan_->waypoints.size(), plan_->duration_s(),
+                             1000.0 * plan_->close_width_m));
         if (!plan_->safe()) log_.warning("the plan is unsafe and will not be dispatched: " + plan_->refusal());
     } catch (const InputError& e) {
         plan_reason_ = e.what();
@@ -179,9 +181,7 @@ void GraspSession::planMapped(robot::ArmChoice arm) {
     }
 }
 
-void GraspSession::setPlanTime(double t_s) {
-    plan_time_s_ = plan_ ? std::clamp(t_s, 0.0, plan_->duration_s()) : 0.0;
-}
+void GraspSession::setPlanTime(double t_s) { plan_time_s_ = plan_ ? std::clamp(t_s, 0.0, plan_->duration_s()) : 0.0; }
 
 void GraspSession::setPlanPlaying(bool playing) {
     plan_playing_ = playing && plan_.has_value();

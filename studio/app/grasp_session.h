@@ -112,7 +112,8 @@ private:
     std::optional<grasping::GraspMapping> mapping_;
     std::string mapping_reason_;
     MappingSettings mapping_settings_;
-    std::vector<std::pair<MappingSettings, std::string>> mapping_undo_, mapping_redo_;  ///< settings before / after, what
+    std::vector<std::pair<MappingSettings, std::string>> mapping_undo_,
+        mapping_redo_;  ///< settings before / after, what
     std::optional<robot::HiroModel> robot_model_;
     std::optional<robot::Plan> plan_;
     std::string plan_reason_;

@@ -80,8 +80,8 @@ void ObservationSession::apply(Run run) {
         return;
     }
     log_.info("observed '" + run.name + "': reference frame " + std::to_string(o.reference_frame) +
-              ", approach ends at frame " + std::to_string(o.approach_end_frame) + ", " + std::to_string(o.contact_count) +
-              " contact candidates");
+              ", approach ends at frame " + std::to_string(o.approach_end_frame) + ", " +
+              std::to_string(o.contact_count) + " contact candidates");
     for (const pipeline::ObservationNote& note : result_->notes) {
         if (note.kind == pipeline::ObservationNote::Kind::Warning) log_.warning(note.text);
         else log_.info(note.text);

@@ -24,10 +24,10 @@ struct CommandFamily {
 CommandFamily addRecordingCommands(CLI::App& app);  // validate, prepare
 CommandFamily addHeadlessCommand(CLI::App& app);    // headless
 CommandFamily addSynthCommands(CLI::App& app);      // synth, assets, contact-sheet
-CommandFamily addDbCommands(CLI::App& app);         // db init|import|list|label|remove|restore|undo|redo|export|eval|...
-CommandFamily addHlacCommand(CLI::App& app);        // hlac
-CommandFamily addObserveCommands(CLI::App& app);    // observe, segment, object-pose
-CommandFamily addGraspCommands(CLI::App& app);      // map, plan, teach
+CommandFamily addDbCommands(CLI::App& app);        // db init|import|list|label|remove|restore|undo|redo|export|eval|...
+CommandFamily addHlacCommand(CLI::App& app);       // hlac
+CommandFamily addObserveCommands(CLI::App& app);   // observe, segment, object-pose
+CommandFamily addGraspCommands(CLI::App& app);     // map, plan, teach
 CommandFamily addDispatchCommands(CLI::App& app);  // dispatch
 
 /// Prints "label: done/total" on one line of stderr, rewritten in place.

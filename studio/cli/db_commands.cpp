@@ -85,8 +85,8 @@ int runImport(const DbOptions& o) {
         std::printf("%s: the CSV lists no images; nothing imported\n", o.csv.c_str());
         return 0;
     }
-    std::printf("%s: imported %d sample(s), ids %lld..%lld\n", o.db.c_str(), r.count, static_cast<long long>(r.first_id),
-                static_cast<long long>(r.last_id));
+    std::printf("%s: imported %d sample(s), ids %lld..%lld\n", o.db.c_str(), r.count,
+                static_cast<long long>(r.first_id), static_cast<long long>(r.last_id));
     return 0;
 }
 
@@ -195,10 +195,11 @@ int runEval(const DbOptions& o) {
     }
     const fs::path out = o.out.empty() ? fs::path(o.db).replace_extension(".eval") : fs::path(o.out);
     db::writeEvalReport(report, out);
-    std::printf("method: %s\nmode: %s\nqueries: %d (%zu labels)\naccuracy: %.3f\nno result: %d\n"
-                "likely mislabelled: %zu\nnear-duplicate pairs: %zu\nreport: %s\n",
-                report.method.c_str(), report.mode.c_str(), report.total, report.labels.size(), report.accuracy(),
-                report.no_result, report.suspects.size(), report.duplicates.size(), out.string().c_str());
+    std::printf(
+        "method: %s\nmode: %s\nqueries: %d (%zu labels)\naccuracy: %.3f\nno result: %d\n"
+        "likely mislabelled: %zu\nnear-duplicate pairs: %zu\nreport: %s\n",
+        report.method.c_str(), report.mode.c_str(), report.total, report.labels.size(), report.accuracy(),
+        report.no_result, report.suspects.size(), report.duplicates.size(), out.string().c_str());
     return 0;
 }
 
@@ -215,90 +216,92 @@ CommandFamily addDbCommands(CLI::App& app) {
 
     auto* import = db->add_subcommand("import", "import labelled binary images listed in a CSV (one transaction)");
     addDb(import);
-    auto* csv_option = import->add_option("--csv", o->csv, "CSV with columns path,label[,group]; paths relative to the CSV");
-    auto* rec_option = import->add_option("--recording", o->recording,
-                                          "a demonstration: observe it and import its hand ROI (label from truth.json or --label)");
+    auto* csv_option = import->add_option("--csv", o->csv,
+                                          "CSV with columns path,label[,group]; paths relative to the CSV");
+    auto* rec_option = import->add_option(
+        "--recording", o->recording,
+        "a demonstration: observe it and import its hand ROI (label from truth.json or --label)");
     import->add_option("--label", o->label, "with --recording: the label (default: truth.json's human type)");
     csv_option->excludes(rec_option);
     import->callback([csv_option, rec_option] {
         if (csv_option->count() + rec_option->count() != 1) throw CLI::ValidationError("import", "give --csv FILE or --recording REC");
-    });
+});
 
-    auto* list = db->add_subcommand("list", "list samples as CSV");
-    addDb(list);
-    list->add_option("--label", o->label, "only this label");
-    list->add_option("--status", o->status, "only active or rejected")->check(CLI::IsMember({"active", "rejected"}));
-    list->add_option("--group", o->group, "only this approach group")->check(CLI::IsMember({"x", "y", "z", "none"}));
+auto* list = db->add_subcommand("list", "list samples as CSV");
+addDb(list);
+list->add_option("--label", o->label, "only this label");
+list->add_option("--status", o->status, "only active or rejected")->check(CLI::IsMember({"active", "rejected"}));
+list->add_option("--group", o->group, "only this approach group")->check(CLI::IsMember({"x", "y", "z", "none"}));
 
-    auto* label = db->add_subcommand("label", "change a sample's label (undoable)");
-    addDb(label);
-    label->add_option("ID", o->id, "sample id")->required();
-    label->add_option("LABEL", o->label, "new label")->required();
-    label->add_option("--who", o->who, "who made the change (default: $USER)");
+auto* label = db->add_subcommand("label", "change a sample's label (undoable)");
+addDb(label);
+label->add_option("ID", o->id, "sample id")->required();
+label->add_option("LABEL", o->label, "new label")->required();
+label->add_option("--who", o->who, "who made the change (default: $USER)");
 
-    auto* remove = db->add_subcommand("remove", "reject a sample (soft: kept, no longer used)");
-    addDb(remove);
-    remove->add_option("ID", o->id, "sample id")->required();
-    auto* restore = db->add_subcommand("restore", "make a rejected sample active again");
-    addDb(restore);
-    restore->add_option("ID", o->id, "sample id")->required();
+auto* remove = db->add_subcommand("remove", "reject a sample (soft: kept, no longer used)");
+addDb(remove);
+remove->add_option("ID", o->id, "sample id")->required();
+auto* restore = db->add_subcommand("restore", "make a rejected sample active again");
+addDb(restore);
+restore->add_option("ID", o->id, "sample id")->required();
 
-    auto* undo = db->add_subcommand("undo", "revert the latest label change");
-    addDb(undo);
-    auto* redo = db->add_subcommand("redo", "re-apply the most recently undone label change");
-    addDb(redo);
-    auto* history = db->add_subcommand("history", "list label changes as CSV");
-    addDb(history);
-    history->add_option("ID", o->id, "only this sample");
+auto* undo = db->add_subcommand("undo", "revert the latest label change");
+addDb(undo);
+auto* redo = db->add_subcommand("redo", "re-apply the most recently undone label change");
+addDb(redo);
+auto* history = db->add_subcommand("history", "list label changes as CSV");
+addDb(history);
+history->add_option("ID", o->id, "only this sample");
 
-    auto* exp = db->add_subcommand("export", "write the images and a CSV that re-imports");
-    addDb(exp);
-    exp->add_option("DIR", o->dir, "new or empty folder")->required();
-    exp->add_flag("--include-rejected", o->include_rejected, "also rejected samples");
+auto* exp = db->add_subcommand("export", "write the images and a CSV that re-imports");
+addDb(exp);
+exp->add_option("DIR", o->dir, "new or empty folder")->required();
+exp->add_flag("--include-rejected", o->include_rejected, "also rejected samples");
 
-    auto* seed = db->add_subcommand("seed", "add hand ROIs rendered by the virtual Kinect, N per pre-grasp type 1-9");
-    addDb(seed);
-    seed->add_option("--per-type", o->per_type, "samples per type (default 20)")->check(CLI::Range(1, 100000));
-    seed->add_option("--seed", o->seed, "first demonstration seed (default 1000)");
+auto* seed = db->add_subcommand("seed", "add hand ROIs rendered by the virtual Kinect, N per pre-grasp type 1-9");
+addDb(seed);
+seed->add_option("--per-type", o->per_type, "samples per type (default 20)")->check(CLI::Range(1, 100000));
+seed->add_option("--seed", o->seed, "first demonstration seed (default 1000)");
 
-    auto* check = db->add_subcommand("check", "PRAGMA integrity_check and the schema version");
-    addDb(check);
+auto* check = db->add_subcommand("check", "PRAGMA integrity_check and the schema version");
+addDb(check);
 
-    auto* eval = db->add_subcommand("eval", "measure the recogniser: accuracy, confusion matrix, suspects");
-    addDb(eval);
-    auto* loo = eval->add_flag("--loo", o->loo, "leave-one-out over the active samples (default)");
-    auto* queries = eval->add_option("--queries", o->queries, "CSV of query images (path,label[,group])");
-    auto* blocks = eval->add_option("--blocks", o->blocks, "hold out N runs of consecutive samples per label in turn");
-    loo->excludes(queries)->excludes(blocks);
-    queries->excludes(blocks);
-    eval->add_option("--method", o->method, "paper (HLAC-25 r=1 1-NN) or best (default paper)")
-        ->check(CLI::IsMember({"paper", "best"}));
-    eval->add_option("--out", o->out, "report folder (default: DB with extension .eval)");
-    eval->add_option("--widths", o->widths, "override: displacement widths, e.g. 1,2,3");
-    eval->add_option("--border", o->border, "override: valid or pad")->check(CLI::IsMember({"valid", "pad"}));
-    eval->add_option("--norm", o->norm, "override: raw, area or l2")->check(CLI::IsMember({"raw", "area", "l2"}));
-    eval->add_flag("--zscore", o->zscore, "override: standardise each dimension");
-    eval->add_flag("--lda", o->lda, "override: project onto the linear discriminants");
-    eval->add_option("--k", o->k, "override: neighbours that vote")->check(CLI::PositiveNumber);
-    eval->add_flag("--all-groups", o->all_groups, "override: ignore approach groups");
+auto* eval = db->add_subcommand("eval", "measure the recogniser: accuracy, confusion matrix, suspects");
+addDb(eval);
+auto* loo = eval->add_flag("--loo", o->loo, "leave-one-out over the active samples (default)");
+auto* queries = eval->add_option("--queries", o->queries, "CSV of query images (path,label[,group])");
+auto* blocks = eval->add_option("--blocks", o->blocks, "hold out N runs of consecutive samples per label in turn");
+loo->excludes(queries)->excludes(blocks);
+queries->excludes(blocks);
+eval->add_option("--method", o->method, "paper (HLAC-25 r=1 1-NN) or best (default paper)")
+    ->check(CLI::IsMember({"paper", "best"}));
+eval->add_option("--out", o->out, "report folder (default: DB with extension .eval)");
+eval->add_option("--widths", o->widths, "override: displacement widths, e.g. 1,2,3");
+eval->add_option("--border", o->border, "override: valid or pad")->check(CLI::IsMember({"valid", "pad"}));
+eval->add_option("--norm", o->norm, "override: raw, area or l2")->check(CLI::IsMember({"raw", "area", "l2"}));
+eval->add_flag("--zscore", o->zscore, "override: standardise each dimension");
+eval->add_flag("--lda", o->lda, "override: project onto the linear discriminants");
+eval->add_option("--k", o->k, "override: neighbours that vote")->check(CLI::PositiveNumber);
+eval->add_flag("--all-groups", o->all_groups, "override: ignore approach groups");
 
-    return {[=] { return db->parsed(); },
-            [=]() -> int {
-                if (init->parsed()) return runInit(*o);
-                if (import->parsed()) return o->recording.empty() ? runImport(*o) : runImportRecording(*o);
-                if (list->parsed()) return runList(*o);
-                if (label->parsed()) return runLabel(*o);
-                if (remove->parsed()) return runStatus(*o, db::SampleStatus::Rejected);
-                if (restore->parsed()) return runStatus(*o, db::SampleStatus::Active);
-                if (undo->parsed()) return runUndoRedo(*o, true);
-                if (redo->parsed()) return runUndoRedo(*o, false);
-                if (history->parsed()) return runHistory(*o);
-                if (exp->parsed()) return runExport(*o);
-                if (check->parsed()) return runCheck(*o);
-                if (seed->parsed()) return runSeed(*o);
-                if (eval->parsed()) return runEval(*o);
-                return 2;
-            }};
-}
+return {[=] { return db->parsed(); },
+        [=]() -> int {
+            if (init->parsed()) return runInit(*o);
+            if (import->parsed()) return o->recording.empty() ? runImport(*o) : runImportRecording(*o);
+            if (list->parsed()) return runList(*o);
+            if (label->parsed()) return runLabel(*o);
+            if (remove->parsed()) return runStatus(*o, db::SampleStatus::Rejected);
+            if (restore->parsed()) return runStatus(*o, db::SampleStatus::Active);
+            if (undo->parsed()) return runUndoRedo(*o, true);
+            if (redo->parsed()) return runUndoRedo(*o, false);
+            if (history->parsed()) return runHistory(*o);
+            if (exp->parsed()) return runExport(*o);
+            if (check->parsed()) return runCheck(*o);
+            if (seed->parsed()) return runSeed(*o);
+            if (eval->parsed()) return runEval(*o);
+            return 2;
+        }};
+}  // namespace grasp::cli
 
 }  // namespace grasp::cli

@@ -39,25 +39,23 @@ int runDispatch(const DispatchArgs& a) {
 CommandFamily addDispatchCommands(CLI::App& app) {
     auto a = std::make_shared<DispatchArgs>();
     auto* cmd = app.add_subcommand(
-        "dispatch", "sends a plan to HIRO: file:DIR writes trajectory.json and hironx_grasp.py (a hironx_client "
-                    "script), ros publishes a JointTrajectory to /larm_controller or /rarm_controller on the master "
-                    "in ROS_MASTER_URI, sim runs it in simulation (exit 3: the plan failed a safety check)");
+        "dispatch",
+        "sends a plan to HIRO: file:DIR writes trajectory.json and hironx_grasp.py (a hironx_client "
+        "script), ros publishes a JointTrajectory to /larm_controller or /rarm_controller on the master "
+        "in ROS_MASTER_URI, sim runs it in simulation (exit 3: the plan failed a safety check)");
     cmd->add_option("PLAN", a->plan, "plan.json (grasp-studio plan)")->required();
-    cmd->add_option("--to", a->to, "file:DIR, ros or sim")
-        ->required()
-        ->check([](const std::string& s) {
-            try {
-                dispatch::parseDispatchTarget(s);
-                return std::string();
-            } catch (const InputError& e) {
-                return std::string(e.what());
-            }
-        });
+    cmd->add_option("--to", a->to, "file:DIR, ros or sim")->required()->check([](const std::string& s) {
+        try {
+            dispatch::parseDispatchTarget(s);
+            return std::string();
+        } catch (const InputError& e) {
+            return std::string(e.what());
+        }
+    });
     cmd->add_option("--lead-in", a->lead_in_s,
                     "seconds to reach the plan's start pose before its first segment (default 2)")
         ->check(CLI::Range(0.0, 60.0));
-    cmd->add_option("--timeout", a->timeout_s,
-                    "ros: seconds to wait for the controller's subscriber (default 5)")
+    cmd->add_option("--timeout", a->timeout_s, "ros: seconds to wait for the controller's subscriber (default 5)")
         ->check(CLI::Range(0.0, 600.0));
     return {[=] { return cmd->parsed(); }, [=] { return runDispatch(*a); }};
 }

@@ -47,10 +47,11 @@ int runMap(const MapArgs& a) {
     const fs::path out = a.out.empty() ? fs::path(a.input).parent_path() / "grasp.json" : fs::path(a.out);
     writeJsonFileAtomic(out, grasping::graspToJson(g));
     const Eigen::Vector3d d = g.X_WA.linear().col(0), t = g.X_WT.translation();
-    std::printf("%s: human type %d -> robot type %d (%s mode), approach [%.3f %.3f %.3f] from %d of %d track points, "
-                "target [%.3f %.3f %.3f] m, width %.1f mm -> %s\n",
-                a.input.c_str(), g.human_type, g.robot_type, grasping::modeName(g.mode).c_str(), d.x(), d.y(), d.z(),
-                g.line.inliers, g.track_points, t.x(), t.y(), t.z(), 1000.0 * g.width_m, out.string().c_str());
+    std::printf(
+        "%s: human type %d -> robot type %d (%s mode), approach [%.3f %.3f %.3f] from %d of %d track points, "
+        "target [%.3f %.3f %.3f] m, width %.1f mm -> %s\n",
+        a.input.c_str(), g.human_type, g.robot_type, grasping::modeName(g.mode).c_str(), d.x(), d.y(), d.z(),
+        g.line.inliers, g.track_points, t.x(), t.y(), t.z(), 1000.0 * g.width_m, out.string().c_str());
     return 0;
 }
 
@@ -113,8 +114,8 @@ int runTeach(const TeachArgs& a) {
     options.mode = grasping::parseMode(a.mode);
     options.method = a.method;
     options.database = a.db;
-    const pipeline::TeachReport report =
-        pipeline::teachProject(project, out, options, [](int done, int total, const std::string& what) {
+    const pipeline::TeachReport report = pipeline::teachProject(
+        project, out, options, [](int done, int total, const std::string& what) {
             std::fprintf(stderr, "\rteach: %d/%d %-40s", done, total, what.c_str());
         });
     std::fprintf(stderr, "\n");
@@ -133,8 +134,9 @@ int runTeach(const TeachArgs& a) {
 CommandFamily addGraspCommands(CLI::App& app) {
     auto m = std::make_shared<MapArgs>();
     auto* map = app.add_subcommand(
-        "map", "approach frame, target frame, contact points and width from an observation (Table I); writes "
-               "grasp.json (exit 3: no line in the track or no contact candidates)");
+        "map",
+        "approach frame, target frame, contact points and width from an observation (Table I); writes "
+        "grasp.json (exit 3: no line in the track or no contact candidates)");
     map->add_option("OBS", m->input,
                     "observation.json (or a synthetic recording's truth.json, mapped as if perception were exact)")
         ->required();
@@ -146,8 +148,9 @@ CommandFamily addGraspCommands(CLI::App& app) {
 
     auto p = std::make_shared<PlanArgs>();
     auto* plan = app.add_subcommand(
-        "plan", "HIRO inverse kinematics, trajectory and safety checks for grasp.json; writes plan.json (exit 3: no arm "
-                "reaches, the scene lacks the object, or a check failed: the plan is written with the reason)");
+        "plan",
+        "HIRO inverse kinematics, trajectory and safety checks for grasp.json; writes plan.json (exit 3: no arm "
+        "reaches, the scene lacks the object, or a check failed: the plan is written with the reason)");
     plan->add_option("GRASP", p->input, "grasp.json from map")->required();
     plan->add_option("--scene", p->scene, "a recording of the object at another pose: the grasp is carried there");
     plan->add_option("--arm", p->arm, "auto (the arm that reaches with the larger margin), left or right")
@@ -158,15 +161,18 @@ CommandFamily addGraspCommands(CLI::App& app) {
 
     auto t = std::make_shared<TeachArgs>();
     auto* teach = app.add_subcommand(
-        "teach", "every demonstration of a project through observe, recognise, map, plan (at another pose of the "
-                 "object where the project has one) and dispatch sim; writes report.html with pictures of each stage");
+        "teach",
+        "every demonstration of a project through observe, recognise, map, plan (at another pose of the "
+        "object where the project has one) and dispatch sim; writes report.html with pictures of each stage");
     teach->add_option("PROJECT", t->project, "project folder")->required();
     teach->add_option("--out", t->out, "output folder (default out/teach/NAME)");
     teach->add_option("--mode", t->mode, "mapping: paper or oriented")->check(CLI::IsMember({"paper", "oriented"}));
     teach->add_option("--method", t->method, "recogniser: paper or best")->check(CLI::IsMember({"paper", "best"}));
     teach->add_option("--db", t->db, "hand-pose database (default: the project's)");
     return {[=] { return map->parsed() || plan->parsed() || teach->parsed(); },
-            [=] { return map->parsed() ? runMap(*m) : plan->parsed() ? runPlan(*p) : runTeach(*t); }};
+            [=] { return map->parsed()    ? runMap(*m)
+                         : plan->parsed() ? runPlan(*p)
+                                          : runTeach(*t); }};
 }
 
 }  // namespace grasp::cli

@@ -11,8 +11,11 @@ CommandFamily addHeadlessCommand(CLI::App& app) {
         std::string script, out_dir = "out";
     };
     auto o = std::make_shared<Options>();
-    auto* headless = app.add_subcommand("headless", "run a scripted studio session on EGL (no display) and write its screenshots");
-    headless->add_option("--script", o->script, "the JSON script (docs/headless-script.md)")->required()->check(CLI::ExistingFile);
+    auto* headless = app.add_subcommand("headless",
+                                        "run a scripted studio session on EGL (no display) and write its screenshots");
+    headless->add_option("--script", o->script, "the JSON script (docs/headless-script.md)")
+        ->required()
+        ->check(CLI::ExistingFile);
     headless->add_option("--out", o->out_dir, "folder for the screenshots (default: out)");
     return {[=] { return headless->parsed(); },
             [=] {

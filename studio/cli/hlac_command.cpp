@@ -27,7 +27,8 @@ int runHlac(const std::vector<std::string>& images, const std::string& widths_te
         std::string line = "image";
         for (const int r : set.widths) {
             for (int m = 1; m <= handpose::kHlac25Size; ++m) {
-                line += set.widths.size() == 1 ? ",m" + std::to_string(m) : ",r" + std::to_string(r) + "_m" + std::to_string(m);
+                line += set.widths.size() == 1 ? ",m" + std::to_string(m)
+                                               : ",r" + std::to_string(r) + "_m" + std::to_string(m);
             }
         }
         std::printf("%s\n", line.c_str());

@@ -15,21 +15,17 @@ namespace fs = std::filesystem;
 using namespace grasp;
 
 int main(int argc, char** argv) {
-    CLI::App app{"Grasp Studio: teach HIRO a grasp by showing it once.\n"
-                 "With no subcommand, opens the studio window."};
+    CLI::App app{
+        "Grasp Studio: teach HIRO a grasp by showing it once.\n"
+        "With no subcommand, opens the studio window."};
     app.set_version_flag("--version", "grasp-studio 0.1.0");
     std::string project_dir;
     app.add_option("--project", project_dir, "project folder to open in the window")->check(CLI::ExistingDirectory);
 
     const std::vector<cli::CommandFamily> families = {
-        cli::addHeadlessCommand(app),
-        cli::addRecordingCommands(app),
-        cli::addSynthCommands(app),
-        cli::addDbCommands(app),
-        cli::addHlacCommand(app),
-        cli::addObserveCommands(app),
-        cli::addGraspCommands(app),
-        cli::addDispatchCommands(app),
+        cli::addHeadlessCommand(app), cli::addRecordingCommands(app), cli::addSynthCommands(app),
+        cli::addDbCommands(app),      cli::addHlacCommand(app),       cli::addObserveCommands(app),
+        cli::addGraspCommands(app),   cli::addDispatchCommands(app),
     };
     app.require_subcommand(0, 1);
     try {

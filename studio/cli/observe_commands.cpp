@@ -66,24 +66,26 @@ int runObserve(const Options& a) {
         recogniser.emplace(pipeline::buildRecogniser(database, options.recognition));
     }
     const rgbd::RecordingReader recording(a.recording, rgbd::FrameCaching::Keep);
-    const pipeline::DemonstrationObservation d =
-        pipeline::observeDemonstration(recording, options, recogniser ? &*recogniser : nullptr, progressLine("observing"));
+    const pipeline::DemonstrationObservation d = pipeline::observeDemonstration(
+        recording, options, recogniser ? &*recogniser : nullptr, progressLine("observing"));
     const perception::Observation& o = d.observation;
     if (!d.ok()) {
         std::fprintf(stderr, "%s\n", o.message.c_str());
         return 3;
     }
     for (const pipeline::ObservationNote& note : d.notes) {
-        if (note.kind == pipeline::ObservationNote::Kind::Warning) std::fprintf(stderr, "warning: %s\n", note.text.c_str());
+        if (note.kind == pipeline::ObservationNote::Kind::Warning)
+            std::fprintf(stderr, "warning: %s\n", note.text.c_str());
         else std::printf("%s: %s\n", a.recording.c_str(), note.text.c_str());
     }
     const fs::path out = a.out.empty() ? fs::path(a.recording) / "observation.json" : fs::path(a.out);
     writeJsonFileAtomic(out, pipeline::observationFileJson(d));
-    std::printf("%s: reference frame %d, hand in %zu frames, approach ends at frame %d, final grasp %d..%d, "
-                "%d contact candidates in [%.3f %.3f %.3f]..[%.3f %.3f %.3f] m -> %s\n",
-                a.recording.c_str(), o.reference_frame, o.track.size(), o.approach_end_frame, o.final_begin,
-                o.final_end, o.contact_count, o.contact_min_W.x(), o.contact_min_W.y(), o.contact_min_W.z(),
-                o.contact_max_W.x(), o.contact_max_W.y(), o.contact_max_W.z(), out.string().c_str());
+    std::printf(
+        "%s: reference frame %d, hand in %zu frames, approach ends at frame %d, final grasp %d..%d, "
+        "%d contact candidates in [%.3f %.3f %.3f]..[%.3f %.3f %.3f] m -> %s\n",
+        a.recording.c_str(), o.reference_frame, o.track.size(), o.approach_end_frame, o.final_begin, o.final_end,
+        o.contact_count, o.contact_min_W.x(), o.contact_min_W.y(), o.contact_min_W.z(), o.contact_max_W.x(),
+        o.contact_max_W.y(), o.contact_max_W.z(), out.string().c_str());
     return 0;
 }
 
@@ -101,8 +103,12 @@ int runSegment(const Options& a) {
     nlohmann::json objects = nlohmann::json::array();
     auto vec = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
     for (const auto& c : s.objects)
-        objects.push_back({{"id", c.id}, {"label", perception::objectLabel(c.id)}, {"points", c.points},
-                           {"min", vec(c.min)}, {"max", vec(c.max)}, {"centroid", vec(c.centroid)},
+        objects.push_back({{"id", c.id},
+                           {"label", perception::objectLabel(c.id)},
+                           {"points", c.points},
+                           {"min", vec(c.min)},
+                           {"max", vec(c.max)},
+                           {"centroid", vec(c.centroid)},
                            {"height_m", c.height_m}});
     nlohmann::json j = {
         {"format", "grasp-studio-segmentation"},
@@ -132,10 +138,12 @@ int runSegment(const Options& a) {
 CommandFamily addObserveCommands(CLI::App& app) {
     auto a = std::make_shared<Options>();
     auto* observe = app.add_subcommand(
-        "observe", "hand tracking, the approach stage and contact candidates of one recording; writes observation.json "
-                   "(exit 3: no hand seen / hand never reached the object)");
+        "observe",
+        "hand tracking, the approach stage and contact candidates of one recording; writes observation.json "
+        "(exit 3: no hand seen / hand never reached the object)");
     observe->add_option("REC", a->recording, "recording folder")->required();
-    observe->add_option("--db", a->db, "hand-pose database: recognise the pre-grasp type (fills roi, hlac, recognition)");
+    observe->add_option("--db", a->db,
+                        "hand-pose database: recognise the pre-grasp type (fills roi, hlac, recognition)");
     observe->add_option("--method", a->method, "recogniser: best (default) or paper (HLAC-25 r=1 1-NN)")
         ->check(CLI::IsMember({"paper", "best"}));
     observe->add_option("--out", a->out, "output file (default REC/observation.json)");
@@ -146,22 +154,27 @@ CommandFamily addObserveCommands(CLI::App& app) {
     observe->add_option("--project", a->project, "project folder whose work area to use (default: the built-in box)");
     observe->add_option("--contact-distance", a->contact_distance_m, "approach end distance, metres (default 0.02)");
     auto* segment = app.add_subcommand(
-        "segment", "support plane and objects of one PCD cloud; prints JSON, writes a per-point label cloud "
-                   "(0 other, 1 table, 1+k object k) with --out");
+        "segment",
+        "support plane and objects of one PCD cloud; prints JSON, writes a per-point label cloud "
+        "(0 other, 1 table, 1+k object k) with --out");
     segment->add_option("CLOUD", a->cloud, "PCD file")->required();
     segment->add_option("--out", a->out_dir, "folder for NAME.labels.pcd and NAME.segmentation.json");
     auto* pose = app.add_subcommand(
-        "object-pose", "the object's pose X_WO from its ArUco marker in a recording's hand-free frames; prints JSON "
-                       "(exit 3: no known marker seen)");
+        "object-pose",
+        "the object's pose X_WO from its ArUco marker in a recording's hand-free frames; prints JSON "
+        "(exit 3: no known marker seen)");
     pose->add_option("REC", a->recording, "recording folder")->required();
     pose->add_option("--object", a->object, "only this object's marker (default: the known marker seen most)");
-    pose->add_option("--first-frame", a->first_frame, "first hand-free frame (default 0)")->check(CLI::NonNegativeNumber);
+    pose->add_option("--first-frame", a->first_frame, "first hand-free frame (default 0)")
+        ->check(CLI::NonNegativeNumber);
     pose->add_option("--frames", a->pose_frames, "hand-free frames to combine (default 5)")->check(CLI::PositiveNumber);
     pose->add_flag("--no-depth", a->no_depth, "PnP only: no correction of distance and tilt from the depth");
     pose->add_flag("--no-upright", a->no_upright, "keep the measured tilt (do not stand the object upright)");
     pose->add_option("--out", a->out, "also write the JSON to this file");
     return {[=] { return observe->parsed() || segment->parsed() || pose->parsed(); },
-            [=] { return observe->parsed() ? runObserve(*a) : pose->parsed() ? runObjectPose(*a) : runSegment(*a); }};
+            [=] { return observe->parsed() ? runObserve(*a)
+                         : pose->parsed()  ? runObjectPose(*a)
+                                           : runSegment(*a); }};
 }
 
 }  // namespace grasp::cli

@@ -63,7 +63,8 @@ int runPrepare(const fs::path& project_dir, bool force) {
         {
             db::Database database = db::Database::create(tmp);
             pipeline::SeedOptions options;
-            const pipeline::SeedReport r = pipeline::seedDatabase(database, options, progressLine("seeding the hand-pose database"));
+            const pipeline::SeedReport r = pipeline::seedDatabase(database, options,
+                                                                  progressLine("seeding the hand-pose database"));
             std::printf("%s: seeded %s with %d hand images (%d per type)\n", project.name.c_str(),
                         project.database.string().c_str(), r.added, options.per_type);
         }
@@ -89,9 +90,12 @@ CommandFamily addRecordingCommands(CLI::App& app) {
         bool force = false;
     };
     auto o = std::make_shared<Options>();
-    auto* validate = app.add_subcommand("validate", "check a recording folder frame by frame; exit 1 with the first fault");
+    auto* validate = app.add_subcommand("validate",
+                                        "check a recording folder frame by frame; exit 1 with the first fault");
     validate->add_option("REC", o->recording, "recording folder")->required();
-    auto* prepare = app.add_subcommand("prepare", "generate the project's generated recordings that are missing, and seed its hand-pose database when absent");
+    auto* prepare = app.add_subcommand(
+        "prepare",
+        "generate the project's generated recordings that are missing, and seed its hand-pose database when absent");
     prepare->add_option("PROJECT", o->project, "project folder")->required();
     prepare->add_flag("--force", o->force, "regenerate even those that exist");
     return {[=] { return validate->parsed() || prepare->parsed(); },

@@ -37,13 +37,19 @@ int runAssets(const fs::path& dir) {
         cv::imwrite((dir / (name + "_marker.png")).string(), synth::markerTexture(object.marker));
         nlohmann::json regions = nlohmann::json::array();
         for (const auto& r : object.regions)
-            regions.push_back({{"human_type", r.human_type}, {"center_O", {r.center_O.x(), r.center_O.y(), r.center_O.z()}}});
-        const nlohmann::json doc = {{"format", "grasp-studio-object"}, {"version", 1}, {"name", name},
+            regions.push_back(
+                {{"human_type", r.human_type}, {"center_O", {r.center_O.x(), r.center_O.y(), r.center_O.z()}}});
+        const nlohmann::json doc = {{"format", "grasp-studio-object"},
+                                    {"version", 1},
+                                    {"name", name},
                                     {"mesh", name + ".ply"},
                                     {"frame", "O: origin on the table at the footprint, z up"},
-                                    {"marker", {{"dictionary", "DICT_4X4_50"}, {"id", object.marker.id},
-                                                {"size_m", object.marker.size_m}, {"X_OM", poseToJson(object.marker.X_OM)},
-                                                {"texture", name + "_marker.png"}}},
+                                    {"marker",
+                                     {{"dictionary", "DICT_4X4_50"},
+                                      {"id", object.marker.id},
+                                      {"size_m", object.marker.size_m},
+                                      {"X_OM", poseToJson(object.marker.X_OM)},
+                                      {"texture", name + "_marker.png"}}},
                                     {"grasp_regions", regions}};
         writeJsonFileAtomic(dir / (name + ".json"), doc);
         std::printf("%s\n", (dir / (name + ".ply")).string().c_str());
@@ -60,11 +66,17 @@ CommandFamily addSynthCommands(CLI::App& app) {
         bool no_noise = false;
     };
     auto o = std::make_shared<Options>();
-    auto* synth_cmd = app.add_subcommand("synth", "render a synthetic demonstration with the virtual Kinect (with truth.json)");
+    auto* synth_cmd = app.add_subcommand("synth",
+                                         "render a synthetic demonstration with the virtual Kinect (with truth.json)");
     synth_cmd->add_option("--object", o->demo.object, "box, dish, bottle, mug or kettle")->required();
-    synth_cmd->add_option("--grasp", o->demo.human_type, "human pre-grasp type 1-9 (one the paper demonstrates on the object)")->required();
+    synth_cmd
+        ->add_option("--grasp", o->demo.human_type,
+                     "human pre-grasp type 1-9 (one the paper demonstrates on the object)")
+        ->required();
     synth_cmd->add_option("--seed", o->demo.seed, "random seed; the same seed gives the same bytes (default 1)");
-    synth_cmd->add_option("--object-pose", o->pose, "X,Y,YAW_DEG of the object on the table in W (default: the middle of the type's demonstration area, 0.36,0,0; 0.52,0,0 from above)");
+    synth_cmd->add_option(
+        "--object-pose", o->pose,
+        "X,Y,YAW_DEG of the object on the table in W (default: the middle of the type's demonstration area, 0.36,0,0; 0.52,0,0 from above)");
     synth_cmd->add_option("--frames", o->demo.frames, "number of frames (default 90)");
     synth_cmd->add_option("--variation", o->demo.variation, "0 = nominal hand and path, 1 = full variation (default 1)")
         ->check(CLI::Range(0.0, 1.0));
@@ -75,7 +87,8 @@ CommandFamily addSynthCommands(CLI::App& app) {
     auto* assets_cmd = app.add_subcommand("assets", "write the objects' meshes (PLY), markers and grasp regions");
     assets_cmd->add_option("--out", o->assets_out, "folder (default assets/objects)");
 
-    auto* sheet_cmd = app.add_subcommand("contact-sheet", "render the nine pre-grasp poses and the paper's final grasps into one image");
+    auto* sheet_cmd = app.add_subcommand("contact-sheet",
+                                         "render the nine pre-grasp poses and the paper's final grasps into one image");
     sheet_cmd->add_option("--out", o->sheet_out, "PNG to write (default out/contact_sheet.png)");
 
     return {[=] { return synth_cmd->parsed() || assets_cmd->parsed() || sheet_cmd->parsed(); },

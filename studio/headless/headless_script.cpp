@@ -105,7 +105,8 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                 d.grasp.mapObservation();
             } else if (what == "nudge_target") {
                 const std::string axis = a.string("axis");
-                if (axis != "x" && axis != "y" && axis != "z") a.fail("axis", "must be \"x\", \"y\" or \"z\" (of the target frame)");
+                if (axis != "x" && axis != "y" && axis != "z")
+                    a.fail("axis", "must be \"x\", \"y\" or \"z\" (of the target frame)");
                 d.grasp.nudgeTarget(axis[0] - 'x', a.number("mm"));
             } else if (what == "plan") {
                 d.grasp.planMapped(robot::parseArmChoice(a.has("arm") ? a.string("arm") : "auto", "arm"));
@@ -118,7 +119,8 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
             } else if (what == "dispatch") {
                 // The script stands for the operator who confirmed: no modal.
                 std::string to = a.string("to");
-                if (to.rfind("file:", 0) == 0 && fs::path(to.substr(5)).is_relative()) to = "file:" + (out_dir / to.substr(5)).string();
+                if (to.rfind("file:", 0) == 0 && fs::path(to.substr(5)).is_relative())
+                    to = "file:" + (out_dir / to.substr(5)).string();
                 d.grasp.dispatchPlan(to);
                 while (d.grasp.dispatching()) studio.renderFrames(1);  // ros: until it is sent or refused
             } else if (what == "open_database") {
@@ -138,9 +140,12 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                 result.screenshots.push_back(path);
                 continue;
             } else {
-                a.fail("do", "'" + what + "' is not an action (open_project, open_recording, go_to_frame, "
-                             "set_orbit_camera, select_panel, press_key, click, open_database, observe, map, nudge_target, plan, "
-                             "plan_time, play_plan, dispatch, wait_frames, generate, screenshot)");
+                a.fail(
+                    "do",
+                    "'" + what +
+                        "' is not an action (open_project, open_recording, go_to_frame, "
+                        "set_orbit_camera, select_panel, press_key, click, open_database, observe, map, nudge_target, plan, "
+                        "plan_time, play_plan, dispatch, wait_frames, generate, screenshot)");
             }
         } catch (const InputError& e) {
             const std::string msg = e.what();

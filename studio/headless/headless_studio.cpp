@@ -59,7 +59,8 @@ void HeadlessStudio::pressKey(const std::string& key_in) {
     const bool ctrl = key.rfind("ctrl+", 0) == 0;
     if (ctrl) key = key.substr(5);
     int k;
-    if (key.size() == 1 && std::isalnum(static_cast<unsigned char>(key[0]))) k = std::toupper(static_cast<unsigned char>(key[0]));
+    if (key.size() == 1 && std::isalnum(static_cast<unsigned char>(key[0])))
+        k = std::toupper(static_cast<unsigned char>(key[0]));
     else if (key == "space") k = ImGuiKey_Space;
     else if (key == "left") k = ImGuiKey_LeftArrow;
     else if (key == "right") k = ImGuiKey_RightArrow;

@@ -19,7 +19,7 @@ namespace grasp::studio {
 class StudioUi;
 
 struct HeadlessOptions {
-    int width = 1280;            ///< window size, pixels
+    int width = 1280;  ///< window size, pixels
     int height = 800;
     double frame_time_s = 1.0 / 30.0;
 };

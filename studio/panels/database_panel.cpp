@@ -35,9 +35,10 @@ void DatabasePanel::reload(db::Database& database) {
     samples_ = database.samples(filter);
     if (source_filter_[0]) {
         const std::string needle = source_filter_;
-        samples_.erase(std::remove_if(samples_.begin(), samples_.end(),
-                                      [&](const db::Sample& s) { return s.source.describe().find(needle) == std::string::npos; }),
-                       samples_.end());
+        samples_.erase(
+            std::remove_if(samples_.begin(), samples_.end(),
+                           [&](const db::Sample& s) { return s.source.describe().find(needle) == std::string::npos; }),
+            samples_.end());
     }
     examples_ = database.examples(handpose::RecogniserOptions::best().features);
     neighbours_for_ = -1;
@@ -82,8 +83,9 @@ void DatabasePanel::handleKeys() {
         if (ImGui::IsKeyPressed(c, false)) database_.relabel(selected_, std::string(1, c));
     if (ImGui::IsKeyPressed('R', false)) {
         const auto s = database_.database()->sample(selected_);
-        if (s) database_.setStatus(selected_, s->status == db::SampleStatus::Active ? db::SampleStatus::Rejected
-                                                                                       : db::SampleStatus::Active);
+        if (s)
+            database_.setStatus(selected_, s->status == db::SampleStatus::Active ? db::SampleStatus::Rejected
+                                                                                 : db::SampleStatus::Active);
     }
 }
 
@@ -124,7 +126,7 @@ void DatabasePanel::drawDetails(db::Database& database) {
         ImGui::Text("status %s", s->status == db::SampleStatus::Active ? "active" : "rejected");
         if (ImGui::Button(s->status == db::SampleStatus::Active ? "Reject (R)" : "Restore (R)"))
             database_.setStatus(s->id, s->status == db::SampleStatus::Active ? db::SampleStatus::Rejected
-                                                                              : db::SampleStatus::Active);
+                                                                             : db::SampleStatus::Active);
         ImGui::EndGroup();
         ImGui::TextWrapped("from %s", s->source.describe().c_str());
         if (neighbours_for_ != selected_) findNeighbours();
@@ -162,8 +164,8 @@ void DatabasePanel::drawDetails(db::Database& database) {
         ImGui::Image(textureId(confusion_), ImVec2(w, w * confusion_.height() / std::max(1, confusion_.width())));
         ImGui::Text("Likely mislabelled: %zu", report->suspects.size());
         for (const auto& suspect : report->suspects) {
-            const std::string item = "sample " + std::to_string(suspect.id) + ": " + suspect.label + ", neighbours say " +
-                                     suspect.suggested;
+            const std::string item = "sample " + std::to_string(suspect.id) + ": " + suspect.label +
+                                     ", neighbours say " + suspect.suggested;
             if (ImGui::Selectable(item.c_str(), suspect.id == selected_)) selected_ = suspect.id;
         }
     }

@@ -41,7 +41,9 @@ void DispatchPanel::drawPlan() {
     ImGui::RadioButton("right", &arm_, 2);
     ImGui::SameLine();
     if (ImGui::Button("Plan", ImVec2(-1, 0)))
-        grasp_.planMapped(arm_ == 0 ? robot::ArmChoice::Auto : arm_ == 1 ? robot::ArmChoice::Left : robot::ArmChoice::Right);
+        grasp_.planMapped(arm_ == 0   ? robot::ArmChoice::Auto
+                          : arm_ == 1 ? robot::ArmChoice::Left
+                                      : robot::ArmChoice::Right);
 
     const auto& plan = grasp_.plan();
     if (!plan) {
@@ -88,7 +90,8 @@ void DispatchPanel::drawPlan() {
 
     // HIRO's playback along the plan.
     ImGui::Separator();
-    if (ImGui::Button(grasp_.planPlaying() ? "Pause##plan" : "Play##plan", ImVec2(48, 0))) grasp_.setPlanPlaying(!grasp_.planPlaying());
+    if (ImGui::Button(grasp_.planPlaying() ? "Pause##plan" : "Play##plan", ImVec2(48, 0)))
+        grasp_.setPlanPlaying(!grasp_.planPlaying());
     ImGui::SameLine();
     float t = static_cast<float>(grasp_.planTime());
     ImGui::SetNextItemWidth(-90);

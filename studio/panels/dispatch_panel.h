@@ -30,10 +30,10 @@ private:
     const PlaybackSession& playback_;
     LogBuffer& log_;
 
-    int arm_ = 0;                   ///< 0 auto, 1 left, 2 right
+    int arm_ = 0;                     ///< 0 auto, 1 left, 2 right
     std::array<char, 512> folder_{};  ///< file: target folder
-    std::string folder_for_;        ///< the recording the folder was defaulted for
-    std::string pending_target_;    ///< awaiting confirmation in the modal
+    std::string folder_for_;          ///< the recording the folder was defaulted for
+    std::string pending_target_;      ///< awaiting confirmation in the modal
 };
 
 }  // namespace grasp::studio

@@ -31,7 +31,8 @@ void GeneratePanel::drawContents() {
     ImGui::SetNextItemWidth(60);
     if (ImGui::BeginCombo("type", std::to_string(type).c_str())) {
         for (int i = 0; i < static_cast<int>(object.regions.size()); ++i)
-            if (ImGui::Selectable(std::to_string(object.regions[i].human_type).c_str(), i == type_index_)) type_index_ = i;
+            if (ImGui::Selectable(std::to_string(object.regions[i].human_type).c_str(), i == type_index_))
+                type_index_ = i;
         ImGui::EndCombo();
     }
     ImGui::SetNextItemWidth(200);
@@ -48,9 +49,14 @@ void GeneratePanel::drawContents() {
     const bool can = doc_.project().has_value();
     if (!can) ImGui::BeginDisabled();
     if (ImGui::Button("Generate into project")) {
-        nlohmann::json generator = {{"kind", "virtual-kinect"}, {"object", names[object_]}, {"grasp", type},
-                                    {"seed", seed_}, {"object_pose", {pose_[0], pose_[1], pose_[2]}},
-                                    {"frames", frames_}, {"variation", variation_}, {"noise", noise_}};
+        nlohmann::json generator = {{"kind", "virtual-kinect"},
+                                    {"object", names[object_]},
+                                    {"grasp", type},
+                                    {"seed", seed_},
+                                    {"object_pose", {pose_[0], pose_[1], pose_[2]}},
+                                    {"frames", frames_},
+                                    {"variation", variation_},
+                                    {"noise", noise_}};
         doc_.startGeneration(names[object_] + "_" + std::to_string(type) + "_seed" + std::to_string(seed_), generator);
     }
     if (!can) {

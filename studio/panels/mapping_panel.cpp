@@ -43,8 +43,7 @@ void MappingPanel::drawContents() {
     if (human > 0)
         ImGui::Text("human type %d (%s) -> robot type %d", human, s.human_type_override ? "override" : "recognised",
                     grasping::robotType(human));
-    else
-        ImGui::TextColored(ImVec4(1, 0.85f, 0.35f, 1), "no pre-grasp type: pick one");
+    else ImGui::TextColored(ImVec4(1, 0.85f, 0.35f, 1), "no pre-grasp type: pick one");
     for (int t = 1; t <= 9; ++t) {
         if (t > 1) ImGui::SameLine(0, 3);
         const bool on = s.human_type_override == t;

@@ -14,7 +14,8 @@ class MappingPanel : public Panel {
 public:
     std::string id() const override { return "mapping"; }
     std::string title() const override { return "Mapping"; }
-    MappingPanel(GraspSession& grasp, const ObservationSession& observation) : grasp_(grasp), observation_(observation) {}
+    MappingPanel(GraspSession& grasp, const ObservationSession& observation)
+        : grasp_(grasp), observation_(observation) {}
     void drawContents() override;
 
 private:

@@ -14,7 +14,9 @@
 
 namespace grasp::studio {
 namespace {
-ImTextureID textureId(const render::Texture2D& t) { return reinterpret_cast<ImTextureID>(static_cast<intptr_t>(t.id())); }
+ImTextureID textureId(const render::Texture2D& t) {
+    return reinterpret_cast<ImTextureID>(static_cast<intptr_t>(t.id()));
+}
 
 // Frame -> metres (`sample` gives the pair of each item) as polylines, broken where frames are
 // missing (no hand seen there).
@@ -39,7 +41,8 @@ void drawSeries(ImDrawList* draw, const Items& items, Sample sample, X x_of, Y y
 // The closest hand-object distance per frame, as measured (and, for a synthetic recording, as
 // the truth has it), against the threshold that ended the approach: what the operator looks at
 // before naming the approach end by hand. A click goes to that frame.
-void drawDistancePlot(PlaybackSession& playback, const ObservationSession& observation, const perception::Observation& o) {
+void drawDistancePlot(PlaybackSession& playback, const ObservationSession& observation,
+                      const perception::Observation& o) {
     constexpr double kTopM = 0.10;  // higher distances sit on the top edge: only the approach's end matters
     const int count = playback.frameCount();
     if (count < 2 || o.track.empty()) return;
@@ -64,8 +67,9 @@ void drawDistancePlot(PlaybackSession& playback, const ObservationSession& obser
         // The model's distance, with its threshold where its end was taken.
         ImGui::TextColored(ImColor(model_colour), "type %d hand model (fit %.1f mm RMS): %s", model->human_type,
                            model->fit_rms_m * 1000,
-                           model->taken ? "its nearest part hidden, its end taken"
-                                        : (model->approach_end_frame < 0 ? "no end" : "its nearest part in sight, not taken"));
+                           model->taken
+                               ? "its nearest part hidden, its end taken"
+                               : (model->approach_end_frame < 0 ? "no end" : "its nearest part in sight, not taken"));
         if (model->taken) {
             ImGui::SameLine();
             ImGui::TextColored(ImColor(model_colour), "threshold %.1f cm (%.1f + model at rest %.1f)",
@@ -91,7 +95,8 @@ void drawDistancePlot(PlaybackSession& playback, const ObservationSession& obser
     // Frames whose distance is a guess from borrowed depths (the approach does not end on them) are shaded.
     for (const auto& h : o.track)
         if (!o.reliable(h))
-            draw->AddRectFilled(ImVec2(x_of(h.frame - 0.5), lo.y), ImVec2(x_of(h.frame + 0.5), hi.y), IM_COL32(60, 45, 45, 255));
+            draw->AddRectFilled(ImVec2(x_of(h.frame - 0.5), lo.y), ImVec2(x_of(h.frame + 0.5), hi.y),
+                                IM_COL32(60, 45, 45, 255));
     if (o.final_begin >= 0)
         draw->AddRectFilled(ImVec2(x_of(o.final_begin), hi.y - 4), ImVec2(x_of(o.final_end), hi.y), orange);
     draw->AddLine(ImVec2(lo.x, y_of(threshold)), ImVec2(hi.x, y_of(threshold)), green);
@@ -100,11 +105,15 @@ void drawDistancePlot(PlaybackSession& playback, const ObservationSession& obser
             const double model_threshold = model->approachThreshold(o.contact_distance_m);
             draw->AddLine(ImVec2(lo.x, y_of(model_threshold)), ImVec2(hi.x, y_of(model_threshold)), model_colour);
         }
-        drawSeries(draw, model->distances_m, [](const std::pair<int, double>& d) { return d; }, x_of, y_of, model_colour, 1.5f);
+        drawSeries(
+            draw, model->distances_m, [](const std::pair<int, double>& d) { return d; }, x_of, y_of, model_colour,
+            1.5f);
     }
-    drawSeries(draw, playback.truthDistances(), [](const std::pair<int, double>& d) { return d; }, x_of, y_of, truth, 1.5f);
-    drawSeries(draw, o.track, [](const perception::HandObservation& h) { return std::pair(h.frame, h.object_distance_m); },
-               x_of, y_of, measured, 2.0f);
+    drawSeries(
+        draw, playback.truthDistances(), [](const std::pair<int, double>& d) { return d; }, x_of, y_of, truth, 1.5f);
+    drawSeries(
+        draw, o.track, [](const perception::HandObservation& h) { return std::pair(h.frame, h.object_distance_m); },
+        x_of, y_of, measured, 2.0f);
     if (o.approach_end_frame >= 0)
         draw->AddLine(ImVec2(x_of(o.approach_end_frame), lo.y), ImVec2(x_of(o.approach_end_frame), hi.y), green, 2.0f);
     if (playback.frameIndex() >= 0)
@@ -147,7 +156,8 @@ void drawDistancePlot(PlaybackSession& playback, const ObservationSession& obser
 
 void ObservationPanel::startObservation(int reference_frame, int approach_end) {
     if (!playback_.recording()) return;
-    observation_.start(playback_.recording()->path(), playback_.recordingName(), database_, reference_frame, approach_end);
+    observation_.start(playback_.recording()->path(), playback_.recordingName(), database_, reference_frame,
+                       approach_end);
 }
 
 void ObservationPanel::drawContents() {
@@ -192,11 +202,13 @@ void ObservationPanel::drawContents() {
     ImGui::Text("reference frame %d, hand in %zu frames, approach group %s", o->reference_frame, o->track.size(),
                 o->approach_group.empty() ? "unknown (too little reliable travel)" : o->approach_group.c_str());
     ImGui::Text("approach ends at frame %d (%s); final grasp %d..%d", o->approach_end_frame,
-                o->approach_end_by_operator ? "the operator's"
-                                            : (o->approach_end_by_hand_model ? "the hand model's" : "hand-object distance"),
+                o->approach_end_by_operator
+                    ? "the operator's"
+                    : (o->approach_end_by_hand_model ? "the hand model's" : "hand-object distance"),
                 o->final_begin, o->final_end);
-    ImGui::Text("%d contact candidates in [%.3f %.3f %.3f] .. [%.3f %.3f %.3f] m", o->contact_count, o->contact_min_W.x(),
-                o->contact_min_W.y(), o->contact_min_W.z(), o->contact_max_W.x(), o->contact_max_W.y(), o->contact_max_W.z());
+    ImGui::Text("%d contact candidates in [%.3f %.3f %.3f] .. [%.3f %.3f %.3f] m", o->contact_count,
+                o->contact_min_W.x(), o->contact_min_W.y(), o->contact_min_W.z(), o->contact_max_W.x(),
+                o->contact_max_W.y(), o->contact_max_W.z());
     if (!o->near_range_warning.empty()) {
         ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.85f, 0.35f, 1));
         ImGui::TextWrapped("%s", o->near_range_warning.c_str());
@@ -209,14 +221,14 @@ void ObservationPanel::drawContents() {
     const auto& r = observation_.recognition();
     if (!r) {
         ImGui::TextDisabled(database_.database() ? "No pre-grasp recognition (too little skin in the ROI)."
-                                           : "Open a hand-pose database to recognise the pre-grasp type.");
+                                                 : "Open a hand-pose database to recognise the pre-grasp type.");
         return;
     }
     // (Re)make the strip's textures when the recognition changes.
     // By what the strip shows, not by address: a new recognition (another recording observed) can
     // take the old one's place in memory, and the strip then kept the first recording's images.
-    std::string key = playback_.recordingName() + "|" + std::to_string(r->frame) + "|" + std::to_string(r->roi.x) + "," +
-                      std::to_string(r->roi.y) + "," + std::to_string(r->roi.width) + "," +
+    std::string key = playback_.recordingName() + "|" + std::to_string(r->frame) + "|" + std::to_string(r->roi.x) +
+                      "," + std::to_string(r->roi.y) + "," + std::to_string(r->roi.width) + "," +
                       std::to_string(r->roi.height) + "|" + std::to_string(database_.revision());
     for (const auto& n : r->neighbours) key += "|" + std::to_string(n.id);
     if (key != shown_key_) {
@@ -247,7 +259,8 @@ void ObservationPanel::drawContents() {
     ImGui::InputInt("##label", &add_label_);
     add_label_ = std::clamp(add_label_, 1, 9);
     ImGui::SameLine();
-    if (ImGui::Button("Add this ROI to the database with this label")) observation_.addRoiTo(database_, std::to_string(add_label_));
+    if (ImGui::Button("Add this ROI to the database with this label"))
+        observation_.addRoiTo(database_, std::to_string(add_label_));
 }
 
 }  // namespace grasp::studio

@@ -35,7 +35,7 @@ private:
     render::Texture2D roi_color_, roi_binary_;
     std::vector<render::Texture2D> neighbours_;
     int reference_frame_ = -1;
-    int approach_end_ = -1;  ///< the operator's approach end, -1: the distance rule's
+    int approach_end_ = -1;   ///< the operator's approach end, -1: the distance rule's
     std::string chosen_for_;  ///< the recording the two frames above were chosen for
     int add_label_ = 1;
 };

@@ -15,7 +15,8 @@ void TimelinePanel::drawContents() {
     ImGui::SameLine();
     if (ImGui::Button("<")) playback_.step(-1);
     ImGui::SameLine();
-    if (ImGui::Button(playback_.playing() ? "Pause" : "Play ", ImVec2(56, 0))) playback_.setPlaying(!playback_.playing());
+    if (ImGui::Button(playback_.playing() ? "Pause" : "Play ", ImVec2(56, 0)))
+        playback_.setPlaying(!playback_.playing());
     ImGui::SameLine();
     if (ImGui::Button(">")) playback_.step(+1);
     ImGui::SameLine();

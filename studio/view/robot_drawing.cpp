@@ -6,8 +6,8 @@
 
 namespace grasp::studio {
 
-void drawSegmentBox(render::Renderer& renderer, const Eigen::Vector3d& p_W, const Eigen::Vector3d& q_W, double thickness_m,
-                    const Eigen::Vector3f& color) {
+void drawSegmentBox(render::Renderer& renderer, const Eigen::Vector3d& p_W, const Eigen::Vector3d& q_W,
+                    double thickness_m, const Eigen::Vector3f& color) {
     const Eigen::Vector3d d = q_W - p_W;
     const double length = d.norm();
     if (length < 1e-4) return;
@@ -17,7 +17,8 @@ void drawSegmentBox(render::Renderer& renderer, const Eigen::Vector3d& p_W, cons
     renderer.drawBoxSolid(X_WB, Eigen::Vector3f(float(length), float(thickness_m), float(thickness_m)), color);
 }
 
-void drawGripper(render::Renderer& renderer, const Eigen::Isometry3d& X_WL, double width_m, const Eigen::Vector3f& color) {
+void drawGripper(render::Renderer& renderer, const Eigen::Isometry3d& X_WL, double width_m,
+                 const Eigen::Vector3f& color) {
     // In L the fingers point along -x and close along y; their pivots sit 0.0299 m down -x.
     Eigen::Isometry3d X_WPalm = X_WL;
     X_WPalm.translation() = X_WL * Eigen::Vector3d(0.5 * robot::kFingerPivotXM, 0.0, 0.0);
@@ -55,7 +56,8 @@ void drawHiro(render::Renderer& renderer, const robot::HiroModel& model, const r
         // Links: boxes between consecutive link origins (coincident ones, like the wrist's, skipped),
         // thinner towards the hand; a joint block at each origin, turned with its link.
         for (int i = 0; i + 1 < 6; ++i)
-            drawSegmentBox(renderer, X_WJ[i].translation(), X_WJ[i + 1].translation(), i < 3 ? 0.075 : 0.06, colors.body);
+            drawSegmentBox(renderer, X_WJ[i].translation(), X_WJ[i + 1].translation(), i < 3 ? 0.075 : 0.06,
+                           colors.body);
         for (int i = 0; i < 6; ++i)
             renderer.drawBoxSolid(X_WJ[i], Eigen::Vector3f::Constant(i < 3 ? 0.085f : 0.07f), colors.joint);
         drawGripper(renderer, X_WJ[5], is_left ? left_width_m : right_width_m, colors.hand);

@@ -18,12 +18,13 @@ struct RobotColors {
 };
 
 /// A box of thickness `thickness_m` from p_W to q_W (nothing when they coincide).
-void drawSegmentBox(render::Renderer& renderer, const Eigen::Vector3d& p_W, const Eigen::Vector3d& q_W, double thickness_m,
-                    const Eigen::Vector3f& color);
+void drawSegmentBox(render::Renderer& renderer, const Eigen::Vector3d& p_W, const Eigen::Vector3d& q_W,
+                    double thickness_m, const Eigen::Vector3f& color);
 
 /// The hand with its wrist link xARM_JOINT5_Link at X_WL, its fingers opened to `width_m`: the palm,
 /// and per finger the proximal segment from its pivot and the distal pad.
-void drawGripper(render::Renderer& renderer, const Eigen::Isometry3d& X_WL, double width_m, const Eigen::Vector3f& color);
+void drawGripper(render::Renderer& renderer, const Eigen::Isometry3d& X_WL, double width_m,
+                 const Eigen::Vector3f& color);
 
 /// HIRO: waist, chest, head, and both arms (`left`, `right` joint angles) with their hands at the
 /// given widths.

@@ -75,9 +75,10 @@ void SceneView::render(const Document& doc, int width, int height) {
         const Eigen::Vector3d n = o->table_W.normal;
         if (std::abs(n.z()) > 0.5) {
             std::vector<Eigen::Vector3f> outline;
-            for (const auto& xy : {Eigen::Vector2d(area.min_W.x(), area.min_W.y()), Eigen::Vector2d(area.max_W.x(), area.min_W.y()),
-                                   Eigen::Vector2d(area.max_W.x(), area.max_W.y()), Eigen::Vector2d(area.min_W.x(), area.max_W.y()),
-                                   Eigen::Vector2d(area.min_W.x(), area.min_W.y())}) {
+            for (const auto& xy :
+                 {Eigen::Vector2d(area.min_W.x(), area.min_W.y()), Eigen::Vector2d(area.max_W.x(), area.min_W.y()),
+                  Eigen::Vector2d(area.max_W.x(), area.max_W.y()), Eigen::Vector2d(area.min_W.x(), area.max_W.y()),
+                  Eigen::Vector2d(area.min_W.x(), area.min_W.y())}) {
                 // n . p + d = 0 solved for z at (x, y).
                 const double z = -(o->table_W.offset + n.x() * xy.x() + n.y() * xy.y()) / n.z();
                 outline.emplace_back(float(xy.x()), float(xy.y()), float(std::isfinite(z) ? z : table_z));
@@ -109,7 +110,8 @@ void SceneView::drawMapping(const Document& doc) {
     const double s1 = std::max(0.5 * g->line.extent_m, (g->X_WT.translation() - p).dot(d)) + 0.02;
     const Eigen::Vector3f magenta(1.0f, 0.3f, 0.9f);
     renderer_->drawLines({{(p + s0 * d).cast<float>(), magenta}, {(p + s1 * d).cast<float>(), magenta}});
-    for (const auto& [c, color] : {std::pair{g->c1_W, Eigen::Vector3f(1.0f, 0.9f, 0.2f)}, std::pair{g->c2_W, Eigen::Vector3f(1.0f, 0.55f, 0.1f)}}) {
+    for (const auto& [c, color] : {std::pair{g->c1_W, Eigen::Vector3f(1.0f, 0.9f, 0.2f)},
+                                   std::pair{g->c2_W, Eigen::Vector3f(1.0f, 0.55f, 0.1f)}}) {
         Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
         X.translation() = c;
         renderer_->drawBoxSolid(X, Eigen::Vector3f::Constant(0.01f), color);

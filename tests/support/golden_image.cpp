@@ -40,7 +40,8 @@ GoldenResult compareWithGolden(const cv::Mat& actual, const std::string& suite, 
     cv::Scalar mean, stddev;
     cv::meanStdDev(actual.reshape(1), mean, stddev);
     if (stddev[0] < 1.0) {
-        result.report = "actual image is blank (channel std dev " + std::to_string(stddev[0]) + "); see " + actual_path.string();
+        result.report = "actual image is blank (channel std dev " + std::to_string(stddev[0]) + "); see " +
+                        actual_path.string();
         return result;
     }
 

@@ -15,8 +15,8 @@ struct GoldenResult {
 };
 
 struct GoldenOptions {
-    int tolerance = 2;              ///< per-channel absolute difference allowed
-    double min_fraction = 0.995;    ///< fraction of channels that must be within tolerance
+    int tolerance = 2;            ///< per-channel absolute difference allowed
+    double min_fraction = 0.995;  ///< fraction of channels that must be within tolerance
 };
 
 /// Compares `actual` (CV_8UC3) with tests/golden/<suite>/<name>.png.

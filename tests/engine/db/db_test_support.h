@@ -33,7 +33,8 @@ inline std::optional<std::filesystem::path> stesGesturesDir(std::string& why_not
 
 /// Writes an import CSV (path,label) of the 700 stes-gestures images, label = class name, paths
 /// absolute; rows in labels.csv order. Returns its path.
-inline std::filesystem::path writeStesImportCsv(const std::filesystem::path& stes, const std::filesystem::path& out_dir) {
+inline std::filesystem::path writeStesImportCsv(const std::filesystem::path& stes,
+                                                const std::filesystem::path& out_dir) {
     const db::CsvTable labels = db::readCsv(stes / "labels.csv");
     const auto file = labels.column("pgm_file");
     const auto cls = labels.column("class");
@@ -41,7 +42,8 @@ inline std::filesystem::path writeStesImportCsv(const std::filesystem::path& ste
     const std::filesystem::path csv = out_dir / "stes_import.csv";
     std::ofstream out(csv);
     out << "path,label\n";
-    for (const auto& row : labels.rows) out << (stes / row.fields.at(*file)).string() << "," << row.fields.at(*cls) << "\n";
+    for (const auto& row : labels.rows)
+        out << (stes / row.fields.at(*file)).string() << "," << row.fields.at(*cls) << "\n";
     return csv;
 }
 

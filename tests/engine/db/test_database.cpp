@@ -49,7 +49,8 @@ TEST(DbSchema, NewDatabaseHasVersionWalForeignKeysAndApplicationId) {
     EXPECT_EQ(test::sqlInteger(db, "PRAGMA foreign_keys"), 1);
     EXPECT_EQ(db.integrityCheck(), "ok");
     EXPECT_EQ(static_cast<int>(migrations().size()), kSchemaVersion);
-    for (std::size_t i = 0; i < migrations().size(); ++i) EXPECT_EQ(migrations()[i].to_version, static_cast<int>(i) + 1);
+    for (std::size_t i = 0; i < migrations().size(); ++i)
+        EXPECT_EQ(migrations()[i].to_version, static_cast<int>(i) + 1);
 
     // Reopening keeps everything and does not migrate again.
     Database again = Database::open(tmp / "a.sqlite");
@@ -62,7 +63,8 @@ TEST(DbSchema, DocumentedSchemaMatchesTheDatabase) {
     const std::string text = readFile(doc);
     ASSERT_FALSE(text.empty()) << doc << " is missing";
     std::smatch m;
-    ASSERT_TRUE(std::regex_search(text, m, std::regex(R"(Schema version: (\d+))"))) << doc << " states no 'Schema version: N'";
+    ASSERT_TRUE(std::regex_search(text, m, std::regex(R"(Schema version: (\d+))")))
+        << doc << " states no 'Schema version: N'";
     TempDir tmp("grasp-db");
     Database db = Database::create(tmp / "a.sqlite");
     EXPECT_EQ(std::stoi(m[1]), db.schemaVersion()) << "docs/database.md and PRAGMA user_version disagree";
@@ -77,7 +79,8 @@ TEST(DbSchema, DocumentedSchemaMatchesTheDatabase) {
         Statement cols = db.connection().prepare("PRAGMA table_info(" + table + ")");
         while (cols.step()) {
             const std::string col = cols.text(1);
-            EXPECT_NE(text.find("`" + col + "`"), std::string::npos) << "column " << table << "." << col << " is not documented";
+            EXPECT_NE(text.find("`" + col + "`"), std::string::npos)
+                << "column " << table << "." << col << " is not documented";
         }
     }
     EXPECT_EQ(count, 4);

@@ -43,7 +43,8 @@ protected:
         if (skip_reason_) GTEST_SKIP() << *skip_reason_;
     }
 
-    static EvalReport run(const handpose::RecogniserOptions& options, EvalOptions::Mode mode = EvalOptions::Mode::LeaveOneOut) {
+    static EvalReport run(const handpose::RecogniserOptions& options,
+                          EvalOptions::Mode mode = EvalOptions::Mode::LeaveOneOut) {
         EvalOptions e;
         e.recogniser = options;
         e.mode = mode;
@@ -132,7 +133,8 @@ TEST_F(DbEvalStes, QueriesCsvAgainstTheDatabase) {
         std::ofstream q(tmp / "q.csv");
         q << "path,label\n";
         for (std::size_t i = 0; i < labels.rows.size(); ++i)
-            if (i % 100 < 10) q << (*stes / labels.rows[i].fields[4]).string() << "," << labels.rows[i].fields[3] << "\n";
+            if (i % 100 < 10)
+                q << (*stes / labels.rows[i].fields[4]).string() << "," << labels.rows[i].fields[3] << "\n";
     }
     EvalOptions e;
     e.mode = EvalOptions::Mode::Queries;
@@ -157,7 +159,7 @@ TEST(DbEval, FindsPlantedMislabelsAndDuplicates) {
         cv::circle(s.binary, {32 + i % 3, 32}, radius, cv::Scalar(255), cv::FILLED);
         samples.push_back(s);
     }
-    samples[5].label = "large";  // planted mislabel
+    samples[5].label = "large";      // planted mislabel
     samples.push_back(samples[30]);  // an exact duplicate of sample 31
     const auto ids = db.addSamples(samples, defaultFeatureSets());
     EvalOptions e;

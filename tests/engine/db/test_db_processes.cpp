@@ -231,7 +231,8 @@ TEST(DbConcurrency, TwoProcessesRelabellingLoseNoUpdateAndNeverReportLocked) {
             try {
                 Database db = Database::open(db_path, options);
                 for (int j = 0; j < per_child; ++j) {
-                    db.relabel(1 + (j + c) % n, "p" + std::to_string(c) + "-" + std::to_string(j), "p" + std::to_string(c));
+                    db.relabel(1 + (j + c) % n, "p" + std::to_string(c) + "-" + std::to_string(j),
+                               "p" + std::to_string(c));
                     if (j % 25 == 24) db.samples();  // readers interleave too
                 }
             } catch (const std::exception& e) {

@@ -248,8 +248,7 @@ protected:
         error_ = roscore_->start();
         if (!error_.empty()) return;
         ros::init(ros::M_string{{"__master", roscore_->uri()}}, "test_dispatch",
-                  ros::init_options::NoSigintHandler | ros::init_options::AnonymousName |
-                      ros::init_options::NoRosout);
+                  ros::init_options::NoSigintHandler | ros::init_options::AnonymousName | ros::init_options::NoRosout);
         ros::master::setRetryTimeout(ros::WallDuration(2.0));
         spinner_ = new ros::AsyncSpinner(1);
         spinner_->start();
@@ -330,7 +329,7 @@ TEST_F(RosDispatch, AnUnsafePlanExits3WithTheReasonAndPublishesNothing) {
     const auto r = runShell(exe() + " dispatch " + file.string() + " --to ros");
     EXPECT_EQ(r.exit_code, 3) << r.output;
     EXPECT_NE(r.output.find(plan.refusal()), std::string::npos) << "reason '" << plan.refusal() << "' in:\n"
-                                                                  << r.output;
+                                                                << r.output;
     EXPECT_TRUE(inbox.waitFor(1, 2.0).empty()) << "a refused plan reached the controller";
 }
 

@@ -23,9 +23,9 @@ double boxArea() { return 2.0 * (0.2 * 0.12 + 0.12 * 0.08 + 0.2 * 0.08); }
 void exportWithAssimp(const TriangleMesh& mesh, const std::string& format, const std::string& path) {
     aiScene scene;
     scene.mRootNode = new aiNode();
-    scene.mMaterials = new aiMaterial*[1]{new aiMaterial()};
+    scene.mMaterials = new aiMaterial* [1] { new aiMaterial() };
     scene.mNumMaterials = 1;
-    scene.mMeshes = new aiMesh*[1]{new aiMesh()};
+    scene.mMeshes = new aiMesh* [1] { new aiMesh() };
     scene.mNumMeshes = 1;
     scene.mRootNode->mMeshes = new unsigned[1]{0};
     scene.mRootNode->mNumMeshes = 1;

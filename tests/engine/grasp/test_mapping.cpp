@@ -195,7 +195,9 @@ TEST(Mapping, NoResultWithAReason) {
 
 TEST(Mapping, ObservationJsonAndGraspJson) {
     nlohmann::json obs = {
-        {"format", "grasp-studio-observation"}, {"version", 1}, {"approach_end_frame", 29},
+        {"format", "grasp-studio-observation"},
+        {"version", 1},
+        {"approach_end_frame", 29},
         {"hand_track_W", nlohmann::json::array()},
         {"recognition", {{"human_type", 4}, {"robot_type", 3}}},
         {"contact_candidates", {{"count", 120}, {"min_W", {0.33, -0.06, -0.09}}, {"max_W", {0.37, -0.04, -0.04}}}},

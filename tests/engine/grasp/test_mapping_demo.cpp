@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const char* kCases[] = {"box_7", "box_8", "box_9", "dish_2", "dish_3", "dish_5",
+const char* kCases[] = {"box_7",  "box_8",    "box_9",    "dish_2",   "dish_3", "dish_5",
                         "dish_6", "bottle_1", "bottle_4", "kettle_7", "mug_4"};
 
 struct Errors {
@@ -51,8 +51,8 @@ void checkCases(const std::vector<std::pair<std::string, fs::path>>& cases) {
     std::vector<double> angles;
     for (const auto& [name, truth] : cases) {
         const Errors e = mapAgainstTruth(truth, MappingMode::Paper);
-        std::printf("%-9s approach %5.2f deg  target %5.1f mm  width %4.1f mm  (fitted line %5.2f deg)\n",
-                    name.c_str(), e.angle_deg, 1000 * e.target_m, 1000 * e.width_m, e.raw_line_deg);
+        std::printf("%-9s approach %5.2f deg  target %5.1f mm  width %4.1f mm  (fitted line %5.2f deg)\n", name.c_str(),
+                    e.angle_deg, 1000 * e.target_m, 1000 * e.width_m, e.raw_line_deg);
         EXPECT_LE(e.raw_line_deg, 45.0) << name;  // paper mode's agreement bound
         angles.push_back(e.angle_deg);
         EXPECT_LE(e.angle_deg, 3.0) << name;
@@ -60,7 +60,8 @@ void checkCases(const std::vector<std::pair<std::string, fs::path>>& cases) {
         EXPECT_LE(e.width_m, 0.003) << name;
     }
     std::sort(angles.begin(), angles.end());
-    if (!angles.empty()) std::printf("median approach error %.2f deg over %zu cases\n", angles[angles.size() / 2], angles.size());
+    if (!angles.empty())
+        std::printf("median approach error %.2f deg over %zu cases\n", angles[angles.size() / 2], angles.size());
 }
 
 class MappingDemo : public test::EglTest {};

@@ -15,8 +15,8 @@ namespace {
 cv::Mat discMask(const rgbd::PinholeIntrinsics& K, const Eigen::Vector3d& c, double r_m) {
     cv::Mat mask(K.height, K.width, CV_8UC1, cv::Scalar(0));
     const Eigen::Vector2d uv = K.project(c);
-    cv::circle(mask, cv::Point(int(std::lround(uv.x())), int(std::lround(uv.y()))), int(std::lround(K.fx * r_m / c.z())),
-               cv::Scalar(255), cv::FILLED);
+    cv::circle(mask, cv::Point(int(std::lround(uv.x())), int(std::lround(uv.y()))),
+               int(std::lround(K.fx * r_m / c.z())), cv::Scalar(255), cv::FILLED);
     return mask;
 }
 
@@ -53,7 +53,8 @@ TEST(HandRoi, KeepsTheHandAndLeavesAZeroMargin) {
     const cv::Rect inner(o.margin_px, o.margin_px, o.size_px - 2 * o.margin_px, o.size_px - 2 * o.margin_px);
     EXPECT_EQ(cv::countNonZero(roi->binary), cv::countNonZero(roi->binary(inner)));
     // Nothing to see: no ROI. Behind the camera: no ROI. A wrong mask: an error.
-    EXPECT_FALSE(extractHandRoi(cv::Mat(K.height, K.width, CV_8UC1, cv::Scalar(0)), hand, K, Eigen::Isometry3d::Identity()));
+    EXPECT_FALSE(
+        extractHandRoi(cv::Mat(K.height, K.width, CV_8UC1, cv::Scalar(0)), hand, K, Eigen::Isometry3d::Identity()));
     EXPECT_FALSE(extractHandRoi(mask, Eigen::Vector3d(0, 0, -1), K, Eigen::Isometry3d::Identity()));
     EXPECT_THROW(extractHandRoi(cv::Mat(10, 10, CV_8UC1), hand, K, Eigen::Isometry3d::Identity()), InputError);
 }

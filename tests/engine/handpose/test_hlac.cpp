@@ -163,8 +163,8 @@ Counts codeHistogramCounts(const cv::Mat& binary, int r, HlacBorder border) {
         for (int x = r; x < img.cols - r; ++x) {
             if (mid[x] == 0) continue;
             const unsigned code = (up[x - r] != 0) << 0 | (up[x] != 0) << 1 | (up[x + r] != 0) << 2 |
-                                  (mid[x - r] != 0) << 3 | 1u << 4 | (mid[x + r] != 0) << 5 |
-                                  (down[x - r] != 0) << 6 | (down[x] != 0) << 7 | (down[x + r] != 0) << 8;
+                                  (mid[x - r] != 0) << 3 | 1u << 4 | (mid[x + r] != 0) << 5 | (down[x - r] != 0) << 6 |
+                                  (down[x] != 0) << 7 | (down[x + r] != 0) << 8;
             ++hist[code];
         }
     }
@@ -334,8 +334,8 @@ TEST(Hlac, SinglePixelIsAreaOne) {
 // A filled k x k square: a pattern fits wherever its bounding box does, so each count is a product of
 // (k - horizontal extent) and (k - vertical extent), written out here by hand from the mask shapes.
 Counts filledSquareCounts(std::uint64_t k, std::uint64_t r) {
-    const std::uint64_t a = k - r;      // one step
-    const std::uint64_t b = k - 2 * r;  // two steps
+    const std::uint64_t a = k - r;        // one step
+    const std::uint64_t b = k - 2 * r;    // two steps
     return {k * k,                        // 1 area
             k * a, a * a, k * a, a * a,   // 2-5 pairs E, NE, N, NW
             k * b, b * b, k * b, b * b,   // 6-9 lines horizontal, /, vertical, NW-SE
@@ -485,10 +485,10 @@ TEST(Hlac, ShiftInvariantAwayFromBorder) {
 
 TEST(Hlac, BordersDifferWhenForegroundTouchesTheEdge) {
     const cv::Mat full(6, 9, CV_8UC1, cv::Scalar(255));
-    EXPECT_EQ(hlac25Counts(full, {1, HlacBorder::ZeroPad})[0], 54u);         // every pixel
-    EXPECT_EQ(hlac25Counts(full, {1, HlacBorder::Valid})[0], 4u * 7u);       // rows/cols 1..size-2
-    EXPECT_EQ(hlac25Counts(full, {2, HlacBorder::Valid})[0], 2u * 5u);       // rows/cols 2..size-3
-    EXPECT_EQ(hlac25Counts(full, {3, HlacBorder::Valid}), Counts{});         // 6 rows < 7: no reference pixel
+    EXPECT_EQ(hlac25Counts(full, {1, HlacBorder::ZeroPad})[0], 54u);    // every pixel
+    EXPECT_EQ(hlac25Counts(full, {1, HlacBorder::Valid})[0], 4u * 7u);  // rows/cols 1..size-2
+    EXPECT_EQ(hlac25Counts(full, {2, HlacBorder::Valid})[0], 2u * 5u);  // rows/cols 2..size-3
+    EXPECT_EQ(hlac25Counts(full, {3, HlacBorder::Valid}), Counts{});    // 6 rows < 7: no reference pixel
 }
 
 TEST(Hlac, RoiViewEqualsItsCopy) {
@@ -545,8 +545,8 @@ TEST(Hlac, FeaturesConcatenateWidthsAndNormalise) {
 
     // No foreground: every normalisation gives zeros rather than NaN.
     const cv::Mat empty = cv::Mat::zeros(16, 16, CV_8UC1);
-    for (const auto n : {HlacNormalisation::Raw, HlacNormalisation::PerPixel, HlacNormalisation::PerArea,
-                         HlacNormalisation::L2}) {
+    for (const auto n :
+         {HlacNormalisation::Raw, HlacNormalisation::PerPixel, HlacNormalisation::PerArea, HlacNormalisation::L2}) {
         const auto f = hlacFeatures(empty, {1, 2}, HlacBorder::ZeroPad, n);
         ASSERT_EQ(f.size(), 50u);
         for (const double v : f) EXPECT_EQ(v, 0.0);

@@ -23,7 +23,8 @@ NnIndex makeIndex(int n, int d, bool correlated, unsigned seed, int groups = 1) 
     std::vector<float> v(static_cast<std::size_t>(d));
     for (int i = 0; i < n; ++i) {
         const float s = scale(rng);
-        for (int j = 0; j < d; ++j) v[static_cast<std::size_t>(j)] = correlated ? s * (1.0f - 0.01f * j) + 40.0f * noise(rng) : noise(rng);
+        for (int j = 0; j < d; ++j)
+            v[static_cast<std::size_t>(j)] = correlated ? s * (1.0f - 0.01f * j) + 40.0f * noise(rng) : noise(rng);
         index.add(i, v.data(), i % groups);
     }
     index.build();
@@ -34,7 +35,8 @@ std::vector<float> randomQuery(int d, bool correlated, std::mt19937& rng) {
     std::normal_distribution<float> noise(0.0f, 1.0f);
     const float s = std::uniform_real_distribution<float>(400.0f, 3100.0f)(rng);
     std::vector<float> q(static_cast<std::size_t>(d));
-    for (int j = 0; j < d; ++j) q[static_cast<std::size_t>(j)] = correlated ? s * (1.0f - 0.01f * j) + 40.0f * noise(rng) : noise(rng);
+    for (int j = 0; j < d; ++j)
+        q[static_cast<std::size_t>(j)] = correlated ? s * (1.0f - 0.01f * j) + 40.0f * noise(rng) : noise(rng);
     return q;
 }
 
@@ -79,7 +81,7 @@ std::vector<float> shapedRow(Shape shape, int d, std::mt19937& rng) {
             case Shape::SmallIntegers: x = static_cast<float>(small(rng)); break;  // many exact ties
             case Shape::Duplicated: x = static_cast<float>(small(rng)) * 0.5f + 3.0f; break;
             case Shape::FarFromOrigin: x = 1.0e6f + noise(rng); break;  // spread << offset
-            case Shape::Tiny: x = 1.0e-22f * noise(rng); break;          // squares are float subnormals
+            case Shape::Tiny: x = 1.0e-22f * noise(rng); break;         // squares are float subnormals
             case Shape::MixedScales: x = (j % 3 == 0 ? 1.0e4f : 1.0e-2f) * noise(rng); break;
         }
     }
@@ -107,7 +109,7 @@ TEST(NnIndex, RandomisedEqualsBruteForce) {
             for (int i = 0; i < n; ++i) {
                 // Duplicated: every other row repeats an earlier one exactly.
                 rows.push_back(shape == Shape::Duplicated && i > 0 && i % 2 == 1 ? rows[rng() % rows.size()]
-                                                                                  : shapedRow(shape, d, rng));
+                                                                                 : shapedRow(shape, d, rng));
                 const auto repeated = static_cast<std::int64_t>(rng() % static_cast<unsigned>(n / 2 + 1));
                 ids.push_back(repeated_ids ? repeated : 1000 - i);  // ids below 0 too
                 index.add(ids.back(), rows.back().data(), static_cast<int>(rng() % static_cast<unsigned>(groups)));

@@ -43,7 +43,8 @@ nlohmann::json renderDemo(const Demo& d, const std::filesystem::path& rec) {
 
 TEST_F(HandModelApproach, EndsBoxNinesApproachWhereTheHiddenThumbReachesTheBox) {
     // The demo's box 9 and two the model was never looked at on (box turned either way, off-centre).
-    const Demo cases[] = {{"box", 9, 102, {0.52, 0.0, 0.0}}, {"box", 9, 97002, {0.508, -0.01, -9.0}},
+    const Demo cases[] = {{"box", 9, 102, {0.52, 0.0, 0.0}},
+                          {"box", 9, 97002, {0.508, -0.01, -9.0}},
                           {"box", 9, 97005, {0.532, 0.05, 9.0}}};
     for (const Demo& c : cases) {
         test::TempDir dir("hand_model");
@@ -56,11 +57,12 @@ TEST_F(HandModelApproach, EndsBoxNinesApproachWhereTheHiddenThumbReachesTheBox) 
 
         const auto model = perception::fitHandModelApproach(rgbd::RecordingReader(dir / "rec"), o, 9);
         ASSERT_TRUE(model) << name;
-        std::printf("%s: distance rule %d, hand model %d (truth %d), scale %.3f (truth %.3f), turn %.1f deg, fit %.1f mm "
-                    "RMS over %d frames, nearest part %.0f mm behind what the camera sees\n",
-                    name.c_str(), by_distance, model->approach_end_frame, truth_end, model->scale,
-                    truth["hand"]["scale"].get<double>(), model->turn_rad * 180 / M_PI, model->fit_rms_m * 1000,
-                    model->fitted_frames, model->nearest_behind_m * 1000);
+        std::printf(
+            "%s: distance rule %d, hand model %d (truth %d), scale %.3f (truth %.3f), turn %.1f deg, fit %.1f mm "
+            "RMS over %d frames, nearest part %.0f mm behind what the camera sees\n",
+            name.c_str(), by_distance, model->approach_end_frame, truth_end, model->scale,
+            truth["hand"]["scale"].get<double>(), model->turn_rad * 180 / M_PI, model->fit_rms_m * 1000,
+            model->fitted_frames, model->nearest_behind_m * 1000);
         EXPECT_LE(std::abs(model->approach_end_frame - truth_end), 2) << name;
         EXPECT_LE(model->fit_rms_m, 0.005) << name;
         EXPECT_NEAR(model->scale, truth["hand"]["scale"].get<double>(), 0.08) << name;
@@ -157,8 +159,10 @@ TEST_F(HandModelApproach, GivesTheFingersNearerThanTheSensorsRangeTheModelsDepth
     const double before = trackRms(measured, truth), after = trackRms(o, truth);
     const double before_near = trackRms(measured, truth, model->depth_frames),
                  after_near = trackRms(o, truth, model->depth_frames);
-    std::printf("bottle 1 seed 95101: %d frames from the model's depth; track RMS %.1f -> %.1f mm (those frames %.1f -> "
-                "%.1f mm)\n", changed, before * 1000, after * 1000, before_near * 1000, after_near * 1000);
+    std::printf(
+        "bottle 1 seed 95101: %d frames from the model's depth; track RMS %.1f -> %.1f mm (those frames %.1f -> "
+        "%.1f mm)\n",
+        changed, before * 1000, after * 1000, before_near * 1000, after_near * 1000);
     ASSERT_EQ(changed, static_cast<int>(model->depth_frames.size()));
     EXPECT_GE(changed, 10);
     EXPECT_GT(before, 0.01) << "the measured track misses 1 cm here; if it no longer does, pick a nearer hand";
@@ -188,8 +192,10 @@ TEST_F(HandModelApproach, JoinsTheFingersWithoutAReadingToTheModelsDepth) {
     perception::refineNearRangeTrack(rgbd::RecordingReader(dir / "rec"), dropped, model_dropping, dropping);
     const int changed = perception::refineNearRangeTrack(rgbd::RecordingReader(dir / "rec"), o, *model);
     const double before = trackRms(dropped, truth), after = trackRms(o, truth);
-    std::printf("bottle 1 seed 95104: %d frames from the model's depth; track RMS %.1f mm with the fingers dropped, "
-                "%.1f mm joined\n", changed, before * 1000, after * 1000);
+    std::printf(
+        "bottle 1 seed 95104: %d frames from the model's depth; track RMS %.1f mm with the fingers dropped, "
+        "%.1f mm joined\n",
+        changed, before * 1000, after * 1000);
     EXPECT_GE(changed, 10);
     EXPECT_GT(before, 0.012) << "the fingers are no longer needed here; pick another case";
     EXPECT_LE(after, 0.01);

@@ -136,7 +136,10 @@ TEST(ObjectPoseCatalogue, BadFieldsNameTheFileAndTheField) {
         {"marker.size_m", [](nlohmann::json& j) { j["marker"]["size_m"] = -0.06; }},
         {"marker.id", [](nlohmann::json& j) { j["marker"]["id"] = 73; }},
         {"marker.dictionary", [](nlohmann::json& j) { j["marker"]["dictionary"] = "DICT_6X6_250"; }},
-        {"marker.X_OM", [](nlohmann::json& j) { j["marker"]["X_OM"]["rotation"] = {1.0, 0.5, 0.0, 0.0}; }},
+        {"marker.X_OM",
+         [](nlohmann::json& j) {
+             j["marker"]["X_OM"]["rotation"] = {1.0, 0.5, 0.0, 0.0};
+         }},
         {"marker", [](nlohmann::json& j) { j.erase("marker"); }},
         {"marker.id", [](nlohmann::json& j) { j["marker"]["id"] = 1; }},  // the box's id
     };
@@ -194,10 +197,11 @@ TEST_F(ObjectPoseRendered, TurnedObjectsAgreeWithTheirTruth) {
         EXPECT_EQ(pose->object, s.object);
         EXPECT_EQ(pose->frames_used, 5) << s.object;
         const PoseError e = compare(pose->X_WO, truth);
-        std::printf("%-6s at yaw %+5.1f: position %.2f mm, yaw %.3f deg, tilt %.3f deg, reprojection %.3f px, "
-                    "depth %d points (%.2f mm RMS, moved %.2f mm), marker tilt %.2f deg\n",
-                    s.object, s.pose.z(), e.position_m * 1000, e.yaw_deg, e.tilt_deg, pose->reprojection_px,
-                    pose->depth_points, pose->depth_residual_mm, pose->depth_correction_m * 1000, pose->tilt_deg);
+        std::printf(
+            "%-6s at yaw %+5.1f: position %.2f mm, yaw %.3f deg, tilt %.3f deg, reprojection %.3f px, "
+            "depth %d points (%.2f mm RMS, moved %.2f mm), marker tilt %.2f deg\n",
+            s.object, s.pose.z(), e.position_m * 1000, e.yaw_deg, e.tilt_deg, pose->reprojection_px, pose->depth_points,
+            pose->depth_residual_mm, pose->depth_correction_m * 1000, pose->tilt_deg);
         EXPECT_LE(e.position_m, 0.005) << s.object;
         EXPECT_LE(e.yaw_deg, 1.0) << s.object;
         EXPECT_LE(e.tilt_deg, 1.0) << s.object;
@@ -252,8 +256,10 @@ TEST(ObjectPoseDemo, TheSixteenDemoRecordingsAgreeWithTheirTruth) {
         bool depth;
         double upright_deg;
     };
-    const Variant variants[] = {{"PnP only", false, 0.0}, {"PnP + upright", false, 8.0},
-                                {"PnP + depth", true, 0.0}, {"PnP + depth + upright", true, 8.0}};
+    const Variant variants[] = {{"PnP only", false, 0.0},
+                                {"PnP + upright", false, 8.0},
+                                {"PnP + depth", true, 0.0},
+                                {"PnP + depth + upright", true, 8.0}};
     for (const Variant& v : variants) {
         std::vector<double> pos, yaw, tilt;
         for (const fs::path& rec : recordings) {
@@ -271,19 +277,21 @@ TEST(ObjectPoseDemo, TheSixteenDemoRecordingsAgreeWithTheirTruth) {
             tilt.push_back(e.tilt_deg);
             const bool is_default = v.depth && v.upright_deg > 0;
             if (is_default) {
-                std::printf("  %-13s position %.2f mm, yaw %.3f deg, tilt %.3f deg, reprojection %.3f px, "
-                            "depth RMS %.2f mm\n",
-                            rec.filename().c_str(), e.position_m * 1000, e.yaw_deg, e.tilt_deg, pose->reprojection_px,
-                            pose->depth_residual_mm);
+                std::printf(
+                    "  %-13s position %.2f mm, yaw %.3f deg, tilt %.3f deg, reprojection %.3f px, "
+                    "depth RMS %.2f mm\n",
+                    rec.filename().c_str(), e.position_m * 1000, e.yaw_deg, e.tilt_deg, pose->reprojection_px,
+                    pose->depth_residual_mm);
                 EXPECT_LE(e.position_m, 0.005) << rec;
                 EXPECT_LE(e.yaw_deg, 1.0) << rec;
                 EXPECT_LE(e.tilt_deg, 1.0) << rec;
             }
         }
-        std::printf("%-22s over %zu: position max %.2f median %.2f mm; yaw max %.3f median %.3f deg; "
-                    "tilt max %.3f median %.3f deg\n",
-                    v.name, pos.size(), *std::max_element(pos.begin(), pos.end()), median(pos),
-                    *std::max_element(yaw.begin(), yaw.end()), median(yaw), *std::max_element(tilt.begin(), tilt.end()),
-                    median(tilt));
+        std::printf(
+            "%-22s over %zu: position max %.2f median %.2f mm; yaw max %.3f median %.3f deg; "
+            "tilt max %.3f median %.3f deg\n",
+            v.name, pos.size(), *std::max_element(pos.begin(), pos.end()), median(pos),
+            *std::max_element(yaw.begin(), yaw.end()), median(yaw), *std::max_element(tilt.begin(), tilt.end()),
+            median(tilt));
     }
 }

@@ -105,13 +105,15 @@ TEST_F(ObserveSynthetic, DemonstrationsAgreeWithTheirTruth) {
         test::TempDir dir("observe");
         const nlohmann::json truth = renderDemo(c.object, c.type, c.seed, c.pose, dir.path() / "rec", c.frames);
         const Observation o = observeRecording(dir.path() / "rec");
-        const std::string name = std::string(c.object) + " type " + std::to_string(c.type) + " seed " + std::to_string(c.seed);
+        const std::string name = std::string(c.object) + " type " + std::to_string(c.type) + " seed " +
+                                 std::to_string(c.seed);
         ASSERT_EQ(o.status, ObservationStatus::Ok) << name << ": " << o.message;
         const Figures f = compare(o, truth);
-        std::printf("%s: approach end %d (truth %d), track RMS %.4f m over %d frames, contacts outside box by %.4f m, "
-                    "%d candidates\n",
-                    name.c_str(), o.approach_end_frame, truth["approach_end_frame"].get<int>(), f.track_rms_m,
-                    f.matched, f.contact_outside_m, o.contact_count);
+        std::printf(
+            "%s: approach end %d (truth %d), track RMS %.4f m over %d frames, contacts outside box by %.4f m, "
+            "%d candidates\n",
+            name.c_str(), o.approach_end_frame, truth["approach_end_frame"].get<int>(), f.track_rms_m, f.matched,
+            f.contact_outside_m, o.contact_count);
         EXPECT_LE(std::abs(f.approach_error), 2) << name;
         EXPECT_LE(f.track_rms_m, 0.01) << name;
         EXPECT_GE(f.matched, static_cast<int>(truth["hand_centroids_W"].size()) * 8 / 10) << name;
@@ -229,7 +231,8 @@ TEST_F(ObserveSynthetic, WarnsWhenTheHandComesNearerThanTheSensorsRange) {
             const double z = (X_CW * Eigen::Vector3d(t[1].get<double>(), t[2].get<double>(), t[3].get<double>())).z();
             nearest_m = std::min(nearest_m, z);
             const int frame = t[0].get<int>();
-            const bool tracked = std::any_of(o.track.begin(), o.track.end(), [&](const auto& h) { return h.frame == frame; });
+            const bool tracked = std::any_of(o.track.begin(), o.track.end(),
+                                             [&](const auto& h) { return h.frame == frame; });
             if (z < 0.49 && tracked) truly_near.push_back(frame);
         }
         const nlohmann::json j = observationToJson(o);
@@ -245,7 +248,8 @@ TEST_F(ObserveSynthetic, WarnsWhenTheHandComesNearerThanTheSensorsRange) {
         for (int frame : truly_near)
             EXPECT_TRUE(std::count(o.near_range_frames.begin(), o.near_range_frames.end(), frame)) << "frame " << frame;
         ASSERT_FALSE(o.near_range_frames.empty());
-        const std::string span = std::to_string(o.near_range_frames.front()) + "-" + std::to_string(o.near_range_frames.back());
+        const std::string span = std::to_string(o.near_range_frames.front()) + "-" +
+                                 std::to_string(o.near_range_frames.back());
         EXPECT_NE(o.near_range_warning.find(span), std::string::npos) << o.near_range_warning;
         EXPECT_NE(o.near_range_warning.find("further from the camera"), std::string::npos) << o.near_range_warning;
         ASSERT_EQ(j["warnings"].size(), 1u);
@@ -268,10 +272,11 @@ TEST_F(ObserveSynthetic, PlacesTheSkinNearerThanTheRangeByTheHandsDepthProfile) 
     ASSERT_EQ(o.status, ObservationStatus::Ok) << o.message;
     ASSERT_EQ(guessed.status, ObservationStatus::Ok) << guessed.message;
     const Figures before = compare(guessed, truth), after = compare(o, truth);
-    std::printf("kettle 7 seed 109: track RMS %.1f -> %.1f mm, approach end %+d -> %+d frames, contacts outside the box "
-                "by %.1f -> %.1f mm; profile of frame %d\n", before.track_rms_m * 1000, after.track_rms_m * 1000,
-                before.approach_error, after.approach_error, before.contact_outside_m * 1000,
-                after.contact_outside_m * 1000, o.near_range_profile_frame);
+    std::printf(
+        "kettle 7 seed 109: track RMS %.1f -> %.1f mm, approach end %+d -> %+d frames, contacts outside the box "
+        "by %.1f -> %.1f mm; profile of frame %d\n",
+        before.track_rms_m * 1000, after.track_rms_m * 1000, before.approach_error, after.approach_error,
+        before.contact_outside_m * 1000, after.contact_outside_m * 1000, o.near_range_profile_frame);
     EXPECT_GT(before.track_rms_m, 0.01) << "the guessed track meets 1 cm here; if so, pick a nearer hand";
     EXPECT_EQ(guessed.near_range_profile_frame, -1);
     EXPECT_LE(after.track_rms_m, 0.005);
@@ -293,7 +298,8 @@ TEST_F(ObserveSynthetic, PlacesTheSkinNearerThanTheRangeByTheHandsDepthProfile) 
     EXPECT_EQ(j["hand_near_range_depth_m"].size(), static_cast<size_t>(placed));
     EXPECT_EQ(j["near_range_profile_frame"], o.near_range_profile_frame);
     EXPECT_NE(o.near_range_warning.find("depth profile in frame " + std::to_string(o.near_range_profile_frame)),
-              std::string::npos) << o.near_range_warning;
+              std::string::npos)
+        << o.near_range_warning;
 }
 
 // A dish's floor stands 9 mm above the table, inside the 10 mm band of the table's fit and under the
@@ -366,7 +372,8 @@ TEST_F(ObserveSynthetic, TheOperatorCanNameTheApproachEnd) {
             observeRecording(dir.path() / "rec", bad);
             ADD_FAILURE() << "frame " << frame << " was taken";
         } catch (const InputError& e) {
-            EXPECT_NE(std::string(e.what()).find("frame " + std::to_string(frame) + ", " + why), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find("frame " + std::to_string(frame) + ", " + why), std::string::npos)
+                << e.what();
         }
     };
     refused(0, "shows no hand");
@@ -375,7 +382,8 @@ TEST_F(ObserveSynthetic, TheOperatorCanNameTheApproachEnd) {
     // The CLI's --approach-end.
     const fs::path out = dir.path() / "named.json";
     const std::string cmd = std::string(GRASP_STUDIO_EXE) + " observe " + (dir.path() / "rec").string() +
-                            " --approach-end " + std::to_string(chosen) + " --out " + out.string() + " > /dev/null 2>&1";
+                            " --approach-end " + std::to_string(chosen) + " --out " + out.string() +
+                            " > /dev/null 2>&1";
     ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
     const nlohmann::json j = readJsonFile(out);
     EXPECT_EQ(j["approach_end_frame"], chosen);

@@ -65,7 +65,8 @@ Plane pclReferencePlane(const PcdCloud& c) {
 rgbd::RecordingInfo headCameraInfo() {
     rgbd::RecordingInfo info;
     info.X_WC.translation() = Eigen::Vector3d(0.178, 0.0, 0.553);
-    info.X_WC.linear() = Eigen::Quaterniond(-0.13034657, 0.69498904, -0.69498904, 0.13034657).normalized().toRotationMatrix();
+    info.X_WC.linear() =
+        Eigen::Quaterniond(-0.13034657, 0.69498904, -0.69498904, 0.13034657).normalized().toRotationMatrix();
     info.frame_count = 1;
     return info;
 }
@@ -208,7 +209,8 @@ TEST(SceneModel, HiddenVolumeFillsTheBoxsUnseenSidesAndNothingOutside) {
     ASSERT_FALSE(m.object_hidden_W.empty());
     const double step = SceneModelOptions{}.hidden_step_m;
     for (const auto& p : m.object_hidden_W) {
-        ASSERT_TRUE((p.cast<double>().array() >= lo.array() - step).all() && (p.cast<double>().array() <= hi.array() + step).all())
+        ASSERT_TRUE((p.cast<double>().array() >= lo.array() - step).all() &&
+                    (p.cast<double>().array() <= hi.array() + step).all())
             << "hidden sample outside the box: " << p.transpose();
     }
     auto nearest = [](const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3d& q) {
@@ -250,7 +252,9 @@ TEST(SceneModel, ObjectPointsAreSmoothedSoTheirExtremesStayOnTheSurface) {
         int top = 0;
         for (const auto& p : m.object_points_W) {
             // The top's inside, away from its edges.
-            if (p.x() < lo.x() + 0.01 || p.x() > hi.x() - 0.01 || std::abs(p.y()) > hi.y() - 0.01 || p.z() < hi.z() - 0.01) continue;
+            if (p.x() < lo.x() + 0.01 || p.x() > hi.x() - 0.01 || std::abs(p.y()) > hi.y() - 0.01 ||
+                p.z() < hi.z() - 0.01)
+                continue;
             z_max = std::max(z_max, static_cast<double>(p.z()));
             ++top;
         }
@@ -329,7 +333,7 @@ TEST(Observer, FlatSceneWithAnOccluderInFrontGivesNoSkinHandButHiddenPoints) {
     ASSERT_TRUE(h.seen);
     EXPECT_NEAR(h.centroid_W.x(), 0.33, 0.01);
     EXPECT_NEAR(h.centroid_W.y(), 0.0, 0.005);
-    EXPECT_NEAR(h.centroid_W.z(), 0.045, 0.008);  // mostly the slab's top, as the camera sees it from above
+    EXPECT_NEAR(h.centroid_W.z(), 0.045, 0.008);    // mostly the slab's top, as the camera sees it from above
     EXPECT_NEAR(h.object_distance_m, 0.054, 0.01);  // slab's front bottom edge to the box's top front edge
     EXPECT_GT(std::count(hidden.begin(), hidden.end(), 1), 100);
 }
@@ -355,7 +359,8 @@ TEST(Observer, NextToTheHandOnlyMissedSkinHidesTheObject) {
     ASSERT_LT(u_lo, u_hi);
     const int u_mid = (u_lo + u_hi) / 2;
     const cv::Vec3b missed_skin(150, 150, 165), navy(90, 30, 20), object_colour(0, 0, 0);
-    auto hiddenBesideTheHand = [&](const cv::Vec3b& rest, bool reading, int colour_change = ObserveOptions{}.colour_change) {
+    auto hiddenBesideTheHand = [&](const cv::Vec3b& rest, bool reading,
+                                   int colour_change = ObserveOptions{}.colour_change) {
         ObserveOptions with = o;
         with.colour_change = colour_change;
         FrameObserver obs(m, with);
@@ -449,7 +454,8 @@ TEST(Observer, SkinDeepInsideWhatTheSensorCannotReadIsNearerThanItsRange) {
     FrameObserver obs_off(m, off);
     const HandObservation h_off = obs_off.observe(kinect);
     ASSERT_TRUE(h_off.seen);
-    const double error = (h.centroid_W - whole.centroid_W).norm(), error_off = (h_off.centroid_W - whole.centroid_W).norm();
+    const double error = (h.centroid_W - whole.centroid_W).norm(),
+                 error_off = (h_off.centroid_W - whole.centroid_W).norm();
     std::printf("centroid error %.1f mm with the range rule, %.1f mm without\n", 1000 * error, 1000 * error_off);
     EXPECT_LT(error, 0.8 * error_off);
 }
@@ -504,7 +510,8 @@ rgbd::RgbdFrame frameFromCloud(const PcdCloud& c, int index) {
         for (int u = 0; u < c.width; ++u) {
             const auto& p = c.points[size_t(v) * c.width + u];
             f.color.at<cv::Vec3b>(v, u) = c.bgr[size_t(v) * c.width + u];
-            if (std::isfinite(p.z())) f.depth_mm.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(std::lround(p.z() * 1000));
+            if (std::isfinite(p.z()))
+                f.depth_mm.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(std::lround(p.z() * 1000));
         }
     return f;
 }
@@ -573,7 +580,8 @@ std::vector<float> handShapeOffsets(double depth_scale) {
     std::vector<float> z;
     for (int v = 0; v < 80; ++v)
         for (int u = 0; u < 60; ++u)
-            z.push_back(static_cast<float>(depth_scale * (0.0009 * v - 0.012 * std::exp(-std::pow((u - 30) / 12.0, 2)))));
+            z.push_back(
+                static_cast<float>(depth_scale * (0.0009 * v - 0.012 * std::exp(-std::pow((u - 30) / 12.0, 2)))));
     double mean = 0;
     for (float x : z) mean += x;
     for (float& x : z) x -= static_cast<float>(mean / z.size());
@@ -639,8 +647,8 @@ TEST(NearRangeDepth, TheProfileOfTheReadHandPlacesItsUnreadPart) {
         const auto depth = nearRangeDepth(profile, h.read_m, h.pixels, h.near_range, 0.49f);
         ASSERT_TRUE(depth) << centre;
         const double error = std::abs(centreWith(h, *depth) - centre), guessed = std::abs(centreWith(h, 0.49) - centre);
-        std::printf("deeper hand at %.3f m: mean depth %.1f mm off by the profile, %.1f mm just inside the range\n", centre,
-                    error * 1000, guessed * 1000);
+        std::printf("deeper hand at %.3f m: mean depth %.1f mm off by the profile, %.1f mm just inside the range\n",
+                    centre, error * 1000, guessed * 1000);
         EXPECT_LT(error, 0.4 * guessed) << centre;
     }
 }
@@ -659,4 +667,3 @@ TEST(NearRangeDepth, NothingBeyondTheLimitOrWithoutReadings) {
     EXPECT_FALSE(nearRangeDepth(profile, {}, h.pixels, h.pixels, 0.49f));
     EXPECT_FALSE(nearRangeDepth(profile, h.read_m, h.pixels, 0, 0.49f));
 }
-

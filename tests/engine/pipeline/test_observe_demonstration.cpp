@@ -49,8 +49,8 @@ TEST_F(ObserveDemonstration, MatchesTheCliObservationFileAndItsMappingInput) {
         pipeline::seedDatabase(database, seed);
     }
     const fs::path file = tmp / "observation.json";
-    const test::CliResult cli =
-        test::runCli("observe " + rec.string() + " --db " + (tmp / "hands.sqlite").string() + " --out " + file.string());
+    const test::CliResult cli = test::runCli("observe " + rec.string() + " --db " + (tmp / "hands.sqlite").string() +
+                                             " --out " + file.string());
     ASSERT_EQ(cli.exit_code, 0) << cli.output;
 
     db::Database database = db::Database::open(tmp / "hands.sqlite");
@@ -116,8 +116,8 @@ TEST_F(ObserveDemonstration, WithoutARecogniserHasNoTypeAndMappingSaysWhy) {
     EXPECT_EQ(pipeline::mappingInputOf(d, "box_7", 7).human_type, 7);
 
     // Cancelled in the pass over the frames: nothing after the observer runs.
-    const pipeline::DemonstrationObservation cancelled =
-        pipeline::observeDemonstration(reader, {}, nullptr, [](int done, int) { return done < 10; });
+    const pipeline::DemonstrationObservation cancelled = pipeline::observeDemonstration(
+        reader, {}, nullptr, [](int done, int) { return done < 10; });
     EXPECT_FALSE(cancelled.object_pose);
     EXPECT_TRUE(cancelled.notes.empty());
 }

@@ -29,9 +29,9 @@ TEST_F(RecognisePreGrasp, SeededDatabaseRecognisesOtherDemonstrations) {
     // inside the area where the operator shows that type (synth::demonstrationArea). The figure on
     // a larger set, the kettle's included, is tools/recognition_figures.py's.
     const std::tuple<const char*, int, double, double, double> cases[] = {
-        {"bottle", 1, 0.3, 0.4, 12.0}, {"dish", 2, 0.7, 0.6, -8.0}, {"dish", 3, 0.5, 0.2, 15.0},
+        {"bottle", 1, 0.3, 0.4, 12.0}, {"dish", 2, 0.7, 0.6, -8.0},  {"dish", 3, 0.5, 0.2, 15.0},
         {"mug", 4, 0.6, 0.7, 10.0},    {"dish", 5, 0.2, 0.5, -14.0}, {"dish", 6, 0.8, 0.3, 5.0},
-        {"box", 7, 0.4, 0.6, 18.0},    {"box", 8, 0.7, 0.3, -12.0}, {"box", 9, 0.3, 0.8, 8.0}};
+        {"box", 7, 0.4, 0.6, 18.0},    {"box", 8, 0.7, 0.3, -12.0},  {"box", 9, 0.3, 0.8, 8.0}};
     int right = 0;
     for (const auto& [object, type, fx, fy, yaw] : cases) {
         const synth::TableArea area = synth::demonstrationArea(type);
@@ -39,7 +39,8 @@ TEST_F(RecognisePreGrasp, SeededDatabaseRecognisesOtherDemonstrations) {
         demo.object = object;
         demo.human_type = type;
         demo.seed = 424242 + type;
-        demo.object_pose = {area.x_min + fx * (area.x_max - area.x_min), area.y_min + fy * (area.y_max - area.y_min), yaw};
+        demo.object_pose = {area.x_min + fx * (area.x_max - area.x_min), area.y_min + fy * (area.y_max - area.y_min),
+                            yaw};
         const auto rec = tmp / (std::string(object) + std::to_string(type));
         synth::generateDemonstration(demo, rec);
         const perception::Observation o = perception::observeRecording(rec);
@@ -78,7 +79,8 @@ TEST_F(RecognisePreGrasp, ImportRecordingAddsTheObservedHandWithItsTruthLabel) {
     const std::string db_file = (tmp / "hands.sqlite").string();
     db::Database::create(db_file);
     const auto run = [&](const std::string& args) {
-        const std::string cmd = std::string(GRASP_STUDIO_EXE) + " db import " + db_file + " " + args + " > /dev/null 2>&1";
+        const std::string cmd = std::string(GRASP_STUDIO_EXE) + " db import " + db_file + " " + args +
+                                " > /dev/null 2>&1";
         return WEXITSTATUS(std::system(cmd.c_str()));
     };
     EXPECT_EQ(run("--recording " + (tmp / "bottle_4").string()), 0);

@@ -26,7 +26,7 @@ TEST_F(SeedDatabase, NineTypesWithTheirGroupsAndTellableApart) {
         const int type = std::stoi(s.label);
         ASSERT_GE(type, 1);
         ASSERT_LE(type, 9);
-        const handpose::ApproachGroup expected = type <= 3 ? handpose::ApproachGroup::X
+        const handpose::ApproachGroup expected = type <= 3   ? handpose::ApproachGroup::X
                                                  : type <= 6 ? handpose::ApproachGroup::Y
                                                              : handpose::ApproachGroup::Z;
         EXPECT_EQ(s.group, expected) << "sample " << s.id;

@@ -31,9 +31,11 @@ TEST(Project, ErrorsNameFileAndField) {
         project::Project::load(tmp.path());
         FAIL();
     } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("field 'recordings[1].name' 'a' is listed twice"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("field 'recordings[1].name' 'a' is listed twice"), std::string::npos)
+            << e.what();
     }
-    std::ofstream(tmp / "project.json", std::ios::trunc) << R"({"format": "grasp-studio-project", "version": 1, "name": "x",
+    std::ofstream(tmp / "project.json", std::ios::trunc)
+        << R"({"format": "grasp-studio-project", "version": 1, "name": "x",
         "recordings": [], "settings": {"work_area_W": {"min": [0, 0, 0], "max": [1, -1, 1]}}})";
     EXPECT_THROW(project::Project::load(tmp.path()), InputError);
 }

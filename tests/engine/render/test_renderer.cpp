@@ -24,7 +24,8 @@ protected:
         CameraView view;
         view.intrinsics = rgbd::PinholeIntrinsics::kinectV1();
         view.X_WC.linear() = (Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()) *
-                              Eigen::AngleAxisd(-2.0, Eigen::Vector3d::UnitX())).toRotationMatrix();
+                              Eigen::AngleAxisd(-2.0, Eigen::Vector3d::UnitX()))
+                                 .toRotationMatrix();
         view.X_WC.translation() = Eigen::Vector3d(0.2, -0.1, 0.8);
         return view;
     }
@@ -75,7 +76,8 @@ TEST_F(RendererTest, CubeSilhouetteMatchesTheAnalyticProjection) {
     // The silhouette of a convex body is the convex hull of its projected corners.
     std::vector<cv::Point2f> corners;
     for (int i = 0; i < 8; ++i) {
-        const Eigen::Vector3d c_B(i & 1 ? edge / 2 : -edge / 2, i & 2 ? edge / 2 : -edge / 2, i & 4 ? edge / 2 : -edge / 2);
+        const Eigen::Vector3d c_B(i & 1 ? edge / 2 : -edge / 2, i & 2 ? edge / 2 : -edge / 2,
+                                  i & 4 ? edge / 2 : -edge / 2);
         const Eigen::Vector2d uv = view.intrinsics.project(R_CB * c_B + p_CB);
         corners.emplace_back(float(uv.x()), float(uv.y()));
     }
@@ -89,8 +91,8 @@ TEST_F(RendererTest, CubeSilhouetteMatchesTheAnalyticProjection) {
 TEST_F(RendererTest, PixelsLandWhereThePinholeModelPutsThem) {
     const CameraView view = kinectView();
     Renderer renderer(view.intrinsics.width, view.intrinsics.height);
-    for (const Eigen::Vector3d& p_CF : {Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d(-0.3, 0.2, 1.3),
-                                       Eigen::Vector3d(0.25, -0.15, 0.9)}) {
+    for (const Eigen::Vector3d& p_CF :
+         {Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d(-0.3, 0.2, 1.3), Eigen::Vector3d(0.25, -0.15, 0.9)}) {
         renderer.begin(view);
         // A small square facing the camera: its image is an axis-aligned square centred on p_CF's pixel.
         renderer.drawBoxSolid(inCamera(view, p_CF), Eigen::Vector3f(0.03f, 0.03f, 0.001f), {1, 1, 1});
@@ -127,7 +129,8 @@ TEST_F(RendererTest, PointsAndLinesDrawWhereExpected) {
     Renderer renderer(64, 48);
     GpuPointCloud cloud;
     // One point on the optical axis at 2 m, in W = C here.
-    cloud.upload({Eigen::Vector3f(0, 0, 2.0f), Eigen::Vector3f(NAN, NAN, NAN)}, {cv::Vec3b(0, 0, 255), cv::Vec3b(0, 255, 0)});
+    cloud.upload({Eigen::Vector3f(0, 0, 2.0f), Eigen::Vector3f(NAN, NAN, NAN)},
+                 {cv::Vec3b(0, 0, 255), cv::Vec3b(0, 255, 0)});
     EXPECT_EQ(cloud.size(), 1) << "NaN points are skipped";
     renderer.begin(view, {0, 0, 0});
     renderer.drawPoints(cloud, 1.0f);

@@ -15,15 +15,17 @@ namespace {
 Eigen::Isometry3d cameraPose() {
     Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
     // Looking down and forward, turned a little: every rotation axis is exercised.
-    X_WC.linear() = (Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(-2.2, Eigen::Vector3d::UnitX()) *
-                     Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY())).toRotationMatrix();
+    X_WC.linear() = (Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) *
+                     Eigen::AngleAxisd(-2.2, Eigen::Vector3d::UnitX()) *
+                     Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()))
+                        .toRotationMatrix();
     X_WC.translation() = Eigen::Vector3d(0.1, -0.05, 0.7);
     return X_WC;
 }
 
 // Renders the plane n . p_W = d analytically into a millimetre depth image seen from X_WC.
-cv::Mat renderPlaneDepth(const PinholeIntrinsics& K, const Eigen::Isometry3d& X_WC, const Eigen::Vector3d& n,
-                         double d, int* hits) {
+cv::Mat renderPlaneDepth(const PinholeIntrinsics& K, const Eigen::Isometry3d& X_WC, const Eigen::Vector3d& n, double d,
+                         int* hits) {
     cv::Mat depth(K.height, K.width, CV_16UC1, cv::Scalar(0));
     *hits = 0;
     for (int v = 0; v < K.height; ++v)

@@ -68,7 +68,8 @@ TEST(Plan, ReachesATopGraspAlongItsWaypointsWithinTheSpeedLimits) {
     EXPECT_LT((pads(waypoint(plan, "target")) - goal.X_WT.translation()).norm(), 1e-4)
         << "tilt " << plan.tilt_deg << " raised " << plan.target_raised_m;
     EXPECT_LT((pads(waypoint(plan, "approach")) - goal.X_WA.translation()).norm(), 1e-4);
-    EXPECT_LT((pads(waypoint(plan, "pre_approach")) - (goal.X_WA.translation() + Eigen::Vector3d(0, 0, 0.10))).norm(), 1e-4)
+    EXPECT_LT((pads(waypoint(plan, "pre_approach")) - (goal.X_WA.translation() + Eigen::Vector3d(0, 0, 0.10))).norm(),
+              1e-4)
         << "10 cm back along the approach (up, for a top grasp)";
     EXPECT_NEAR(pads(waypoint(plan, "lift")).z() - goal.X_WT.translation().z(), 0.10, 1e-4);
     EXPECT_NEAR(waypoint(plan, "close").gripper_width_m, 0.045, 1e-9) << "W less the 5 mm squeeze";
@@ -86,7 +87,8 @@ TEST(Plan, ReachesATopGraspAlongItsWaypointsWithinTheSpeedLimits) {
     // The controllers' interpolation: halfway along a segment is the mean of its ends.
     const auto& a = plan.waypoints[1];
     const auto& b = plan.waypoints[2];
-    EXPECT_LT((robot::jointsAt(plan, 0.5 * (a.time_from_start_s + b.time_from_start_s)) - 0.5 * (a.q + b.q)).norm(), 1e-12);
+    EXPECT_LT((robot::jointsAt(plan, 0.5 * (a.time_from_start_s + b.time_from_start_s)) - 0.5 * (a.q + b.q)).norm(),
+              1e-12);
 
     // plan.json round trip.
     const robot::Plan back = robot::planFromJson(robot::planToJson(plan), "plan.json");
@@ -119,7 +121,8 @@ TEST(Plan, PadsCloseOnTheObjectsSurfaceWhereTheMappedPadsWouldGripAir) {
     EXPECT_NEAR(plan.target_slide_m, 0.001, 1e-6) << "to the plate's middle, +1 mm along y";
     EXPECT_NEAR(plan.close_width_m, 0.0, 1e-9) << "its 4 mm less the 5 mm squeeze";
     const Eigen::Isometry3d X = model.forward(plan.arm, waypoint(plan, "close").q);
-    const Eigen::Vector3d pads = 0.5 * (X * robot::padCentreL(plan.close_width_m, 0) + X * robot::padCentreL(plan.close_width_m, 1));
+    const Eigen::Vector3d pads = 0.5 * (X * robot::padCentreL(plan.close_width_m, 0) +
+                                        X * robot::padCentreL(plan.close_width_m, 1));
     EXPECT_NEAR(pads.y(), 0.051, 1e-4);
     EXPECT_LT(plan.contact_miss_m, 1e-4) << "the pads end between C1 (y = 0.042) and C2 (y = 0.058), on their line";
 
@@ -166,7 +169,7 @@ TEST(Plan, OpenFingersThroughTheObjectAreRefused) {
         return points;
     };
     robot::PlanOptions o;
-    o.tilt_step_deg = 0.0;  // the grasp as given
+    o.tilt_step_deg = 0.0;                                       // the grasp as given
     robot::GraspGoal goal = topGrasp({0.36, 0.0, -0.05}, 0.05);  // opens to 100 mm: finger axes at y = +-56 mm
     goal.object_points_W = wall(0.054);
     const robot::PlanResult r = robot::planGrasp(model, goal, o);
@@ -204,7 +207,8 @@ TEST(Plan, AGraspReachedOnlyWithTheGripperTurnedHalfATurnIsPlannedTurned) {
     ASSERT_TRUE(plan.safe()) << plan.refusal();
     EXPECT_TRUE(plan.gripper_turned);
     const Eigen::Isometry3d X = model.forward(plan.arm, waypoint(plan, "close").q);
-    const Eigen::Vector3d pad1 = X * robot::padCentreL(plan.close_width_m, 0), pad2 = X * robot::padCentreL(plan.close_width_m, 1);
+    const Eigen::Vector3d pad1 = X * robot::padCentreL(plan.close_width_m, 0),
+                          pad2 = X * robot::padCentreL(plan.close_width_m, 1);
     const Eigen::Vector3d y_T = goal.X_WT.linear().col(1);
     EXPECT_GT(y_T.dot(pad1 - pad2), 0.0) << "pad 1 on C2's side";
     EXPECT_LT(robot::padsOffContactLine(pad1, pad2, goal.c1_W, goal.c2_W), 1e-3);
@@ -303,8 +307,8 @@ TEST_F(Reproduce, DemonstrationCarriedToAnotherPoseIsPlannedAndHeldInSim) {
         std::string why;
         const auto pose = pipeline::objectPoseOfDemonstration(rgbd::RecordingReader(tmp / "demo"), o, &why);
         ASSERT_TRUE(pose) << why;
-        grasping::MappingInput input =
-            grasping::mappingInputFromTruth(readJsonFile(tmp / "demo" / "truth.json"), "truth.json");
+        grasping::MappingInput input = grasping::mappingInputFromTruth(readJsonFile(tmp / "demo" / "truth.json"),
+                                                                       "truth.json");
         input.X_WO = pose->X_WO;
         const auto mapped = grasping::mapGrasp(input);
         ASSERT_TRUE(mapped.grasp) << mapped.reason;
@@ -361,7 +365,8 @@ TEST_F(Reproduce, TeachWritesTheReportAndHoldsTheGrasp) {
 
     const auto missing = test::runCli("teach " + project.string() + " --out " + (tmp / "out").string());
     EXPECT_EQ(missing.exit_code, 1) << missing.output;
-    EXPECT_NE(missing.output.find("hands.sqlite"), std::string::npos) << "names the missing database: " << missing.output;
+    EXPECT_NE(missing.output.find("hands.sqlite"), std::string::npos)
+        << "names the missing database: " << missing.output;
 
     ASSERT_EQ(test::runCli("db init " + (project / "hands.sqlite").string()).exit_code, 0);
     const auto seeded = test::runCli("db seed " + (project / "hands.sqlite").string() + " --per-type 10");
@@ -375,7 +380,8 @@ TEST_F(Reproduce, TeachWritesTheReportAndHoldsTheGrasp) {
     EXPECT_EQ(c["human_type"], 4) << "recognised through observe";
     EXPECT_TRUE(c["sim_ok"].get<bool>()) << c.dump(2);
     EXPECT_LT(c["direction_error_deg"].get<double>(), 3.0);
-    for (const char* f : {"observation.json", "grasp.json", "plan.json", "sim.json", "observe.png", "map.png", "plan.png"})
+    for (const char* f :
+         {"observation.json", "grasp.json", "plan.json", "sim.json", "observe.png", "map.png", "plan.png"})
         EXPECT_TRUE(fs::exists(tmp / "out" / "bottle_4" / f)) << f;
     EXPECT_TRUE(fs::exists(tmp / "out" / "report.html"));
 }
@@ -387,7 +393,7 @@ TEST_F(Reproduce, TeachWritesTheReportAndHoldsTheGrasp) {
 // prepared in a temporary folder first (about a minute).
 TEST_F(Reproduce, DemoProjectCasesReproducedAtTheMovedPoses) {
     const fs::path demo = fs::path(GRASP_SOURCE_DIR) / "projects" / "demo";
-    const char* cases[] = {"box_7", "box_8", "box_9", "dish_2", "dish_3", "dish_5",
+    const char* cases[] = {"box_7",  "box_8",    "box_9",    "dish_2",   "dish_3", "dish_5",
                            "dish_6", "bottle_1", "bottle_4", "kettle_7", "mug_4"};
     test::TempDir tmp;
     fs::path project = demo;

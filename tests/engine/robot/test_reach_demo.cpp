@@ -20,7 +20,7 @@ using namespace grasp;
 
 TEST(DemoReach, EveryPaperCaseIsReachableByAnArm) {
     const project::Project demo = project::Project::load(fs::path(GRASP_SOURCE_DIR) / "projects" / "demo");
-    const char* cases[] = {"box_7", "box_8", "box_9", "dish_2", "dish_3", "dish_5",
+    const char* cases[] = {"box_7",  "box_8",    "box_9",    "dish_2",   "dish_3", "dish_5",
                            "dish_6", "bottle_1", "bottle_4", "kettle_7", "mug_4"};
     for (const char* c : cases)
         if (!fs::exists(demo.find(c)->path / "truth.json"))
@@ -43,6 +43,7 @@ TEST(DemoReach, EveryPaperCaseIsReachableByAnArm) {
         const Eigen::Isometry3d X_WL = carry * mapped.grasp->X_WT * robot::X_LG().inverse();
         const auto left = robot::solveIk(model, robot::Arm::Left, X_WL);
         const auto right = robot::solveIk(model, robot::Arm::Right, X_WL);
-        EXPECT_TRUE(left.ok || right.ok) << c << " at " << where << ": left: " << left.reason << "; right: " << right.reason;
+        EXPECT_TRUE(left.ok || right.ok) << c << " at " << where << ": left: " << left.reason
+                                         << "; right: " << right.reason;
     }
 }

@@ -224,7 +224,7 @@ TEST_F(VirtualKinect, TableDepthNoiseFollowsTheKinectModel) {
                 const Eigen::Vector3d p = X_WC.translation() + z_true * ray_W;
                 if ((p.head<2>() - Eigen::Vector2d(0.60, 0.30)).norm() < 0.15) continue;  // the object
                 const double residual = mm / 1000.0 - z_true;
-                if (std::abs(residual) > 0.02) continue;  // not the table
+                if (std::abs(residual) > 0.02) continue;        // not the table
                 const int bin = static_cast<int>(z_true * 20);  // 5 cm bins
                 residuals[bin].push_back(residual);
                 // Nguyen et al. 2012 (the table faces the camera at under 45 degrees, so the
@@ -269,12 +269,10 @@ TEST_F(VirtualKinect, TruthSaysWhetherTheCameraSeesTheHandsNearestPoint) {
         double behind = -1.0;
         for (const auto& row : truth["closest_hand_point_W"])
             if (row[0].get<int>() == end) behind = row[4].get<double>();
-        std::printf("box type %d: the hand's nearest point lies %.1f mm behind what the camera sees at frame %d\n", type,
-                    1000 * behind, end);
-        if (hidden)
-            EXPECT_GT(behind, 0.05) << "type " << type << ": the thumb under the hand, at frame " << end;
-        else
-            EXPECT_LT(behind, 0.025) << "type " << type << ": the thumb in sight, at frame " << end;
+        std::printf("box type %d: the hand's nearest point lies %.1f mm behind what the camera sees at frame %d\n",
+                    type, 1000 * behind, end);
+        if (hidden) EXPECT_GT(behind, 0.05) << "type " << type << ": the thumb under the hand, at frame " << end;
+        else EXPECT_LT(behind, 0.025) << "type " << type << ": the thumb in sight, at frame " << end;
     }
 }
 
@@ -307,7 +305,8 @@ TEST(VirtualHand, NoWristBendsPastARightAngle) {
     const Eigen::Vector3d fine = Eigen::Vector3d(-0.8, 0.3, 0.5).normalized();
     EXPECT_LT((withinWristBend(fine, R, M_PI / 2) - fine).norm(), 1e-12);
     // Exactly back along the fingers: bent towards the back of the hand (+z of R_WH).
-    EXPECT_NEAR(withinWristBend(Eigen::Vector3d::UnitX(), R, M_PI / 3).dot(Eigen::Vector3d::UnitZ()), std::sin(M_PI / 3), 1e-9);
+    EXPECT_NEAR(withinWristBend(Eigen::Vector3d::UnitX(), R, M_PI / 3).dot(Eigen::Vector3d::UnitZ()),
+                std::sin(M_PI / 3), 1e-9);
 
     // Every type, nominal and in planned grasps with full jitter: the angle between the forearm
     // and the hand's own axis backwards stays within a right angle (types 3 and 9 used to fold
@@ -323,7 +322,8 @@ TEST(VirtualHand, NoWristBendsPastARightAngle) {
         for (std::uint64_t seed : {1, 2, 3, 4}) {
             const FinalGrasp grasp = planFinalGrasp(object, X_WO, type, HandShape{}, seed, 1.0);
             const Eigen::Vector3d straight = -grasp.final_pose.X_WH.linear().col(0);
-            EXPECT_GE(grasp.final_pose.forearm_dir_W.normalized().dot(straight), -1e-9) << name << " type " << type << " seed " << seed;
+            EXPECT_GE(grasp.final_pose.forearm_dir_W.normalized().dot(straight), -1e-9)
+                << name << " type " << type << " seed " << seed;
         }
     }
 }
@@ -347,13 +347,14 @@ TEST_F(VirtualKinect, ObjectDistancesMatchTheirMeshes) {
         }
         EXPECT_LT(outside, 1e-4) << name << ": mesh vertex outside the analytic object";
         EXPECT_GT(double(on_surface) / checked, 0.8) << name << ": mesh vertices off the analytic surfaces";
-        EXPECT_EQ(mesh.triangles.size(), object.mesh().triangles.size()) << name << ": assets/objects is stale; run grasp-studio assets";
+        EXPECT_EQ(mesh.triangles.size(), object.mesh().triangles.size())
+            << name << ": assets/objects is stale; run grasp-studio assets";
     }
 }
 
 TEST_F(VirtualKinect, EachObjectInItsGraspMatchesItsGolden) {
-    for (const auto& [name, type] : std::vector<std::pair<std::string, int>>{
-             {"box", 7}, {"dish", 5}, {"bottle", 1}, {"mug", 4}, {"kettle", 7}}) {
+    for (const auto& [name, type] :
+         std::vector<std::pair<std::string, int>>{{"box", 7}, {"dish", 5}, {"bottle", 1}, {"mug", 4}, {"kettle", 7}}) {
         test::TempDir tmp;
         DemoOptions o;
         o.object = name;
@@ -434,7 +435,8 @@ TEST(SynthCli, SameSeedSameBytesAndTheRecordingValidates) {
     }
     EXPECT_EQ(files, 2u * 90 + 2);
     // A type the paper did not demonstrate on the object is refused with exit 1.
-    const std::string bad = std::string(GRASP_STUDIO_EXE) + " synth --object mug --grasp 7 --out " + (tmp / "c").string() + " 2>/dev/null";
+    const std::string bad = std::string(GRASP_STUDIO_EXE) + " synth --object mug --grasp 7 --out " +
+                            (tmp / "c").string() + " 2>/dev/null";
     EXPECT_EQ(WEXITSTATUS(std::system(bad.c_str())), 1);
     EXPECT_FALSE(fs::exists(tmp / "c"));
 }

@@ -176,7 +176,8 @@ TEST(DbCli, CurationWorkflow) {
     EXPECT_NE(r.out.find("accuracy: "), std::string::npos) << r.out;
     for (const char* f : {"confusion.csv", "confusion.png", "per_class.csv", "mislabelled.csv", "duplicates.csv"})
         EXPECT_TRUE(fs::exists(tmp / "report" / f)) << f;
-    r = runCli("db eval " + quote(db) + " --method best --queries " + quote(csv) + " --out " + quote(tmp / "r2"), tmp.path());
+    r = runCli("db eval " + quote(db) + " --method best --queries " + quote(csv) + " --out " + quote(tmp / "r2"),
+               tmp.path());
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("queries: 9"), std::string::npos) << r.out;
     EXPECT_EQ(runCli("db eval " + quote(db) + " --loo --queries " + quote(csv), tmp.path()).exit_code, 2);

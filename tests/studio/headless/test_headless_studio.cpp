@@ -104,7 +104,8 @@ TEST_F(HeadlessStudioTest, TimelineKeys) {
     studio_->pressKey("end");
     EXPECT_EQ(doc.playback.frameIndex(), doc.playback.frameCount() - 1);
     studio_->pressKey("right");
-    EXPECT_EQ(doc.playback.frameIndex(), doc.playback.frameCount() - 1) << "stepping past the end stays on the last frame";
+    EXPECT_EQ(doc.playback.frameIndex(), doc.playback.frameCount() - 1)
+        << "stepping past the end stays on the last frame";
     studio_->pressKey("home");
     EXPECT_EQ(doc.playback.frameIndex(), 0);
     EXPECT_THROW(studio_->pressKey("f13"), InputError);
@@ -201,8 +202,8 @@ TEST(GeneratePanel, RendersADemonstrationIntoTheProjectAndOpensIt) {
     HeadlessStudio studio(HeadlessOptions{640, 400, 0.05});
     Document& doc = studio.document();
     doc.openProject(tmp.path());
-    const nlohmann::json generator = {{"kind", "virtual-kinect"}, {"object", "bottle"}, {"grasp", 1}, {"seed", 3},
-                                      {"frames", 40}, {"noise", false}};
+    const nlohmann::json generator = {
+        {"kind", "virtual-kinect"}, {"object", "bottle"}, {"grasp", 1}, {"seed", 3}, {"frames", 40}, {"noise", false}};
     doc.startGeneration("bottle_1", generator);
     ASSERT_TRUE(doc.generating());
     studio.renderFrames(5);  // one rendered demonstration frame per UI frame
@@ -227,7 +228,8 @@ TEST(GeneratePanel, RendersADemonstrationIntoTheProjectAndOpensIt) {
     EXPECT_FALSE(fs::exists(tmp / "recordings" / "bottle_1_2"));
     EXPECT_EQ(project::Project::load(tmp.path()).recordings.size(), 1u);
     // A type the paper does not demonstrate on the object is refused with a message.
-    EXPECT_THROW(doc.startGeneration("x", {{"kind", "virtual-kinect"}, {"object", "bottle"}, {"grasp", 7}}), InputError);
+    EXPECT_THROW(doc.startGeneration("x", {{"kind", "virtual-kinect"}, {"object", "bottle"}, {"grasp", 7}}),
+                 InputError);
 }
 
 TEST(DatabasePanel, CuratesWithClicksKeysAndUndo) {
@@ -290,7 +292,8 @@ TEST(ObservationPanel, ObservesRecognisesAndShowsTheDistancePlotAndTheRoiStrip) 
     doc.openRecording((tmp / "mug_4").string());
     doc.observeRecording();
     ASSERT_TRUE(doc.observation.observation());
-    ASSERT_EQ(doc.observation.observation()->status, perception::ObservationStatus::Ok) << doc.observation.observation()->message;
+    ASSERT_EQ(doc.observation.observation()->status, perception::ObservationStatus::Ok)
+        << doc.observation.observation()->message;
     ASSERT_TRUE(doc.observation.recognition());
     EXPECT_EQ((doc.observation.recognition()->human_type - 1) / 3, 1) << "a y-group type for a y approach";
     // The plot's truth curve is the recording's own, frame for frame.
@@ -387,7 +390,8 @@ protected:
         if (!studio_) GTEST_SKIP() << "no EGL device here: " << skip_reason_;
         Document& doc = studio_->document();
         ASSERT_TRUE(doc.observation.observation());
-        ASSERT_EQ(doc.observation.observation()->status, perception::ObservationStatus::Ok) << doc.observation.observation()->message;
+        ASSERT_EQ(doc.observation.observation()->status, perception::ObservationStatus::Ok)
+            << doc.observation.observation()->message;
         doc.grasp.editMapping(MappingSettings{}, "test: start from the observation alone");
         // Each test's screenshots start from the same view and keyboard focus (a click in the
         // log), whichever tests ran before it in this process.
@@ -490,11 +494,12 @@ TEST_F(GraspReviewTest, PlansPosesHiroAndMatchesTheReviewGolden) {
         if (w.name == "target") t_target = w.time_from_start_s;
     ASSERT_GE(t_target, 0.0);
     doc.grasp.setPlanTime(t_target);
-    const Eigen::Isometry3d X_WG =
-        doc.grasp.robotModel()->forward(plan.arm, robot::jointsAt(plan, doc.grasp.planTime())) * robot::X_LG();
+    const Eigen::Isometry3d X_WG = doc.grasp.robotModel()->forward(plan.arm,
+                                                                   robot::jointsAt(plan, doc.grasp.planTime())) *
+                                   robot::X_LG();
     EXPECT_LT((plan.goal.X_WT.translation() - doc.grasp.mapping()->X_WT.translation()).norm(), 0.01);
-    const Eigen::Vector3d p_WT_planned =
-        plan.goal.X_WT.translation() - plan.target_raised_m * plan.goal.X_WT.linear().col(0);
+    const Eigen::Vector3d p_WT_planned = plan.goal.X_WT.translation() -
+                                         plan.target_raised_m * plan.goal.X_WT.linear().col(0);
     // (Within 5 mm: the planner's own adjustments, e.g. its approach tilt, move it a little.)
     EXPECT_LT((X_WG.translation() - p_WT_planned).norm(), 5e-3);
     EXPECT_LT(angleDeg(X_WG.linear().col(0), doc.grasp.mapping()->X_WT.linear().col(0)), 0.5);
@@ -550,7 +555,8 @@ TEST_F(GraspReviewTest, DispatchesSafePlansAndRefusesUnsafeOnes) {
     ASSERT_TRUE(doc.grasp.plan()->goal.X_WO);
     doc.grasp.dispatchPlan("sim");
     EXPECT_TRUE(doc.grasp.dispatchLog().back().sent) << doc.grasp.dispatchLog().back().message;
-    EXPECT_NE(doc.grasp.dispatchLog().back().message.find("grasp held"), std::string::npos) << doc.grasp.dispatchLog().back().message;
+    EXPECT_NE(doc.grasp.dispatchLog().back().message.find("grasp held"), std::string::npos)
+        << doc.grasp.dispatchLog().back().message;
 
     // The panel: the checks in green, the playback, the targets and what was sent.
     doc.focus_request = "dispatch";
@@ -568,7 +574,8 @@ TEST_F(GraspReviewTest, DispatchesSafePlansAndRefusesUnsafeOnes) {
     const fs::path refused = *tmp_ / "dispatch" / "refused";
     doc.grasp.dispatchPlan("file:" + refused.string());
     EXPECT_FALSE(doc.grasp.dispatchLog().back().sent);
-    EXPECT_NE(doc.grasp.dispatchLog().back().message.find("no plan"), std::string::npos) << doc.grasp.dispatchLog().back().message;
+    EXPECT_NE(doc.grasp.dispatchLog().back().message.find("no plan"), std::string::npos)
+        << doc.grasp.dispatchLog().back().message;
     EXPECT_FALSE(fs::exists(refused));
     doc.grasp.undoMapping();
 }
@@ -626,7 +633,8 @@ TEST_F(GraspReviewTest, TakesTheOperatorsApproachEnd) {
     ASSERT_TRUE(doc.observation.observation());
     EXPECT_EQ(doc.observation.observation()->approach_end_frame, chosen) << "a refused frame changes nothing";
     bool named = false;
-    for (const auto& line : doc.log.lines()) named = named || line.text.find("frame 0, shows no hand") != std::string::npos;
+    for (const auto& line : doc.log.lines())
+        named = named || line.text.find("frame 0, shows no hand") != std::string::npos;
     EXPECT_TRUE(named);
 
     doc.observeRecording();  // as the suite found it
@@ -647,14 +655,16 @@ TEST_F(GraspReviewTest, RosDispatchRunsOffTheUiThread) {
     EXPECT_TRUE(doc.grasp.dispatching());
     EXPECT_EQ(doc.grasp.dispatchLog().size(), sent_before) << "nothing lands before the worker is done";
     doc.grasp.dispatchPlan("sim");  // refused while ros is under way
-    EXPECT_NE(doc.grasp.dispatchLog().back().message.find("still sending"), std::string::npos) << doc.grasp.dispatchLog().back().message;
+    EXPECT_NE(doc.grasp.dispatchLog().back().message.find("still sending"), std::string::npos)
+        << doc.grasp.dispatchLog().back().message;
     while (doc.grasp.dispatching()) studio_->renderFrames(1);
     if (saved) ::setenv("ROS_MASTER_URI", restore.c_str(), 1);
     else ::unsetenv("ROS_MASTER_URI");
     ASSERT_EQ(doc.grasp.dispatchLog().size(), sent_before + 2);
     EXPECT_EQ(doc.grasp.dispatchLog().back().target, "ros");
     EXPECT_FALSE(doc.grasp.dispatchLog().back().sent);
-    EXPECT_NE(doc.grasp.dispatchLog().back().message.find("127.0.0.1:9"), std::string::npos) << doc.grasp.dispatchLog().back().message;
+    EXPECT_NE(doc.grasp.dispatchLog().back().message.find("127.0.0.1:9"), std::string::npos)
+        << doc.grasp.dispatchLog().back().message;
     doc.grasp.setHumanTypeOverride(0);
 }
 
