@@ -157,6 +157,7 @@ static const bool kObserveFrameStepsRegistered = [] {
             (std::string("BM_ObserveFrameStep/") + perception::FrameObserverProfile::stepName(step)).c_str(),
             BM_ObserveFrameStep, step)
             ->UseManualTime()
+            ->Iterations(200)  // a fixed count: the short steps would otherwise run for minutes of real time
             ->Unit(benchmark::kMicrosecond);
     return true;
 }();
