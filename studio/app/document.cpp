@@ -62,11 +62,7 @@ void Document::updateDispatchDir() {
 }
 
 void Document::startObservation(int reference_frame, int approach_end) {
-    if (!playback.recording()) {
-        log.warning("open a recording to observe it");
-        return;
-    }
-    observation.start(playback.recording()->path(), playback.recordingName(), database, reference_frame, approach_end);
+    observation.start(playback, database, reference_frame, approach_end);
 }
 
 void Document::observeRecording(int reference_frame, int approach_end) {

@@ -9,8 +9,14 @@ namespace grasp::studio {
 
 ObservationSession::~ObservationSession() = default;  // the task's destructor cancels it and waits
 
-void ObservationSession::start(const fs::path& recording, const std::string& name, const DatabaseSession& database,
-                               int reference_frame, int approach_end) {
+void ObservationSession::start(const PlaybackSession& playback, DatabaseSession& database, int reference_frame,
+                               int approach_end) {
+    if (!playback.recording()) {
+        log_.warning("open a recording to observe it");
+        return;
+    }
+    const fs::path recording = playback.recording()->path();
+    const std::string name = playback.recordingName();
     if (task_) {
         log_.warning("already observing '" + task_->what() + "'");
         return;
@@ -24,7 +30,7 @@ void ObservationSession::start(const fs::path& recording, const std::string& nam
     if (database.database()) {
         try {
             recogniser = std::make_shared<const handpose::Recogniser>(
-                pipeline::buildRecogniser(*const_cast<DatabaseSession&>(database).database(), options.recognition));
+                pipeline::buildRecogniser(*database.database(), options.recognition));
         } catch (const InputError& e) {
             log_.error(e.what());
         }

@@ -12,6 +12,7 @@
 #include "app/background_task.h"
 #include "app/database_session.h"
 #include "app/log_buffer.h"
+#include "app/playback_session.h"
 #include "pipeline/observe_demonstration.h"
 #include "project/project.h"
 
@@ -25,12 +26,12 @@ public:
     /// The work area observations use (the open project's; the built-in one without a project).
     void setWorkArea(const project::WorkArea& area) { work_area_ = area; }
 
-    /// Starts observing the recording at `recording` (named `name` in the log) off the UI thread; with
-    /// a database open there, the pre-grasp type is recognised too (the recogniser is built here,
-    /// from the database as it is now). `reference_frame` < 0 picks it automatically; `approach_end`
-    /// >= 0 is the operator's approach end instead of the distance rule's. poll() takes the result.
-    void start(const std::filesystem::path& recording, const std::string& name, const DatabaseSession& database,
-               int reference_frame = -1, int approach_end = -1);
+    /// Starts observing the recording open in `playback` off the UI thread; with a database open in
+    /// `database`, the pre-grasp type is recognised too (the recogniser is built here, from the
+    /// database as it is now). `reference_frame` < 0 picks it automatically; `approach_end` >= 0 is
+    /// the operator's approach end instead of the distance rule's. poll() takes the result.
+    void start(const PlaybackSession& playback, DatabaseSession& database, int reference_frame = -1,
+               int approach_end = -1);
     bool running() const { return task_ != nullptr; }
     std::pair<int, int> progress() const;  ///< frames observed, of all; {0, 0} when idle
     void cancel();

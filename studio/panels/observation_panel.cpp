@@ -152,13 +152,8 @@ void drawDistancePlot(PlaybackSession& playback, const ObservationSession& obser
     }
     ImGui::SetTooltip("%s", tip.c_str());
 }
-}  // namespace
 
-void ObservationPanel::startObservation(int reference_frame, int approach_end) {
-    if (!playback_.recording()) return;
-    observation_.start(playback_.recording()->path(), playback_.recordingName(), database_, reference_frame,
-                       approach_end);
-}
+}  // namespace
 
 void ObservationPanel::drawContents() {
     if (!playback_.recording()) {
@@ -189,7 +184,7 @@ void ObservationPanel::drawContents() {
     ImGui::SameLine();
     if (ImGui::Button("This frame") && playback_.frameIndex() >= 0) approach_end_ = playback_.frameIndex();
     ImGui::SameLine();
-    if (ImGui::Button("Observe")) startObservation(reference_frame_, approach_end_);
+    if (ImGui::Button("Observe")) observation_.start(playback_, database_, reference_frame_, approach_end_);
     const auto& o = observation_.observation();
     if (!o) {
         ImGui::TextDisabled("Not observed yet.");

@@ -26,8 +26,6 @@ public:
     void drawContents() override;
 
 private:
-    void startObservation(int reference_frame, int approach_end);
-
     ObservationSession& observation_;
     PlaybackSession& playback_;
     DatabaseSession& database_;
