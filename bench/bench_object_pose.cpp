@@ -24,11 +24,10 @@ static void BM_ObjectPose(benchmark::State& state) {
     const auto catalogue = perception::loadMarkerCatalogue();
     perception::ObjectPoseOptions options;
     options.max_frames = 1;
-    std::string why;
     for (auto _ : state) {
-        const auto pose = perception::estimateObjectPose(frames, reader.info(), catalogue, options, &why);
+        const auto pose = perception::estimateObjectPose(frames, reader.info(), catalogue, options);
         if (!pose) {
-            state.SkipWithError(why.c_str());
+            state.SkipWithError(pose.reason().c_str());
             return;
         }
         benchmark::DoNotOptimize(pose->X_WO);

@@ -4,6 +4,7 @@
 # Core engine: recordings, geometry, projects, hand-pose features and the hand model. No GL, no GUI.
 add_library(grasp_engine STATIC
   core/assets.cpp
+  core/atomic_file.cpp
   core/json_fields.cpp
   rgbd/recording.cpp
   rgbd/organized_cloud.cpp

@@ -29,6 +29,7 @@ grasp_set_warnings(grasp_studio_ui)
 
 add_executable(grasp-studio
   cli/main.cpp
+  cli/progress.cpp
   cli/headless_command.cpp
   cli/recording_commands.cpp
   cli/synth_commands.cpp

@@ -104,7 +104,8 @@ target_link_libraries(test_dispatch PRIVATE grasp_dispatch grasp_robot grasp_eng
 
 grasp_test(test_studio studio
   studio/headless/test_headless_studio.cpp
-  studio/cli/test_cli.cpp)
+  studio/cli/test_cli.cpp
+  studio/cli/test_bad_inputs.cpp)
 target_link_libraries(test_studio PRIVATE grasp_studio_ui grasp_synth grasp_pipeline grasp_seeding)
 
 # The engine include guard runs at build time (the build fails on a violation) and as tests,

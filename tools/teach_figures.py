@@ -18,6 +18,7 @@ import concurrent.futures
 import json
 import os
 import random
+import shutil
 import statistics
 import subprocess
 import sys
@@ -77,11 +78,14 @@ def write_round(exe, work, index, rng, database, moved):
                            "generator": {"kind": "virtual-kinect", "object": obj, "with_hand": False,
                                          "seed": 60000 + 100 * index + n, "object_pose": pose, "frames": 10}})
     project = {"format": "grasp-studio-project", "version": 1, "name": "round_%02d" % index,
-               "description": "teach_figures.py round %d" % index, "database": os.path.abspath(database),
+               "description": "teach_figures.py round %d" % index, "database": "hand_poses.sqlite",
                "settings": {"work_area_W": {"min": [0.15, -0.4, -0.13], "max": [0.7, 0.4, 0.35]}},
                "recordings": recordings}
     with open(os.path.join(folder, "project.json"), "w") as f:
         json.dump(project, f, indent=2)
+    # A project's paths stay inside its folder: each round reads its own copy of the database.
+    if not os.path.exists(os.path.join(folder, "hand_poses.sqlite")):
+        shutil.copyfile(database, os.path.join(folder, "hand_poses.sqlite"))
     return folder
 
 

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <system_error>
 
+#include "core/atomic_file.h"
 #include "core/errors.h"
 
 namespace grasp {
@@ -20,16 +21,7 @@ nlohmann::json readJsonFile(const std::filesystem::path& path) {
 }
 
 void writeJsonFileAtomic(const std::filesystem::path& path, const nlohmann::json& doc) {
-    const std::filesystem::path tmp = path.string() + ".tmp";
-    {
-        std::ofstream out(tmp, std::ios::trunc);
-        if (!out) throw InputError(tmp.string() + ": cannot write file");
-        out << doc.dump(2) << '\n';
-        if (!out) throw InputError(tmp.string() + ": write failed");
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) throw InputError(path.string() + ": cannot replace file (" + ec.message() + ")");
+    writeFileAtomic(path, doc.dump(2) + "\n");
 }
 
 JsonReader::JsonReader(const nlohmann::json& doc, std::string file, std::string where)

@@ -12,8 +12,8 @@ namespace grasp {
 /// Parses a JSON file. Throws InputError naming the file when it is missing or not valid JSON.
 nlohmann::json readJsonFile(const std::filesystem::path& path);
 
-/// Writes `doc` to `path` through a temporary file and a rename, so a reader never sees half a file.
-/// Throws InputError when the folder is not writable.
+/// Writes `doc` to `path` atomically (writeFileAtomic): a reader, or a crash, never sees half a
+/// file. Throws InputError naming the file when it cannot be written.
 void writeJsonFileAtomic(const std::filesystem::path& path, const nlohmann::json& doc);
 
 /// Looks up `doc[key]` and checks its type; the error names `file` and the dotted `where.key`.

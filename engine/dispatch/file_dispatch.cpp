@@ -11,6 +11,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/format.h"
 
@@ -52,23 +53,6 @@ std::vector<Step> stepsOf(const robot::Plan& plan, const DispatchOptions& option
     throw InputError(p.string() + ": cannot " + what + ": " + std::strerror(err));
 }
 
-void writeFileSynced(const fs::path& p, const std::string& content, mode_t mode) {
-    const int fd = ::open(p.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, mode);
-    if (fd < 0) ioFail(p, "create", errno);
-    std::size_t done = 0;
-    while (done < content.size()) {
-        const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
-        if (n < 0 && errno == EINTR) continue;
-        if (n < 0) {
-            const int err = errno;
-            ::close(fd);
-            ioFail(p, "write", err);
-        }
-        done += static_cast<std::size_t>(n);
-    }
-    if (::fsync(fd) != 0 || ::close(fd) != 0) ioFail(p, "write", errno);
-    ::chmod(p.c_str(), mode);  // O_CREAT's mode is masked by the umask; the script must be executable
-}
 
 /// Writes `files` (name -> (content, mode)) into `dir` whole or not at all (see dispatchToFiles).
 void writeFolderAtomically(const fs::path& dir, const std::map<std::string, std::pair<std::string, mode_t>>& files) {

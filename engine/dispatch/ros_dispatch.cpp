@@ -159,32 +159,23 @@ std::string pointLine(std::size_t i, const robot::Waypoint& w, double t_s) {
 
 }  // namespace
 
-std::optional<int> rosMasterPid(const std::string& uri, double timeout_s, std::string* why) {
+Outcome<int> rosMasterPid(const std::string& uri, double timeout_s) {
     std::string host, port, reason;
-    if (!parseMasterUri(uri, host, port)) {
-        if (why) *why = "'" + uri + "' is not of the form http://HOST:PORT";
-        return std::nullopt;
-    }
+    if (!parseMasterUri(uri, host, port)) return Outcome<int>::none("'" + uri + "' is not of the form http://HOST:PORT");
     const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                              std::chrono::duration<double>(timeout_s > 0 ? timeout_s : 0.0));
     const std::string body =
         "<?xml version=\"1.0\"?>\n<methodCall><methodName>getPid</methodName><params><param><value><string>"
         "/grasp_studio_probe</string></value></param></params></methodCall>\n";
     const auto response = xmlRpcCall(host, port, body, deadline, reason);
-    if (!response) {
-        if (why) *why = reason;
-        return std::nullopt;
-    }
+    if (!response) return Outcome<int>::none(reason);
     // The answer is [code, statusMessage, pid]: the last integer in it.
     int pid = -1;
     for (const char* tag : {"<int>", "<i4>"}) {
         const auto at = response->rfind(tag);
         if (at != std::string::npos) pid = std::max(pid, std::atoi(response->c_str() + at + std::strlen(tag)));
     }
-    if (pid <= 0) {
-        if (why) *why = "the answer to getPid has no process id";
-        return std::nullopt;
-    }
+    if (pid <= 0) return Outcome<int>::none("the answer to getPid has no process id");
     return pid;
 }
 
@@ -198,10 +189,10 @@ DispatchReport dispatchToRos(const robot::Plan& plan, const RosDispatchOptions& 
             throw UnavailableError("ros: ROS_MASTER_URI is not set (e.g. export ROS_MASTER_URI=http://hiro-pc:11311)");
         uri = env;
     }
-    std::string why;
-    if (!rosMasterPid(uri, options.master_timeout_s, &why))
+    if (const Outcome<int> master = rosMasterPid(uri, options.master_timeout_s); !master)
         throw UnavailableError("ros: the ROS master at " + uri + " does not answer within " +
-                               formatText("%.1f", options.master_timeout_s) + " s (" + why + "); is roscore running?");
+                               formatText("%.1f", options.master_timeout_s) + " s (" + master.reason() +
+                               "); is roscore running?");
     ensureRosInit(uri, options.master_timeout_s);
     if (!ros::master::check()) throw UnavailableError("ros: the ROS master at " + uri + " stopped answering");
 

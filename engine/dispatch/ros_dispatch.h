@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 
+#include "core/outcome.h"
 #include "dispatch/dispatch.h"
 
 namespace grasp::dispatch {
@@ -22,9 +23,9 @@ struct RosDispatchOptions : DispatchOptions {
 };
 
 /// Whether a ROS master answers an XML-RPC getPid at `uri` (http://HOST:PORT) within timeout_s.
-/// Returns the master's process id; no value when it does not answer, with the reason in *why.
+/// Returns the master's process id, or why there is none (no answer, a malformed URI).
 /// Needs no roscpp and no ros::init (tests use it to wait for a roscore they started).
-std::optional<int> rosMasterPid(const std::string& uri, double timeout_s, std::string* why = nullptr);
+Outcome<int> rosMasterPid(const std::string& uri, double timeout_s);
 
 /// Publishes the plan. In order:
 ///  - checkDispatchable (PlanRefusedError for an unsafe plan, InputError for one that cannot be sent),

@@ -161,11 +161,9 @@ MappingResult mapGrasp(const MappingInput& in, const MappingOptions& options) {
                                  : std::binary_search(in.line_frames.begin(), in.line_frames.end(), tp.frame);
         if (on_line) pts.push_back(tp.p_W);
     }
-    MappingResult result;
     const std::string who = in.source.empty() ? "" : in.source + ": ";
     if (!(in.candidates_W.min.array() <= in.candidates_W.max.array()).all()) {
-        result.reason = who + "no contact candidates (their box is empty)";
-        return result;
+        return MappingResult::none(who + "no contact candidates (their box is empty)");
     }
     const Vector3d axis = approachDirectionW(approachGroup(in.human_type));
     std::optional<LineFit> line = fitLine(pts, options.line);
@@ -188,15 +186,13 @@ MappingResult mapGrasp(const MappingInput& in, const MappingOptions& options) {
         }
     }
     if (!line) {
-        result.reason = who + "the approach-stage track (" + std::to_string(pts.size()) +
-                        " points) gives no line: too few points or too little motion";
-        return result;
+        return MappingResult::none(who + "the approach-stage track (" + std::to_string(pts.size()) +
+                                   " points) gives no line: too few points or too little motion");
     }
     // A direction along the closing axis has no gripper frame for this type.
     if (std::abs(line->direction_W.dot(closingAxisW(robot_type))) > 0.98) {
-        result.reason = who + "the hand approached along the closing axis of robot type " + std::to_string(robot_type) +
-                        ": no gripper frame";
-        return result;
+        return MappingResult::none(who + "the hand approached along the closing axis of robot type " +
+                                   std::to_string(robot_type) + ": no gripper frame");
     }
 
     GraspMapping g;
@@ -218,9 +214,9 @@ MappingResult mapGrasp(const MappingInput& in, const MappingOptions& options) {
                       : axis.x() > 0 ? "+x"
                                      : "+y",
                       in.human_type);
-        result.reason = who + buf + " (paper mode allows " + std::to_string(int(options.paper_max_axis_deviation_deg)) +
-                        " deg): the track and the type disagree";
-        return result;
+        return MappingResult::none(who + buf + " (paper mode allows " +
+                                   std::to_string(int(options.paper_max_axis_deviation_deg)) +
+                                   " deg): the track and the type disagree");
     }
     const Eigen::Matrix3d R_WA = gripperRotation(options.mode == MappingMode::Paper ? axis : line->direction_W,
                                                  robot_type);
@@ -243,8 +239,7 @@ MappingResult mapGrasp(const MappingInput& in, const MappingOptions& options) {
     g.c2_W = t.c2;
     g.width_m = t.width_m;
     g.X_WT = frame(R_WA, t.target);
-    result.grasp = g;
-    return result;
+    return g;
 }
 
 MappingInput mappingInputFromObservation(const nlohmann::json& doc, const std::string& file, int override_type) {

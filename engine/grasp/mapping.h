@@ -14,6 +14,7 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
+#include "core/outcome.h"
 #include "grasp/table_one.h"
 
 namespace grasp::grasping {
@@ -107,10 +108,7 @@ struct GraspMapping {
 };
 
 /// A mapping, or why there is none (an expected "no result": too short a track, no candidates).
-struct MappingResult {
-    std::optional<GraspMapping> grasp;
-    std::string reason;  ///< empty when grasp is set
-};
+using MappingResult = Outcome<GraspMapping>;
 
 /// The gripper frame's rotation R_WG from an approach direction (x) and a robot type: y is the
 /// type's closing axis of W (closingAxisW) made orthogonal to x, z = x cross y. Throws InputError for

@@ -370,14 +370,9 @@ void setWorldPoses(const MarkerObject& object, const rgbd::RecordingInfo& info, 
 
 }  // namespace
 
-std::optional<ObjectPose> estimateObjectPose(const std::vector<rgbd::RgbdFrame>& frames,
-                                             const rgbd::RecordingInfo& info,
-                                             const std::vector<MarkerObject>& catalogue,
-                                             const ObjectPoseOptions& options, std::string* why) {
-    auto none = [&](const std::string& reason) -> std::optional<ObjectPose> {
-        if (why) *why = reason;
-        return std::nullopt;
-    };
+Outcome<ObjectPose> estimateObjectPose(const std::vector<rgbd::RgbdFrame>& frames, const rgbd::RecordingInfo& info,
+                                       const std::vector<MarkerObject>& catalogue, const ObjectPoseOptions& options) {
+    auto none = [](const std::string& reason) { return Outcome<ObjectPose>::none(reason); };
     const std::map<int, const MarkerObject*> known = knownMarkers(catalogue, options);
     const Detections detections = detectKnownMarkers(frames, known);
     if (detections.seen.empty()) return none(noMarkerReason(known, detections.unknown_ids, catalogue, frames, options));
@@ -397,13 +392,11 @@ std::optional<ObjectPose> estimateObjectPose(const std::vector<rgbd::RgbdFrame>&
     return pose;
 }
 
-std::optional<ObjectPose> findObjectPose(const fs::path& recording, const ObjectPoseOptions& options,
-                                         std::string* why) {
-    return findObjectPose(rgbd::RecordingReader(recording), options, why);
+Outcome<ObjectPose> findObjectPose(const fs::path& recording, const ObjectPoseOptions& options) {
+    return findObjectPose(rgbd::RecordingReader(recording), options);
 }
 
-std::optional<ObjectPose> findObjectPose(const rgbd::RecordingReader& reader, const ObjectPoseOptions& options,
-                                         std::string* why) {
+Outcome<ObjectPose> findObjectPose(const rgbd::RecordingReader& reader, const ObjectPoseOptions& options) {
     const fs::path& recording = reader.path();
     if (options.max_frames < 1) throw InputError("object pose: max_frames must be at least 1");
     if (options.first_frame < 0 || options.first_frame >= reader.frameCount())
@@ -413,9 +406,8 @@ std::optional<ObjectPose> findObjectPose(const rgbd::RecordingReader& reader, co
     std::vector<rgbd::RgbdFrame> frames;
     const int end = std::min(reader.frameCount(), options.first_frame + options.max_frames);
     for (int i = options.first_frame; i < end; ++i) frames.push_back(reader.readFrame(i));
-    std::string reason;
-    auto pose = estimateObjectPose(frames, reader.info(), catalogue, options, &reason);
-    if (!pose && why) *why = recording.string() + ": " + reason;
+    Outcome<ObjectPose> pose = estimateObjectPose(frames, reader.info(), catalogue, options);
+    if (!pose) return Outcome<ObjectPose>::none(recording.string() + ": " + pose.reason());
     return pose;
 }
 

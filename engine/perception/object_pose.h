@@ -20,6 +20,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/assets.h"
+#include "core/outcome.h"
 #include "rgbd/recording.h"
 
 namespace grasp::perception {
@@ -90,22 +91,19 @@ Eigen::Isometry3d markerPoseFromCorners(const std::vector<Eigen::Vector2d>& corn
                                         const rgbd::PinholeIntrinsics& K);
 
 /// The object pose from frames of one static scene (the recording's hand-free frames), camera
-/// `info` (intrinsics, X_WC). `frame_names` name the frames in messages. nullopt with `why` set
-/// when no catalogue marker is seen in any frame.
-std::optional<ObjectPose> estimateObjectPose(const std::vector<rgbd::RgbdFrame>& frames,
-                                             const rgbd::RecordingInfo& info,
-                                             const std::vector<MarkerObject>& catalogue,
-                                             const ObjectPoseOptions& options = {}, std::string* why = nullptr);
+/// `info` (intrinsics, X_WC). No pose, with the reason, when no catalogue marker is seen in any
+/// frame or the marker moves between them.
+Outcome<ObjectPose> estimateObjectPose(const std::vector<rgbd::RgbdFrame>& frames, const rgbd::RecordingInfo& info,
+                                       const std::vector<MarkerObject>& catalogue,
+                                       const ObjectPoseOptions& options = {});
 
 /// The object pose seen in a recording's hand-free frames (options.first_frame on, at most
-/// options.max_frames). nullopt with `why` set when no known marker is seen (an expected
-/// "no result"). Throws InputError for an unreadable recording or catalogue, or a first_frame
-/// outside the recording.
-std::optional<ObjectPose> findObjectPose(const std::filesystem::path& recording, const ObjectPoseOptions& options = {},
-                                         std::string* why = nullptr);
+/// options.max_frames). No pose, with the reason naming the recording, when no known marker is
+/// seen (an expected "no result"). Throws InputError for an unreadable recording or catalogue, or a
+/// first_frame outside the recording.
+Outcome<ObjectPose> findObjectPose(const std::filesystem::path& recording, const ObjectPoseOptions& options = {});
 /// The same from an open recording (its kept frames, where it keeps them).
-std::optional<ObjectPose> findObjectPose(const rgbd::RecordingReader& recording, const ObjectPoseOptions& options = {},
-                                         std::string* why = nullptr);
+Outcome<ObjectPose> findObjectPose(const rgbd::RecordingReader& recording, const ObjectPoseOptions& options = {});
 
 /// {format "grasp-studio-object-pose", version, object, marker_id, X_WO and X_WM (poseToJson),
 /// yaw_deg, tilt_deg, upright, frames_used, frames, reprojection_px, depth {refined, points,

@@ -36,9 +36,7 @@ void recognise(const rgbd::RecordingReader& recording, const DemonstrationOption
                const handpose::Recogniser& recogniser, DemonstrationObservation& d) {
     d.recognition = recognisePreGrasp(recording, d.observation, recogniser, options.recognition);
     if (!d.recognition) {
-        d.notes.push_back(
-            {Kind::Warning, "no pre-grasp recognition: too little skin in the ROI, or no example in group " +
-                                d.observation.approach_group});
+        d.notes.push_back({Kind::Warning, "no pre-grasp recognition: " + d.recognition.reason()});
         return;
     }
     d.notes.push_back(
@@ -49,9 +47,9 @@ void recognise(const rgbd::RecordingReader& recording, const DemonstrationOption
 }
 
 void findObjectPose(const rgbd::RecordingReader& recording, DemonstrationObservation& d) {
-    d.object_pose = objectPoseOfDemonstration(recording, d.observation, &d.no_object_pose_reason);
+    d.object_pose = objectPoseOfDemonstration(recording, d.observation);
     if (!d.object_pose) {
-        d.notes.push_back({Kind::Warning, "no object pose: " + d.no_object_pose_reason});
+        d.notes.push_back({Kind::Warning, "no object pose: " + d.object_pose.reason()});
         return;
     }
     const perception::ObjectPose& pose = *d.object_pose;
@@ -91,7 +89,7 @@ DemonstrationObservation observeDemonstration(const rgbd::RecordingReader& recor
 
 nlohmann::json observationFileJson(const DemonstrationObservation& d) {
     nlohmann::json j = perception::observationToJson(d.observation);
-    addObjectPoseToJson(d.object_pose, j);
+    addObjectPoseToJson(d.object_pose.optional(), j);
     if (d.recognition) addRecognitionToJson(*d.recognition, j);
     if (d.hand_model) j["hand_model"] = perception::handModelApproachToJson(*d.hand_model);
     return j;
@@ -114,7 +112,7 @@ grasping::MappingInput mappingInputOf(const DemonstrationObservation& d, const s
         grasping::checkHumanType(human_type_override);
         in.human_type = human_type_override;
     } else {
-        if (!d.recognition) fail("no pre-grasp type was recognised (give one)");
+        if (!d.recognition) fail("no pre-grasp type was recognised (" + d.recognition.reason() + "; give one)");
         in.human_type = d.recognition->human_type;
         if (in.human_type < 1 || in.human_type > 9)
             fail("the recognised label '" + d.recognition->label + "' is not a type 1..9 (give one)");

@@ -45,11 +45,11 @@ struct ObservationNote {
 /// without one (no hand, never reached, never still) only `observation` is filled.
 struct DemonstrationObservation {
     perception::Observation observation;
-    std::optional<perception::ObjectPose> object_pose;  ///< none when no known marker was seen
-    std::string no_object_pose_reason;                  ///< why not, then
-    /// The pre-grasp type; none without a recogniser, or where the ROI held too little skin or the
-    /// database no example of the approach group.
-    std::optional<PreGraspRecognition> recognition;
+    /// The object's pose from its marker, or why there is none (no known marker seen; not looked for).
+    Outcome<perception::ObjectPose> object_pose = Outcome<perception::ObjectPose>::none("not looked for");
+    /// The pre-grasp type, or why there is none (no recogniser, too little skin in the ROI, no
+    /// example of the approach group in the database).
+    Outcome<PreGraspRecognition> recognition = Outcome<PreGraspRecognition>::none("no hand-pose database given");
     /// The recognised type's hand model fitted to the hand, whether its approach end was taken or not.
     std::optional<perception::HandModelApproach> hand_model;
     std::vector<ObservationNote> notes;  ///< in the order the steps ran

@@ -19,7 +19,7 @@ SceneObservation sceneAt(const rgbd::RecordingReader& recording, int reference_f
     scene.table.offset_m = table.offset;
     perception::ObjectPoseOptions pose_options;
     pose_options.first_frame = reference_frame;
-    scene.object = perception::findObjectPose(recording, pose_options, &scene.no_object_reason);
+    scene.object = perception::findObjectPose(recording, pose_options);
     return scene;
 }
 
@@ -36,13 +36,13 @@ SceneObservation observeScene(const rgbd::RecordingReader& recording, const perc
     return sceneAt(recording, observation.reference_frame, observation.table_W);
 }
 
-std::optional<perception::ObjectPose> objectPoseOfDemonstration(const rgbd::RecordingReader& recording,
-                                                                const perception::Observation& o, std::string* why) {
+Outcome<perception::ObjectPose> objectPoseOfDemonstration(const rgbd::RecordingReader& recording,
+                                                          const perception::Observation& o) {
     perception::ObjectPoseOptions options;
     options.first_frame = std::max(0, o.reference_frame);
     const int hand_free_end = o.track.empty() ? options.first_frame + options.max_frames : o.track.front().frame;
     options.max_frames = std::clamp(hand_free_end - options.first_frame, 1, options.max_frames);
-    return perception::findObjectPose(recording, options, why);
+    return perception::findObjectPose(recording, options);
 }
 
 void addObjectPoseToJson(const std::optional<perception::ObjectPose>& pose, nlohmann::json& j) {
@@ -50,8 +50,8 @@ void addObjectPoseToJson(const std::optional<perception::ObjectPose>& pose, nloh
     j["object_pose"] = pose ? perception::objectPoseToJson(*pose) : nlohmann::json();
 }
 
-std::optional<robot::GraspGoal> goalInScene(const grasping::GraspMapping& grasp, const SceneObservation* scene,
-                                            std::string* why) {
+Outcome<robot::GraspGoal> goalInScene(const grasping::GraspMapping& grasp, const SceneObservation* scene) {
+    using None = Outcome<robot::GraspGoal>;
     grasping::GraspMapping g = grasp;
     robot::GraspGoal goal;
     if (grasp.table_plane_W) {
@@ -59,20 +59,14 @@ std::optional<robot::GraspGoal> goalInScene(const grasping::GraspMapping& grasp,
         goal.table.offset_m = grasp.table_plane_W->w();
     }
     if (scene) {
-        if (!grasp.X_WO) {
-            *why = "the grasp has no object pose (no marker was seen in the demonstration): it cannot be carried to " +
-                   scene->recording;
-            return std::nullopt;
-        }
-        if (!scene->object) {
-            *why = scene->recording + ": " + scene->no_object_reason;
-            return std::nullopt;
-        }
-        if (!grasp.object.empty() && scene->object->object != grasp.object) {
-            *why = scene->recording + " shows the " + scene->object->object + ", the grasp was taught on the " +
-                   grasp.object;
-            return std::nullopt;
-        }
+        if (!grasp.X_WO)
+            return None::none(
+                "the grasp has no object pose (no marker was seen in the demonstration): it cannot be carried to " +
+                scene->recording);
+        if (!scene->object) return None::none(scene->object.reason());
+        if (!grasp.object.empty() && scene->object->object != grasp.object)
+            return None::none(scene->recording + " shows the " + scene->object->object +
+                              ", the grasp was taught on the " + grasp.object);
         g = grasping::carryGrasp(grasp, scene->object->X_WO);
         g.object = scene->object->object;
         goal.table = scene->table;
@@ -97,7 +91,7 @@ nlohmann::json sceneToJson(const SceneObservation& scene) {
              {{"normal", {scene.table.normal_W.x(), scene.table.normal_W.y(), scene.table.normal_W.z()}},
               {"offset", scene.table.offset_m}}},
             {"object_pose", scene.object ? perception::objectPoseToJson(*scene.object) : nlohmann::json()},
-            {"no_object_reason", scene.no_object_reason}};
+            {"no_object_reason", scene.object.reason()}};
 }
 
 }  // namespace grasp::pipeline

@@ -19,8 +19,8 @@ struct SceneObservation {
     std::string recording;
     int reference_frame = 0;                       ///< the hand-free frame the table and marker were taken from
     robot::TablePlane table;                       ///< the table top in W
-    std::optional<perception::ObjectPose> object;  ///< the marker's object pose, if a marker was seen
-    std::string no_object_reason;                  ///< why not, otherwise
+    /// The marker's object pose, or why none was found.
+    Outcome<perception::ObjectPose> object = Outcome<perception::ObjectPose>::none("not looked for");
 };
 
 /// Finds the reference frame, the table plane and the object's pose. Throws InputError for an
@@ -32,19 +32,17 @@ SceneObservation observeScene(const rgbd::RecordingReader& recording, const perc
 
 /// The object's pose in a demonstration: from the marker in the hand-free frames between the
 /// reference frame and the first frame with a hand (at most ObjectPoseOptions' max_frames).
-/// nullopt with `why` when no marker is seen.
-std::optional<perception::ObjectPose> objectPoseOfDemonstration(const rgbd::RecordingReader& recording,
-                                                                const perception::Observation& observation,
-                                                                std::string* why);
+/// No pose, with the reason, when no marker is seen.
+Outcome<perception::ObjectPose> objectPoseOfDemonstration(const rgbd::RecordingReader& recording,
+                                                          const perception::Observation& observation);
 
 /// Fills observation.json's X_WO and object_pose (null without a pose).
 void addObjectPoseToJson(const std::optional<perception::ObjectPose>& pose, nlohmann::json& observation_json);
 
 /// The planner's goal: the grasp where it was demonstrated, or, with a scene, carried to the object's
-/// pose there. No goal (nullopt, `why` set) when the grasp or the scene lacks the object pose that
+/// pose there. No goal, with the reason, when the grasp or the scene lacks the object pose that
 /// carrying needs, or the scene shows another object.
-std::optional<robot::GraspGoal> goalInScene(const grasping::GraspMapping& grasp, const SceneObservation* scene,
-                                            std::string* why);
+Outcome<robot::GraspGoal> goalInScene(const grasping::GraspMapping& grasp, const SceneObservation* scene);
 
 /// {recording, reference_frame, table_plane_W, object_pose or null, no_object_reason}.
 nlohmann::json sceneToJson(const SceneObservation& scene);

@@ -49,9 +49,9 @@ std::optional<std::int64_t> importRecordingRoi(db::Database& database, const rgb
     return database.addSamples({sample}, db::defaultFeatureSets()).front();
 }
 
-std::optional<PreGraspRecognition> recognisePreGrasp(const rgbd::RecordingReader& recording,
-                                                     const perception::Observation& o, db::Database& database,
-                                                     const RecognitionOptions& options) {
+Outcome<PreGraspRecognition> recognisePreGrasp(const rgbd::RecordingReader& recording,
+                                               const perception::Observation& o, db::Database& database,
+                                               const RecognitionOptions& options) {
     return recognisePreGrasp(recording, o, buildRecogniser(database, options), options);
 }
 
@@ -59,12 +59,13 @@ handpose::Recogniser buildRecogniser(db::Database& database, const RecognitionOp
     return handpose::Recogniser(options.recogniser, database.examples(options.recogniser.features));
 }
 
-std::optional<PreGraspRecognition> recognisePreGrasp(const rgbd::RecordingReader& recording,
-                                                     const perception::Observation& o,
-                                                     const handpose::Recogniser& recogniser,
-                                                     const RecognitionOptions& options) {
+Outcome<PreGraspRecognition> recognisePreGrasp(const rgbd::RecordingReader& recording,
+                                               const perception::Observation& o, const handpose::Recogniser& recogniser,
+                                               const RecognitionOptions& options) {
+    using None = Outcome<PreGraspRecognition>;
+    if (o.track.empty() || o.approach_end_frame < 0) return None::none("the hand was not tracked to an approach end");
     const auto roi = observedHandRoi(recording, o, options);
-    if (!roi) return std::nullopt;
+    if (!roi) return None::none("too little skin in the hand's ROI");
     PreGraspRecognition r;
     r.frame = roi->frame;
     r.roi = roi->roi;
@@ -73,7 +74,9 @@ std::optional<PreGraspRecognition> recognisePreGrasp(const rgbd::RecordingReader
     const handpose::ApproachGroup group = o.approach_group.empty() ? handpose::ApproachGroup::None
                                                                    : handpose::parseApproachGroup(o.approach_group);
     const auto result = recogniser.recognise(options.recogniser.features.compute(r.binary), group);
-    if (!result || result->neighbours.empty()) return std::nullopt;
+    if (!result || result->neighbours.empty())
+        return None::none("no example of approach group " + (o.approach_group.empty() ? "none" : o.approach_group) +
+                          " in the database");
     r.label = result->label;
     r.neighbours = result->neighbours;
     r.neighbour_id = result->neighbours.front().id;

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/outcome.h"
 #include "db/database.h"
 #include "handpose/hand_roi.h"
 #include "handpose/recogniser.h"
@@ -57,18 +58,18 @@ std::optional<std::int64_t> importRecordingRoi(db::Database& database, const rgb
                                                const perception::Observation& observation, const std::string& label,
                                                const RecognitionOptions& options = {});
 
-/// Recognises the pre-grasp pose of `observation` (of `recording`). Returns nothing when the hand's
-/// ROI holds too little skin or the database has no example in the approach group. Throws
-/// InputError for an unreadable frame.
-std::optional<PreGraspRecognition> recognisePreGrasp(const rgbd::RecordingReader& recording,
-                                                     const perception::Observation& observation, db::Database& database,
-                                                     const RecognitionOptions& options = {});
+/// Recognises the pre-grasp pose of `observation` (of `recording`). No recognition, with the
+/// reason, when the hand was not tracked, its ROI holds too little skin or the database has no
+/// example in the approach group. Throws InputError for an unreadable frame.
+Outcome<PreGraspRecognition> recognisePreGrasp(const rgbd::RecordingReader& recording,
+                                               const perception::Observation& observation, db::Database& database,
+                                               const RecognitionOptions& options = {});
 
 /// The same with a recogniser already built from the database (for many observations).
-std::optional<PreGraspRecognition> recognisePreGrasp(const rgbd::RecordingReader& recording,
-                                                     const perception::Observation& observation,
-                                                     const handpose::Recogniser& recogniser,
-                                                     const RecognitionOptions& options = {});
+Outcome<PreGraspRecognition> recognisePreGrasp(const rgbd::RecordingReader& recording,
+                                               const perception::Observation& observation,
+                                               const handpose::Recogniser& recogniser,
+                                               const RecognitionOptions& options = {});
 
 /// The recogniser of `options` over the database's active samples (their features computed first
 /// where missing): built once, it serves every observation of a run.

@@ -167,8 +167,7 @@ bool writeObservation(CaseRun& r) {
     drawObservationPicture(r.observed->approach_end_image, shown, r.c.demonstration, d, r.dir / "observe.png");
     r.c.images["observe"] = r.c.demonstration + "/observe.png";
     if (!d.recognition)
-        return r.stop("recognise", "no pre-grasp type: too little skin in the ROI or no example of group " +
-                                       d.observation.approach_group + " in the database");
+        return r.stop("recognise", "no pre-grasp type: " + d.recognition.reason());
     r.c.human_type = d.recognition->human_type;
     r.c.robot_type = d.recognition->robot_type;
     return true;
@@ -183,8 +182,8 @@ bool mapCase(CaseRun& r, const TeachRun& run) {
     grasping::MappingOptions mapping;
     mapping.mode = run.options.mode;
     const grasping::MappingResult mapped = grasping::mapGrasp(*r.input, mapping);
-    if (!mapped.grasp) return r.stop("map", mapped.reason);
-    r.grasp = *mapped.grasp;
+    if (!mapped) return r.stop("map", mapped.reason());
+    r.grasp = *mapped;
     writeJsonFileAtomic(r.dir / "grasp.json", grasping::graspToJson(*r.grasp));
     r.c.files["grasp"] = r.c.demonstration + "/grasp.json";
     drawMappingPicture(r.observed->approach_end_image, r.c.demonstration, *r.input, *r.grasp, r.dir / "map.png");
@@ -211,16 +210,16 @@ void measureAgainstTruth(CaseRun& r) {
 bool carryToScene(CaseRun& r, const TeachRun& run) {
     if (auto it = run.scenes.find(r.c.object); it != run.scenes.end()) r.scene = &it->second;
     r.c.scene = r.scene ? fs::path(r.scene->recording).filename().string() : r.c.demonstration;
-    std::string why;
-    r.goal = goalInScene(*r.grasp, r.scene, &why);
-    if (!r.goal) return r.stop("scene", why);
+    const Outcome<robot::GraspGoal> goal = goalInScene(*r.grasp, r.scene);
+    if (!goal) return r.stop("scene", goal.reason());
+    r.goal = *goal;
     measureAgainstTruth(r);
     return true;
 }
 
 bool planAndSimulate(CaseRun& r, const TeachRun& run, const robot::HiroModel& model) {
     const robot::PlanResult planned = robot::planGrasp(model, *r.goal);
-    if (!planned.plan) return r.stop("plan", planned.reason);
+    if (!planned.plan) return r.stop("plan", planned.plan.reason());
     const robot::Plan& plan = *planned.plan;
     nlohmann::json plan_doc = robot::planToJson(plan);
     if (r.scene) plan_doc["scene"] = sceneToJson(*r.scene);

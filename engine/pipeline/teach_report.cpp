@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/format.h"
 #include "core/json_fields.h"
@@ -95,13 +96,7 @@ void writeTeachReport(const TeachReport& report, const fs::path& out_dir) {
         h << "\n";
     }
     h << "</body></html>\n";
-    const fs::path file = out_dir / "report.html", tmp = out_dir / ".report.html.tmp";
-    {
-        std::ofstream f(tmp);
-        f << h.str();
-        if (!f) throw InputError(tmp.string() + ": cannot write the report");
-    }
-    fs::rename(tmp, file);
+    writeFileAtomic(out_dir / "report.html", h.str());
 }
 
 }  // namespace grasp::pipeline

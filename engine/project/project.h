@@ -29,6 +29,12 @@ struct WorkArea {
     Eigen::Vector3d max_W{0.85, 0.45, 0.40};
 };
 
+/// `relative` (a path a project file names) resolved in `project_dir`. Throws InputError naming
+/// `file` and `field` for a path that is empty, absolute, or leads outside the folder (by '..' or
+/// through a link): a project received from someone else must not read or write elsewhere.
+std::filesystem::path resolveInProject(const std::filesystem::path& project_dir, const std::string& relative,
+                                       const std::string& file, const std::string& field);
+
 struct Project {
     std::filesystem::path dir;  ///< absolute
     std::string name;
@@ -36,7 +42,8 @@ struct Project {
     std::filesystem::path database;  ///< absolute; may not exist yet
     WorkArea work_area;
 
-    /// Loads DIR/project.json (or a project.json path). Throws InputError naming the file and field.
+    /// Loads DIR/project.json (or a project.json path). Throws InputError naming the file and field,
+    /// also for a path that leads outside the project folder (resolveInProject).
     static Project load(const std::filesystem::path& dir_or_file);
     /// The entry named `name`, or nullptr.
     const RecordingEntry* find(const std::string& name) const;

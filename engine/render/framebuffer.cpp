@@ -4,6 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "core/errors.h"
 #include "render/gl.h"
 
 namespace grasp::render {
@@ -24,7 +25,9 @@ void Framebuffer::resize(int width, int height) {
 }
 
 void Framebuffer::allocate() {
-    if (width_ < 1 || height_ < 1) throw std::invalid_argument("framebuffer size must be positive");
+    if (width_ < 1 || height_ < 1)
+        throw RenderError("render: a framebuffer of " + std::to_string(width_) + "x" + std::to_string(height_) +
+                          " pixels (both sides must be at least 1)");
     glGenFramebuffers(1, &fbo_);
     glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
 
@@ -57,7 +60,8 @@ void Framebuffer::allocate() {
     const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     if (status != GL_FRAMEBUFFER_COMPLETE)
-        throw std::runtime_error("framebuffer incomplete (status " + std::to_string(status) + ")");
+        throw RenderError("render: the driver does not complete a " + std::to_string(width_) + "x" +
+                          std::to_string(height_) + " framebuffer (status " + std::to_string(status) + ")");
 }
 
 void Framebuffer::release() {

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/errors.h"
 #include "render/gl.h"
 
 namespace grasp::render {
@@ -97,7 +98,7 @@ unsigned compile(GLenum type, const char* source) {
     if (!ok) {
         char log[2048];
         glGetShaderInfoLog(shader, sizeof(log), nullptr, log);
-        throw std::runtime_error(std::string("shader compile failed: ") + log);
+        throw RenderError(std::string("render: a shader does not compile on this GL: ") + log);
     }
     return shader;
 }
@@ -115,7 +116,7 @@ unsigned link(const char* vs, const char* fs) {
     if (!ok) {
         char log[2048];
         glGetProgramInfoLog(program, sizeof(log), nullptr, log);
-        throw std::runtime_error(std::string("shader link failed: ") + log);
+        throw RenderError(std::string("render: a shader program does not link on this GL: ") + log);
     }
     return program;
 }
@@ -155,7 +156,8 @@ GpuPointCloud::~GpuPointCloud() {
 }
 
 void GpuPointCloud::upload(const std::vector<Eigen::Vector3f>& points_W, const std::vector<cv::Vec3b>& colors_bgr) {
-    if (points_W.size() != colors_bgr.size()) throw std::invalid_argument("points and colours differ in count");
+    if (points_W.size() != colors_bgr.size()) throw RenderError("render: a point cloud of " + std::to_string(points_W.size()) + " points has " +
+                          std::to_string(colors_bgr.size()) + " colours");
     std::vector<PackedPoint> packed;
     packed.reserve(points_W.size());
     for (size_t i = 0; i < points_W.size(); ++i) {
@@ -185,7 +187,7 @@ GpuMesh::GpuMesh(const geometry::TriangleMesh& mesh, const cv::Mat& texture_bgr)
                                                n.y(), n.z(), c.x(), c.y(), c.z(), uv.x(), uv.y()});
     }
     if (!texture_bgr.empty()) {
-        if (texture_bgr.type() != CV_8UC3) throw std::invalid_argument("mesh textures must be 8-bit BGR");
+        if (texture_bgr.type() != CV_8UC3) throw RenderError("render: mesh textures must be 8-bit BGR images");
         const cv::Mat tex = texture_bgr.isContinuous() ? texture_bgr : texture_bgr.clone();
         glGenTextures(1, &texture_);
         glBindTexture(GL_TEXTURE_2D, texture_);

@@ -4,6 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "core/errors.h"
 #include "render/gl.h"
 
 namespace grasp::render {
@@ -27,7 +28,7 @@ void Texture2D::upload(const cv::Mat& image) {
     cv::Mat bgr;
     if (image.type() == CV_8UC1) cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
     else if (image.type() == CV_8UC3) bgr = image.isContinuous() ? image : image.clone();
-    else throw std::invalid_argument("textures take 8-bit grey or BGR images");
+    else throw RenderError("render: textures take 8-bit grey or BGR images, not OpenCV type " + std::to_string(image.type()));
     if (!id_) glGenTextures(1, &id_);
     glBindTexture(GL_TEXTURE_2D, id_);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);

@@ -536,24 +536,23 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
     }
     if (goal.width_m < 0.0 || goal.width_m > kGripperMaxWidthM) {
         // A grasp HIRO's hand cannot make: refused like one no arm reaches.
-        PlanResult refused;
-        refused.reason = formatText("the grasp is %.1f mm wide: HIRO's gripper opens 0 to %.1f mm",
-                                    1000.0 * goal.width_m, 1000.0 * kGripperMaxWidthM);
-        return refused;
+        return {Outcome<Plan>::none(formatText("the grasp is %.1f mm wide: HIRO's gripper opens 0 to %.1f mm",
+                                               1000.0 * goal.width_m, 1000.0 * kGripperMaxWidthM)),
+                {}};
     }
     const Reach reach = reachFor(goal, o);
 
     std::vector<Arm> arms;
     if (o.arm != ArmChoice::Right) arms.push_back(Arm::Left);
     if (o.arm != ArmChoice::Left) arms.push_back(Arm::Right);
-    PlanResult result;
+    std::vector<ArmAttempt> attempts;
     std::optional<Plan> best;
     double best_margin = -std::numeric_limits<double>::infinity();
     for (Arm arm : arms) {
         const ArmReach arm_reach = solveReach(model, arm, goal, reach, o);
         const ArmPlan& solved = arm_reach.solved;
         ArmAttempt attempt{arm, solved.reason.empty(), solved.reason.empty() ? solved.margin_rad : 0.0, solved.reason};
-        result.attempts.push_back(attempt);
+        attempts.push_back(attempt);
         if (!attempt.reached) continue;
         Plan plan = armPlan(model, goal, arm, reach, arm_reach, o);
         // Auto: a safe plan beats an unsafe one; then the larger joint-limit margin.
@@ -561,12 +560,12 @@ PlanResult planAsGiven(const HiroModel& model, const GraspGoal& goal, const Plan
         if (!best || score > best_margin) best_margin = score, best = std::move(plan);
     }
     if (!best) {
-        for (const ArmAttempt& a : result.attempts) result.reason += (result.reason.empty() ? "" : "; ") + a.reason;
-        return result;
+        std::string reasons;
+        for (const ArmAttempt& a : attempts) reasons += (reasons.empty() ? "" : "; ") + a.reason;
+        return {Outcome<Plan>::none(reasons), attempts};
     }
-    best->attempts = result.attempts;
-    result.plan = std::move(best);
-    return result;
+    best->attempts = attempts;
+    return {std::move(*best), attempts};
 }
 
 // Where along the approach, from the target back, the pads first find material to close on (the
@@ -614,7 +613,7 @@ PlanResult planGrasp(const HiroModel& model, const GraspGoal& goal, const PlanOp
     };
     PlanResult first = planAsGiven(model, goal, o);
     if ((first.plan && good(*first.plan)) || o.tilt_step_deg <= 0.0) return first;
-    std::string as_mapped = "is out of reach (" + first.reason + ")";
+    std::string as_mapped = "is out of reach (" + first.plan.reason() + ")";
     if (first.plan && !first.plan->safe()) as_mapped = "is unsafe (" + first.plan->refusal() + ")";
     else if (first.plan && !first.plan->closes_on_surface) as_mapped = "closes on air";
     else if (first.plan) as_mapped = formatText("ends %.1f mm from the contacts", 1000.0 * first.plan->contact_miss_m);

@@ -15,6 +15,7 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
+#include "core/outcome.h"
 #include "robot/gripper.h"
 #include "robot/hiro_model.h"
 #include "robot/ik.h"
@@ -145,9 +146,8 @@ struct Plan {
 
 /// A plan, or why there is none (no arm reaches: each arm's reason).
 struct PlanResult {
-    std::optional<Plan> plan;
-    std::string reason;
-    std::vector<ArmAttempt> attempts;
+    Outcome<Plan> plan;
+    std::vector<ArmAttempt> attempts;  ///< each arm tried, also when none reaches
 };
 
 /// Plans the grasp for the chosen arm, or for `auto` the arm that reaches with the larger joint-limit

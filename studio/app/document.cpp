@@ -96,6 +96,9 @@ void Document::frameCamera() {
 void Document::startGeneration(const std::string& name, const nlohmann::json& generator) {
     if (!project_) throw InputError("open a project first: demonstrations are generated into it");
     if (generation_) throw InputError("a demonstration is being generated already");
+    // The name becomes the recording's folder under recordings/: one plain name.
+    if (name.empty() || name == "." || name == ".." || name.find_first_of("/\\") != std::string::npos)
+        throw InputError("a new recording's name '" + name + "' must be a plain name, without '/', '\\' or '..'");
     std::string free_name = name;
     for (int n = 2; project_->find(free_name) || fs::exists(project_->dir / "recordings" / free_name); ++n)
         free_name = name + "_" + std::to_string(n);

@@ -66,8 +66,8 @@ void GraspSession::mapObservation() {
         grasping::MappingOptions options;
         options.mode = mapping_settings_.mode;
         const grasping::MappingResult r = grasping::mapGrasp(input, options);
-        if (!r.grasp) return fail(r.reason);
-        grasping::GraspMapping g = *r.grasp;
+        if (!r) return fail(r.reason());
+        grasping::GraspMapping g = *r;
         // The operator's nudge, along the target frame's own axes; the contacts move with the gripper.
         const Eigen::Vector3d d_W = g.X_WT.linear() * (mapping_settings_.target_nudge_mm / 1000.0);
         g.X_WT.translation() += d_W;
@@ -154,11 +154,10 @@ void GraspSession::planMapped(robot::ArmChoice arm) {
         if (!robot_model_) robot_model_ = robot::HiroModel::load();
         // The grasp where it was demonstrated (no other scene): the pipeline's goal, with the
         // observed table top the mapping carries.
-        std::string why;
-        std::optional<robot::GraspGoal> goal = pipeline::goalInScene(*mapping_, nullptr, &why);
+        const Outcome<robot::GraspGoal> goal = pipeline::goalInScene(*mapping_, nullptr);
         if (!goal) {
-            plan_reason_ = why;
-            log_.warning("no plan: " + why);
+            plan_reason_ = goal.reason();
+            log_.warning("no plan: " + goal.reason());
             return;
         }
         robot::PlanOptions options;
@@ -166,8 +165,8 @@ void GraspSession::planMapped(robot::ArmChoice arm) {
         robot::PlanResult r = robot::planGrasp(*robot_model_, *goal, options);
         plan_attempts_ = r.attempts;
         if (!r.plan) {
-            plan_reason_ = r.reason;
-            log_.warning("no plan: " + r.reason);
+            plan_reason_ = r.plan.reason();
+            log_.warning("no plan: " + r.plan.reason());
             return;
         }
         plan_ = std::move(*r.plan);

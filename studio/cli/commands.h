@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli/progress.h"
 #include "rgbd/recording.h"
 
 namespace grasp::cli {
@@ -30,7 +31,5 @@ CommandFamily addObserveCommands(CLI::App& app);   // observe, segment, object-p
 CommandFamily addGraspCommands(CLI::App& app);     // map, plan, teach
 CommandFamily addDispatchCommands(CLI::App& app);  // dispatch
 
-/// Prints "label: done/total" on one line of stderr, rewritten in place.
-rgbd::ProgressFn progressLine(const std::string& label);
 
 }  // namespace grasp::cli

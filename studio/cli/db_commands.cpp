@@ -46,12 +46,12 @@ int runImportRecording(const DbOptions& o) {
     const rgbd::RecordingReader recording(o.recording, rgbd::FrameCaching::Keep);
     const perception::Observation obs = perception::observeRecording(recording, {}, progressLine("observing"));
     if (obs.status != perception::ObservationStatus::Ok) {
-        std::fprintf(stderr, "%s\n", obs.message.c_str());
+        message(obs.message);
         return 3;
     }
     const auto id = pipeline::importRecordingRoi(db, recording, obs, o.label);
     if (!id) {
-        std::fprintf(stderr, "%s: too little skin in the hand's ROI; nothing imported\n", o.recording.c_str());
+        message(o.recording + ": too little skin in the hand's ROI; nothing imported");
         return 3;
     }
     const auto sample = db.sample(*id);
@@ -130,7 +130,7 @@ int runUndoRedo(const DbOptions& o, bool undo) {
     Database db = Database::open(o.db);
     const auto c = undo ? db.undo() : db.redo();
     if (!c) {
-        std::fprintf(stderr, "%s: nothing to %s\n", o.db.c_str(), undo ? "undo" : "redo");
+        message(o.db + ": nothing to " + (undo ? "undo" : "redo"));
         return 3;
     }
     std::printf("%s change %lld: sample %lld '%s' -> '%s'\n", undo ? "undid" : "redid",
@@ -189,8 +189,8 @@ int runEval(const DbOptions& o) {
     Database db = Database::open(o.db);
     const db::EvalReport report = db::evaluate(db, e, progressLine("evaluating"));
     if (report.total == 0) {
-        std::fprintf(stderr, "%s: no query to evaluate (the database has no active sample%s)\n", o.db.c_str(),
-                     e.mode == db::EvalOptions::Mode::Queries ? ", or the CSV no row" : "");
+        message(o.db + ": no query to evaluate (the database has no active sample" +
+                (e.mode == db::EvalOptions::Mode::Queries ? ", or the CSV no row)" : ")"));
         return 3;
     }
     const fs::path out = o.out.empty() ? fs::path(o.db).replace_extension(".eval") : fs::path(o.out);

@@ -29,7 +29,7 @@ int runDispatch(const DispatchArgs& a) {
         std::fputs(result.report.text().c_str(), stdout);
         return result.succeeded() ? 0 : 3;  // a valid request with no result: the grasp does not hold
     } catch (const dispatch::PlanRefusedError& e) {
-        std::fprintf(stderr, "refused: %s: %s\n", a.plan.c_str(), e.what());
+        message("refused: " + a.plan + ": " + e.what());
         return 3;
     }
 }

@@ -39,11 +39,11 @@ int runMap(const MapArgs& a) {
     grasping::MappingOptions options;
     options.mode = grasping::parseMode(a.mode);
     const grasping::MappingResult r = grasping::mapGrasp(in, options);
-    if (!r.grasp) {
-        std::fprintf(stderr, "no grasp: %s\n", r.reason.c_str());
+    if (!r) {
+        message("no grasp: " + r.reason());
         return 3;
     }
-    const grasping::GraspMapping& g = *r.grasp;
+    const grasping::GraspMapping& g = *r;
     const fs::path out = a.out.empty() ? fs::path(a.input).parent_path() / "grasp.json" : fs::path(a.out);
     writeJsonFileAtomic(out, grasping::graspToJson(g));
     const Eigen::Vector3d d = g.X_WA.linear().col(0), t = g.X_WT.translation();
@@ -70,10 +70,9 @@ int runPlan(const PlanArgs& a) {
     const grasping::GraspMapping grasp = grasping::graspFromJson(readJsonFile(a.input), a.input);
     std::optional<pipeline::SceneObservation> scene;
     if (!a.scene.empty()) scene = pipeline::observeScene(a.scene);
-    std::string why;
-    const std::optional<robot::GraspGoal> goal = pipeline::goalInScene(grasp, scene ? &*scene : nullptr, &why);
+    const Outcome<robot::GraspGoal> goal = pipeline::goalInScene(grasp, scene ? &*scene : nullptr);
     if (!goal) {
-        std::fprintf(stderr, "no plan: %s\n", why.c_str());
+        message("no plan: " + goal.reason());
         return 3;
     }
     robot::PlanOptions options;
@@ -82,7 +81,7 @@ int runPlan(const PlanArgs& a) {
     const robot::HiroModel model = robot::HiroModel::load(options.model);
     const robot::PlanResult r = robot::planGrasp(model, *goal, options);
     if (!r.plan) {
-        std::fprintf(stderr, "no plan: %s\n", r.reason.c_str());
+        message("no plan: " + r.plan.reason());
         return 3;
     }
     const robot::Plan& plan = *r.plan;
@@ -97,7 +96,7 @@ int runPlan(const PlanArgs& a) {
     for (const std::string& note : plan.notes) std::printf("  note: %s\n", note.c_str());
     printChecks(plan);
     if (!plan.safe()) {
-        std::fprintf(stderr, "unsafe plan refused: %s\n", plan.refusal().c_str());
+        message("unsafe plan refused: " + plan.refusal());
         return 3;
     }
     return 0;
@@ -114,11 +113,11 @@ int runTeach(const TeachArgs& a) {
     options.mode = grasping::parseMode(a.mode);
     options.method = a.method;
     options.database = a.db;
+    ProgressLine progress("teach");
     const pipeline::TeachReport report = pipeline::teachProject(
-        project, out, options, [](int done, int total, const std::string& what) {
-            std::fprintf(stderr, "\rteach: %d/%d %-40s", done, total, what.c_str());
-        });
-    std::fprintf(stderr, "\n");
+        project, out, options,
+        [&progress](int done, int total, const std::string& what) { progress.update(done, total, what); });
+    endProgressLine();
     pipeline::writeTeachReport(report, out);
     for (const pipeline::TeachCase& c : report.cases)
         std::printf("  %-12s %s\n", c.demonstration.c_str(),

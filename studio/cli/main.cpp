@@ -1,6 +1,7 @@
 // grasp-studio: the one executable. With no subcommand it opens the studio window; every
 // subcommand runs the same engine functions the studio calls. Exit codes (interfaces.md):
 // 0 success, 1 bad input or data, 2 usage, 3 a valid request with no result.
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -15,6 +16,9 @@ namespace fs = std::filesystem;
 using namespace grasp;
 
 int main(int argc, char** argv) {
+    // A write past the file-size limit (a quota, a full volume) then fails with EFBIG, which the
+    // writers report as an error naming the file, instead of the signal killing us mid-write.
+    std::signal(SIGXFSZ, SIG_IGN);
     CLI::App app{
         "Grasp Studio: teach HIRO a grasp by showing it once.\n"
         "With no subcommand, opens the studio window."};
@@ -40,10 +44,13 @@ int main(int argc, char** argv) {
             if (family.chosen()) return family.run();
         return studio::runStudioWindow(project_dir.empty() ? std::nullopt : std::optional<fs::path>(project_dir));
     } catch (const InputError& e) {
-        std::fprintf(stderr, "error: %s\n", e.what());
+        cli::message(std::string("error: ") + e.what());
         return 1;
     } catch (const UnavailableError& e) {
-        std::fprintf(stderr, "error: %s\n", e.what());
+        cli::message(std::string("error: ") + e.what());
+        return 1;
+    } catch (const RenderError& e) {
+        cli::message(std::string("error: ") + e.what());
         return 1;
     }
 }

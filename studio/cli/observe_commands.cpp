@@ -41,10 +41,9 @@ int runObjectPose(const Options& a) {
     options.object = a.object;
     options.use_depth = !a.no_depth;
     if (a.no_upright) options.upright_tolerance_deg = 0;
-    std::string why;
-    const auto pose = perception::findObjectPose(a.recording, options, &why);
+    const auto pose = perception::findObjectPose(a.recording, options);
     if (!pose) {
-        std::fprintf(stderr, "%s\n", why.c_str());
+        message(pose.reason());
         return 3;
     }
     const nlohmann::json j = perception::objectPoseToJson(*pose);
@@ -70,12 +69,12 @@ int runObserve(const Options& a) {
         recording, options, recogniser ? &*recogniser : nullptr, progressLine("observing"));
     const perception::Observation& o = d.observation;
     if (!d.ok()) {
-        std::fprintf(stderr, "%s\n", o.message.c_str());
+        message(o.message);
         return 3;
     }
     for (const pipeline::ObservationNote& note : d.notes) {
         if (note.kind == pipeline::ObservationNote::Kind::Warning)
-            std::fprintf(stderr, "warning: %s\n", note.text.c_str());
+            message("warning: " + note.text);
         else std::printf("%s: %s\n", a.recording.c_str(), note.text.c_str());
     }
     const fs::path out = a.out.empty() ? fs::path(a.recording) / "observation.json" : fs::path(a.out);

@@ -30,7 +30,7 @@ int runPrepare(const fs::path& project_dir, bool force) {
     for (const auto& entry : project.recordings) {
         if (!force && fs::exists(entry.path / "recording.json")) continue;
         if (entry.generator.is_null()) {
-            std::fprintf(stderr, "warning: recording '%s' is missing and has no generator\n", entry.name.c_str());
+            message("warning: recording '" + entry.name + "' is missing and has no generator");
             continue;
         }
         const JsonReader g(entry.generator, (project.dir / "project.json").string(),
@@ -75,14 +75,6 @@ int runPrepare(const fs::path& project_dir, bool force) {
 }
 
 }  // namespace
-
-rgbd::ProgressFn progressLine(const std::string& label) {
-    return [label](int done, int total) {
-        std::fprintf(stderr, "\r%s: %d/%d", label.c_str(), done, total);
-        if (done == total) std::fprintf(stderr, "\n");
-        return true;
-    };
-}
 
 CommandFamily addRecordingCommands(CLI::App& app) {
     struct Options {

@@ -7,6 +7,7 @@
 #include "core/errors.h"
 #include "core/json_fields.h"
 #include "grasp/mapping.h"
+#include "project/project.h"
 #include "robot/ik.h"
 #include "headless/headless_studio.h"
 #include "studio_ui.h"
@@ -56,12 +57,15 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
     for (size_t i = 0; i < actions.size(); ++i) {
         const JsonReader a(actions[i], file, "actions[" + std::to_string(i) + "]");
         const std::string what = a.string("do");
+        const std::string field = "actions[" + std::to_string(i) + "].path";
+        // Paths the script names stay inside its folder (reading) and the output folder (writing).
+        auto inScriptFolder = [&] { return project::resolveInProject(base, a.string("path"), file, field); };
         try {
             if (what == "open_project") {
-                d.openProject(base / a.string("path"));
+                d.openProject(inScriptFolder());
             } else if (what == "open_recording") {
                 if (a.has("name")) d.openRecording(a.string("name"));
-                else d.openRecording((base / a.string("path")).string());
+                else d.openRecording(inScriptFolder().string());
             } else if (what == "go_to_frame") {
                 d.playback.goToFrame(a.integer("frame"));
             } else if (what == "set_orbit_camera") {
@@ -119,12 +123,14 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
             } else if (what == "dispatch") {
                 // The script stands for the operator who confirmed: no modal.
                 std::string to = a.string("to");
-                if (to.rfind("file:", 0) == 0 && fs::path(to.substr(5)).is_relative())
-                    to = "file:" + (out_dir / to.substr(5)).string();
+                if (to.rfind("file:", 0) == 0)
+                    to = "file:" + project::resolveInProject(out_dir, to.substr(5), file,
+                                                             "actions[" + std::to_string(i) + "].to")
+                                       .string();
                 d.grasp.dispatchPlan(to);
                 while (d.grasp.dispatching()) studio.renderFrames(1);  // ros: until it is sent or refused
             } else if (what == "open_database") {
-                d.openDatabase(base / a.string("path"));
+                d.openDatabase(inScriptFolder());
             } else if (what == "press_key") {
                 studio.pressKey(a.string("key"));
             } else if (what == "wait_frames") {
@@ -135,7 +141,7 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                 const std::string region = a.has("region") ? a.string("region") : "window";
                 if (region != "window" && region != "3d_view") a.fail("region", "must be \"window\" or \"3d_view\"");
                 studio.renderFrames(kSettleFrames);
-                const fs::path path = out_dir / a.string("path");
+                const fs::path path = project::resolveInProject(out_dir, a.string("path"), file, field);
                 savePng(region == "window" ? studio.screenshotWindow() : studio.screenshotView(), path);
                 result.screenshots.push_back(path);
                 continue;

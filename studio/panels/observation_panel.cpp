@@ -215,8 +215,10 @@ void ObservationPanel::drawContents() {
     ImGui::Separator();
     const auto& r = observation_.recognition();
     if (!r) {
-        ImGui::TextDisabled(database_.database() ? "No pre-grasp recognition (too little skin in the ROI)."
-                                                 : "Open a hand-pose database to recognise the pre-grasp type.");
+        if (database_.database())
+            ImGui::TextDisabled("No pre-grasp recognition: %s.", observation_.result()->recognition.reason().c_str());
+        else
+            ImGui::TextDisabled("Open a hand-pose database to recognise the pre-grasp type.");
         return;
     }
     // (Re)make the strip's textures when the recognition changes.

@@ -14,8 +14,9 @@ struct CliResult {
     std::string output;
 };
 
-inline CliResult runCli(const std::string& args) {
-    const std::string cmd = std::string(GRASP_STUDIO_EXE) + " " + args + " 2>&1";
+/// `prefix` goes before the program (e.g. "prlimit --fsize=0 ").
+inline CliResult runCli(const std::string& args, const std::string& prefix = "") {
+    const std::string cmd = prefix + std::string(GRASP_STUDIO_EXE) + " " + args + " 2>&1";
     FILE* pipe = popen(cmd.c_str(), "r");
     std::string out;
     std::array<char, 512> buf;

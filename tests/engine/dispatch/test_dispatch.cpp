@@ -159,7 +159,9 @@ public:
                 pid_ = -1;
                 return "roscore exited: " + readText(out);
             }
-            if (dispatch::rosMasterPid(uri_, 1.0, &why)) return "";
+            const Outcome<int> master = dispatch::rosMasterPid(uri_, 1.0);
+            if (master) return "";
+            why = master.reason();
             std::this_thread::sleep_for(std::chrono::milliseconds(200));
         }
         return "the master at " + uri_ + " did not answer within 60 s (" + why + "): " + readText(out);

@@ -95,8 +95,8 @@ TEST(Mapping, PaperModeOnABoxGraspedFromAbove) {
     in.track_W = track(Vector3d(0.36, 0.0, 0.20), Vector3d(0.36, 0.0, 0.02), 25, 0.0015, 2);
     in.candidates_W = {Vector3d(0.31, -0.0375, -0.117), Vector3d(0.41, 0.0375, -0.02)};
     const MappingResult r = mapGrasp(in);
-    ASSERT_TRUE(r.grasp) << r.reason;
-    const GraspMapping& g = *r.grasp;
+    ASSERT_TRUE(r) << r.reason();
+    const GraspMapping& g = *r;
     EXPECT_EQ(g.robot_type, 5);
     EXPECT_LT(angleDeg(g.X_WA.linear().col(0), -Vector3d::UnitZ()), 1.0);
     EXPECT_LT((g.X_WA.translation() - in.track_W.back().p_W).norm(), 1e-12);
@@ -116,9 +116,9 @@ TEST(Mapping, TrackPointsAfterTheApproachStageAreIgnored) {
     for (int i = 1; i <= 15; ++i) in.track_W.push_back({in.approach_end_frame + i, Vector3d(0.30, 0.0, -0.01 * i)});
     in.candidates_W = {Vector3d(0.32, -0.03, -0.1), Vector3d(0.35, 0.03, 0.05)};
     const auto r = mapGrasp(in);
-    ASSERT_TRUE(r.grasp);
-    EXPECT_EQ(r.grasp->track_points, 20);
-    EXPECT_LT(angleDeg(r.grasp->X_WA.linear().col(0), Vector3d::UnitX()), 1.0);
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->track_points, 20);
+    EXPECT_LT(angleDeg(r->X_WA.linear().col(0), Vector3d::UnitX()), 1.0);
 }
 
 TEST(Mapping, OrientedModeEqualsPaperModeForAxisAlignedApproachesAndFollowsAnObliqueOne) {
@@ -132,11 +132,11 @@ TEST(Mapping, OrientedModeEqualsPaperModeForAxisAlignedApproachesAndFollowsAnObl
         MappingOptions paper, oriented;
         oriented.mode = MappingMode::Oriented;
         const auto p = mapGrasp(in, paper), o = mapGrasp(in, oriented);
-        ASSERT_TRUE(p.grasp && o.grasp);
-        EXPECT_LT((p.grasp->X_WT.translation() - o.grasp->X_WT.translation()).norm(), 1e-9) << human;
-        EXPECT_LT((p.grasp->c1_W - o.grasp->c1_W).norm(), 1e-9) << human;
-        EXPECT_LT((p.grasp->c2_W - o.grasp->c2_W).norm(), 1e-9) << human;
-        EXPECT_NEAR(p.grasp->width_m, o.grasp->width_m, 1e-9) << human;
+        ASSERT_TRUE(p && o);
+        EXPECT_LT((p->X_WT.translation() - o->X_WT.translation()).norm(), 1e-9) << human;
+        EXPECT_LT((p->c1_W - o->c1_W).norm(), 1e-9) << human;
+        EXPECT_LT((p->c2_W - o->c2_W).norm(), 1e-9) << human;
+        EXPECT_NEAR(p->width_m, o->width_m, 1e-9) << human;
     }
     // A side grasp (type 1) approached at 35 degrees of yaw on an object turned with it: in oriented
     // mode the width is the object's own 6 cm; paper mode measures it along y_W (8.4 cm).
@@ -153,10 +153,10 @@ TEST(Mapping, OrientedModeEqualsPaperModeForAxisAlignedApproachesAndFollowsAnObl
     MappingOptions oriented;
     oriented.mode = MappingMode::Oriented;
     const auto o = mapGrasp(in, oriented), p = mapGrasp(in);
-    ASSERT_TRUE(o.grasp && p.grasp);
-    EXPECT_NEAR(o.grasp->width_m, 0.06, 1e-9);
-    EXPECT_LT((o.grasp->X_WT.translation() - Rz * Vector3d(0.06, 0, 0)).norm(), 1e-9);
-    EXPECT_GT(std::abs(p.grasp->width_m - 0.06), 0.01);
+    ASSERT_TRUE(o && p);
+    EXPECT_NEAR(o->width_m, 0.06, 1e-9);
+    EXPECT_LT((o->X_WT.translation() - Rz * Vector3d(0.06, 0, 0)).norm(), 1e-9);
+    EXPECT_GT(std::abs(p->width_m - 0.06), 0.01);
 }
 
 TEST(Mapping, NoResultWithAReason) {
@@ -166,29 +166,29 @@ TEST(Mapping, NoResultWithAReason) {
     in.track_W = track(Vector3d(0.3, -0.3, 0), Vector3d(0.3, -0.29, 0), 10, 0.0005, 0);
     in.candidates_W = {Vector3d(0.3, -0.1, -0.1), Vector3d(0.33, -0.05, -0.05)};
     const auto r = mapGrasp(in);
-    EXPECT_FALSE(r.grasp);
-    EXPECT_NE(r.reason.find("gives no line"), std::string::npos) << r.reason;
-    EXPECT_NE(r.reason.find("obs.json"), std::string::npos) << r.reason;
+    EXPECT_FALSE(r);
+    EXPECT_NE(r.reason().find("gives no line"), std::string::npos) << r.reason();
+    EXPECT_NE(r.reason().find("obs.json"), std::string::npos) << r.reason();
     // The same short track where the observation found its frames unreliable (a hand nearer than
     // the sensor's range): paper mode takes the type's axis; not when the motion goes elsewhere.
     in.track_unreliable = true;
     const auto from_type = mapGrasp(in);
-    ASSERT_TRUE(from_type.grasp) << from_type.reason;
-    EXPECT_TRUE(from_type.grasp->line_from_type);
-    EXPECT_NEAR(from_type.grasp->X_WA.linear().col(0).dot(Vector3d::UnitY()), 1.0, 1e-9);
+    ASSERT_TRUE(from_type) << from_type.reason();
+    EXPECT_TRUE(from_type->line_from_type);
+    EXPECT_NEAR(from_type->X_WA.linear().col(0).dot(Vector3d::UnitY()), 1.0, 1e-9);
     in.track_W = track(Vector3d(0.3, -0.3, 0), Vector3d(0.315, -0.3, 0), 10, 0.0005, 0);  // 1.5 cm along +x
-    EXPECT_FALSE(mapGrasp(in).grasp);
-    EXPECT_FALSE(mapGrasp(in, MappingOptions{MappingMode::Oriented}).grasp);
+    EXPECT_FALSE(mapGrasp(in));
+    EXPECT_FALSE(mapGrasp(in, MappingOptions{MappingMode::Oriented}));
     in.track_unreliable = false;
     // A type-1 grasp (along +x) whose hand came down (-z): paper mode refuses, oriented mode maps.
     in.human_type = 1;
     in.track_W = track(Vector3d(0.3, -0.07, 0.15), Vector3d(0.3, -0.07, -0.05), 20, 0.0005, 0);
     const auto disagree = mapGrasp(in);
-    EXPECT_FALSE(disagree.grasp);
-    EXPECT_NE(disagree.reason.find("90 deg from the +x axis"), std::string::npos) << disagree.reason;
+    EXPECT_FALSE(disagree);
+    EXPECT_NE(disagree.reason().find("90 deg from the +x axis"), std::string::npos) << disagree.reason();
     MappingOptions oriented;
     oriented.mode = MappingMode::Oriented;
-    EXPECT_TRUE(mapGrasp(in, oriented).grasp);
+    EXPECT_TRUE(mapGrasp(in, oriented));
     in.human_type = 10;
     EXPECT_THROW(mapGrasp(in), InputError);
 }
@@ -209,14 +209,14 @@ TEST(Mapping, ObservationJsonAndGraspJson) {
     EXPECT_EQ(in.human_type, 4);
     ASSERT_TRUE(in.X_WO);
     const auto r = mapGrasp(in);
-    ASSERT_TRUE(r.grasp);
-    const nlohmann::json j = graspToJson(*r.grasp);
+    ASSERT_TRUE(r);
+    const nlohmann::json j = graspToJson(*r);
     for (const char* k : {"format", "version", "human_type", "robot_type", "mode", "approach_frame_W", "target_frame_W",
                           "contact_points_W", "width_m", "approach_frame_O", "target_frame_O"})
         EXPECT_TRUE(j.contains(k)) << k;
     const GraspMapping back = graspFromJson(j, "g.json");
-    EXPECT_LT((back.X_WT.matrix() - r.grasp->X_WT.matrix()).norm(), 1e-9);
-    EXPECT_NEAR(back.width_m, r.grasp->width_m, 1e-12);
+    EXPECT_LT((back.X_WT.matrix() - r->X_WT.matrix()).norm(), 1e-9);
+    EXPECT_NEAR(back.width_m, r->width_m, 1e-12);
     ASSERT_TRUE(back.X_WO);
     // Carried to a moved and turned object, the grasp keeps its pose in O.
     Eigen::Isometry3d X_WO2 = Eigen::Isometry3d::Identity();

@@ -35,9 +35,9 @@ Errors mapAgainstTruth(const fs::path& truth_file, MappingMode mode) {
     MappingOptions options;
     options.mode = mode;
     const MappingResult r = mapGrasp(in, options);
-    EXPECT_TRUE(r.grasp) << r.reason;
-    if (!r.grasp) return {180, 1, 1, 180};
-    const GraspMapping& g = *r.grasp;
+    EXPECT_TRUE(r) << r.reason();
+    if (!r) return {180, 1, 1, 180};
+    const GraspMapping& g = *r;
     const JsonReader t(truth, truth_file.string());
     EXPECT_EQ(g.robot_type, t.integer("robot_type"));
     const Eigen::Vector3d a = g.X_WA.linear().col(0), a_true = t.vector3("approach_direction_W").normalized();

@@ -163,10 +163,10 @@ TEST(ObjectPoseCatalogue, BadFieldsNameTheFileAndTheField) {
 TEST(ObjectPoseNoResult, ABareTableGivesNoPoseWithAReason) {
     test::TempDir dir("objpose");
     const fs::path rec = writeBareTable(dir.path() / "bare");
-    std::string why;
-    EXPECT_FALSE(findObjectPose(rec, {}, &why).has_value());
-    EXPECT_NE(why.find("no marker"), std::string::npos) << why;
-    EXPECT_NE(why.find("frames 0..2"), std::string::npos) << why;
+    const auto none = findObjectPose(rec, {});
+    EXPECT_FALSE(none.has_value());
+    EXPECT_NE(none.reason().find("no marker"), std::string::npos) << none.reason();
+    EXPECT_NE(none.reason().find("frames 0..2"), std::string::npos) << none.reason();
     // The CLI: exit 3 with the reason.
     const auto r = test::runCli("object-pose " + rec.string());
     EXPECT_EQ(r.exit_code, 3) << r.output;
@@ -191,9 +191,8 @@ TEST_F(ObjectPoseRendered, TurnedObjectsAgreeWithTheirTruth) {
         test::TempDir dir("objpose");
         const fs::path rec = renderScene(s, dir.path() / "scene");
         const Eigen::Isometry3d truth = truthPose(rec);
-        std::string why;
-        const auto pose = findObjectPose(rec, {}, &why);
-        ASSERT_TRUE(pose) << s.object << ": " << why;
+        const auto pose = findObjectPose(rec, {});
+        ASSERT_TRUE(pose) << s.object << ": " << pose.reason();
         EXPECT_EQ(pose->object, s.object);
         EXPECT_EQ(pose->frames_used, 5) << s.object;
         const PoseError e = compare(pose->X_WO, truth);
@@ -226,9 +225,9 @@ TEST_F(ObjectPoseRendered, AMarkerNoObjectCarriesIsNoResultAndTheCliPrintsThePos
     fs::remove(objects / "mug.json");
     ObjectPoseOptions options;
     options.objects_dir = objects;
-    std::string why;
-    EXPECT_FALSE(findObjectPose(rec, options, &why).has_value());
-    EXPECT_NE(why.find("saw only id 4"), std::string::npos) << why;
+    const auto none = findObjectPose(rec, options);
+    EXPECT_FALSE(none.has_value());
+    EXPECT_NE(none.reason().find("saw only id 4"), std::string::npos) << none.reason();
 
     const auto r = test::runCli("object-pose " + rec.string() + " --frames 3");
     ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -266,9 +265,8 @@ TEST(ObjectPoseDemo, TheSixteenDemoRecordingsAgreeWithTheirTruth) {
             ObjectPoseOptions options;
             options.use_depth = v.depth;
             options.upright_tolerance_deg = v.upright_deg;
-            std::string why;
-            const auto pose = findObjectPose(rec, options, &why);
-            ASSERT_TRUE(pose) << rec << ": " << why;
+            const auto pose = findObjectPose(rec, options);
+            ASSERT_TRUE(pose) << rec << ": " << pose.reason();
             const std::string object = readJsonFile(rec / "truth.json").at("object").get<std::string>();
             EXPECT_EQ(pose->object, object) << rec;
             const PoseError e = compare(pose->X_WO, truthPose(rec));

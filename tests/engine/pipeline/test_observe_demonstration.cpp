@@ -60,7 +60,7 @@ TEST_F(ObserveDemonstration, MatchesTheCliObservationFileAndItsMappingInput) {
     const pipeline::DemonstrationObservation d = pipeline::observeDemonstration(reader, options, &recogniser);
     ASSERT_TRUE(d.ok()) << d.observation.message;
     ASSERT_TRUE(d.recognition);
-    ASSERT_TRUE(d.object_pose) << d.no_object_pose_reason;
+    ASSERT_TRUE(d.object_pose) << d.object_pose.reason();
     EXPECT_EQ(d.object_pose->object, "box");
 
     // The file the CLI wrote is the composition's result, field for field.
@@ -93,9 +93,9 @@ TEST_F(ObserveDemonstration, MatchesTheCliObservationFileAndItsMappingInput) {
 
     // And the grasp mapped from either is the same.
     const grasping::MappingResult a = grasping::mapGrasp(typed), b = grasping::mapGrasp(from_file);
-    ASSERT_TRUE(a.grasp && b.grasp) << a.reason << " / " << b.reason;
-    EXPECT_LT((a.grasp->X_WT.matrix() - b.grasp->X_WT.matrix()).cwiseAbs().maxCoeff(), 1e-9);
-    EXPECT_NEAR(a.grasp->width_m, b.grasp->width_m, 1e-12);
+    ASSERT_TRUE(a && b) << a.reason() << " / " << b.reason();
+    EXPECT_LT((a->X_WT.matrix() - b->X_WT.matrix()).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_NEAR(a->width_m, b->width_m, 1e-12);
 }
 
 TEST_F(ObserveDemonstration, WithoutARecogniserHasNoTypeAndMappingSaysWhy) {

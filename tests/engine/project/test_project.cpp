@@ -39,3 +39,48 @@ TEST(Project, ErrorsNameFileAndField) {
         "recordings": [], "settings": {"work_area_W": {"min": [0, 0, 0], "max": [1, -1, 1]}}})";
     EXPECT_THROW(project::Project::load(tmp.path()), InputError);
 }
+
+// Every path a project file names resolves inside the project folder, or the project is refused
+// with the file and field named: a project received from someone else cannot reach elsewhere.
+TEST(Project, PathsThatLeadOutOfTheFolderAreRefused) {
+    test::TempDir tmp;
+    const std::filesystem::path dir = tmp / "p";
+    std::filesystem::create_directories(dir / "inside");
+    std::filesystem::create_directories(tmp / "elsewhere");
+    std::filesystem::create_directory_symlink(tmp / "elsewhere", dir / "link_out");
+    std::filesystem::create_directory_symlink(dir / "inside", dir / "link_in");
+    auto refusal = [&](const std::string& fields) -> std::string {
+        std::ofstream(dir / "project.json", std::ios::trunc)
+            << R"({"format": "grasp-studio-project", "version": 1, )" << fields << "}";
+        try {
+            project::Project::load(dir);
+        } catch (const InputError& e) {
+            return e.what();
+        }
+        return "";
+    };
+    auto contains = [](const std::string& text, const std::string& part) {
+        return text.find(part) != std::string::npos;
+    };
+    const std::string recording = R"("name": "x", "recordings": [{"name": "r", "path": ")";
+    EXPECT_TRUE(contains(refusal(recording + R"(../elsewhere"}])"),
+                         "recordings[0].path '../elsewhere' leads outside the project folder"));
+    EXPECT_TRUE(contains(refusal(recording + R"(inside/../../elsewhere"}])"), "leads outside"));
+    EXPECT_TRUE(contains(refusal(recording + R"(/tmp"}])"), "is absolute"));
+    EXPECT_TRUE(contains(refusal(recording + R"(link_out/r"}])"), "through a link"));
+    EXPECT_TRUE(contains(refusal(recording + R"("}])"), "is empty"));
+    EXPECT_TRUE(contains(refusal(R"("name": "x", "recordings": [], "database": "../db.sqlite")"),
+                         "database '../db.sqlite' leads outside"));
+    EXPECT_TRUE(contains(refusal(R"("name": "../x", "recordings": [])"), "field 'name'"));
+    EXPECT_TRUE(contains(refusal(R"("name": "a/b", "recordings": [])"), "plain name"));
+    // Inside stays allowed, through a link that stays inside too, and '..' that comes back in.
+    EXPECT_EQ(refusal(recording + R"(link_in/r"}, {"name": "s", "path": "inside/../inside/s"}])"), "");
+    const project::Project p = project::Project::load(dir);
+    EXPECT_EQ(p.recordings[1].path, (std::filesystem::absolute(dir) / "inside" / "s").lexically_normal());
+
+    // Adding a recording checks the same, and leaves project.json as it was when it refuses.
+    project::Project loaded = project::Project::load(dir);
+    const std::string before = loaded.document.dump();
+    EXPECT_THROW(loaded.addRecording("y", "../y", nullptr), InputError);
+    EXPECT_EQ(project::Project::load(dir).document.dump(), before);
+}

@@ -10,7 +10,9 @@
 #include "core/errors.h"
 #include "geometry/triangle_mesh.h"
 #include "render/gl_context.h"
+#include "render/framebuffer.h"
 #include "render/renderer.h"
+#include "render/texture.h"
 #include "support/egl_fixture.h"
 
 using namespace grasp;
@@ -139,4 +141,23 @@ TEST_F(RendererTest, PointsAndLinesDrawWhereExpected) {
     EXPECT_EQ(cv::countNonZero(depth > 0.0f), 1);
     EXPECT_NEAR(depth.at<float>(23, 31), 2.0f, 1e-4);
     EXPECT_EQ(renderer.readColor().at<cv::Vec3b>(23, 31), cv::Vec3b(0, 0, 255));
+}
+
+// What the renderer cannot draw is a RenderError naming the object and its size or type, which the
+// CLI and the studio catch at the top like the other typed errors.
+TEST_F(RendererTest, WhatItCannotDrawIsARenderErrorThatSaysWhat) {
+    auto message = [](auto&& make) -> std::string {
+        try {
+            make();
+        } catch (const RenderError& e) {
+            return e.what();
+        }
+        return "(no RenderError)";
+    };
+    EXPECT_NE(message([] { Framebuffer(0, 48, false); }).find("0x48"), std::string::npos);
+    EXPECT_NE(message([] { Texture2D(cv::Mat(4, 4, CV_16UC1, cv::Scalar(0))); }).find("type 2"), std::string::npos);
+    GpuPointCloud cloud;
+    const std::string counts =
+        message([&] { cloud.upload({Eigen::Vector3f(0, 0, 1), Eigen::Vector3f(0, 0, 2)}, {cv::Vec3b(0, 0, 255)}); });
+    EXPECT_NE(counts.find("2 points has 1 colours"), std::string::npos) << counts;
 }

@@ -52,7 +52,7 @@ TEST(Plan, ReachesATopGraspAlongItsWaypointsWithinTheSpeedLimits) {
     const robot::HiroModel model = robot::HiroModel::load();
     const robot::GraspGoal goal = topGrasp({0.36, 0.05, -0.05}, 0.05);
     const robot::PlanResult r = robot::planGrasp(model, goal);
-    ASSERT_TRUE(r.plan) << r.reason;
+    ASSERT_TRUE(r.plan) << r.plan.reason();
     const robot::Plan& plan = *r.plan;
     EXPECT_TRUE(plan.safe()) << plan.refusal();
     ASSERT_EQ(plan.attempts.size(), 2u);
@@ -114,7 +114,7 @@ TEST(Plan, PadsCloseOnTheObjectsSurfaceWhereTheMappedPadsWouldGripAir) {
     robot::GraspGoal goal = topGrasp({0.36, 0.05, -0.05}, 0.016);
     goal.object_points_W = plate(0.049, 0.053);
     const robot::PlanResult r = robot::planGrasp(model, goal);
-    ASSERT_TRUE(r.plan) << r.reason;
+    ASSERT_TRUE(r.plan) << r.plan.reason();
     const robot::Plan& plan = *r.plan;
     ASSERT_TRUE(plan.safe()) << plan.refusal();
     EXPECT_TRUE(plan.closes_on_surface);
@@ -128,7 +128,7 @@ TEST(Plan, PadsCloseOnTheObjectsSurfaceWhereTheMappedPadsWouldGripAir) {
 
     goal.object_points_W = plate(0.0445, 0.0555);  // 11 mm, centred: the mapped pads (16 - 5 mm) grip it
     const robot::PlanResult as_mapped = robot::planGrasp(model, goal);
-    ASSERT_TRUE(as_mapped.plan) << as_mapped.reason;
+    ASSERT_TRUE(as_mapped.plan) << as_mapped.plan.reason();
     EXPECT_TRUE(as_mapped.plan->closes_on_surface);
     EXPECT_DOUBLE_EQ(as_mapped.plan->target_slide_m, 0.0);
     EXPECT_NEAR(as_mapped.plan->close_width_m, 0.011, 1e-9) << "W less the 5 mm squeeze";
@@ -144,7 +144,7 @@ TEST(Plan, AMappingWiderThanTheGripperClosesOnAnObjectThatFits) {
         for (double z = -0.12; z <= -0.045 + 1e-9; z += 0.002)
             for (double y : {-0.0535, 0.0535}) goal.object_points_W.emplace_back(x, y, z);
     const robot::PlanResult r = robot::planGrasp(model, goal);
-    ASSERT_TRUE(r.plan) << r.reason;
+    ASSERT_TRUE(r.plan) << r.plan.reason();
     ASSERT_TRUE(r.plan->safe()) << r.plan->refusal();
     EXPECT_TRUE(r.plan->closes_on_surface);
     EXPECT_NEAR(r.plan->close_width_m, robot::kGripperMaxWidthM - 0.005, 1e-9)
@@ -173,13 +173,13 @@ TEST(Plan, OpenFingersThroughTheObjectAreRefused) {
     robot::GraspGoal goal = topGrasp({0.36, 0.0, -0.05}, 0.05);  // opens to 100 mm: finger axes at y = +-56 mm
     goal.object_points_W = wall(0.054);
     const robot::PlanResult r = robot::planGrasp(model, goal, o);
-    ASSERT_TRUE(r.plan) << r.reason;
+    ASSERT_TRUE(r.plan) << r.plan.reason();
     EXPECT_FALSE(r.plan->safe());
     EXPECT_NE(r.plan->refusal().find("fingers_clear_object failed"), std::string::npos) << r.plan->refusal();
 
     goal.object_points_W = wall(0.084);
     const robot::PlanResult clear = robot::planGrasp(model, goal, o);
-    ASSERT_TRUE(clear.plan) << clear.reason;
+    ASSERT_TRUE(clear.plan) << clear.plan.reason();
     const auto check = std::find_if(clear.plan->checks.begin(), clear.plan->checks.end(),
                                     [](const robot::PlanCheck& c) { return c.name == "fingers_clear_object"; });
     ASSERT_NE(check, clear.plan->checks.end());
@@ -202,7 +202,7 @@ TEST(Plan, AGraspReachedOnlyWithTheGripperTurnedHalfATurnIsPlannedTurned) {
     o.arm = robot::ArmChoice::Right;
     o.tilt_step_deg = 0.0;
     const robot::PlanResult r = robot::planGrasp(model, goal, o);
-    ASSERT_TRUE(r.plan) << r.reason;
+    ASSERT_TRUE(r.plan) << r.plan.reason();
     const robot::Plan& plan = *r.plan;
     ASSERT_TRUE(plan.safe()) << plan.refusal();
     EXPECT_TRUE(plan.gripper_turned);
@@ -220,7 +220,7 @@ TEST(Plan, OutOfReachIsNoPlanWithTheDistance) {
     const robot::HiroModel model = robot::HiroModel::load();
     const robot::PlanResult r = robot::planGrasp(model, topGrasp({1.2, 0.0, 0.0}, 0.05));
     EXPECT_FALSE(r.plan);
-    EXPECT_NE(r.reason.find("out of reach by"), std::string::npos) << r.reason;
+    EXPECT_NE(r.plan.reason().find("out of reach by"), std::string::npos) << r.plan.reason();
     ASSERT_EQ(r.attempts.size(), 2u) << "auto tries both arms";
 }
 
@@ -231,12 +231,12 @@ TEST(Plan, AFailedCheckIsRefusedWithItsFigure) {
     o.min_segment_s = 0.0;
     o.tilt_step_deg = 0.0;
     const robot::PlanResult r = robot::planGrasp(model, topGrasp({0.36, 0.05, -0.05}, 0.05), o);
-    ASSERT_TRUE(r.plan) << r.reason;
+    ASSERT_TRUE(r.plan) << r.plan.reason();
     EXPECT_FALSE(r.plan->safe());
     EXPECT_NE(r.plan->refusal().find("speed_limits failed: 3"), std::string::npos) << r.plan->refusal();
     const robot::PlanResult too_wide = robot::planGrasp(model, topGrasp({0.36, 0.0, -0.05}, 0.2));
     EXPECT_FALSE(too_wide.plan) << "wider than the gripper opens";
-    EXPECT_NE(too_wide.reason.find("200.0 mm wide"), std::string::npos) << too_wide.reason;
+    EXPECT_NE(too_wide.plan.reason().find("200.0 mm wide"), std::string::npos) << too_wide.plan.reason();
     robot::GraspGoal nan_width = topGrasp({0.36, 0.0, -0.05}, 0.05);
     nan_width.width_m = std::nan("");
     EXPECT_THROW(robot::planGrasp(model, nan_width), InputError);
@@ -304,17 +304,16 @@ TEST_F(Reproduce, DemonstrationCarriedToAnotherPoseIsPlannedAndHeldInSim) {
         // pose seen in the other recording, the plan and the simulation.
         const perception::Observation o = perception::observeRecording(tmp / "demo");
         ASSERT_EQ(o.status, perception::ObservationStatus::Ok) << o.message;
-        std::string why;
-        const auto pose = pipeline::objectPoseOfDemonstration(rgbd::RecordingReader(tmp / "demo"), o, &why);
-        ASSERT_TRUE(pose) << why;
+        const auto pose = pipeline::objectPoseOfDemonstration(rgbd::RecordingReader(tmp / "demo"), o);
+        ASSERT_TRUE(pose) << pose.reason();
         grasping::MappingInput input = grasping::mappingInputFromTruth(readJsonFile(tmp / "demo" / "truth.json"),
                                                                        "truth.json");
         input.X_WO = pose->X_WO;
         const auto mapped = grasping::mapGrasp(input);
-        ASSERT_TRUE(mapped.grasp) << mapped.reason;
+        ASSERT_TRUE(mapped) << mapped.reason();
         const pipeline::SceneObservation scene = pipeline::observeScene(tmp / "scene");
-        const auto goal = pipeline::goalInScene(*mapped.grasp, &scene, &why);
-        ASSERT_TRUE(goal) << why;
+        const auto goal = pipeline::goalInScene(*mapped, &scene);
+        ASSERT_TRUE(goal) << goal.reason();
 
         // Truth at the new pose: the demonstration's truth carried by the true object poses.
         const nlohmann::json truth = readJsonFile(tmp / "demo" / "truth.json");
@@ -329,7 +328,7 @@ TEST_F(Reproduce, DemonstrationCarriedToAnotherPoseIsPlannedAndHeldInSim) {
         EXPECT_EQ(goal->object, c.object) << "the scene's marker names the object";
 
         const robot::PlanResult planned = robot::planGrasp(model, *goal);
-        ASSERT_TRUE(planned.plan) << planned.reason;
+        ASSERT_TRUE(planned.plan) << planned.plan.reason();
         ASSERT_TRUE(planned.plan->safe()) << planned.plan->refusal();
         const dispatch::SimResult sim = dispatch::simulatePlan(model, *planned.plan);
         EXPECT_TRUE(sim.ok) << sim.summary;

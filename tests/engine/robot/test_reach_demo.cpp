@@ -30,7 +30,7 @@ TEST(DemoReach, EveryPaperCaseIsReachableByAnArm) {
         const std::string file = (demo.find(c)->path / "truth.json").string();
         const nlohmann::json truth = readJsonFile(file);
         const auto mapped = grasping::mapGrasp(grasping::mappingInputFromTruth(truth, file));
-        ASSERT_TRUE(mapped.grasp) << c << ": " << mapped.reason;
+        ASSERT_TRUE(mapped) << c << ": " << mapped.reason();
         std::string where = "its demonstration pose";
         Eigen::Isometry3d carry = Eigen::Isometry3d::Identity();
         if (grasping::approachGroup(truth["human_type"].get<int>()) == grasping::ApproachGroup::Z) {
@@ -40,7 +40,7 @@ TEST(DemoReach, EveryPaperCaseIsReachableByAnArm) {
             carry = synth::objectPoseW(there.object_pose, there.scene) * JsonReader(truth, file).pose("X_WO").inverse();
             where = moved->name;
         }
-        const Eigen::Isometry3d X_WL = carry * mapped.grasp->X_WT * robot::X_LG().inverse();
+        const Eigen::Isometry3d X_WL = carry * mapped->X_WT * robot::X_LG().inverse();
         const auto left = robot::solveIk(model, robot::Arm::Left, X_WL);
         const auto right = robot::solveIk(model, robot::Arm::Right, X_WL);
         EXPECT_TRUE(left.ok || right.ok) << c << " at " << where << ": left: " << left.reason

@@ -232,6 +232,34 @@ TEST(GeneratePanel, RendersADemonstrationIntoTheProjectAndOpensIt) {
                  InputError);
 }
 
+// A project received from someone else whose paths lead out of its folder is refused with the file
+// and field named; the project open before stays open, and nothing is read or written elsewhere.
+TEST(Document, RefusesAProjectWhosePathsLeadOutOfItsFolder) {
+    test::TempDir tmp;
+    fs::create_directories(tmp / "good");
+    std::ofstream(tmp / "good" / "project.json")
+        << R"({"format": "grasp-studio-project", "version": 1, "name": "good", "recordings": []})";
+    fs::create_directories(tmp / "received");
+    std::ofstream(tmp / "received" / "project.json") << R"({"format": "grasp-studio-project", "version": 1,
+        "name": "received", "recordings": [{"name": "r", "path": "../good",
+        "generator": {"kind": "tabletop-demo", "frames": 4}}]})";
+    HeadlessStudio studio(HeadlessOptions{640, 400, 0.05});
+    Document& doc = studio.document();
+    doc.openProject(tmp / "good");
+    try {
+        doc.openProject(tmp / "received");
+        ADD_FAILURE() << "the project was opened";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("recordings[0].path '../good' leads outside the project folder"),
+                  std::string::npos)
+            << e.what();
+    }
+    ASSERT_TRUE(doc.project());
+    EXPECT_EQ(doc.project()->name, "good");
+    EXPECT_THROW(doc.startGeneration("../../escape", {{"kind", "tabletop-demo"}, {"frames", 4}}), InputError);
+    EXPECT_FALSE(fs::exists(tmp / "escape"));
+}
+
 TEST(DatabasePanel, CuratesWithClicksKeysAndUndo) {
     test::TempDir tmp;
     HeadlessStudio studio(HeadlessOptions{1280, 800, 1.0 / 30.0});
