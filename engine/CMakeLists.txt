@@ -5,6 +5,7 @@
 add_library(grasp_engine STATIC
   core/assets.cpp
   core/atomic_file.cpp
+  core/image_file.cpp
   core/json_fields.cpp
   rgbd/recording.cpp
   rgbd/organized_cloud.cpp
@@ -24,9 +25,10 @@ add_library(grasp_engine STATIC
 )
 add_library(grasp::engine ALIAS grasp_engine)
 target_include_directories(grasp_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+find_package(ZLIB REQUIRED)  # CRC-32 of PNG chunks (core/image_file.cpp)
 target_link_libraries(grasp_engine PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs
                                           nlohmann_json::nlohmann_json
-                                   PRIVATE assimp::assimp)
+                                   PRIVATE assimp::assimp ZLIB::ZLIB)
 target_compile_definitions(grasp_engine PRIVATE GRASP_SOURCE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 grasp_set_warnings(grasp_engine)
 
@@ -88,6 +90,20 @@ target_include_directories(grasp_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(grasp_perception PRIVATE opencv_aruco opencv_calib3d)
 grasp_set_warnings(grasp_perception)
 
+# Capture (engine/capture): frames from sensors and from other formats, written as our recordings.
+add_library(grasp_capture STATIC
+  capture/frame_source.cpp
+  capture/replay_source.cpp
+  capture/tum_source.cpp
+  capture/pcd_sequence_source.cpp
+  capture/record.cpp
+  capture/ros_source.cpp
+  capture/ros_publish.cpp
+)
+add_library(grasp::capture ALIAS grasp_capture)
+target_link_libraries(grasp_capture PUBLIC grasp_engine PRIVATE grasp_perception grasp_rosgraph PkgConfig::ROSCPP)
+grasp_set_warnings(grasp_capture)
+
 # The product's compositions of the modules above: a demonstration observed end to end, planning in
 # a scene, teach. No renderer and no virtual Kinect (tests/check_engine_layers.cmake guards that).
 add_library(grasp_pipeline STATIC
@@ -124,7 +140,12 @@ grasp_set_warnings(grasp_robot)
 # script) or as a trajectory_msgs/JointTrajectory on hironx_ros_bridge's controller. roscpp (Debian's
 # libroscpp-dev has pkg-config files, no CMake config) only inside ros_dispatch.cpp.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(ROSCPP REQUIRED IMPORTED_TARGET GLOBAL roscpp trajectory_msgs)
+pkg_check_modules(ROSCPP REQUIRED IMPORTED_TARGET GLOBAL roscpp trajectory_msgs sensor_msgs)
+# The ROS graph (engine/rosgraph): the master's health and this process's one roscpp node, shared by
+# dispatch and capture.
+add_library(grasp_rosgraph STATIC rosgraph/ros_master.cpp)
+target_link_libraries(grasp_rosgraph PUBLIC grasp_engine PRIVATE PkgConfig::ROSCPP)
+grasp_set_warnings(grasp_rosgraph)
 add_library(grasp_dispatch STATIC
   dispatch/dispatch.cpp
   dispatch/file_dispatch.cpp
@@ -133,5 +154,5 @@ add_library(grasp_dispatch STATIC
   dispatch/send.cpp
 )
 add_library(grasp::dispatch ALIAS grasp_dispatch)
-target_link_libraries(grasp_dispatch PUBLIC grasp_robot PRIVATE PkgConfig::ROSCPP)
+target_link_libraries(grasp_dispatch PUBLIC grasp_robot PRIVATE grasp_rosgraph PkgConfig::ROSCPP)
 grasp_set_warnings(grasp_dispatch)

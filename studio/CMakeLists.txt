@@ -38,9 +38,10 @@ add_executable(grasp-studio
   cli/observe_commands.cpp
   cli/grasp_commands.cpp
   cli/dispatch_commands.cpp
+  cli/capture_commands.cpp
 )
 target_include_directories(grasp-studio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(grasp-studio PRIVATE grasp_studio_ui grasp_synth grasp_db grasp_perception grasp_pipeline grasp_seeding grasp_dispatch CLI11::CLI11)
+target_link_libraries(grasp-studio PRIVATE grasp_studio_ui grasp_synth grasp_db grasp_perception grasp_pipeline grasp_seeding grasp_dispatch grasp_capture CLI11::CLI11)
 grasp_set_warnings(grasp-studio)
 # The README's commands and the tests use build/grasp-studio.
 set_target_properties(grasp-studio PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -44,6 +44,16 @@ grasp_test(test_db engine
   studio/cli/test_db_cli.cpp)
 target_link_libraries(test_db PRIVATE grasp_db SQLite::SQLite3)
 
+# Capture (engine/capture): the importers and the replay source against the recordings they came
+# from, and the real PCL grabber sequence (skipped, saying so, without ../shared/data).
+grasp_test(test_capture engine
+  engine/capture/test_importers.cpp)
+target_link_libraries(test_capture PRIVATE grasp_capture grasp_perception)
+# The real ROS path (a roscore on a loopback port, publish and record); skips without roscore.
+grasp_test(test_ros_capture engine
+  engine/capture/test_ros_capture.cpp)
+target_link_libraries(test_ros_capture PRIVATE grasp_capture grasp_rosgraph)
+
 # Perception (engine/perception): analytic scenes, the skin rule, bad input and the real PCL clouds
 # against PCL's own RANSAC (no GL; the real-data tests skip without ../shared/data).
 grasp_test(test_perception engine
@@ -100,7 +110,7 @@ target_link_libraries(test_synth PRIVATE grasp_synth grasp_pipeline grasp_seedin
 # script run with python3 --dry-run (no GL).
 grasp_test(test_dispatch engine
   engine/dispatch/test_dispatch.cpp)
-target_link_libraries(test_dispatch PRIVATE grasp_dispatch grasp_robot grasp_engine PkgConfig::ROSCPP)
+target_link_libraries(test_dispatch PRIVATE grasp_dispatch grasp_rosgraph grasp_robot grasp_engine PkgConfig::ROSCPP)
 
 grasp_test(test_studio studio
   studio/headless/test_headless_studio.cpp
@@ -177,7 +187,7 @@ function(grasp_link_closure target out_var)
 endfunction()
 set(GRASP_LAYER_LINKS_FILE "${CMAKE_BINARY_DIR}/engine_layer_links.txt")
 set(layer_links "")
-foreach(guarded grasp_engine grasp_perception grasp_db grasp_robot grasp_dispatch grasp_pipeline)
+foreach(guarded grasp_engine grasp_capture grasp_perception grasp_db grasp_robot grasp_dispatch grasp_pipeline)
   grasp_link_closure(${guarded} closure)
   list(JOIN closure " " closure_text)
   string(APPEND layer_links "${guarded}: ${closure_text}\n")

@@ -9,7 +9,7 @@ cmake_minimum_required(VERSION 3.22)  # IN_LIST
 if(NOT ENGINE_DIR OR NOT LINKS_FILE)
   message(FATAL_ERROR "set ENGINE_DIR and LINKS_FILE")
 endif()
-set(gl_free_dirs perception handpose grasp robot db pipeline)
+set(gl_free_dirs capture perception handpose grasp robot db pipeline)
 set(allowed_in_pipeline "^pipeline/seed_database\\.")
 set(violations "")
 foreach(dir IN LISTS gl_free_dirs)

@@ -15,7 +15,8 @@ nlohmann::json readJsonFile(const std::filesystem::path& path) {
     if (!in) throw InputError(path.string() + ": cannot open file");
     try {
         return nlohmann::json::parse(in);
-    } catch (const nlohmann::json::parse_error& e) {
+    } catch (const nlohmann::json::exception& e) {
+        // parse_error, and out_of_range for a number too large for a double (1e999).
         throw InputError(path.string() + ": not valid JSON (" + e.what() + ")");
     }
 }

@@ -22,11 +22,6 @@ struct RosDispatchOptions : DispatchOptions {
     double linger_s = 0.5;              ///< stays up this long after publishing (latched), so it is delivered
 };
 
-/// Whether a ROS master answers an XML-RPC getPid at `uri` (http://HOST:PORT) within timeout_s.
-/// Returns the master's process id, or why there is none (no answer, a malformed URI).
-/// Needs no roscpp and no ros::init (tests use it to wait for a roscore they started).
-Outcome<int> rosMasterPid(const std::string& uri, double timeout_s);
-
 /// Publishes the plan. In order:
 ///  - checkDispatchable (PlanRefusedError for an unsafe plan, InputError for one that cannot be sent),
 ///    before anything touches ROS;

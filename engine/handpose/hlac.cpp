@@ -15,6 +15,7 @@
 #endif
 
 #include "core/errors.h"
+#include "core/image_file.h"
 namespace grasp::handpose {
 namespace {
 
@@ -327,11 +328,7 @@ std::vector<double> hlacFeatures(const cv::Mat& binary, const std::vector<int>& 
 }
 
 cv::Mat loadBinaryImage(const std::string& path) {
-    // Checked first so a missing file gives our message rather than OpenCV's warning on stderr.
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": no such image file");
-    const cv::Mat image = cv::imread(path, cv::IMREAD_UNCHANGED);
-    if (image.empty()) throw InputError(path + ": cannot be read as an image (unknown or corrupt format)");
+    const cv::Mat image = readImageFile(path);
     if (image.channels() >= 3) {
         throw InputError(path + ": is a colour image (" + std::to_string(image.channels()) +
                          " channels); turning colour into a hand silhouette needs skin filtering, "

@@ -398,6 +398,7 @@ Outcome<ObjectPose> findObjectPose(const fs::path& recording, const ObjectPoseOp
 
 Outcome<ObjectPose> findObjectPose(const rgbd::RecordingReader& reader, const ObjectPoseOptions& options) {
     const fs::path& recording = reader.path();
+    rgbd::requireCameraPose(reader.info(), recording);
     if (options.max_frames < 1) throw InputError("object pose: max_frames must be at least 1");
     if (options.first_frame < 0 || options.first_frame >= reader.frameCount())
         throw InputError(recording.string() + ": first frame " + std::to_string(options.first_frame) +

@@ -148,6 +148,7 @@ void checkRecordingGeometry(const rgbd::RecordingInfo& info, const std::string& 
 }
 
 int chooseReferenceFrame(const rgbd::RecordingReader& reader, const SceneModelOptions& o) {
+    rgbd::requireCameraPose(reader.info(), reader.path());  // the work area is a box in W
     const std::string where = reader.path().string();
     const int limit = std::min(reader.frameCount(), o.search_frames);
     const int need = std::max(1, std::min(o.reference_frames, reader.frameCount()));
@@ -173,6 +174,7 @@ int chooseReferenceFrame(const rgbd::RecordingReader& reader, const SceneModelOp
 }
 
 SceneModel buildSceneModel(const rgbd::RecordingReader& reader, int reference_frame, const SceneModelOptions& o) {
+    rgbd::requireCameraPose(reader.info(), reader.path());
     const std::string where = reader.path().string();
     if (reference_frame < 0 || reference_frame >= reader.frameCount())
         throw InputError(where + ": reference frame " + std::to_string(reference_frame) + " is outside 0.." +

@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/errors.h"
+#include "core/image_file.h"
 #include "core/json_fields.h"
 
 namespace fs = std::filesystem;
@@ -45,8 +46,7 @@ std::string typeName(const cv::Mat& m) {
 
 cv::Mat readPng(const fs::path& file, int expected_type, const PinholeIntrinsics& K) {
     if (!fs::exists(file)) throw InputError(file.string() + ": frame image is missing");
-    cv::Mat img = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
-    if (img.empty()) throw InputError(file.string() + ": unreadable PNG");
+    cv::Mat img = readImageFile(file);
     if (img.cols != K.width || img.rows != K.height) {
         std::ostringstream msg;
         msg << file.string() << ": image is " << img.cols << "x" << img.rows << ", recording.json says " << K.width
@@ -99,15 +99,29 @@ RecordingInfo readRecordingInfo(const fs::path& recording) {
     if (info.intrinsics.fx <= 0 || info.intrinsics.fy <= 0) k.fail("fx", "and fy must be positive");
     info.intrinsics.cx = k.number("cx");
     info.intrinsics.cy = k.number("cy");
+    // The principal point lies in the image (a wrong one moves every back-projected point).
+    if (info.intrinsics.cx < 0 || info.intrinsics.cx > info.intrinsics.width)
+        k.fail("cx", "is outside the image's width " + std::to_string(info.intrinsics.width));
+    if (info.intrinsics.cy < 0 || info.intrinsics.cy > info.intrinsics.height)
+        k.fail("cy", "is outside the image's height " + std::to_string(info.intrinsics.height));
     info.depth_unit_m = r.number("depth_unit_m");
     if (std::abs(info.depth_unit_m - kDepthUnitM) > 1e-12) {
         std::ostringstream msg;
         msg << "is " << info.depth_unit_m << ", but depth PNGs of this format are millimetres (" << kDepthUnitM << ")";
         r.fail("depth_unit_m", msg.str());
     }
-    info.X_WC = r.pose("X_WC");
+    info.camera_pose_known = !r.field("X_WC").is_null();
+    if (info.camera_pose_known) info.X_WC = r.pose("X_WC");
     info.source = r.has("source") ? r.string("source") : "unknown";
     return info;
+}
+
+void requireCameraPose(const RecordingInfo& info, const fs::path& recording) {
+    if (info.camera_pose_known) return;
+    throw InputError((recording / "recording.json").string() +
+                     ": the camera's pose in the world (X_WC) is not known, so nothing seen can be placed on the "
+                     "table; give it when importing or recording (--camera-pose x,y,z,qw,qx,qy,qz) or write it "
+                     "into recording.json's X_WC (docs/capture.md)");
 }
 
 struct RecordingReader::FrameCache {
@@ -279,7 +293,7 @@ fs::path RecordingWriter::commit() {
         {"intrinsics",
          {{"width", K.width}, {"height", K.height}, {"fx", K.fx}, {"fy", K.fy}, {"cx", K.cx}, {"cy", K.cy}}},
         {"depth_unit_m", kDepthUnitM},
-        {"X_WC", poseToJson(info_.X_WC)},
+        {"X_WC", info_.camera_pose_known ? poseToJson(info_.X_WC) : nlohmann::json()},
         {"source", info_.source},
     };
     writeJsonFileAtomic(temp_ / "recording.json", doc);

@@ -35,8 +35,14 @@ struct RecordingInfo {
     PinholeIntrinsics intrinsics;
     double depth_unit_m = kDepthUnitM;
     Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  ///< camera optical frame C in W
-    std::string source = "unknown";                          ///< e.g. "virtual-kinect", "kinect", "import:<file>"
+    /// Whether X_WC is known: false for a recording from a sensor or another format that nobody has
+    /// calibrated yet (recording.json's X_WC is null); perception refuses it (requireCameraPose).
+    bool camera_pose_known = true;
+    std::string source = "unknown";  ///< e.g. "virtual-kinect", "kinect", "import:<file>"
 };
+
+/// Throws InputError for a recording whose camera pose in W is not known, naming the ways to give it.
+void requireCameraPose(const RecordingInfo& info, const std::filesystem::path& recording);
 
 /// One registered RGB-D frame.
 struct RgbdFrame {

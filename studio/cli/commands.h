@@ -30,6 +30,7 @@ CommandFamily addHlacCommand(CLI::App& app);       // hlac
 CommandFamily addObserveCommands(CLI::App& app);   // observe, segment, object-pose
 CommandFamily addGraspCommands(CLI::App& app);     // map, plan, teach
 CommandFamily addDispatchCommands(CLI::App& app);  // dispatch
+CommandFamily addCaptureCommands(CLI::App& app);   // import, record, publish
 
 
 }  // namespace grasp::cli

@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
     const std::vector<cli::CommandFamily> families = {
         cli::addHeadlessCommand(app), cli::addRecordingCommands(app), cli::addSynthCommands(app),
         cli::addDbCommands(app),      cli::addHlacCommand(app),       cli::addObserveCommands(app),
-        cli::addGraspCommands(app),   cli::addDispatchCommands(app),
+        cli::addGraspCommands(app),   cli::addDispatchCommands(app),  cli::addCaptureCommands(app),
     };
     app.require_subcommand(0, 1);
     try {

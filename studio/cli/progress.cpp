@@ -35,7 +35,15 @@ ProgressLine::ProgressLine(std::string label) : label_(std::move(label)) {}
 void ProgressLine::update(int done, int total, const std::string& detail) {
     const std::lock_guard<std::mutex> lock(outputMutex());
     const std::string suffix = detail.empty() ? "" : " " + detail;
-    if (stderrIsTerminal()) {
+    if (total <= 0) {
+        // A live stream: no end known. A count in place, or off a terminal a line every 100.
+        if (stderrIsTerminal()) {
+            std::fprintf(stderr, "\r%s: %d%-40s", label_.c_str(), done, suffix.c_str());
+            line_open = true;
+        } else if (done % 100 == 0) {
+            std::fprintf(stderr, "%s: %d%s\n", label_.c_str(), done, suffix.c_str());
+        }
+    } else if (stderrIsTerminal()) {
         // Padded so a shorter detail overwrites a longer one.
         std::fprintf(stderr, "\r%s: %d/%d%-40s", label_.c_str(), done, total, suffix.c_str());
         line_open = done < total;

@@ -185,7 +185,7 @@ INSTANTIATE_TEST_SUITE_P(
               "color/000001.png: image is 8-bit with 1 channel, expected 8-bit 3-channel colour"},
         Fault{"unreadable_png",
               [](const fs::path& r) { std::ofstream(framePath(r, "color", 1), std::ios::trunc) << "not a png"; },
-              "color/000001.png: unreadable PNG"},
+              "color/000001.png: not a PNG"},
         Fault{"bad_json",
               [](const fs::path& r) { std::ofstream(r / "recording.json", std::ios::trunc) << "{\"format\": "; },
               "recording.json: not valid JSON"},

@@ -78,9 +78,7 @@ fs::path writeRecording(const fs::path& dir, int frames = 6) {
     return writer.commit();
 }
 
-fs::path frameFile(const fs::path& rec, const std::string& kind, int i) {
-    return grasp::rgbd::framePath(rec, kind, i);
-}
+fs::path frameFile(const fs::path& rec, const std::string& kind, int i) { return grasp::rgbd::framePath(rec, kind, i); }
 
 void editJson(const fs::path& p, const std::function<void(nlohmann::json&)>& edit) {
     nlohmann::json j = readJson(p);
@@ -134,103 +132,146 @@ std::vector<BadInput> catalogue() {
     };
 
     // Frames.
-    recordingCase("truncated_colour_png", [](const fs::path& rec) {
-        const fs::path f = frameFile(rec, "color", 2);
-        writeBytes(f, readBytes(f).substr(0, 60));
-        return rec;
-    }, {"color/000002.png"});
-    recordingCase("corrupt_depth_png", [](const fs::path& rec) {
-        writeBytes(frameFile(rec, "depth", 3), std::string(400, '\x5a'));
-        return rec;
-    }, {"depth/000003.png", "unreadable"});
-    recordingCase("png_header_then_garbage", [](const fs::path& rec) {
-        const fs::path f = frameFile(rec, "color", 1);
-        std::string bytes = readBytes(f);
-        for (size_t i = 40; i < bytes.size(); ++i) bytes[i] = static_cast<char>(bytes[i] ^ 0x55);
-        writeBytes(f, bytes);
-        return rec;
-    }, {"color/000001.png"});
-    recordingCase("depth_8_bit", [](const fs::path& rec) {
-        cv::imwrite(frameFile(rec, "depth", 1).string(), cv::Mat(48, 64, CV_8UC1, cv::Scalar(80)));
-        return rec;
-    }, {"depth/000001.png", "expected"});
-    recordingCase("colour_16_bit", [](const fs::path& rec) {
-        cv::imwrite(frameFile(rec, "color", 0).string(), cv::Mat(48, 64, CV_16UC3, cv::Scalar(1, 2, 3)));
-        return rec;
-    }, {"color/000000.png", "expected"});
-    recordingCase("depth_wrong_size", [](const fs::path& rec) {
-        cv::imwrite(frameFile(rec, "depth", 4).string(), cv::Mat(24, 32, CV_16UC1, cv::Scalar(800)));
-        return rec;
-    }, {"depth/000004.png", "32x24"});
-    recordingCase("colour_wrong_size", [](const fs::path& rec) {
-        cv::imwrite(frameFile(rec, "color", 5).string(), cv::Mat(48, 65, CV_8UC3, cv::Scalar(1, 2, 3)));
-        return rec;
-    }, {"color/000005.png", "65x48"});
-    recordingCase("frame_missing_in_the_middle", [](const fs::path& rec) {
-        fs::remove(frameFile(rec, "color", 3));
-        return rec;
-    }, {"color/000003.png", "missing"});
-    recordingCase("depth_frame_missing", [](const fs::path& rec) {
-        fs::remove(frameFile(rec, "depth", 0));
-        return rec;
-    }, {"depth/000000.png", "missing"});
-    recordingCase("stray_frame_beyond_the_count", [](const fs::path& rec) {
-        fs::copy_file(frameFile(rec, "color", 0), frameFile(rec, "color", 9));
-        return rec;
-    }, {"000009.png"});
-    recordingCase("colour_folder_is_a_file", [](const fs::path& rec) {
-        fs::remove_all(rec / "color");
-        writeBytes(rec / "color", "not a folder");
-        return rec;
-    }, {"color"});
-    recordingCase("recording_json_missing", [](const fs::path& rec) {
-        fs::remove(rec / "recording.json");
-        return rec;
-    }, {"recording.json"});
-    recordingCase("recording_json_not_json", [](const fs::path& rec) {
-        writeBytes(rec / "recording.json", "{\"format\": \"grasp-studio-recording\", ");
-        return rec;
-    }, {"recording.json"});
-    recordingCase("recording_json_nan", [](const fs::path& rec) {
-        std::string text = readJson(rec / "recording.json").dump();
-        const auto at = text.find("\"fx\":");
-        text.replace(at, text.find(',', at) - at, "\"fx\":NaN");
-        writeBytes(rec / "recording.json", text);
-        return rec;
-    }, {"recording.json"});
-    recordingCase("recording_json_infinite_focal_length", [](const fs::path& rec) {
-        std::string text = readJson(rec / "recording.json").dump();
-        const auto at = text.find("\"fx\":");
-        text.replace(at, text.find(',', at) - at, "\"fx\":1e999");
-        writeBytes(rec / "recording.json", text);
-        return rec;
-    }, {"recording.json", "fx"});
-    recordingCase("not_a_folder", [](const fs::path& rec) {
-        fs::remove_all(rec);
-        writeBytes(rec, "a file, not a recording");
-        return rec;
-    }, {"rec"});
-    infoCase("negative_focal_length", [](nlohmann::json& j) { j["intrinsics"]["fx"] = -525.0; }, {"recording.json", "fx"});
+    recordingCase("truncated_colour_png",
+                  [](const fs::path& rec) {
+                      const fs::path f = frameFile(rec, "color", 2);
+                      writeBytes(f, readBytes(f).substr(0, 60));
+                      return rec;
+                  },
+                  {"color/000002.png"});
+    recordingCase("corrupt_depth_png",
+                  [](const fs::path& rec) {
+                      writeBytes(frameFile(rec, "depth", 3), std::string(400, '\x5a'));
+                      return rec;
+                  },
+                  {"depth/000003.png", "not a PNG"});
+    recordingCase("png_header_then_garbage",
+                  [](const fs::path& rec) {
+                      const fs::path f = frameFile(rec, "color", 1);
+                      std::string bytes = readBytes(f);
+                      for (size_t i = 40; i < bytes.size(); ++i) bytes[i] = static_cast<char>(bytes[i] ^ 0x55);
+                      writeBytes(f, bytes);
+                      return rec;
+                  },
+                  {"color/000001.png"});
+    recordingCase("depth_8_bit",
+                  [](const fs::path& rec) {
+                      cv::imwrite(frameFile(rec, "depth", 1).string(), cv::Mat(48, 64, CV_8UC1, cv::Scalar(80)));
+                      return rec;
+                  },
+                  {"depth/000001.png", "expected"});
+    recordingCase("colour_16_bit",
+                  [](const fs::path& rec) {
+                      cv::imwrite(frameFile(rec, "color", 0).string(), cv::Mat(48, 64, CV_16UC3, cv::Scalar(1, 2, 3)));
+                      return rec;
+                  },
+                  {"color/000000.png", "expected"});
+    recordingCase("depth_wrong_size",
+                  [](const fs::path& rec) {
+                      cv::imwrite(frameFile(rec, "depth", 4).string(), cv::Mat(24, 32, CV_16UC1, cv::Scalar(800)));
+                      return rec;
+                  },
+                  {"depth/000004.png", "32x24"});
+    recordingCase("colour_wrong_size",
+                  [](const fs::path& rec) {
+                      cv::imwrite(frameFile(rec, "color", 5).string(), cv::Mat(48, 65, CV_8UC3, cv::Scalar(1, 2, 3)));
+                      return rec;
+                  },
+                  {"color/000005.png", "65x48"});
+    recordingCase("frame_missing_in_the_middle",
+                  [](const fs::path& rec) {
+                      fs::remove(frameFile(rec, "color", 3));
+                      return rec;
+                  },
+                  {"color/000003.png", "missing"});
+    recordingCase("depth_frame_missing",
+                  [](const fs::path& rec) {
+                      fs::remove(frameFile(rec, "depth", 0));
+                      return rec;
+                  },
+                  {"depth/000000.png", "missing"});
+    recordingCase("stray_frame_beyond_the_count",
+                  [](const fs::path& rec) {
+                      fs::copy_file(frameFile(rec, "color", 0), frameFile(rec, "color", 9));
+                      return rec;
+                  },
+                  {"000009.png"});
+    recordingCase("colour_folder_is_a_file",
+                  [](const fs::path& rec) {
+                      fs::remove_all(rec / "color");
+                      writeBytes(rec / "color", "not a folder");
+                      return rec;
+                  },
+                  {"color"});
+    recordingCase("recording_json_missing",
+                  [](const fs::path& rec) {
+                      fs::remove(rec / "recording.json");
+                      return rec;
+                  },
+                  {"recording.json"});
+    recordingCase("recording_json_not_json",
+                  [](const fs::path& rec) {
+                      writeBytes(rec / "recording.json", "{\"format\": \"grasp-studio-recording\", ");
+                      return rec;
+                  },
+                  {"recording.json"});
+    recordingCase("recording_json_nan",
+                  [](const fs::path& rec) {
+                      std::string text = readJson(rec / "recording.json").dump();
+                      const auto at = text.find("\"fx\":");
+                      text.replace(at, text.find(',', at) - at, "\"fx\":NaN");
+                      writeBytes(rec / "recording.json", text);
+                      return rec;
+                  },
+                  {"recording.json"});
+    recordingCase("recording_json_infinite_focal_length",
+                  [](const fs::path& rec) {
+                      std::string text = readJson(rec / "recording.json").dump();
+                      const auto at = text.find("\"fx\":");
+                      text.replace(at, text.find(',', at) - at, "\"fx\":1e999");
+                      writeBytes(rec / "recording.json", text);
+                      return rec;
+                  },
+                  {"recording.json", "1e999"});
+    recordingCase("not_a_folder",
+                  [](const fs::path& rec) {
+                      fs::remove_all(rec);
+                      writeBytes(rec, "a file, not a recording");
+                      return rec;
+                  },
+                  {"rec"});
+    infoCase("negative_focal_length", [](nlohmann::json& j) { j["intrinsics"]["fx"] = -525.0; },
+             {"recording.json", "fx"});
     infoCase("missing_focal_length", [](nlohmann::json& j) { j["intrinsics"].erase("fy"); }, {"recording.json", "fy"});
     infoCase("missing_intrinsics", [](nlohmann::json& j) { j.erase("intrinsics"); }, {"recording.json", "intrinsics"});
-    infoCase("principal_point_outside", [](nlohmann::json& j) { j["intrinsics"]["cx"] = 500.0; }, {"recording.json", "cx"});
-    infoCase("focal_length_a_string", [](nlohmann::json& j) { j["intrinsics"]["fx"] = "525"; }, {"recording.json", "fx"});
-    infoCase("wrong_depth_unit", [](nlohmann::json& j) { j["depth_unit_m"] = 0.0001; }, {"recording.json", "depth_unit"});
+    infoCase("principal_point_outside", [](nlohmann::json& j) { j["intrinsics"]["cx"] = 500.0; },
+             {"recording.json", "cx"});
+    infoCase("focal_length_a_string", [](nlohmann::json& j) { j["intrinsics"]["fx"] = "525"; },
+             {"recording.json", "fx"});
+    infoCase("wrong_depth_unit", [](nlohmann::json& j) { j["depth_unit_m"] = 0.0001; },
+             {"recording.json", "depth_unit"});
     infoCase("zero_frame_rate", [](nlohmann::json& j) { j["fps"] = 0; }, {"recording.json", "fps"});
-    infoCase("negative_frame_count", [](nlohmann::json& j) { j["frame_count"] = -3; }, {"recording.json", "frame_count"});
+    infoCase("negative_frame_count", [](nlohmann::json& j) { j["frame_count"] = -3; },
+             {"recording.json", "frame_count"});
     infoCase("more_frames_than_files", [](nlohmann::json& j) { j["frame_count"] = 9; }, {"000006.png"});
     infoCase("image_size_disagrees", [](nlohmann::json& j) { j["intrinsics"]["width"] = 640; }, {"000000.png"});
-    infoCase("camera_pose_not_rigid", [](nlohmann::json& j) { j["X_WC"]["rotation"][0][0] = 3.0; }, {"recording.json", "X_WC"});
+    infoCase("camera_pose_not_rigid",
+             [](nlohmann::json& j) {
+                 j["X_WC"]["rotation"] = {3.0, 0.0, 0.0, 0.0};
+             },
+             {"recording.json", "X_WC"});
     infoCase("wrong_format", [](nlohmann::json& j) { j["format"] = "something-else"; }, {"recording.json", "format"});
     infoCase("newer_version", [](nlohmann::json& j) { j["version"] = 99; }, {"recording.json", "version"});
 
     // A recording read by another command: observe stops at the same fault, writing nothing.
-    c.push_back({"observe_truncated_frame", [](const fs::path& dir) {
+    c.push_back({"observe_truncated_frame",
+                 [](const fs::path& dir) {
                      const fs::path rec = writeRecording(dir / "rec");
                      const fs::path f = frameFile(rec, "depth", 0);
                      writeBytes(f, readBytes(f).substr(0, 30));
                      return "observe " + quoted(rec);
-                 }, {"depth/000000.png"}});
+                 },
+                 {"depth/000000.png"}});
 
     // Files the pipeline writes and reads back (fixtures from a demo run, then spoiled).
     auto jsonCase = [&](std::string name, std::string fixture, std::string command,
@@ -264,9 +305,10 @@ std::vector<BadInput> catalogue() {
             text = j.dump(1);
         };
     };
-    jsonCase("observation_truncated", "observation.json", "map",
-             [](std::string& t) { t = t.substr(0, t.size() / 2); }, {"observation.json"});
-    jsonCase("observation_missing_track", "observation.json", "map", eraseField("hand_track_W"), {"observation.json", "hand_track_W"});
+    jsonCase("observation_truncated", "observation.json", "map", [](std::string& t) { t = t.substr(0, t.size() / 2); },
+             {"observation.json"});
+    jsonCase("observation_missing_track", "observation.json", "map", eraseField("hand_track_W"),
+             {"observation.json", "hand_track_W"});
     jsonCase("observation_newer_version", "observation.json", "map", replaceField("version", "99"),
              {"observation.json", "version"});
     jsonCase("observation_type_out_of_range", "observation.json", "map", replaceField("recognition.human_type", "12"),
@@ -274,129 +316,169 @@ std::vector<BadInput> catalogue() {
     jsonCase("grasp_not_json", "grasp.json", "plan", [](std::string& t) { t = "grasp: yes\n"; }, {"grasp.json"});
     jsonCase("grasp_width_a_string", "grasp.json", "plan", replaceField("width_m", "\"wide\""),
              {"grasp.json", "width_m"});
-    jsonCase("grasp_width_infinite", "grasp.json", "plan", [](std::string& t) {
-        nlohmann::json j = nlohmann::json::parse(t);
-        j["width_m"] = 1.0;
-        t = j.dump(1);
-        const auto at = t.find("\"width_m\": 1.0");
-        t.replace(at, std::string("\"width_m\": 1.0").size(), "\"width_m\": 1e999");
-    }, {"grasp.json", "width_m"});
+    jsonCase("grasp_width_infinite", "grasp.json", "plan",
+             [](std::string& t) {
+                 nlohmann::json j = nlohmann::json::parse(t);
+                 j["width_m"] = 1.0;
+                 t = j.dump(1);
+                 const auto at = t.find("\"width_m\": 1.0");
+                 t.replace(at, std::string("\"width_m\": 1.0").size(), "\"width_m\": 1e999");
+             },
+             {"grasp.json", "1e999"});
     jsonCase("grasp_wrong_format", "grasp.json", "plan", replaceField("format", "\"grasp-studio-plan\""),
              {"grasp.json", "format"});
-    c.push_back({"plan_truncated", [](const fs::path& dir) {
+    c.push_back({"plan_truncated",
+                 [](const fs::path& dir) {
                      const std::string text = readBytes(kFixtures / "plan.json");
                      writeBytes(dir / "plan.json", text.substr(0, text.size() - 10));
                      return "dispatch " + quoted(dir / "plan.json") + " --to file:" + (dir / "sent").string();
-                 }, {"plan.json"}});
-    c.push_back({"plan_joint_count_wrong", [](const fs::path& dir) {
+                 },
+                 {"plan.json"}});
+    c.push_back({"plan_joint_count_wrong",
+                 [](const fs::path& dir) {
                      nlohmann::json j = nlohmann::json::parse(readBytes(kFixtures / "plan.json"));
                      j["waypoints"][1]["positions_rad"].erase(0);
                      writeJson(dir / "plan.json", j);
                      return "dispatch " + quoted(dir / "plan.json") + " --to file:" + (dir / "sent").string();
-                 }, {"plan.json", "waypoints[1]"}});
+                 },
+                 {"plan.json", "waypoints[1]"}});
 
     // Projects: every path a project file names stays inside the project folder.
-    c.push_back({"project_recording_climbs_out", [](const fs::path& dir) {
+    c.push_back({"project_recording_climbs_out",
+                 [](const fs::path& dir) {
                      fs::create_directories(dir / "mine");
                      writeBytes(dir / "mine" / "precious.txt", "keep me");
                      writeProject(dir / "project", {{{"name", "r"}, {"path", "../mine"}, {"generator", kGenerator}}});
                      return "prepare " + quoted(dir / "project") + " --force";
-                 }, {"project.json", "recordings[0].path", "outside the project folder"}});
-    c.push_back({"project_recording_absolute", [](const fs::path& dir) {
+                 },
+                 {"project.json", "recordings[0].path", "outside the project folder"}});
+    c.push_back({"project_recording_absolute",
+                 [](const fs::path& dir) {
                      fs::create_directories(dir / "mine");
                      writeProject(dir / "project",
                                   {{{"name", "r"}, {"path", (dir / "mine").string()}, {"generator", kGenerator}}});
                      return "prepare " + quoted(dir / "project") + " --force";
-                 }, {"project.json", "recordings[0].path", "absolute"}});
-    c.push_back({"project_recording_through_a_link", [](const fs::path& dir) {
-                     fs::create_directories(dir / "mine" / "r");
-                     writeBytes(dir / "mine" / "r" / "precious.txt", "keep me");
-                     fs::create_directories(dir / "project");
-                     fs::create_directory_symlink(dir / "mine", dir / "project" / "recordings");
-                     writeProject(dir / "project",
-                                  {{{"name", "r"}, {"path", "recordings/r"}, {"generator", kGenerator}}});
-                     return "prepare " + quoted(dir / "project") + " --force";
-                 }, {"project.json", "recordings[0].path", "through a link"}});
-    c.push_back({"project_database_climbs_out", [](const fs::path& dir) {
+                 },
+                 {"project.json", "recordings[0].path", "absolute"}});
+    c.push_back(
+        {"project_recording_through_a_link",
+         [](const fs::path& dir) {
+             fs::create_directories(dir / "mine" / "r");
+             writeBytes(dir / "mine" / "r" / "precious.txt", "keep me");
+             fs::create_directories(dir / "project");
+             fs::create_directory_symlink(dir / "mine", dir / "project" / "recordings");
+             writeProject(dir / "project", {{{"name", "r"}, {"path", "recordings/r"}, {"generator", kGenerator}}});
+             return "prepare " + quoted(dir / "project") + " --force";
+         },
+         {"project.json", "recordings[0].path", "through a link"}});
+    c.push_back({"project_database_climbs_out",
+                 [](const fs::path& dir) {
                      writeProject(dir / "project", nlohmann::json::array(),
                                   [](nlohmann::json& p) { p["database"] = "../hand_poses.sqlite"; });
                      return "prepare " + quoted(dir / "project");
-                 }, {"project.json", "database", "outside the project folder"}});
-    c.push_back({"project_name_is_a_path", [](const fs::path& dir) {
+                 },
+                 {"project.json", "database", "outside the project folder"}});
+    c.push_back({"project_name_is_a_path",
+                 [](const fs::path& dir) {
                      writeProject(dir / "project", nlohmann::json::array(),
                                   [](nlohmann::json& p) { p["name"] = "../../elsewhere"; });
                      return "teach " + quoted(dir / "project");
-                 }, {"project.json", "name", "plain name"}});
-    c.push_back({"project_not_json", [](const fs::path& dir) {
+                 },
+                 {"project.json", "name", "plain name"}});
+    c.push_back({"project_not_json",
+                 [](const fs::path& dir) {
                      writeBytes(dir / "project" / "project.json", "{\"format\": \"grasp-studio-project\",,}");
                      return "prepare " + quoted(dir / "project");
-                 }, {"project.json"}});
-    c.push_back({"project_newer_version", [](const fs::path& dir) {
-                     writeProject(dir / "project", nlohmann::json::array(), [](nlohmann::json& p) { p["version"] = 7; });
+                 },
+                 {"project.json"}});
+    c.push_back({"project_newer_version",
+                 [](const fs::path& dir) {
+                     writeProject(dir / "project", nlohmann::json::array(),
+                                  [](nlohmann::json& p) { p["version"] = 7; });
                      return "prepare " + quoted(dir / "project");
-                 }, {"project.json", "version"}});
-    c.push_back({"project_work_area_inverted", [](const fs::path& dir) {
+                 },
+                 {"project.json", "version"}});
+    c.push_back({"project_work_area_inverted",
+                 [](const fs::path& dir) {
                      writeProject(dir / "project", nlohmann::json::array(), [](nlohmann::json& p) {
                          p["settings"]["work_area_W"] = {{"min", {0, 0, 0}}, {"max", {1, -1, 1}}};
                      });
                      return "prepare " + quoted(dir / "project");
-                 }, {"project.json", "work_area_W.max"}});
-    c.push_back({"project_recordings_not_a_list", [](const fs::path& dir) {
+                 },
+                 {"project.json", "work_area_W.max"}});
+    c.push_back({"project_recordings_not_a_list",
+                 [](const fs::path& dir) {
                      writeProject(dir / "project", nlohmann::json::object());
                      return "prepare " + quoted(dir / "project");
-                 }, {"project.json", "recordings"}});
+                 },
+                 {"project.json", "recordings"}});
 
     // Headless scripts: what they open stays in their folder, what they write in --out.
-    c.push_back({"script_screenshot_climbs_out", [](const fs::path& dir) {
+    c.push_back({"script_screenshot_climbs_out",
+                 [](const fs::path& dir) {
                      fs::create_directories(dir / "out");
-                     writeJson(dir / "script.json", {{"format", "grasp-studio-headless-script"},
+                     writeJson(dir / "script.json", {{"format", "grasp-studio-script"},
                                                      {"version", 1},
                                                      {"actions", {{{"do", "screenshot"}, {"path", "../../x.png"}}}}});
                      return "headless --script " + quoted(dir / "script.json") + " --out " + quoted(dir / "out");
-                 }, {"script.json", "actions[0].path", "outside"}});
-    c.push_back({"script_opens_a_project_elsewhere", [](const fs::path& dir) {
+                 },
+                 {"script.json", "actions[0].path", "outside"}});
+    c.push_back({"script_opens_a_project_elsewhere",
+                 [](const fs::path& dir) {
                      writeJson(dir / "s" / "script.json",
-                               {{"format", "grasp-studio-headless-script"},
+                               {{"format", "grasp-studio-script"},
                                 {"version", 1},
                                 {"actions", {{{"do", "open_project"}, {"path", "../../../"}}}}});
                      return "headless --script " + quoted(dir / "s" / "script.json") + " --out " + quoted(dir / "out");
-                 }, {"script.json", "actions[0].path", "outside"}});
+                 },
+                 {"script.json", "actions[0].path", "outside"}});
 
     // The hand-pose database.
-    c.push_back({"database_not_sqlite", [](const fs::path& dir) {
+    c.push_back({"database_not_sqlite",
+                 [](const fs::path& dir) {
                      writeBytes(dir / "hand_poses.sqlite", "these are notes, not a database\n");
                      return "db list " + quoted(dir / "hand_poses.sqlite");
-                 }, {"hand_poses.sqlite"}});
-    c.push_back({"database_newer_schema", [](const fs::path& dir) {
+                 },
+                 {"hand_poses.sqlite"}});
+    c.push_back({"database_newer_schema",
+                 [](const fs::path& dir) {
                      const fs::path db = dir / "hand_poses.sqlite";
                      EXPECT_EQ(runCli("db init " + quoted(db)).exit_code, 0);
                      EXPECT_EQ(std::system(("sqlite3 " + quoted(db) + " 'PRAGMA user_version = 99'").c_str()), 0);
                      return "db list " + quoted(db);
-                 }, {"hand_poses.sqlite", "schema version 99"}});
-    c.push_back({"csv_import_names_a_missing_image", [](const fs::path& dir) {
+                 },
+                 {"hand_poses.sqlite", "schema version 99"}});
+    c.push_back({"csv_import_names_a_missing_image",
+                 [](const fs::path& dir) {
                      const fs::path db = dir / "hand_poses.sqlite";
                      EXPECT_EQ(runCli("db init " + quoted(db)).exit_code, 0);
                      cv::imwrite((dir / "a.png").string(), cv::Mat(32, 32, CV_8UC1, cv::Scalar(255)));
                      writeBytes(dir / "samples.csv", "path,label\na.png,1\nnot_there.png,2\n");
                      return "db import " + quoted(db) + " --csv " + quoted(dir / "samples.csv");
-                 }, {"not_there.png"}});
-    c.push_back({"csv_import_corrupt_image", [](const fs::path& dir) {
+                 },
+                 {"not_there.png"}});
+    c.push_back({"csv_import_corrupt_image",
+                 [](const fs::path& dir) {
                      const fs::path db = dir / "hand_poses.sqlite";
                      EXPECT_EQ(runCli("db init " + quoted(db)).exit_code, 0);
                      cv::imwrite((dir / "a.png").string(), cv::Mat(32, 32, CV_8UC1, cv::Scalar(255)));
                      writeBytes(dir / "b.png", readBytes(dir / "a.png").substr(0, 20));
                      writeBytes(dir / "samples.csv", "path,label\na.png,1\nb.png,2\n");
                      return "db import " + quoted(db) + " --csv " + quoted(dir / "samples.csv");
-                 }, {"b.png"}});
-    c.push_back({"csv_import_row_without_label", [](const fs::path& dir) {
+                 },
+                 {"b.png"}});
+    c.push_back({"csv_import_row_without_label",
+                 [](const fs::path& dir) {
                      const fs::path db = dir / "hand_poses.sqlite";
                      EXPECT_EQ(runCli("db init " + quoted(db)).exit_code, 0);
                      cv::imwrite((dir / "a.png").string(), cv::Mat(32, 32, CV_8UC1, cv::Scalar(255)));
                      writeBytes(dir / "samples.csv", "path,label\na.png,1\na.png\n");
                      return "db import " + quoted(db) + " --csv " + quoted(dir / "samples.csv");
-                 }, {"samples.csv", "3"}});
+                 },
+                 {"samples.csv", "3"}});
     // A disk that fills: the file-size limit makes every write past 64 KiB fail (EFBIG).
-    c.push_back({"disk_fills_during_csv_import", [](const fs::path& dir) {
+    c.push_back({"disk_fills_during_csv_import",
+                 [](const fs::path& dir) {
                      const fs::path db = dir / "hand_poses.sqlite";
                      EXPECT_EQ(runCli("db init " + quoted(db)).exit_code, 0);
                      std::string csv = "path,label\n";
@@ -409,11 +491,62 @@ std::vector<BadInput> catalogue() {
                      }
                      writeBytes(dir / "samples.csv", csv);
                      return "db import " + quoted(db) + " --csv " + quoted(dir / "samples.csv");
-                 }, {"hand_poses.sqlite"}, 64 * 1024});
-    c.push_back({"disk_fills_writing_grasp_json", [](const fs::path& dir) {
+                 },
+                 {"hand_poses.sqlite"},
+                 64 * 1024});
+    c.push_back({"disk_fills_writing_grasp_json",
+                 [](const fs::path& dir) {
                      writeBytes(dir / "observation.json", readBytes(kFixtures / "observation.json"));
                      return "map " + quoted(dir / "observation.json") + " --out " + quoted(dir / "grasp.json");
-                 }, {"grasp.json"}, 0});
+                 },
+                 {"grasp.json"},
+                 0});
+
+    // Importing and recording: the target is written only when whole, and never replaced unasked.
+    c.push_back({"import_a_folder_of_something_else",
+                 [](const fs::path& dir) {
+                     writeBytes(dir / "notes" / "readme.txt", "holiday photos");
+                     return "import " + quoted(dir / "notes") + " --out " + quoted(dir / "rec");
+                 },
+                 {"notes", "not a source this build reads"}});
+    c.push_back({"import_tum_without_depth",
+                 [](const fs::path& dir) {
+                     fs::create_directories(dir / "tum" / "rgb");
+                     cv::imwrite((dir / "tum" / "rgb" / "1.0.png").string(), cv::Mat(48, 64, CV_8UC3, cv::Scalar(9)));
+                     writeBytes(dir / "tum" / "rgb.txt", "1.0 rgb/1.0.png\n");
+                     writeBytes(dir / "tum" / "depth.txt", "# no depth was recorded\n");
+                     return "import " + quoted(dir / "tum") + " --out " + quoted(dir / "rec");
+                 },
+                 {"depth.txt", "no depth"}});
+    c.push_back({"import_pcd_not_organised",
+                 [](const fs::path& dir) {
+                     writeBytes(dir / "clouds" / "a.pcd",
+                                "VERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH 2\n"
+                                "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n0 0 1 0\n0.1 0 1 0\n");
+                     return "import " + quoted(dir / "clouds") + " --out " + quoted(dir / "rec");
+                 },
+                 {"a.pcd", "not organised"}});
+    c.push_back({"import_over_an_existing_recording",
+                 [](const fs::path& dir) {
+                     writeRecording(dir / "src");
+                     writeRecording(dir / "rec", 3);
+                     return "import " + quoted(dir / "src") + " --out " + quoted(dir / "rec");
+                 },
+                 {"rec", "--force"}});
+    c.push_back({"import_with_a_camera_pose_of_six_numbers",
+                 [](const fs::path& dir) {
+                     writeRecording(dir / "src");
+                     return "import " + quoted(dir / "src") + " --out " + quoted(dir / "rec") +
+                            " --camera-pose 0,0,1,1,0,0";
+                 },
+                 {"--camera-pose", "seven numbers"}});
+    c.push_back({"observe_without_a_camera_pose",
+                 [](const fs::path& dir) {
+                     const fs::path rec = writeRecording(dir / "rec");
+                     editJson(rec / "recording.json", [](nlohmann::json& j) { j["X_WC"] = nullptr; });
+                     return "observe " + quoted(rec);
+                 },
+                 {"recording.json", "X_WC", "--camera-pose"}});
     return c;
 }
 

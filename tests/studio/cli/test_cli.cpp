@@ -1,10 +1,15 @@
 // The command line: help for the program and each subcommand, usage errors exit 2.
 #include <array>
 #include <cstdio>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "support/cli_runner.h"
+#include "support/random_recording.h"
+#include "support/temp_dir.h"
 
 using grasp::test::CliResult;
 using grasp::test::runCli;
@@ -34,4 +39,22 @@ TEST(Cli, WindowWithoutDisplaySaysWhatWorks) {
     if (getenv("DISPLAY")) GTEST_SKIP() << "a display is present";
     EXPECT_EQ(r.exit_code, 1);
     EXPECT_NE(r.output.find("available: egl"), std::string::npos) << r.output;
+}
+
+// In a log file (stderr not a terminal) progress is a line at each tenth of the work, not one
+// endless line of carriage returns.
+TEST(Cli, ProgressOffATerminalIsALinePerTenth) {
+    grasp::test::TempDir tmp;
+    grasp::test::writeRandomRecording(tmp / "rec", 40);
+    const CliResult r = runCli("validate " + (tmp / "rec").string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(r.output.find('\r'), std::string::npos) << r.output;
+    std::vector<std::string> progress;
+    std::istringstream lines(r.output);
+    for (std::string line; std::getline(lines, line);)
+        if (line.rfind("validating: ", 0) == 0) progress.push_back(line);
+    ASSERT_FALSE(progress.empty()) << r.output;
+    EXPECT_LE(progress.size(), 11u) << r.output;
+    EXPECT_GE(progress.size(), 10u) << r.output;
+    EXPECT_EQ(progress.back(), "validating: 40/40");
 }

@@ -142,7 +142,7 @@ TEST_F(HeadlessStudioTest, ABadFrameIsLoggedNotFatal) {
     EXPECT_EQ(doc.playback.frameIndex(), 2);
     ASSERT_FALSE(doc.log.lines().empty());
     EXPECT_EQ(doc.log.lines().back().level, LogLevel::Error);
-    EXPECT_NE(doc.log.lines().back().text.find("000003.png: unreadable PNG"), std::string::npos);
+    EXPECT_NE(doc.log.lines().back().text.find("000003.png: not a PNG"), std::string::npos);
 }
 
 TEST(HeadlessScript, WritesTheScreenshotsItAsksFor) {

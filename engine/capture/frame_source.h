@@ -1,0 +1,107 @@
+// Where RGB-D frames come from: a sensor streaming live, or a recording made elsewhere read as a
+// stream (the importers). Every source gives registered frames (depth in the colour image's pixels,
+// millimetres, 0 = no reading) with their time, and says what it knows of the camera. No GL, no GUI.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <Eigen/Geometry>
+
+#include "rgbd/recording.h"
+
+namespace grasp::capture {
+
+/// A frame and when it was taken, seconds on the source's clock (its first frame need not be 0).
+struct TimedFrame {
+    rgbd::RgbdFrame frame;
+    double time_s = 0.0;
+};
+
+/// What a source knows before its first frame. recording.X_WC is meaningful only where
+/// recording.camera_pose_known (a sensor or an importer has no way to know where the camera is in W).
+struct SourceInfo {
+    rgbd::RecordingInfo recording;
+    int frame_count = -1;  ///< frames in the stream; -1 for a live sensor
+};
+
+/// What a source could not deliver, counted, never hidden.
+struct SourceStats {
+    int delivered = 0;
+    int dropped = 0;   ///< frames the sensor sent that were lost (a queue overflow, a gap in sequence numbers)
+    int unpaired = 0;  ///< colour or depth images with no partner within the pairing tolerance
+};
+
+class FrameSource {
+public:
+    virtual ~FrameSource() = default;
+    virtual const SourceInfo& info() const = 0;
+    /// The next frame, its index the count delivered so far; nullopt at the end of the stream.
+    /// Throws InputError naming the file or message that was wrong.
+    virtual std::optional<TimedFrame> next() = 0;
+    virtual SourceStats stats() const = 0;
+};
+
+/// Camera intrinsics given on the command line: "fx,fy,cx,cy" (the size comes from the images).
+struct GivenIntrinsics {
+    double fx = 525.0, fy = 525.0, cx = 319.5, cy = 239.5;  ///< TUM RGB-D's defaults
+    bool given = false;
+};
+GivenIntrinsics parseIntrinsics(const std::string& text, const std::string& what);
+
+/// Throws InputError, naming `where`, when the principal point lies outside the images (given
+/// intrinsics of another camera or resolution).
+void requireFittingIntrinsics(const rgbd::PinholeIntrinsics& k, const std::string& where);
+
+/// A camera pose X_WC given on the command line: "x,y,z,qw,qx,qy,qz" (metres; a unit quaternion,
+/// normalised here). Throws InputError naming `what`.
+Eigen::Isometry3d parseCameraPose(const std::string& text, const std::string& what);
+
+/// One of our recording folders played as a stream: at its frame rate when `paced` (a demo, the
+/// Record panel), as fast as it reads otherwise.
+std::unique_ptr<FrameSource> openReplay(const std::filesystem::path& recording, bool paced);
+
+/// A TUM RGB-D folder (rgb.txt, depth.txt, 16-bit depth at 5000 per metre): colour and depth paired
+/// by nearest timestamp within `max_pair_gap_s` (TUM's associate.py uses 0.02 s), each image used
+/// once. The frame rate is the median colour interval.
+std::unique_ptr<FrameSource> openTumFolder(const std::filesystem::path& dir, const GivenIntrinsics& intrinsics,
+                                           double max_pair_gap_s = 0.02);
+
+/// A folder of organised XYZRGB(A) PCD clouds, one per frame in name order, in the camera's optical
+/// frame in metres. Depth is z in millimetres; the intrinsics are fitted to the points (an organised
+/// cloud is a pinhole back-projection) unless given. Times come from PCL's grabber names
+/// (frame_YYYYMMDDTHHMMSS.ffffff.pcd), else frames are 1/fallback_fps apart.
+std::unique_ptr<FrameSource> openPcdSequence(const std::filesystem::path& dir, const GivenIntrinsics& intrinsics,
+                                             double fallback_fps = 30.0);
+
+/// The camera topics of openni_launch, openni2_launch and freenect_launch (names configurable).
+struct RosTopics {
+    std::string color = "/camera/rgb/image_rect_color";        ///< sensor_msgs/Image: bgr8, rgb8 or mono8
+    std::string depth = "/camera/depth_registered/image_raw";  ///< sensor_msgs/Image: 16UC1 mm or 32FC1 m
+    std::string info = "/camera/rgb/camera_info";              ///< sensor_msgs/CameraInfo: the intrinsics
+};
+/// "COLOR,DEPTH,INFO" (an empty name keeps the default). Throws InputError naming `what`.
+RosTopics parseRosTopics(const std::string& text, const std::string& what);
+
+struct RosSourceOptions {
+    std::string master_uri;  ///< empty: $ROS_MASTER_URI
+    RosTopics topics;
+    double fps = 30.0;  ///< the sensor's rate, written into recording.json
+    /// Colour and depth pair when their stamps are this close; negative: half a frame (1 / (2 fps)).
+    double pair_tolerance_s = -1.0;
+    double first_message_timeout_s = 10.0;  ///< camera_info and the first images must come within this
+    double end_after_silence_s = 2.0;       ///< the stream has ended when nothing came for this long
+};
+
+/// Subscribes to the camera topics on the ROS master. Throws UnavailableError when the master does
+/// not answer or no camera_info arrives in time, listing the image topics the master knows.
+std::unique_ptr<FrameSource> openRosSource(const RosSourceOptions& options);
+
+/// A source named as on the command line: ros, replay:REC, tum:DIR, pcd:DIR, or a folder whose contents
+/// tell (recording.json, rgb.txt + depth.txt, *.pcd). Throws InputError listing the kinds when it
+/// is none of them.
+std::unique_ptr<FrameSource> openFrameSource(const std::string& spec, const GivenIntrinsics& intrinsics, bool paced);
+
+}  // namespace grasp::capture

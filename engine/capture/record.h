@@ -1,0 +1,38 @@
+// A stream of frames written as one of our recording folders: streamed to disk while it arrives
+// (RecordingWriter's encoding thread, memory flat), atomic (nothing under the target's name until
+// the last frame is written), with what the source could not deliver counted in the report.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include <Eigen/Geometry>
+
+#include "capture/frame_source.h"
+
+namespace grasp::capture {
+
+struct RecordOptions {
+    int max_frames = -1;        ///< stop after this many frames; -1: the whole stream
+    double max_seconds = -1.0;  ///< stop after this much of the source's time; -1: no limit
+    /// The camera's pose in W where the source does not know it (written into recording.json).
+    std::optional<Eigen::Isometry3d> X_WC;
+    std::string source_name;  ///< recording.json's `source` (default: the source's own)
+};
+
+struct RecordReport {
+    std::filesystem::path recording;
+    int frames = 0;
+    SourceStats stats;
+    double source_seconds = 0.0;  ///< first to last frame on the source's clock
+    rgbd::RecordingInfo info;
+};
+
+/// Writes the source's frames to `out`. Progress is (frames, expected or 0 for a live source);
+/// returning false stops the recording early, keeping what was written. Throws InputError for a
+/// frame of another size than the first, or an unwritable target; the target is then untouched.
+RecordReport recordFromSource(FrameSource& source, const std::filesystem::path& out, const RecordOptions& options,
+                              const rgbd::ProgressFn& progress = {});
+
+}  // namespace grasp::capture
