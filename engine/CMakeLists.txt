@@ -90,6 +90,20 @@ target_include_directories(grasp_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(grasp_perception PRIVATE opencv_aruco opencv_calib3d)
 grasp_set_warnings(grasp_perception)
 
+# ROS1 bags through Debian's librosbag-storage-dev. Its pkg-config file requires a pluginlib.pc that
+# Debian does not ship, and bag.h includes pluginlib, which Debian ships in ROS 2's layout: the
+# library and the include folders are named here instead.
+find_library(GRASP_ROSBAG_STORAGE rosbag_storage REQUIRED)
+find_library(GRASP_ROSLZ4 roslz4 REQUIRED)
+find_library(GRASP_CONSOLE_BRIDGE console_bridge REQUIRED)
+find_package(Boost REQUIRED COMPONENTS filesystem)
+add_library(grasp_rosbag INTERFACE)
+target_link_libraries(grasp_rosbag INTERFACE ${GRASP_ROSBAG_STORAGE} ${GRASP_ROSLZ4} ${GRASP_CONSOLE_BRIDGE}
+                                             Boost::filesystem PkgConfig::ROSCPP)
+target_include_directories(grasp_rosbag SYSTEM INTERFACE /usr/include/pluginlib /usr/include/class_loader
+                                                         /usr/include/rcpputils /usr/include/rcutils
+                                                         /usr/include/ament_index_cpp)
+
 # Capture (engine/capture): frames from sensors and from other formats, written as our recordings.
 add_library(grasp_capture STATIC
   capture/frame_source.cpp
@@ -97,11 +111,14 @@ add_library(grasp_capture STATIC
   capture/tum_source.cpp
   capture/pcd_sequence_source.cpp
   capture/record.cpp
+  capture/ros_images.cpp
   capture/ros_source.cpp
   capture/ros_publish.cpp
+  capture/bag_source.cpp
 )
 add_library(grasp::capture ALIAS grasp_capture)
-target_link_libraries(grasp_capture PUBLIC grasp_engine PRIVATE grasp_perception grasp_rosgraph PkgConfig::ROSCPP)
+target_link_libraries(grasp_capture PUBLIC grasp_engine
+                                    PRIVATE grasp_perception grasp_rosgraph PkgConfig::ROSCPP grasp_rosbag)
 grasp_set_warnings(grasp_capture)
 
 # The product's compositions of the modules above: a demonstration observed end to end, planning in

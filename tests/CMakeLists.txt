@@ -47,8 +47,9 @@ target_link_libraries(test_db PRIVATE grasp_db SQLite::SQLite3)
 # Capture (engine/capture): the importers and the replay source against the recordings they came
 # from, and the real PCL grabber sequence (skipped, saying so, without ../shared/data).
 grasp_test(test_capture engine
-  engine/capture/test_importers.cpp)
-target_link_libraries(test_capture PRIVATE grasp_capture grasp_perception)
+  engine/capture/test_importers.cpp
+  engine/capture/test_bag_import.cpp)
+target_link_libraries(test_capture PRIVATE grasp_capture grasp_perception grasp_rosbag)
 # The real ROS path (a roscore on a loopback port, publish and record); skips without roscore.
 grasp_test(test_ros_capture engine
   engine/capture/test_ros_capture.cpp)

@@ -38,19 +38,34 @@ void requireFittingIntrinsics(const rgbd::PinholeIntrinsics& k, const std::strin
                      " images: give the camera's --intrinsics fx,fy,cx,cy");
 }
 
-RosTopics parseRosTopics(const std::string& text, const std::string& what) {
+namespace {
+
+// "COLOR,DEPTH,INFO": three names, each may be empty.
+std::vector<std::string> topicNames(const std::string& text, const std::string& what) {
     std::vector<std::string> names;
-    std::stringstream in(text);
+    std::stringstream in(text + ",");  // so that a trailing empty name counts
     for (std::string part; std::getline(in, part, ',');) names.push_back(part);
     if (names.size() != 3) throw InputError(what + " '" + text + "' must be three topic names COLOR,DEPTH,INFO");
+    for (const std::string& name : names)
+        if (name.find_first_of(" \t") != std::string::npos)
+            throw InputError(what + " '" + name + "' is not a topic name");
+    return names;
+}
+
+}  // namespace
+
+RosTopics parseRosTopics(const std::string& text, const std::string& what) {
+    const std::vector<std::string> names = topicNames(text, what);
     RosTopics topics;
-    for (size_t i = 0; i < 3; ++i)
-        if (!names[i].empty() && names[i].find_first_of(" \t") != std::string::npos)
-            throw InputError(what + " '" + names[i] + "' is not a topic name");
     if (!names[0].empty()) topics.color = names[0];
     if (!names[1].empty()) topics.depth = names[1];
     if (!names[2].empty()) topics.info = names[2];
     return topics;
+}
+
+BagTopics parseBagTopics(const std::string& text, const std::string& what) {
+    const std::vector<std::string> names = topicNames(text, what);
+    return {names[0], names[1], names[2]};
 }
 
 Eigen::Isometry3d parseCameraPose(const std::string& text, const std::string& what) {
@@ -85,15 +100,17 @@ std::unique_ptr<FrameSource> openFrameSource(const std::string& spec, const Give
     if (kind == "pcd") return openPcdSequence(spec.substr(colon + 1), intrinsics);
     const fs::path path = spec;
     if (!fs::exists(path)) throw InputError(spec + ": no such file or folder");
+    if (fs::is_regular_file(path) && path.extension() == ".bag") return openBag(path, {}, intrinsics);
     if (fs::is_directory(path)) {
         if (fs::exists(path / "recording.json")) return openReplay(path, paced);
         if (fs::exists(path / "rgb.txt") && fs::exists(path / "depth.txt")) return openTumFolder(path, intrinsics);
         for (const auto& e : fs::directory_iterator(path))
             if (e.path().extension() == ".pcd") return openPcdSequence(path, intrinsics);
     }
-    throw InputError(spec +
-                     ": not a source this build reads; known: a recording folder (recording.json), a TUM RGB-D "
-                     "folder (rgb.txt and depth.txt), a folder of PCD clouds, or ros, replay:REC, tum:DIR, pcd:DIR");
+    throw InputError(
+        spec +
+        ": not a source this build reads; known: a recording folder (recording.json), a TUM RGB-D "
+        "folder (rgb.txt and depth.txt), a folder of PCD clouds, a ROS bag (.bag), or ros, replay:REC, tum:DIR, pcd:DIR");
 }
 
 }  // namespace grasp::capture

@@ -99,8 +99,21 @@ struct RosSourceOptions {
 /// not answer or no camera_info arrives in time, listing the image topics the master knows.
 std::unique_ptr<FrameSource> openRosSource(const RosSourceOptions& options);
 
-/// A source named as on the command line: ros, replay:REC, tum:DIR, pcd:DIR, or a folder whose contents
-/// tell (recording.json, rgb.txt + depth.txt, *.pcd). Throws InputError listing the kinds when it
+/// The topics to read from a bag; empty ones are found by type and name.
+struct BagTopics {
+    std::string color, depth, info;
+};
+/// "COLOR,DEPTH,INFO" (an empty name is found in the bag).
+BagTopics parseBagTopics(const std::string& text, const std::string& what);
+
+/// A ROS1 bag: sensor_msgs/Image colour and depth, CompressedImage colour (jpeg, png) and 16UC1
+/// compressedDepth, CameraInfo for the intrinsics (or `intrinsics` where given). Colour and depth
+/// pair by stamp within `pair_tolerance_s` (negative: half the median colour interval).
+std::unique_ptr<FrameSource> openBag(const std::filesystem::path& file, const BagTopics& topics,
+                                     const GivenIntrinsics& intrinsics, double pair_tolerance_s = -1.0);
+
+/// A source named as on the command line: ros, replay:REC, tum:DIR, pcd:DIR, a .bag file, or a folder
+/// whose contents tell (recording.json, rgb.txt + depth.txt, *.pcd). Throws InputError listing the kinds when it
 /// is none of them.
 std::unique_ptr<FrameSource> openFrameSource(const std::string& spec, const GivenIntrinsics& intrinsics, bool paced);
 

@@ -1,20 +1,20 @@
 // Frames from the camera topics on a ROS master (openni_launch, openni2_launch, freenect_launch, or
-// `grasp-studio publish`). Colour and depth are paired by header stamp: the two at the front of their
-// queues pair when within the tolerance, else the older one is counted unpaired. A gap in a colour
-// stream's header.seq (roscpp numbers each publisher's messages) is counted as dropped frames.
+// `grasp-studio publish`). Colour and depth are paired by header stamp (stamp_pairing.h). A gap in a
+// colour stream's header.seq (roscpp numbers each publisher's messages) is counted as dropped frames.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <deque>
 #include <memory>
 
-#include <opencv2/imgproc.hpp>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 
 #include "capture/frame_source.h"
+#include "capture/ros_images.h"
+#include "capture/stamp_pairing.h"
 #include "core/errors.h"
 #include "core/format.h"
 #include "rosgraph/ros_master.h"
@@ -32,45 +32,6 @@ std::string imageTopicsOnMaster() {
         if (t.datatype == "sensor_msgs/Image" || t.datatype == "sensor_msgs/CameraInfo")
             list += (list.empty() ? "" : ", ") + t.name;
     return list.empty() ? "it has no image topics" : "its image topics: " + list;
-}
-
-cv::Mat colorImage(const sensor_msgs::Image& m, const std::string& topic) {
-    const int w = static_cast<int>(m.width), h = static_cast<int>(m.height);
-    const size_t channels = m.encoding == "mono8" ? 1 : 3;
-    if (m.encoding != "bgr8" && m.encoding != "rgb8" && m.encoding != "mono8")
-        throw InputError("ros: " + topic + " sends encoding '" + m.encoding + "'; colour must be bgr8, rgb8 or mono8");
-    if (m.step < m.width * channels || m.data.size() < size_t(m.step) * m.height)
-        throw InputError("ros: " + topic + " sent an image of " + std::to_string(m.data.size()) + " bytes for " +
-                         std::to_string(w) + "x" + std::to_string(h) + " " + m.encoding);
-    const cv::Mat wrapped(h, w, channels == 1 ? CV_8UC1 : CV_8UC3, const_cast<std::uint8_t*>(m.data.data()), m.step);
-    cv::Mat bgr;
-    if (m.encoding == "rgb8") cv::cvtColor(wrapped, bgr, cv::COLOR_RGB2BGR);
-    else if (m.encoding == "mono8") cv::cvtColor(wrapped, bgr, cv::COLOR_GRAY2BGR);
-    else bgr = wrapped.clone();
-    return bgr;
-}
-
-cv::Mat depthImageMm(const sensor_msgs::Image& m, const std::string& topic) {
-    const int w = static_cast<int>(m.width), h = static_cast<int>(m.height);
-    const bool mm = m.encoding == "16UC1" || m.encoding == "mono16", metres = m.encoding == "32FC1";
-    if (!mm && !metres)
-        throw InputError("ros: " + topic + " sends encoding '" + m.encoding +
-                         "'; depth must be 16UC1 (millimetres) or 32FC1 (metres)");
-    const size_t bytes = mm ? 2 : 4;
-    if (m.is_bigendian) throw InputError("ros: " + topic + " sends big-endian depth, which this build does not read");
-    if (m.step < m.width * bytes || m.data.size() < size_t(m.step) * m.height)
-        throw InputError("ros: " + topic + " sent a depth image of " + std::to_string(m.data.size()) + " bytes for " +
-                         std::to_string(w) + "x" + std::to_string(h) + " " + m.encoding);
-    const cv::Mat wrapped(h, w, mm ? CV_16UC1 : CV_32FC1, const_cast<std::uint8_t*>(m.data.data()), m.step);
-    if (mm) return wrapped.clone();
-    cv::Mat out(h, w, CV_16UC1, cv::Scalar(0));
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            const float z = wrapped.at<float>(y, x);  // NaN or 0: no reading
-            if (std::isfinite(z) && z > 0 && z < 65.535f)
-                out.at<std::uint16_t>(y, x) = static_cast<std::uint16_t>(std::lround(z * 1000.0f));
-        }
-    return out;
 }
 
 class RosSource : public FrameSource {
@@ -99,7 +60,7 @@ public:
                                    formatFigure(o.first_message_timeout_s, "%.0f") + " s; " + imageTopicsOnMaster());
         const sensor_msgs::CameraInfo& k = *camera_info_;
         rgbd::RecordingInfo& info = info_.recording;
-        info.intrinsics = {static_cast<int>(k.width), static_cast<int>(k.height), k.K[0], k.K[4], k.K[2], k.K[5]};
+        info.intrinsics = intrinsicsFrom(k);
         info.fps = o.fps;
         info.camera_pose_known = false;
         info.source = "ros:" + uri_ + o.topics.color;
@@ -141,31 +102,18 @@ private:
     }
 
     std::optional<TimedFrame> pairFront() {
-        while (!color_.empty() && !depth_.empty()) {
-            const double tc = color_.front()->header.stamp.toSec(), td = depth_.front()->header.stamp.toSec();
-            if (std::abs(tc - td) <= tolerance_s_) {
-                TimedFrame f;
-                f.time_s = tc;
-                f.frame.index = stats_.delivered;
-                f.frame.color = colorImage(*color_.front(), options_.topics.color);
-                f.frame.depth_mm = depthImageMm(*depth_.front(), options_.topics.depth);
-                if (f.frame.color.size() != f.frame.depth_mm.size())
-                    throw InputError(
-                        "ros: colour on " + options_.topics.color + " is " + std::to_string(f.frame.color.cols) + "x" +
-                        std::to_string(f.frame.color.rows) + ", depth on " + options_.topics.depth + " " +
-                        std::to_string(f.frame.depth_mm.cols) + "x" + std::to_string(f.frame.depth_mm.rows) +
-                        ": the depth must be registered to the colour image (depth_registered)");
-                color_.pop_front();
-                depth_.pop_front();
-                ++stats_.delivered;
-                return f;
-            }
-            // The older of the two has no partner: later ones are further from it.
-            if (tc < td) color_.pop_front();
-            else depth_.pop_front();
-            ++stats_.unpaired;
-        }
-        return std::nullopt;
+        auto stamp = [](const sensor_msgs::ImageConstPtr& m) { return m->header.stamp.toSec(); };
+        auto pair = capture::pairFront(color_, depth_, tolerance_s_, stamp, stats_.unpaired);
+        if (!pair) return std::nullopt;
+        TimedFrame f;
+        f.time_s = stamp(pair->first);
+        f.frame.index = stats_.delivered;
+        f.frame.color = colorFromImage(*pair->first, "ros: " + options_.topics.color);
+        f.frame.depth_mm = depthFromImage(*pair->second, "ros: " + options_.topics.depth);
+        requireSameSize(f.frame.color, f.frame.depth_mm, "ros: frame " + std::to_string(stats_.delivered),
+                        options_.topics.color, options_.topics.depth);
+        ++stats_.delivered;
+        return f;
     }
 
     RosSourceOptions options_;

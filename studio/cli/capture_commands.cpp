@@ -65,7 +65,12 @@ int runImport(const CaptureArgs& a) {
     refuseToReplace(a);
     const capture::GivenIntrinsics k = a.intrinsics.empty() ? capture::GivenIntrinsics{}
                                                             : capture::parseIntrinsics(a.intrinsics, "--intrinsics");
-    const std::unique_ptr<capture::FrameSource> source = capture::openFrameSource(a.source, k, false);
+    const bool bag = fs::is_regular_file(a.source) && fs::path(a.source).extension() == ".bag";
+    if (!a.topics.empty() && !bag) throw InputError("--topics is for a ROS bag");
+    const std::unique_ptr<capture::FrameSource> source = bag ? capture::openBag(
+                                                                   a.source,
+                                                                   capture::parseBagTopics(a.topics, "--topics"), k)
+                                                             : capture::openFrameSource(a.source, k, false);
     const capture::RecordReport r = capture::recordFromSource(*source, a.out, recordOptions(a),
                                                               progressLine("importing"));
     endProgressLine();
@@ -100,9 +105,11 @@ CommandFamily addCaptureCommands(CLI::App& app) {
     auto a = std::make_shared<CaptureArgs>();
     auto* import = app.add_subcommand(
         "import",
-        "a recording made elsewhere as one of ours: a TUM RGB-D folder (rgb.txt, depth.txt), a folder of "
-        "organised PCD clouds, or one of our recordings; nothing appears under --out until it is whole");
-    import->add_option("SRC", a->source, "folder to import (or tum:DIR, pcd:DIR, replay:REC)")->required();
+        "a recording made elsewhere as one of ours: a ROS bag, a TUM RGB-D folder (rgb.txt, depth.txt), a "
+        "folder of organised PCD clouds, or one of our recordings; nothing appears under --out until it is whole");
+    import->add_option("SRC", a->source, "bag file or folder to import (or tum:DIR, pcd:DIR, replay:REC)")->required();
+    import->add_option("--topics", a->topics,
+                       "bag: COLOR,DEPTH,INFO topics (an empty one is found: depth has 'depth' in its name)");
     import->add_option("--out", a->out, "the new recording folder")->required();
     import->add_option("--intrinsics", a->intrinsics,
                        "fx,fy,cx,cy where the source has none (TUM default 525,525,319.5,239.5; PCD: fitted)");
