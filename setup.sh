@@ -19,7 +19,8 @@ PACKAGES=(
   nlohmann-json3-dev libcli11-dev
   libpcl-dev libnanoflann-dev
   liburdfdom-dev liborocos-kdl-dev
-  ros-core libroscpp-dev libtrajectory-msgs-dev libsensor-msgs-dev librosbag-storage-dev python3
+  ros-core libroscpp-dev libtrajectory-msgs-dev libsensor-msgs-dev librosbag-storage-dev
+  libfreenect-dev libopenni2-dev python3
 )
 
 missing=()

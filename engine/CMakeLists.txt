@@ -104,6 +104,10 @@ target_include_directories(grasp_rosbag SYSTEM INTERFACE /usr/include/pluginlib 
                                                          /usr/include/rcpputils /usr/include/rcutils
                                                          /usr/include/ament_index_cpp)
 
+# The Kinect through libfreenect (libfreenect-dev) and OpenNI2 devices and .oni files (libopenni2-dev).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SENSOR_DRIVERS REQUIRED IMPORTED_TARGET libfreenect libopenni2)
+
 # Capture (engine/capture): frames from sensors and from other formats, written as our recordings.
 add_library(grasp_capture STATIC
   capture/frame_source.cpp
@@ -115,10 +119,14 @@ add_library(grasp_capture STATIC
   capture/ros_source.cpp
   capture/ros_publish.cpp
   capture/bag_source.cpp
+  capture/kinect_depth.cpp
+  capture/freenect_source.cpp
+  capture/openni2_source.cpp
 )
 add_library(grasp::capture ALIAS grasp_capture)
 target_link_libraries(grasp_capture PUBLIC grasp_engine
-                                    PRIVATE grasp_perception grasp_rosgraph PkgConfig::ROSCPP grasp_rosbag)
+                                    PRIVATE grasp_perception grasp_rosgraph PkgConfig::ROSCPP grasp_rosbag
+                                            PkgConfig::SENSOR_DRIVERS ${CMAKE_DL_LIBS})
 grasp_set_warnings(grasp_capture)
 
 # The product's compositions of the modules above: a demonstration observed end to end, planning in

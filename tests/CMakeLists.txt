@@ -48,7 +48,8 @@ target_link_libraries(test_db PRIVATE grasp_db SQLite::SQLite3)
 # from, and the real PCL grabber sequence (skipped, saying so, without ../shared/data).
 grasp_test(test_capture engine
   engine/capture/test_importers.cpp
-  engine/capture/test_bag_import.cpp)
+  engine/capture/test_bag_import.cpp
+  engine/capture/test_sensors.cpp)
 target_link_libraries(test_capture PRIVATE grasp_capture grasp_perception grasp_rosbag)
 # The real ROS path (a roscore on a loopback port, publish and record); skips without roscore.
 grasp_test(test_ros_capture engine

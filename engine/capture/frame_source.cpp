@@ -95,12 +95,23 @@ std::unique_ptr<FrameSource> openFrameSource(const std::string& spec, const Give
     const auto colon = spec.find(':');
     const std::string kind = colon == std::string::npos ? "" : spec.substr(0, colon);
     if (spec == "ros") return openRosSource({});
+    if (spec == "freenect") return openFreenect(0);
+    if (kind == "freenect") {
+        try {
+            return openFreenect(std::stoi(spec.substr(colon + 1)));
+        } catch (const std::logic_error&) {
+            throw InputError("'" + spec + "': freenect:N takes a device number");
+        }
+    }
+    if (spec == "openni2") return openOpenNi2("", paced);
+    if (kind == "openni2") return openOpenNi2(spec.substr(colon + 1), paced);
     if (kind == "replay") return openReplay(spec.substr(colon + 1), paced);
     if (kind == "tum") return openTumFolder(spec.substr(colon + 1), intrinsics);
     if (kind == "pcd") return openPcdSequence(spec.substr(colon + 1), intrinsics);
     const fs::path path = spec;
     if (!fs::exists(path)) throw InputError(spec + ": no such file or folder");
     if (fs::is_regular_file(path) && path.extension() == ".bag") return openBag(path, {}, intrinsics);
+    if (fs::is_regular_file(path) && path.extension() == ".oni") return openOpenNi2(path.string(), paced);
     if (fs::is_directory(path)) {
         if (fs::exists(path / "recording.json")) return openReplay(path, paced);
         if (fs::exists(path / "rgb.txt") && fs::exists(path / "depth.txt")) return openTumFolder(path, intrinsics);
@@ -110,7 +121,8 @@ std::unique_ptr<FrameSource> openFrameSource(const std::string& spec, const Give
     throw InputError(
         spec +
         ": not a source this build reads; known: a recording folder (recording.json), a TUM RGB-D "
-        "folder (rgb.txt and depth.txt), a folder of PCD clouds, a ROS bag (.bag), or ros, replay:REC, tum:DIR, pcd:DIR");
+        "folder (rgb.txt and depth.txt), a folder of PCD clouds, a ROS bag (.bag), an OpenNI2 recording (.oni), or ros, "
+        "freenect[:N], openni2[:URI], replay:REC, tum:DIR, pcd:DIR");
 }
 
 }  // namespace grasp::capture

@@ -99,6 +99,14 @@ struct RosSourceOptions {
 /// not answer or no camera_info arrives in time, listing the image topics the master knows.
 std::unique_ptr<FrameSource> openRosSource(const RosSourceOptions& options);
 
+/// A Kinect v1 through libfreenect (device `index`), or fakenect's playback of a dump where
+/// FAKENECT_PATH is set. Throws UnavailableError when there is no Kinect.
+std::unique_ptr<FrameSource> openFreenect(int index = 0);
+
+/// An OpenNI2 device (empty `uri`: the first one) or an .oni file. Throws UnavailableError naming the
+/// drivers OpenNI2 loaded when there is no device.
+std::unique_ptr<FrameSource> openOpenNi2(const std::string& uri, bool paced);
+
 /// The topics to read from a bag; empty ones are found by type and name.
 struct BagTopics {
     std::string color, depth, info;
@@ -112,7 +120,8 @@ BagTopics parseBagTopics(const std::string& text, const std::string& what);
 std::unique_ptr<FrameSource> openBag(const std::filesystem::path& file, const BagTopics& topics,
                                      const GivenIntrinsics& intrinsics, double pair_tolerance_s = -1.0);
 
-/// A source named as on the command line: ros, replay:REC, tum:DIR, pcd:DIR, a .bag file, or a folder
+/// A source named as on the command line: ros, freenect[:N], openni2[:URI], replay:REC, tum:DIR,
+/// pcd:DIR, a .bag or .oni file, or a folder
 /// whose contents tell (recording.json, rgb.txt + depth.txt, *.pcd). Throws InputError listing the kinds when it
 /// is none of them.
 std::unique_ptr<FrameSource> openFrameSource(const std::string& spec, const GivenIntrinsics& intrinsics, bool paced);
