@@ -5,6 +5,7 @@ add_library(grasp_studio_ui STATIC
   app/observation_session.cpp
   app/grasp_session.cpp
   app/database_session.cpp
+  app/capture_session.cpp
   view/scene_view.cpp
   view/robot_drawing.cpp
   panels/viewport_panel.cpp
@@ -16,6 +17,7 @@ add_library(grasp_studio_ui STATIC
   panels/observation_panel.cpp
   panels/mapping_panel.cpp
   panels/dispatch_panel.cpp
+  panels/record_panel.cpp
   studio_ui.cpp
   imgui_setup.cpp
   window_app.cpp
@@ -24,7 +26,7 @@ add_library(grasp_studio_ui STATIC
 )
 add_library(grasp::studio_ui ALIAS grasp_studio_ui)
 target_include_directories(grasp_studio_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(grasp_studio_ui PUBLIC grasp_engine grasp_render grasp_synth grasp_db grasp_perception grasp_pipeline grasp_seeding grasp_robot grasp_dispatch third_party::imgui OpenGL::OpenGL glfw)
+target_link_libraries(grasp_studio_ui PUBLIC grasp_engine grasp_render grasp_synth grasp_db grasp_perception grasp_pipeline grasp_seeding grasp_robot grasp_dispatch grasp_capture third_party::imgui OpenGL::OpenGL glfw)
 grasp_set_warnings(grasp_studio_ui)
 
 add_executable(grasp-studio

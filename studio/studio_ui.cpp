@@ -10,6 +10,7 @@
 #include "panels/log_panel.h"
 #include "panels/mapping_panel.h"
 #include "panels/observation_panel.h"
+#include "panels/record_panel.h"
 #include "panels/timeline_panel.h"
 #include "panels/viewport_panel.h"
 
@@ -22,7 +23,9 @@ constexpr float kSideWidth = 330.0f;
 constexpr float kTimelineHeight = 78.0f;
 constexpr float kLogHeight = 150.0f;
 constexpr float kGenerateHeight = 170.0f;
-bool isWorkspaceTab(const std::string& id) { return id == "3d" || id == "observation" || id == "database"; }
+bool isWorkspaceTab(const std::string& id) {
+    return id == "3d" || id == "observation" || id == "database" || id == "record";
+}
 bool isSideTab(const std::string& id) { return id == "info" || id == "mapping" || id == "dispatch"; }
 }  // namespace
 
@@ -35,6 +38,7 @@ StudioUi::StudioUi(Document& doc) : doc_(doc), scene_view_(std::make_unique<Scen
     panels_.push_back(std::make_unique<MappingPanel>(doc.grasp, doc.observation));
     panels_.push_back(std::make_unique<DispatchPanel>(doc.grasp, doc.playback, doc.log));
     panels_.push_back(std::make_unique<GeneratePanel>(doc));
+    panels_.push_back(std::make_unique<RecordPanel>(doc));
     panels_.push_back(std::make_unique<TimelinePanel>(doc.playback, doc.observation));
     panels_.push_back(std::make_unique<LogPanel>(doc.log));
 }

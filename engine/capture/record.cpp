@@ -26,6 +26,7 @@ RecordReport recordFromSource(FrameSource& source, const std::filesystem::path& 
         f->frame.index = report.frames;
         writer.writeFrame(f->frame);
         ++report.frames;
+        if (options.on_frame) options.on_frame(*f, source.stats());
         report.source_seconds = f->time_s - first_time;
         if (progress && !progress(report.frames, std::max(expected, 0))) break;
     }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -19,6 +20,8 @@ struct RecordOptions {
     /// The camera's pose in W where the source does not know it (written into recording.json).
     std::optional<Eigen::Isometry3d> X_WC;
     std::string source_name;  ///< recording.json's `source` (default: the source's own)
+    /// Called with each frame once it is queued for writing (a live preview); on the recording's thread.
+    std::function<void(const TimedFrame&, const SourceStats&)> on_frame;
 };
 
 struct RecordReport {

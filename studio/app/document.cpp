@@ -72,11 +72,17 @@ void Document::observeRecording(int reference_frame, int approach_end) {
 
 void Document::pollTasks() {
     if (observation.poll()) grasp.reset(true);  // the grasp was made on the last observation
+    if (const auto recorded = capture.takeFinished(); recorded && project_) {
+        const std::string name = recorded->recording.filename().string();
+        project_->addRecording(name, "recordings/" + name, nullptr);
+        openRecording(name);
+    }
     grasp.pollDispatch();
     database.pollEvaluation();
 }
 
 void Document::waitForTasks() {
+    capture.wait();
     observation.wait();
     grasp.waitForDispatch();
     database.waitForEvaluation();
@@ -93,15 +99,38 @@ void Document::frameCamera() {
     camera.pitch_deg = 38.0;
 }
 
-void Document::startGeneration(const std::string& name, const nlohmann::json& generator) {
-    if (!project_) throw InputError("open a project first: demonstrations are generated into it");
-    if (generation_) throw InputError("a demonstration is being generated already");
-    // The name becomes the recording's folder under recordings/: one plain name.
+namespace {
+
+// A recording's name becomes its folder under recordings/: one plain name.
+void requirePlainName(const std::string& name) {
     if (name.empty() || name == "." || name == ".." || name.find_first_of("/\\") != std::string::npos)
         throw InputError("a new recording's name '" + name + "' must be a plain name, without '/', '\\' or '..'");
+}
+
+}  // namespace
+
+std::string Document::freeRecordingName(const std::string& name) const {
+    requirePlainName(name);
     std::string free_name = name;
     for (int n = 2; project_->find(free_name) || fs::exists(project_->dir / "recordings" / free_name); ++n)
         free_name = name + "_" + std::to_string(n);
+    return free_name;
+}
+
+void Document::startRecording(const std::string& source, const std::string& name, int max_frames) {
+    if (!project_) throw InputError("open a project first: a recording is made into it");
+    capture.start(source, project_->dir / "recordings" / freeRecordingName(name), max_frames, false);
+}
+
+void Document::startImport(const std::string& path, const std::string& name) {
+    if (!project_) throw InputError("open a project first: a recording is imported into it");
+    capture.start(path, project_->dir / "recordings" / freeRecordingName(name), -1, true);
+}
+
+void Document::startGeneration(const std::string& name, const nlohmann::json& generator) {
+    if (!project_) throw InputError("open a project first: demonstrations are generated into it");
+    if (generation_) throw InputError("a demonstration is being generated already");
+    const std::string free_name = freeRecordingName(name);
     const synth::DemoOptions options = synth::demoOptionsFromJson(generator, (project_->dir / "project.json").string(),
                                                                   "generator");
     generation_ = std::make_unique<synth::DemonstrationJob>(options, project_->dir / "recordings" / free_name);

@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/capture_session.h"
 #include "app/database_session.h"
 #include "app/grasp_session.h"
 #include "app/log_buffer.h"
@@ -40,6 +41,7 @@ public:
     ObservationSession observation{log};
     GraspSession grasp{log, observation};
     DatabaseSession database{log};
+    CaptureSession capture{log};
     render::OrbitCamera camera;
     /// The panel the next frame focuses ("3d", "timeline", "info", "log"); cleared once done.
     std::string focus_request;
@@ -60,6 +62,13 @@ public:
     void observeRecording(int reference_frame = -1, int approach_end = -1);
     /// Adds the recognised ROI to the database with `label`.
     void addRoiToDatabase(const std::string& label) { observation.addRoiTo(database, label); }
+
+    /// Starts recording `source` (ros, freenect, openni2, replay:REC) into the open project as
+    /// recordings/NAME (a free name based on `name`), at most `max_frames` (< 1: until stopped); the
+    /// new recording is added to the project and opened when it is whole. Throws InputError.
+    void startRecording(const std::string& source, const std::string& name, int max_frames);
+    /// The same for a recording made elsewhere (a bag, a TUM folder, a PCD sequence), read as fast as it goes.
+    void startImport(const std::string& path, const std::string& name);
 
     /// Starts rendering a virtual Kinect demonstration (`generator` as in project.json) into the
     /// open project under a free name based on `name`. Throws InputError for bad options.
@@ -82,6 +91,10 @@ public:
     void frameCamera();
 
 private:
+    /// `name`, or name_2, name_3 ... where the project has it already. Throws InputError for a name
+    /// that is not one plain folder name.
+    std::string freeRecordingName(const std::string& name) const;
+
     void updateDispatchDir();
 
     std::optional<project::Project> project_;

@@ -89,6 +89,20 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                 d.startGeneration(a.string("name"), a.field("generator"));
                 const bool wait = !a.has("wait_until_done") || a.field("wait_until_done").get<bool>();
                 while (wait && d.generating()) studio.renderFrames(1);
+            } else if (what == "record" || what == "import") {
+                // As the Record panel's Start and Import: into the open project, off the UI thread,
+                // the window drawing meanwhile, until the recording is whole and opened.
+                const std::string key = what == "record" ? "source" : "path";
+                const std::string key_field = "actions[" + std::to_string(i) + "]." + key;
+                std::string source = a.string(key);
+                if (source.rfind("replay:", 0) == 0)
+                    source = "replay:" + project::resolveInProject(base, source.substr(7), file, key_field).string();
+                else if (what == "import")
+                    source = project::resolveInProject(base, source, file, key_field).string();
+                const std::string name = a.has("name") ? a.string("name") : "demonstration";
+                if (what == "record") d.startRecording(source, name, a.has("frames") ? a.integer("frames") : -1);
+                else d.startImport(source, name);
+                while (d.capture.running()) studio.renderFrames(1);
             } else if (what == "click") {
                 studio.click(static_cast<float>(a.number("x")), static_cast<float>(a.number("y")));
             } else if (what == "observe") {
@@ -151,7 +165,7 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                     "'" + what +
                         "' is not an action (open_project, open_recording, go_to_frame, "
                         "set_orbit_camera, select_panel, press_key, click, open_database, observe, map, nudge_target, plan, "
-                        "plan_time, play_plan, dispatch, wait_frames, generate, screenshot)");
+                        "plan_time, play_plan, dispatch, wait_frames, generate, record, import, screenshot)");
             }
         } catch (const InputError& e) {
             const std::string msg = e.what();

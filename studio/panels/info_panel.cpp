@@ -40,10 +40,15 @@ void InfoPanel::drawContents() {
     ImGui::Text("image      %d x %d", info.intrinsics.width, info.intrinsics.height);
     ImGui::Text("fx, fy     %.1f, %.1f", info.intrinsics.fx, info.intrinsics.fy);
     ImGui::Text("cx, cy     %.1f, %.1f", info.intrinsics.cx, info.intrinsics.cy);
-    const Eigen::Vector3d p = info.X_WC.translation();
-    ImGui::Text("p_WC       %.3f, %.3f, %.3f m", p.x(), p.y(), p.z());
-    const Eigen::Vector3d z = info.X_WC.linear().col(2);
-    ImGui::Text("z_C in W   %.3f, %.3f, %.3f", z.x(), z.y(), z.z());
+    if (info.camera_pose_known) {
+        const Eigen::Vector3d p = info.X_WC.translation();
+        ImGui::Text("p_WC       %.3f, %.3f, %.3f m", p.x(), p.y(), p.z());
+        const Eigen::Vector3d z = info.X_WC.linear().col(2);
+        ImGui::Text("z_C in W   %.3f, %.3f, %.3f", z.x(), z.y(), z.z());
+    } else {
+        // Nothing can be placed on the table without it (docs/capture.md says how to give it).
+        ImGui::TextColored(ImVec4(1.0f, 0.7f, 0.3f, 1.0f), "X_WC       not known: observe refuses it");
+    }
     ImGui::Separator();
     if (!doc_.playback.frame()) return;
     const auto& frame = *doc_.playback.frame();

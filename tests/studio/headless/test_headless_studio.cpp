@@ -16,6 +16,7 @@
 #include "db/database.h"
 #include "pipeline/seed_database.h"
 #include "project/project.h"
+#include "rgbd/recording.h"
 #include "robot/gripper.h"
 #include "studio_ui.h"
 #include "support/golden_image.h"
@@ -730,4 +731,61 @@ TEST(HeadlessScript, MapsPlansPosesAndDispatches) {
     } catch (const InputError& e) {
         EXPECT_NE(std::string(e.what()).find("actions[0].axis"), std::string::npos) << e.what();
     }
+}
+
+// The Record tab: a recording replayed as a live source into a project, with its newest colour and
+// depth and the counts, then added to the project and opened; and the Import action on a TUM folder.
+TEST_F(HeadlessStudioTest, RecordTabRecordsAReplayedSourceAndImportsAFolder) {
+    test::TempDir project;
+    std::ofstream(project / "project.json")
+        << R"({"format": "grasp-studio-project", "version": 1, "name": "lab", "recordings": []})";
+    Document& doc = studio_->document();
+    doc.openProject(project.path());
+    doc.startRecording("replay:" + (*tmp_ / "tabletop").string(), "box_demo", 12);
+    int guard = 0;
+    while (doc.capture.running() && guard++ < 2000) studio_->renderFrames(1);
+    ASSERT_FALSE(doc.capture.running());
+    ASSERT_TRUE(doc.capture.last()) << doc.log.lines().back().text;
+    EXPECT_EQ(doc.capture.last()->frames, 12);
+    EXPECT_EQ(doc.playback.recordingName(), "box_demo") << "opened on the timeline";
+    EXPECT_EQ(doc.playback.frameCount(), 12);
+    ASSERT_NE(project::Project::load(project.path()).find("box_demo"), nullptr) << "added to the project";
+    doc.playback.goToFrame(0);
+    doc.focus_request = "record";
+    doc.log.clear();  // its lines name this run's temporary folders
+    studio_->renderFrames(3);
+    const auto recorded = test::compareWithGolden(studio_->screenshotWindow(), "studio", "record_panel_replay");
+    EXPECT_TRUE(recorded.passed) << recorded.report;
+
+    // Import: the same recording written as a TUM folder comes in under a free name. The folder's
+    // path is fixed: the Recording tab shows it in the golden.
+    const rgbd::RecordingReader source(*tmp_ / "tabletop");
+    const fs::path incoming = fs::temp_directory_path() / "grasp-golden-import" / "incoming";
+    fs::remove_all(incoming.parent_path());
+    fs::create_directories(incoming / "rgb");
+    fs::create_directories(incoming / "depth");
+    std::ofstream rgb(incoming / "rgb.txt"), depth(incoming / "depth.txt");
+    for (int i = 0; i < 6; ++i) {
+        const rgbd::RgbdFrame f = source.readFrame(i);
+        const std::string name = std::to_string(100 + i) + ".png";
+        cv::imwrite((incoming / "rgb" / name).string(), f.color);
+        cv::Mat tum;
+        f.depth_mm.convertTo(tum, CV_16UC1, 5.0);
+        cv::imwrite((incoming / "depth" / name).string(), tum);
+        rgb << 100 + i / 30.0 << " rgb/" << name << "\n";
+        depth << 100 + i / 30.0 << " depth/" << name << "\n";
+    }
+    rgb.close();
+    depth.close();
+    doc.startImport(incoming.string(), "box_demo");
+    guard = 0;
+    while (doc.capture.running() && guard++ < 2000) studio_->renderFrames(1);
+    EXPECT_EQ(doc.playback.recordingName(), "box_demo_2") << "a free name beside the first";
+    EXPECT_EQ(doc.playback.frameCount(), 6);
+    doc.focus_request = "record";
+    doc.log.clear();
+    studio_->renderFrames(3);
+    const auto imported = test::compareWithGolden(studio_->screenshotWindow(), "studio", "record_panel_import");
+    EXPECT_TRUE(imported.passed) << imported.report;
+    fs::remove_all(incoming.parent_path());
 }

@@ -1,0 +1,62 @@
+// Recording a demonstration from a source, and importing one made elsewhere, into the open project:
+// off the UI thread (a sensor's first frame can take seconds), with the newest frame kept for the
+// Record panel's live view. The UI thread starts, stops and polls; the work touches nothing else.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "app/background_task.h"
+#include "app/log_buffer.h"
+#include "capture/record.h"
+
+namespace grasp::studio {
+
+class CaptureSession {
+public:
+    explicit CaptureSession(LogBuffer& log) : log_(log) {}
+
+    /// What the Record panel shows while it runs: the newest frame and the counts.
+    struct Live {
+        int frames = 0;
+        capture::SourceStats stats;
+        double seconds = 0.0;  ///< on the source's clock, first to newest frame
+        cv::Mat color, depth_mm;
+        int revision = 0;  ///< changes with every new frame shown
+    };
+
+    /// Starts writing `source` (as `record --source` takes it) to `target`, at most `max_frames`
+    /// (< 1: until stop()); `import` reads as fast as the source gives instead of at its rate.
+    void start(const std::string& source, const std::filesystem::path& target, int max_frames, bool import);
+    /// Ends a recording; what was written is kept.
+    void stop();
+    bool running() const { return task_ != nullptr; }
+    /// Waits for the running recording or import to end by itself (its frame limit, the source's end).
+    void wait() const {
+        if (task_) task_->wait();
+    }
+    Live live() const;
+    const std::string& source() const { return source_; }
+    const std::filesystem::path& target() const { return target_; }
+    /// The report of a run that has finished since the last call; errors go to the log.
+    std::optional<capture::RecordReport> takeFinished();
+    /// The last finished run, for the panel ("recorded NAME: ...").
+    const std::optional<capture::RecordReport>& last() const { return last_; }
+
+private:
+    LogBuffer& log_;
+    std::unique_ptr<BackgroundTask<capture::RecordReport>> task_;
+    std::string source_;
+    std::filesystem::path target_;
+    std::optional<capture::RecordReport> last_;
+    mutable std::mutex mutex_;  // guards live_ and first_time_s_ (written on the recording's thread)
+    Live live_;
+    double first_time_s_ = 0.0;
+};
+
+}  // namespace grasp::studio
