@@ -20,6 +20,10 @@ namespace grasp::studio {
 class CaptureSession {
 public:
     explicit CaptureSession(LogBuffer& log) : log_(log) {}
+    /// Stops and waits for a running recording first: its thread writes live_ under mutex_.
+    ~CaptureSession() { task_.reset(); }
+    CaptureSession(const CaptureSession&) = delete;
+    CaptureSession& operator=(const CaptureSession&) = delete;
 
     /// What the Record panel shows while it runs: the newest frame and the counts.
     struct Live {
