@@ -15,6 +15,13 @@ set_source_files_properties(bench_object_pose.cpp PROPERTIES COMPILE_DEFINITIONS
 target_sources(grasp-bench PRIVATE bench_hand_model.cpp)
 target_link_libraries(grasp-bench PRIVATE grasp_pipeline grasp_seeding)
 set_source_files_properties(bench_hand_model.cpp PROPERTIES COMPILE_DEFINITIONS GRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# bench_record.cpp: record --source ros for 60 s against a real roscore and `grasp-studio publish`.
+target_sources(grasp-bench PRIVATE bench_record.cpp)
+target_link_libraries(grasp-bench PRIVATE grasp_capture grasp_rosgraph)
+target_include_directories(grasp-bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # support/roscore.h
+add_dependencies(grasp-bench grasp-studio)
+set_source_files_properties(bench_record.cpp PROPERTIES COMPILE_DEFINITIONS
+  "GRASP_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\";GRASP_STUDIO_EXE=\"$<TARGET_FILE:grasp-studio>\"")
 # bench_db.cpp draws its vectors from the real silhouettes when they are there.
 set_source_files_properties(bench_db.cpp PROPERTIES COMPILE_DEFINITIONS
   GRASP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

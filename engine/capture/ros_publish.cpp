@@ -1,5 +1,6 @@
 #include "capture/ros_publish.h"
 
+#include <algorithm>
 #include <cstring>
 
 #include <ros/ros.h>
@@ -71,8 +72,9 @@ PublishReport publishRecording(const rgbd::RecordingReader& recording, const Pub
     const ros::Time stamp0 = ros::Time::now();
     std_msgs::Header header;
     header.frame_id = "camera_rgb_optical_frame";
-    for (int i = 0; i < recording.frameCount() && ros::ok(); ++i) {
-        const rgbd::RgbdFrame f = recording.readFrame(i);
+    const int total = recording.frameCount() * std::max(1, o.repeat);
+    for (int i = 0; i < total && ros::ok(); ++i) {
+        const rgbd::RgbdFrame f = recording.readFrame(i % recording.frameCount());
         // The recording's own clock in the stamps, the wall clock paces the sending.
         header.stamp = stamp0 + ros::Duration(i / k.fps);
         cv::Mat rgb;
@@ -83,7 +85,7 @@ PublishReport publishRecording(const rgbd::RecordingReader& recording, const Pub
         depth.publish(imageMessage(f.depth_mm, "16UC1", header));
         color.publish(imageMessage(rgb, "rgb8", header));
         ++report.frames;
-        if (progress && !progress(report.frames, recording.frameCount())) break;
+        if (progress && !progress(report.frames, total)) break;
     }
     ros::WallDuration(o.linger_s).sleep();
     return report;

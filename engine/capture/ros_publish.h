@@ -16,6 +16,7 @@ struct PublishOptions {
     /// Before the first frame, wait up to this long until each topic has a subscriber (0: start at once).
     double wait_for_subscribers_s = 0.0;
     double linger_s = 1.0;  ///< stays up this long after the last frame, so it is delivered
+    int repeat = 1;         ///< plays the recording this many times, the stamps running on (a long stream)
 };
 
 struct PublishReport {

@@ -186,6 +186,10 @@ RecordingInfo validateRecording(const fs::path& recording, const ProgressFn& pro
     return reader.info();
 }
 
+namespace {
+constexpr std::size_t kEncoders = 2;
+}  // namespace
+
 RecordingWriter::RecordingWriter(fs::path target, RecordingInfo info)
     : target_(std::move(target)), info_(std::move(info)) {
     if (target_.filename().empty()) target_ = target_.parent_path();
@@ -197,7 +201,8 @@ RecordingWriter::RecordingWriter(fs::path target, RecordingInfo info)
     if (!fs::create_directories(temp_ / "color", ec) || !fs::create_directories(temp_ / "depth", ec)) {
         throw InputError(temp_.string() + ": cannot create the recording's temporary folder (" + ec.message() + ")");
     }
-    encoder_ = std::thread([this] { encodeLoop(); });
+    // Two encoders: a VGA frame's two PNGs take about one core's 30 fps, and a sensor gives 30 fps.
+    for (std::size_t i = 0; i < kEncoders; ++i) encoders_.emplace_back([this] { encodeLoop(); });
 }
 
 RecordingWriter::~RecordingWriter() {
@@ -207,7 +212,7 @@ RecordingWriter::~RecordingWriter() {
         if (!committed_) queue_.clear();  // abandoned: nothing more to encode
     }
     changed_.notify_all();
-    if (encoder_.joinable()) encoder_.join();
+    for (std::thread& encoder : encoders_) encoder.join();
     if (!committed_) {
         std::error_code ec;
         fs::remove_all(temp_, ec);
@@ -223,7 +228,8 @@ void RecordingWriter::writeFrame(const RgbdFrame& frame) {
     checkFrameImage(frame.depth_mm, CV_16UC1, info_.intrinsics, "depth", frame.index);
     std::unique_lock<std::mutex> lock(mutex_);
     if (error_) std::rethrow_exception(error_);
-    changed_.wait(lock, [&] { return queue_.size() < 3 || error_; });  // bounds the memory in flight
+    // Bounds the memory in flight: a frame for each encoder and one waiting.
+    changed_.wait(lock, [&] { return queue_.size() < kEncoders + 1 || error_; });
     if (error_) std::rethrow_exception(error_);
     RgbdFrame copy;
     copy.index = frame.index;
@@ -249,7 +255,7 @@ void RecordingWriter::encodeLoop() {
         if (queue_.empty()) return;  // stopping with nothing left
         RgbdFrame frame = std::move(queue_.front());
         queue_.pop_front();
-        busy_ = true;
+        ++busy_;
         lock.unlock();
         std::exception_ptr failure;
         for (const auto& [kind, img] : {std::pair<const char*, const cv::Mat&>{"color", frame.color},
@@ -261,7 +267,7 @@ void RecordingWriter::encodeLoop() {
             }
         }
         lock.lock();
-        busy_ = false;
+        --busy_;
         if (failure && !error_) error_ = failure;
         changed_.notify_all();
     }
@@ -269,7 +275,7 @@ void RecordingWriter::encodeLoop() {
 
 void RecordingWriter::drain() {
     std::unique_lock<std::mutex> lock(mutex_);
-    changed_.wait(lock, [&] { return (queue_.empty() && !busy_) || error_; });
+    changed_.wait(lock, [&] { return (queue_.empty() && busy_ == 0) || error_; });
     if (error_) std::rethrow_exception(error_);
 }
 

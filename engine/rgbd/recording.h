@@ -93,7 +93,7 @@ RecordingInfo validateRecording(const std::filesystem::path& recording, const Pr
 /// Writes a recording atomically: frames go to a hidden temporary folder beside the target, and only
 /// commit() moves it under the real name (replacing an older recording there only then). A writer
 /// destroyed without commit() removes its temporary folder, so a failed write leaves nothing behind.
-/// PNG encoding runs on one background thread (at most a few frames queued), so a producer that
+/// PNG encoding runs on two background threads (at most a few frames queued), so a producer that
 /// renders frames overlaps with the encoding; an encoding error is rethrown by the next call.
 class RecordingWriter {
 public:
@@ -126,9 +126,9 @@ private:
     std::condition_variable changed_;
     std::deque<RgbdFrame> queue_;
     bool stopping_ = false;
-    bool busy_ = false;
+    int busy_ = 0;  ///< encoders working on a frame
     std::exception_ptr error_;
-    std::thread encoder_;
+    std::vector<std::thread> encoders_;
 };
 
 }  // namespace grasp::rgbd

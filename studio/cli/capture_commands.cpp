@@ -20,6 +20,7 @@ struct CaptureArgs {
     double fps = 30.0;              ///< record --source ros: the sensor's rate
     double rate = 1.0;              ///< publish: playback speed
     double wait_subscribers_s = 0;  ///< publish: wait this long for subscribers
+    int repeat = 1;                 ///< publish: plays the recording this many times
     int frames = -1;
     double seconds = -1.0;
     bool force = false;
@@ -52,6 +53,7 @@ int runPublish(const CaptureArgs& a) {
     if (!a.topics.empty()) options.topics = capture::parseRosTopics(a.topics, "--topics");
     options.rate = a.rate;
     options.wait_for_subscribers_s = a.wait_subscribers_s;
+    options.repeat = a.repeat;
     const rgbd::RecordingReader recording(a.source);
     const capture::PublishReport r = capture::publishRecording(recording, options, progressLine("publishing"));
     endProgressLine();
@@ -142,6 +144,8 @@ CommandFamily addCaptureCommands(CLI::App& app) {
     publish->add_option("REC", p->source, "recording folder")->required();
     publish->add_option("--topics", p->topics, "COLOR,DEPTH,INFO topic names (empty keeps the default)");
     publish->add_option("--rate", p->rate, "playback speed (default 1: the recording's frame rate)")
+        ->check(CLI::PositiveNumber);
+    publish->add_option("--repeat", p->repeat, "play it N times, the stamps running on (default 1)")
         ->check(CLI::PositiveNumber);
     publish
         ->add_option("--wait-for-subscribers", p->wait_subscribers_s,
