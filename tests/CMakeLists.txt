@@ -49,7 +49,8 @@ target_link_libraries(test_db PRIVATE grasp_db SQLite::SQLite3)
 grasp_test(test_capture engine
   engine/capture/test_importers.cpp
   engine/capture/test_bag_import.cpp
-  engine/capture/test_sensors.cpp)
+  engine/capture/test_sensors.cpp
+  engine/capture/test_kill.cpp)
 target_link_libraries(test_capture PRIVATE grasp_capture grasp_perception grasp_rosbag)
 # The real ROS path (a roscore on a loopback port, publish and record); skips without roscore.
 grasp_test(test_ros_capture engine

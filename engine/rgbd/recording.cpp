@@ -1,11 +1,15 @@
 #include "rgbd/recording.h"
 
+#include <cerrno>
 #include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
 #include <system_error>
 
+#include <fcntl.h>
+#include <signal.h>
+#include <stdio.h>  // renameat2
 #include <unistd.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -188,6 +192,39 @@ RecordingInfo validateRecording(const fs::path& recording, const ProgressFn& pro
 
 namespace {
 constexpr std::size_t kEncoders = 2;
+
+void syncFolder(const fs::path& dir) {
+    const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd < 0) return;
+    ::fsync(fd);
+    ::close(fd);
+}
+
+// Everything written under `dir` on disk: one syncfs for the frames' files, then the folders.
+void syncFolderTree(const fs::path& dir) {
+    const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd < 0) return;
+    ::syncfs(fd);
+    ::close(fd);
+    for (const char* sub : {"color", "depth"}) syncFolder(dir / sub);
+    syncFolder(dir);
+}
+
+// Temporary folders of writers that were killed (.NAME.partial-PID, .NAME.old-PID of a process that
+// is gone): nobody will finish them, so the next writer of NAME removes them.
+void removeStaleFolders(const fs::path& parent, const std::string& name) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(parent, ec)) {
+        const std::string file = e.path().filename().string();
+        for (const std::string prefix : {"." + name + ".partial-", "." + name + ".old-"}) {
+            if (file.rfind(prefix, 0) != 0) continue;
+            const std::string pid_text = file.substr(prefix.size());
+            if (pid_text.empty() || pid_text.find_first_not_of("0123456789") != std::string::npos) continue;
+            const pid_t pid = static_cast<pid_t>(std::stol(pid_text));
+            if (pid != ::getpid() && ::kill(pid, 0) != 0 && errno == ESRCH) fs::remove_all(e.path(), ec);
+        }
+    }
+}
 }  // namespace
 
 RecordingWriter::RecordingWriter(fs::path target, RecordingInfo info)
@@ -196,6 +233,7 @@ RecordingWriter::RecordingWriter(fs::path target, RecordingInfo info)
     const fs::path parent = target_.has_parent_path() ? target_.parent_path() : fs::path(".");
     std::error_code ec;
     fs::create_directories(parent, ec);
+    removeStaleFolders(parent, target_.filename().string());
     temp_ = parent / ("." + target_.filename().string() + ".partial-" + std::to_string(::getpid()));
     fs::remove_all(temp_, ec);
     if (!fs::create_directories(temp_ / "color", ec) || !fs::create_directories(temp_ / "depth", ec)) {
@@ -304,24 +342,37 @@ fs::path RecordingWriter::commit() {
     };
     writeJsonFileAtomic(temp_ / "recording.json", doc);
 
-    // Swap into place: the old recording (if any) is moved aside first and removed only after the
-    // new one has its name, so at every instant one whole recording sits under the target name or
-    // beside it.
+    // On disk before it gets its name: a power cut after the rename must not leave empty PNGs.
+    syncFolderTree(temp_);
+    // Swap into place: an old recording and the new one trade names in one step (RENAME_EXCHANGE),
+    // so at every instant one whole recording sits under the target name; the old one then goes.
     std::error_code ec;
-    fs::path old;
     if (fs::exists(target_)) {
-        old = target_.parent_path() / ("." + target_.filename().string() + ".old-" + std::to_string(::getpid()));
-        fs::remove_all(old, ec);
-        fs::rename(target_, old, ec);
+        if (::renameat2(AT_FDCWD, temp_.c_str(), AT_FDCWD, target_.c_str(), RENAME_EXCHANGE) != 0) {
+            // A file system without the exchange: the old one aside, the new one in, the old one back on failure.
+            const fs::path old = target_.parent_path() /
+                                 ("." + target_.filename().string() + ".old-" + std::to_string(::getpid()));
+            fs::remove_all(old, ec);
+            fs::rename(target_, old, ec);
+            if (ec)
+                throw InputError(target_.string() + ": cannot move the existing recording aside (" + ec.message() +
+                                 ")");
+            fs::rename(temp_, target_, ec);
+            if (ec) {
+                fs::rename(old, target_);
+                throw InputError(target_.string() + ": cannot move the new recording into place (" + ec.message() +
+                                 ")");
+            }
+            fs::remove_all(old, ec);
+        } else {
+            fs::remove_all(temp_, ec);  // now the old recording
+        }
+    } else {
+        fs::rename(temp_, target_, ec);
         if (ec)
-            throw InputError(target_.string() + ": cannot move the existing recording aside (" + ec.message() + ")");
+            throw InputError(target_.string() + ": cannot move the new recording into place (" + ec.message() + ")");
     }
-    fs::rename(temp_, target_, ec);
-    if (ec) {
-        if (!old.empty()) fs::rename(old, target_);
-        throw InputError(target_.string() + ": cannot move the new recording into place (" + ec.message() + ")");
-    }
-    if (!old.empty()) fs::remove_all(old, ec);
+    syncFolder(target_.parent_path());
     committed_ = true;
     return target_;
 }
