@@ -12,18 +12,28 @@ namespace fs = std::filesystem;
 
 namespace grasp::capture {
 
-GivenIntrinsics parseIntrinsics(const std::string& text, const std::string& what) {
+namespace {
+
+// "a,b,c" as numbers; NaN for a part that is not wholly a number.
+std::vector<double> commaNumbers(const std::string& text) {
     std::vector<double> values;
     std::stringstream in(text);
     for (std::string part; std::getline(in, part, ',');) {
         try {
             size_t used = 0;
-            values.push_back(std::stod(part, &used));
-            if (used != part.size()) values.push_back(NAN);
+            const double v = std::stod(part, &used);
+            values.push_back(used == part.size() ? v : NAN);
         } catch (const std::exception&) {
             values.push_back(NAN);
         }
     }
+    return values;
+}
+
+}  // namespace
+
+GivenIntrinsics parseIntrinsics(const std::string& text, const std::string& what) {
+    const std::vector<double> values = commaNumbers(text);
     if (values.size() != 4) throw InputError(what + " '" + text + "' must be four numbers fx,fy,cx,cy");
     for (double v : values)
         if (!std::isfinite(v) || v < 0) throw InputError(what + " '" + text + "': each number must be finite and >= 0");
@@ -69,17 +79,7 @@ BagTopics parseBagTopics(const std::string& text, const std::string& what) {
 }
 
 Eigen::Isometry3d parseCameraPose(const std::string& text, const std::string& what) {
-    std::vector<double> v;
-    std::stringstream in(text);
-    for (std::string part; std::getline(in, part, ',');) {
-        try {
-            size_t used = 0;
-            v.push_back(std::stod(part, &used));
-            if (used != part.size()) v.push_back(NAN);
-        } catch (const std::exception&) {
-            v.push_back(NAN);
-        }
-    }
+    const std::vector<double> v = commaNumbers(text);
     const bool finite = std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
     if (v.size() != 7 || !finite) throw InputError(what + " '" + text + "' must be seven numbers x,y,z,qw,qx,qy,qz");
     const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);

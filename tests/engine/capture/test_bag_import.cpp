@@ -18,6 +18,7 @@
 #include "capture/record.h"
 #include "core/errors.h"
 #include "support/random_recording.h"
+#include "support/same_frames.h"
 #include "support/temp_dir.h"
 
 namespace fs = std::filesystem;
@@ -99,14 +100,6 @@ std::string importError(const fs::path& bag, const fs::path& out) {
     return "(no InputError)";
 }
 
-void expectSameFrames(const rgbd::RecordingReader& a, const rgbd::RecordingReader& b) {
-    ASSERT_EQ(a.frameCount(), b.frameCount());
-    for (int i = 0; i < a.frameCount(); ++i) {
-        const rgbd::RgbdFrame fa = a.readFrame(i), fb = b.readFrame(i);
-        EXPECT_EQ(cv::norm(fa.color, fb.color, cv::NORM_INF), 0.0) << "colour of frame " << i;
-        EXPECT_EQ(cv::norm(fa.depth_mm, fb.depth_mm, cv::NORM_INF), 0.0) << "depth of frame " << i;
-    }
-}
 
 }  // namespace
 
@@ -118,7 +111,7 @@ TEST(BagImport, RawImagesImportBitForBitWithTheCameraInfosIntrinsics) {
     EXPECT_EQ(report.frames, 8);
     EXPECT_EQ(report.stats.unpaired, 0);
     const rgbd::RecordingReader imported(tmp / "imported");
-    expectSameFrames(original, imported);
+    test::expectSameFrames(original, imported);
     const rgbd::PinholeIntrinsics &k = imported.info().intrinsics, &truth = original.info().intrinsics;
     EXPECT_EQ(k.width, 96);
     EXPECT_DOUBLE_EQ(k.fx, truth.fx);
@@ -133,7 +126,7 @@ TEST(BagImport, CompressedColourAndCompressedDepthImportBitForBit) {
     writeBag(original, tmp / "compressed.bag", {true});
     const capture::RecordReport report = importBag(tmp / "compressed.bag", tmp / "imported");
     EXPECT_EQ(report.frames, 5);
-    expectSameFrames(original, rgbd::RecordingReader(tmp / "imported"));
+    test::expectSameFrames(original, rgbd::RecordingReader(tmp / "imported"));
 }
 
 TEST(BagImport, BadBagsGetOneLineAndLeaveNothing) {

@@ -19,6 +19,7 @@
 #include "perception/pcd_io.h"
 #include "rgbd/recording.h"
 #include "support/random_recording.h"
+#include "support/same_frames.h"
 #include "support/temp_dir.h"
 
 namespace fs = std::filesystem;
@@ -81,14 +82,6 @@ void writePcdSequence(const rgbd::RecordingReader& rec, const fs::path& dir) {
     }
 }
 
-void expectSameFrames(const rgbd::RecordingReader& a, const rgbd::RecordingReader& b) {
-    ASSERT_EQ(a.frameCount(), b.frameCount());
-    for (int i = 0; i < a.frameCount(); ++i) {
-        const rgbd::RgbdFrame fa = a.readFrame(i), fb = b.readFrame(i);
-        EXPECT_EQ(cv::norm(fa.color, fb.color, cv::NORM_INF), 0.0) << "colour of frame " << i;
-        EXPECT_EQ(cv::norm(fa.depth_mm, fb.depth_mm, cv::NORM_INF), 0.0) << "depth of frame " << i;
-    }
-}
 
 std::string errorOf(const std::function<void()>& f) {
     try {
@@ -111,7 +104,7 @@ TEST(TumImport, ARecordingWrittenAsTumImportsBackPixelForPixel) {
     EXPECT_EQ(report.frames, 5);
     EXPECT_EQ(report.stats.unpaired, 0);
     const rgbd::RecordingReader imported(tmp / "imported");
-    expectSameFrames(original, imported);
+    test::expectSameFrames(original, imported);
     EXPECT_NEAR(imported.info().fps, 30.0, 1e-3);
     // TUM carries no intrinsics: its defaults, at the images' size; no camera pose.
     EXPECT_EQ(imported.info().intrinsics.width, 640);
@@ -177,7 +170,7 @@ TEST(PcdSequenceImport, OrganisedCloudsImportBackWithTheirIntrinsicsFitted) {
     const capture::RecordReport report = capture::recordFromSource(*source, tmp / "imported", {});
     EXPECT_EQ(report.frames, 5);
     const rgbd::RecordingReader imported(tmp / "imported");
-    expectSameFrames(original, imported);
+    test::expectSameFrames(original, imported);
     const rgbd::PinholeIntrinsics &k = imported.info().intrinsics, &truth = original.info().intrinsics;
     EXPECT_NEAR(k.fx, truth.fx, 1e-3);
     EXPECT_NEAR(k.fy, truth.fy, 1e-3);
