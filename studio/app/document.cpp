@@ -72,10 +72,15 @@ void Document::observeRecording(int reference_frame, int approach_end) {
 
 void Document::pollTasks() {
     if (observation.poll()) grasp.reset(true);  // the grasp was made on the last observation
-    if (const auto recorded = capture.takeFinished(); recorded && project_) {
+    if (const auto recorded = capture.takeFinished()) {
         const std::string name = recorded->recording.filename().string();
-        project_->addRecording(name, "recordings/" + name, nullptr);
-        openRecording(name);
+        // Another project may have been opened while it recorded: it stays where it was written.
+        if (project_ && recorded->recording.parent_path() == project_->dir / "recordings") {
+            project_->addRecording(name, "recordings/" + name, nullptr);
+            openRecording(name);
+        } else {
+            log.info(recorded->recording.string() + " is not in the open project; open it from there");
+        }
     }
     grasp.pollDispatch();
     database.pollEvaluation();
