@@ -11,6 +11,7 @@
 #include <optional>
 
 #include <libfreenect.h>
+#include <opencv2/imgproc.hpp>
 
 #include "capture/frame_source.h"
 #include "capture/kinect_depth.h"
@@ -98,12 +99,9 @@ private:
 
     void onVideo(const std::uint8_t* rgb) {
         if (video_) ++stats_.unpaired;
-        cv::Mat bgr(kHeight, kWidth, CV_8UC3);
-        for (int i = 0; i < kWidth * kHeight; ++i) {
-            bgr.data[3 * i] = rgb[3 * i + 2];
-            bgr.data[3 * i + 1] = rgb[3 * i + 1];
-            bgr.data[3 * i + 2] = rgb[3 * i];
-        }
+        // libfreenect reuses the buffer after the callback: the conversion is the copy.
+        cv::Mat bgr;
+        cv::cvtColor(cv::Mat(kHeight, kWidth, CV_8UC3, const_cast<std::uint8_t*>(rgb)), bgr, cv::COLOR_RGB2BGR);
         video_ = std::move(bgr);
         video_time_s_ = now();
     }

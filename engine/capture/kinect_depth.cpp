@@ -39,7 +39,7 @@ std::uint16_t kinectMmToRaw(std::uint16_t mm) {
     if (mm == 0) return kKinectNoReading;
     const auto& table = rawToMmTable();
     // The table rises with raw from 0 up to where the depth leaves the range: search that part.
-    const auto valid_end = std::find(table.begin(), table.begin() + 2047, std::uint16_t{0});
+    static const auto valid_end = std::find(table.begin(), table.begin() + 2047, std::uint16_t{0});
     const auto above = std::lower_bound(table.begin(), valid_end, mm);
     if (above == table.begin()) return mm + 20 < *above ? kKinectNoReading : 0;
     if (above == valid_end)

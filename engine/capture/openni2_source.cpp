@@ -7,6 +7,7 @@
 
 #include <dlfcn.h>
 #include <OpenNI.h>
+#include <opencv2/imgproc.hpp>
 
 #include "capture/frame_source.h"
 #include "core/errors.h"
@@ -108,12 +109,7 @@ public:
         f.frame.index = stats_.delivered;
         const cv::Mat rgb(color.getHeight(), color.getWidth(), CV_8UC3, const_cast<void*>(color.getData()),
                           static_cast<size_t>(color.getStrideInBytes()));
-        f.frame.color = cv::Mat(rgb.size(), CV_8UC3);
-        for (int y = 0; y < rgb.rows; ++y)
-            for (int x = 0; x < rgb.cols; ++x) {
-                const cv::Vec3b p = rgb.at<cv::Vec3b>(y, x);
-                f.frame.color.at<cv::Vec3b>(y, x) = cv::Vec3b(p[2], p[1], p[0]);
-            }
+        cv::cvtColor(rgb, f.frame.color, cv::COLOR_RGB2BGR);
         f.frame.depth_mm = cv::Mat(depth.getHeight(), depth.getWidth(), CV_16UC1, const_cast<void*>(depth.getData()),
                                    static_cast<size_t>(depth.getStrideInBytes()))
                                .clone();

@@ -7,6 +7,7 @@
 #include <regex>
 #include <vector>
 
+#include "capture/depth_units.h"
 #include "capture/frame_source.h"
 #include "core/errors.h"
 #include "perception/pcd_io.h"
@@ -106,10 +107,7 @@ public:
             for (int u = 0; u < width_; ++u) {
                 const size_t i = static_cast<size_t>(v * width_ + u);
                 f.frame.color.at<cv::Vec3b>(v, u) = cloud.bgr[i];
-                const float z = cloud.points[i].z();
-                // No reading: NaN, behind the camera, or beyond what 16-bit millimetres hold.
-                if (std::isfinite(z) && z > 0 && z < 65.535f)
-                    f.frame.depth_mm.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(std::lround(z * 1000.0f));
+                f.frame.depth_mm.at<std::uint16_t>(v, u) = millimetresOf(cloud.points[i].z());
             }
         ++stats_.delivered;
         return f;

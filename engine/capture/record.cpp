@@ -12,7 +12,6 @@ RecordReport recordFromSource(FrameSource& source, const std::filesystem::path& 
         report.info.X_WC = *options.X_WC;
         report.info.camera_pose_known = true;
     }
-    if (!options.source_name.empty()) report.info.source = options.source_name;
     const int expected = options.max_frames > 0 && source.info().frame_count > 0
                              ? std::min(options.max_frames, source.info().frame_count)
                              : std::max(options.max_frames, source.info().frame_count);

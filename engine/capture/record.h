@@ -19,7 +19,6 @@ struct RecordOptions {
     double max_seconds = -1.0;  ///< stop after this much of the source's time; -1: no limit
     /// The camera's pose in W where the source does not know it (written into recording.json).
     std::optional<Eigen::Isometry3d> X_WC;
-    std::string source_name;  ///< recording.json's `source` (default: the source's own)
     /// Called with each frame once it is queued for writing (a live preview); on the recording's thread.
     std::function<void(const TimedFrame&, const SourceStats&)> on_frame;
 };

@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "capture/depth_units.h"
 #include "core/errors.h"
 
 namespace grasp::capture {
@@ -42,13 +43,9 @@ cv::Mat depthFromImage(const sensor_msgs::Image& m, const std::string& where) {
     if (m.is_bigendian) throw InputError(where + ": big-endian depth, which this build does not read");
     if (m.encoding != "32FC1") return wrap(m, CV_16UC1, where).clone();
     const cv::Mat metres = wrap(m, CV_32FC1, where);
-    cv::Mat mm(metres.size(), CV_16UC1, cv::Scalar(0));
+    cv::Mat mm(metres.size(), CV_16UC1);
     for (int y = 0; y < metres.rows; ++y)
-        for (int x = 0; x < metres.cols; ++x) {
-            const float z = metres.at<float>(y, x);
-            if (std::isfinite(z) && z > 0 && z < 65.535f)
-                mm.at<std::uint16_t>(y, x) = static_cast<std::uint16_t>(std::lround(z * 1000.0f));
-        }
+        for (int x = 0; x < metres.cols; ++x) mm.at<std::uint16_t>(y, x) = millimetresOf(metres.at<float>(y, x));
     return mm;
 }
 

@@ -31,14 +31,14 @@ int writeAllAndSync(int fd, const std::string& contents) {
     return ::fsync(fd) == 0 ? 0 : errno;
 }
 
+}  // namespace
+
 void syncFolder(const fs::path& dir) {
     const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     if (fd < 0) return;  // the rename is done; only its durability is less certain
     ::fsync(fd);
     ::close(fd);
 }
-
-}  // namespace
 
 void writeFileSynced(const fs::path& path, const std::string& contents, mode_t mode) {
     const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, mode);

@@ -15,6 +15,9 @@ namespace grasp {
 /// the system's reason.
 void writeFileAtomic(const std::filesystem::path& path, const std::string& contents, mode_t mode = 0644);
 
+/// Syncs a folder's entries to disk (after a rename in it); a folder that cannot be opened is skipped.
+void syncFolder(const std::filesystem::path& dir);
+
 /// Writes `contents` to a new file `path` (created or truncated) and syncs it: for files inside a
 /// temporary folder that is itself renamed into place. Throws InputError naming the file.
 void writeFileSynced(const std::filesystem::path& path, const std::string& contents, mode_t mode = 0644);

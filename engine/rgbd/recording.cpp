@@ -1,5 +1,6 @@
 #include "rgbd/recording.h"
 
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <fstream>
@@ -14,6 +15,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/image_file.h"
 #include "core/json_fields.h"
@@ -193,12 +195,6 @@ RecordingInfo validateRecording(const fs::path& recording, const ProgressFn& pro
 namespace {
 constexpr std::size_t kEncoders = 2;
 
-void syncFolder(const fs::path& dir) {
-    const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (fd < 0) return;
-    ::fsync(fd);
-    ::close(fd);
-}
 
 // Everything written under `dir` on disk: one syncfs for the frames' files, then the folders.
 void syncFolderTree(const fs::path& dir) {
@@ -213,10 +209,11 @@ void syncFolderTree(const fs::path& dir) {
 // Temporary folders of writers that were killed (.NAME.partial-PID, .NAME.old-PID of a process that
 // is gone): nobody will finish them, so the next writer of NAME removes them.
 void removeStaleFolders(const fs::path& parent, const std::string& name) {
+    const std::array<std::string, 2> prefixes = {"." + name + ".partial-", "." + name + ".old-"};
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(parent, ec)) {
         const std::string file = e.path().filename().string();
-        for (const std::string prefix : {"." + name + ".partial-", "." + name + ".old-"}) {
+        for (const std::string& prefix : prefixes) {
             if (file.rfind(prefix, 0) != 0) continue;
             const std::string pid_text = file.substr(prefix.size());
             if (pid_text.empty() || pid_text.find_first_not_of("0123456789") != std::string::npos) continue;
