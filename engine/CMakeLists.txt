@@ -78,6 +78,7 @@ add_library(grasp_perception STATIC
   perception/segmentation.cpp
   perception/scene_model.cpp
   perception/observer.cpp
+  perception/pixel_grid.cpp
   perception/near_range_depth.cpp
   perception/pcd_io.cpp
   perception/object_pose.cpp
@@ -181,3 +182,7 @@ add_library(grasp_dispatch STATIC
 add_library(grasp::dispatch ALIAS grasp_dispatch)
 target_link_libraries(grasp_dispatch PUBLIC grasp_robot PRIVATE grasp_rosgraph PkgConfig::ROSCPP)
 grasp_set_warnings(grasp_dispatch)
+
+# The per-frame distance passes are written to vectorise, which GCC does at -O3 (at -O2 only where
+# no remainder loop is needed).
+set_source_files_properties(perception/pixel_grid.cpp PROPERTIES COMPILE_OPTIONS "$<$<NOT:$<CONFIG:Debug>>:-O3>")

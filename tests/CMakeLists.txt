@@ -60,7 +60,8 @@ target_link_libraries(test_ros_capture PRIVATE grasp_capture grasp_rosgraph)
 # Perception (engine/perception): analytic scenes, the skin rule, bad input and the real PCL clouds
 # against PCL's own RANSAC (no GL; the real-data tests skip without ../shared/data).
 grasp_test(test_perception engine
-  engine/perception/test_perception.cpp)
+  engine/perception/test_perception.cpp
+  engine/perception/test_pixel_grid.cpp)
 target_link_libraries(test_perception PRIVATE grasp_perception pcl_segmentation pcl_sample_consensus pcl_common)
 target_include_directories(test_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 

@@ -9,6 +9,10 @@
 #include <sstream>
 #include <type_traits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <Eigen/Eigenvalues>
 #include <nanoflann.hpp>
 #include <opencv2/imgproc.hpp>
@@ -16,6 +20,7 @@
 #include "core/errors.h"
 #include "grasp/grasp_types.h"
 #include "perception/near_range_depth.h"
+#include "perception/pixel_grid.h"
 
 namespace grasp::perception {
 namespace {
@@ -41,6 +46,32 @@ float boxDistance(const Eigen::Vector3f& p, const Eigen::Vector3f& lo, const Eig
 // than the sensor's range.
 constexpr std::uint8_t kRead = 255, kFill = 128, kNearRange = 192;
 
+// A depth reading in front of the reference: where it had none, or nearer than its limit.
+bool inFront(std::uint16_t depth, std::uint16_t limit) { return depth && (!limit || depth < limit); }
+
+// Calls visit(u) for each u in [u0, u1) whose reading lies in front of the reference. Most of the
+// work area shows the reference's own surface, so eight pixels at a time are passed over where
+// SSE2 is there (all x86-64 has it).
+template <class Visit>
+void forEachInFront(const std::uint16_t* depth, const std::uint16_t* limit, int u0, int u1, Visit visit) {
+    int u = u0;
+#if defined(__SSE2__)
+    const __m128i zero = _mm_setzero_si128();
+    for (; u + 8 <= u1; u += 8) {
+        const __m128i d = _mm_loadu_si128(reinterpret_cast<const __m128i*>(depth + u));
+        const __m128i l = _mm_loadu_si128(reinterpret_cast<const __m128i*>(limit + u));
+        const __m128i no_reading = _mm_cmpeq_epi16(d, zero);
+        const __m128i not_nearer = _mm_cmpeq_epi16(_mm_subs_epu16(l, d), zero);         // limit <= depth
+        const __m128i behind = _mm_andnot_si128(_mm_cmpeq_epi16(l, zero), not_nearer);  // ... with a limit
+        if (_mm_movemask_epi8(_mm_or_si128(no_reading, behind)) == 0xFFFF) continue;
+        for (int k = u; k < u + 8; ++k)
+            if (inFront(depth[k], limit[k])) visit(k);
+    }
+#endif
+    for (; u < u1; ++u)
+        if (inFront(depth[u], limit[u])) visit(u);
+}
+
 // Where skin nearer than the sensor's range is put when nothing better is known: 1 cm inside it.
 float justInsideRange(const ObserveOptions& options) { return static_cast<float>(options.sensor_min_range_m - 0.01); }
 
@@ -51,7 +82,9 @@ struct FrameObserver::Impl {
 
     const SceneModel& scene;
     const ObserveOptions& options;
-    cv::Mat& mask;  ///< FrameObserver's hand mask
+    cv::Mat& mask;           ///< FrameObserver's hand mask
+    SkinLookup skin;         ///< options.scene.skin, compiled
+    SkinLookup shaded_skin;  ///< ... with the relaxed chroma of growShadedSkin
     int width = 0, height = 0;
     // The camera, the work area and the table: fixed for the recording.
     Eigen::Matrix3f R_WC;
@@ -74,9 +107,9 @@ struct FrameObserver::Impl {
     std::vector<FrameObserver::Depth> cand_depth;  // ... and where each one's depth came from
     std::vector<int> fill_pixel;                   // skin pixels without a usable reading
     std::vector<int> unread_pixel;                 // ... of them, those in blobs without enough readings
-    cv::Mat known, distance, nearest;              // for their depth: the nearest pixel with a reading
-    std::vector<float> nearest_z;
-    cv::Mat labels, stats, centroids;
+    NearestSeed nearest_reading;                   // for their depth: the nearest pixel with a reading
+    cv::Rect blob_box;                             // the box of the hand's pixels of both kinds
+    BlobLabeller blobs;
     std::vector<int> blob_read, blob_members, grow_front, grow_next;
     std::vector<Eigen::Vector3d> blob_sum;
     std::vector<std::uint8_t> blob_keep;
@@ -84,9 +117,7 @@ struct FrameObserver::Impl {
     bool profiling = false;
     FrameObserverProfile profile;
 
-    int labelAt(int pixel, const cv::Rect& roi) const {
-        return labels.at<int>(pixel / width - roi.y, pixel % width - roi.x);
-    }
+    int labelAt(int pixel) const { return blobs.at(pixel % width - blob_box.x, pixel / width - blob_box.y); }
     bool inWorkArea(const Eigen::Vector3f& p) const {
         return !((p.array() < area_lo.array()).any() || (p.array() > area_hi.array()).any() ||
                  table_normal.dot(p) + table_offset < 0);
@@ -110,11 +141,11 @@ struct FrameObserver::Impl {
     bool collectReadSkin(const rgbd::RgbdFrame& frame, cv::Rect& bounds);
     cv::Rect collectUnreadSkin(const rgbd::RgbdFrame& frame, cv::Rect roi);
     void growShadedSkin(const rgbd::RgbdFrame& frame, const cv::Rect& roi);
-    int labelBlobs(const cv::Rect& roi);
-    void placeUnreadSkin(const rgbd::RgbdFrame& frame, const cv::Rect& roi, float near_depth);
+    int labelBlobs();
+    void placeUnreadSkin(const rgbd::RgbdFrame& frame, float near_depth);
     void placeFill(int pixel, float z, bool near_range);
     void joinNearRangeFingers(const cv::Rect& roi, int count, float near_depth);
-    void keepHandBlobs(const cv::Rect& roi, int count);
+    void keepHandBlobs(int count);
     void cutForearm();
     void measureHand(const rgbd::RgbdFrame& frame, double near_range_depth_m, HandObservation& h);
     float closestObjectDistanceSq() const;
@@ -147,10 +178,18 @@ cv::Rect workAreaInImage(const project::WorkArea& area, const rgbd::RecordingInf
     return cv::Rect(cv::Point(lo(u0), lo(v0)), cv::Point(hi(u1), hi(v1))) & image;
 }
 
+// Shaded skin at the hand's edge keeps the hue of skin with less chroma.
+SkinRule shadedSkinRule(const ObserveOptions& options) {
+    SkinRule shaded = options.scene.skin;
+    shaded.chroma_min = options.shaded_skin_chroma_min;
+    return shaded;
+}
+
 }  // namespace
 
 FrameObserver::Impl::Impl(const SceneModel& scene_model, const ObserveOptions& observe_options, cv::Mat& hand_mask)
-    : scene(scene_model), options(observe_options), mask(hand_mask) {
+    : scene(scene_model), options(observe_options), mask(hand_mask), skin(observe_options.scene.skin),
+      shaded_skin(shadedSkinRule(observe_options)) {
     const auto& info = scene.info;
     const auto& K = info.intrinsics;
     width = K.width, height = K.height;
@@ -202,16 +241,14 @@ bool FrameObserver::Impl::collectReadSkin(const rgbd::RgbdFrame& frame, cv::Rect
         const auto* depth = frame.depth_mm.ptr<std::uint16_t>(v);
         const auto* limit = scene.front_limit_mm.ptr<std::uint16_t>(v);
         const auto* color = frame.color.ptr<cv::Vec3b>(v);
-        for (int u = area.x; u < area.x + area.width; ++u) {
-            const std::uint16_t d = depth[u];
-            if (!d || (limit[u] && d >= limit[u])) continue;
-            if (!options.scene.skin(color[u][0], color[u][1], color[u][2])) continue;
-            const auto p = handPoint(u, v, d, limit[u]);
-            if (!p) continue;
+        forEachInFront(depth, limit, area.x, area.x + area.width, [&](int u) {
+            if (!skin(color[u][0], color[u][1], color[u][2])) return;
+            const auto p = handPoint(u, v, depth[u], limit[u]);
+            if (!p) return;
             addCandidate(v * width + u, *p, kRead);
             u_min = std::min(u_min, u), u_max = std::max(u_max, u), v_min = std::min(v_min, v),
             v_max = std::max(v_max, v);
-        }
+        });
     }
     bounds = cv::Rect(cv::Point(u_min, v_min), cv::Point(u_max + 1, v_max + 1));
     return !cand_pixel.empty();
@@ -239,8 +276,8 @@ cv::Rect FrameObserver::Impl::collectUnreadSkin(const rgbd::RgbdFrame& frame, cv
                 auto* row = mask.ptr<std::uint8_t>(v);
                 for (int u = area.x; u < area.x + area.width; ++u) {
                     const std::uint16_t d = depth[u];
-                    if ((d && (!limit[u] || d < limit[u])) || ref_skin[u]) continue;
-                    if (!options.scene.skin(color[u][0], color[u][1], color[u][2])) continue;
+                    if (inFront(d, limit[u]) || ref_skin[u]) continue;
+                    if (!skin(color[u][0], color[u][1], color[u][2])) continue;
                     row[u] = kFill;
                     fill_pixel.push_back(v * width + u);
                 }
@@ -272,12 +309,11 @@ cv::Rect FrameObserver::Impl::collectUnreadSkin(const rgbd::RgbdFrame& frame, cv
 // keeps the hue of skin but falls under the rule's chroma, and that edge is where the hand comes
 // closest to an object beside it. Grown from the hand, a few pixels at most, with a relaxed chroma.
 void FrameObserver::Impl::growShadedSkin(const rgbd::RgbdFrame& frame, const cv::Rect& roi) {
-    SkinRule shaded = options.scene.skin;
-    shaded.chroma_min = options.shaded_skin_chroma_min;
-    grow_front.clear();
-    for (int v = roi.y; v < roi.y + roi.height; ++v)
-        for (int u = roi.x; u < roi.x + roi.width; ++u)
-            if (mask.at<std::uint8_t>(v, u)) grow_front.push_back(v * width + u);
+    // The front starts as the hand's pixels of both kinds in scan order (all lie in the box).
+    grow_next = fill_pixel;
+    std::sort(grow_next.begin(), grow_next.end());
+    grow_front.resize(cand_pixel.size() + grow_next.size());
+    std::merge(cand_pixel.begin(), cand_pixel.end(), grow_next.begin(), grow_next.end(), grow_front.begin());
     for (int step = 0; step < options.shaded_skin_grow_px && !grow_front.empty(); ++step) {
         grow_next.clear();
         for (int p0 : grow_front) {
@@ -289,10 +325,10 @@ void FrameObserver::Impl::growShadedSkin(const rgbd::RgbdFrame& frame, const cv:
                     const int p = v * width + u;
                     if (mask.data[p]) continue;
                     const cv::Vec3b c = frame.color.at<cv::Vec3b>(v, u);
-                    if (!shaded(c[0], c[1], c[2])) continue;
+                    if (!shaded_skin(c[0], c[1], c[2])) continue;
                     const std::uint16_t d = frame.depth_mm.at<std::uint16_t>(v, u);
                     const std::uint16_t limit = scene.front_limit_mm.at<std::uint16_t>(v, u);
-                    if (d && (!limit || d < limit)) {
+                    if (inFront(d, limit)) {
                         const auto q = handPoint(u, v, d, limit);
                         if (!q) continue;
                         addCandidate(p, *q, kRead);
@@ -308,12 +344,19 @@ void FrameObserver::Impl::growShadedSkin(const rgbd::RgbdFrame& frame, const cv:
     }
 }
 
-// Connected blobs (8-connected) of both kinds in the box; each blob's pixels with a reading are counted.
-int FrameObserver::Impl::labelBlobs(const cv::Rect& roi) {
-    cv::Mat mask_roi = mask(roi);
-    const int count = cv::connectedComponentsWithStats(mask_roi, labels, stats, centroids, 8, CV_32S);
+// Connected blobs (8-connected) of both kinds, over the box of their pixels; each blob's pixels with
+// a reading are counted.
+int FrameObserver::Impl::labelBlobs() {
+    int u0 = width, v0 = height, u1 = -1, v1 = -1;
+    for (const std::vector<int>* pixels : {&cand_pixel, &fill_pixel})
+        for (int p : *pixels) {
+            const int u = p % width, v = p / width;
+            u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
+        }
+    blob_box = cv::Rect(cv::Point(u0, v0), cv::Point(u1 + 1, v1 + 1));
+    const int count = blobs.label(mask(blob_box));
     blob_read.assign(count, 0);
-    for (int p : cand_pixel) ++blob_read[labelAt(p, roi)];
+    for (int p : cand_pixel) ++blob_read[labelAt(p)];
     return count;
 }
 
@@ -334,44 +377,26 @@ void FrameObserver::Impl::placeFill(int p, float z, bool near_range) {
 // of them. Deep inside skin without readings whose nearest readings are near the sensor's minimum
 // range, the skin is nearer than that range (a projector shadow or a mixed edge is a few pixels
 // wide): it is put just inside the range, or at `near_depth`, instead of at the far readings beside it.
-void FrameObserver::Impl::placeUnreadSkin(const rgbd::RgbdFrame& frame, const cv::Rect& roi, float near_depth) {
-    nearest_z.clear();
+void FrameObserver::Impl::placeUnreadSkin(const rgbd::RgbdFrame& frame, float near_depth) {
     // The nearest reading of each pixel without one, over the box of the hand's pixels of both kinds:
     // in an L1 distance with no obstacles a way out of that box and back is never the shortest, so
     // the box gives what the whole search area would.
-    cv::Rect area;
     if (!fill_pixel.empty()) {
-        int u0 = width, v0 = height, u1 = -1, v1 = -1;
-        for (const std::vector<int>* pixels : {&cand_pixel, &fill_pixel})
-            for (int p : *pixels) {
-                const int u = p % width, v = p / width;
-                u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
-            }
-        area = cv::Rect(cv::Point(u0, v0), cv::Point(u1 + 1, v1 + 1));
-        known.create(area.size(), CV_8UC1);
-        known.setTo(255);
-        for (int p : cand_pixel) known.at<std::uint8_t>(p / width - area.y, p % width - area.x) = 0;
-        cv::distanceTransform(known, distance, nearest, cv::DIST_L1, 3, cv::DIST_LABEL_PIXEL);
-        // DIST_LABEL_PIXEL numbers the zero pixels in scan order.
-        nearest_z.push_back(0.0f);
-        for (int v = 0; v < area.height; ++v) {
-            const auto* k = known.ptr<std::uint8_t>(v);
-            for (int u = 0; u < area.width; ++u)
-                if (!k[u]) nearest_z.push_back(unit * frame.depth_mm.at<std::uint16_t>(v + area.y, u + area.x));
-        }
+        const auto* depth = reinterpret_cast<const std::uint16_t*>(frame.depth_mm.data);
+        nearest_reading.compute(blob_box, width, cand_pixel, [&](int p) { return depth[p]; });
     }
     const float near_readings = static_cast<float>(options.sensor_min_range_m + options.near_range_band_m);
     unread_pixel.clear();
     for (int p : fill_pixel) {
-        if (blob_read[labelAt(p, roi)] < options.min_read_pixels) {
+        if (blob_read[labelAt(p)] < options.min_read_pixels) {
             mask.data[p] = 0;
             if (options.near_range_join_px > 0) unread_pixel.push_back(p);
             continue;
         }
-        const int u = p % width - area.x, v = p / width - area.y;
-        float z = nearest_z[nearest.at<int>(v, u)];
+        const int u = p % width, v = p / width;
+        float z = unit * nearest_reading.value(u, v);
         bool near_range = false;
-        if (z < near_readings && distance.at<float>(v, u) > options.deep_unread_px) {
+        if (z < near_readings && nearest_reading.distance(u, v) > options.deep_unread_px) {
             near_range = true;
             z = std::min(z, near_depth);
         }
@@ -394,10 +419,10 @@ void FrameObserver::Impl::joinNearRangeFingers(const cv::Rect& roi, int count, f
         std::vector<std::uint8_t> touches(count, 0);
         for (int p : unread_pixel) {
             const int u = p % width - roi.x, v = p / width - roi.y;
-            if (reach.at<std::uint8_t>(v, u)) touches[labels.at<int>(v, u)] = 1;
+            if (reach.at<std::uint8_t>(v, u)) touches[labelAt(p)] = 1;
         }
         for (int p : unread_pixel) {
-            const int l = labelAt(p, roi);
+            const int l = labelAt(p);
             if (!touches[l] || joined[l]) continue;
             placeFill(p, near_depth, true);
             grew = true;
@@ -407,11 +432,11 @@ void FrameObserver::Impl::joinNearRangeFingers(const cv::Rect& roi, int count, f
 }
 
 // The largest blob and those whose centroid lies near it are the hand; the rest leaves the mask.
-void FrameObserver::Impl::keepHandBlobs(const cv::Rect& roi, int count) {
+void FrameObserver::Impl::keepHandBlobs(int count) {
     blob_sum.assign(count, Eigen::Vector3d::Zero());
     blob_members.assign(count, 0);
     for (size_t i = 0; i < cand_pixel.size(); ++i) {
-        const int l = labelAt(cand_pixel[i], roi);
+        const int l = labelAt(cand_pixel[i]);
         blob_sum[l] += cand_W[i].cast<double>();
         ++blob_members[l];
     }
@@ -427,7 +452,7 @@ void FrameObserver::Impl::keepHandBlobs(const cv::Rect& roi, int count) {
     }
     size_t w = 0;
     for (size_t i = 0; i < cand_pixel.size(); ++i) {
-        if (blob_keep[labelAt(cand_pixel[i], roi)]) {
+        if (blob_keep[labelAt(cand_pixel[i])]) {
             cand_pixel[w] = cand_pixel[i];
             cand_W[w++] = cand_W[i];
         } else {
@@ -528,7 +553,7 @@ void FrameObserver::Impl::measureHand(const rgbd::RgbdFrame& frame, double near_
         const int p = cand_pixel[i];
         const std::uint16_t d = reinterpret_cast<const std::uint16_t*>(frame.depth_mm.data)[p];
         const std::uint16_t limit = reinterpret_cast<const std::uint16_t*>(scene.front_limit_mm.data)[p];
-        if (d && (!limit || d < limit)) {
+        if (inFront(d, limit)) {
             ++read;
             cand_depth[i] = Depth::Reading;
         }
@@ -623,16 +648,16 @@ HandObservation FrameObserver::observe(const rgbd::RgbdFrame& frame, std::vector
         m.touched |= roi;
         if (options_.shaded_skin_grow_px > 0)
             step(FrameObserverProfile::ShadedSkin, [&] { m.growShadedSkin(frame, roi); });
-        const int count = step(FrameObserverProfile::Blobs, [&] { return m.labelBlobs(roi); });
+        const int count = step(FrameObserverProfile::Blobs, [&] { return m.labelBlobs(); });
         const float too_near = justInsideRange(options_);
         const float near_depth = near_range_depth_m > 0 ? std::min(too_near, static_cast<float>(near_range_depth_m))
                                                         : too_near;
         step(FrameObserverProfile::UnreadDepth, [&] {
-            m.placeUnreadSkin(frame, roi, near_depth);
+            m.placeUnreadSkin(frame, near_depth);
             if (options_.near_range_join_px > 0 && !m.unread_pixel.empty())
                 m.joinNearRangeFingers(roi, count, near_depth);
         });
-        step(FrameObserverProfile::HandBlobs, [&] { m.keepHandBlobs(roi, count); });
+        step(FrameObserverProfile::HandBlobs, [&] { m.keepHandBlobs(count); });
         step(FrameObserverProfile::Forearm, [&] { m.cutForearm(); });
     }
     h.pixels = static_cast<int>(m.cand_W.size());

@@ -18,6 +18,46 @@ bool SkinRule::valueSaturationHue(int mx, int mn, std::uint8_t g, std::uint8_t b
     return h >= hue_min_deg && h <= hue_max_deg;
 }
 
+namespace {
+
+// The interval of x in [lo, hi] where the monotone test `pass` holds, as [first, last]; empty
+// (first > last) where it holds nowhere. Throws where the passing values are not one interval,
+// which monotone bounds rule out.
+template <class Pass>
+std::pair<int, int> passingInterval(int lo, int hi, Pass pass) {
+    int first = hi + 1, last = lo - 1;
+    for (int x = lo; x <= hi; ++x)
+        if (pass(x)) {
+            if (first <= hi && last != x - 1) throw InputError("skin rule: the bounds do not give one interval");
+            first = std::min(first, x), last = x;
+        }
+    return {first, last};
+}
+
+}  // namespace
+
+SkinLookup::SkinLookup(const SkinRule& rule) {
+    // The integer tests of SkinRule::operator() come first there: a colour with max == min, or a
+    // chroma under the minimum, never reaches the value, saturation and hue tests.
+    for (int mx = 0; mx < 256; ++mx) {
+        const double v = mx / 255.0;
+        value_ok_[mx] = mx > 0 && v >= rule.value_min && v <= rule.value_max;
+        const auto [lo, hi] = passingInterval(1, mx, [&](int chroma) {
+            const double s = double(chroma) / mx;
+            return chroma >= rule.chroma_min && s >= rule.saturation_min && s <= rule.saturation_max;
+        });
+        chroma_lo_[mx] = static_cast<std::int16_t>(lo), chroma_hi_[mx] = static_cast<std::int16_t>(hi);
+    }
+    hue_lo_[0] = 1, hue_hi_[0] = 0;  // chroma 0 has no hue
+    for (int chroma = 1; chroma < 256; ++chroma) {
+        const auto [lo, hi] = passingInterval(-chroma, chroma, [&](int hue_step) {
+            const double h = 60.0 * hue_step / double(chroma);
+            return h >= rule.hue_min_deg && h <= rule.hue_max_deg;
+        });
+        hue_lo_[chroma] = static_cast<std::int16_t>(lo), hue_hi_[chroma] = static_cast<std::int16_t>(hi);
+    }
+}
+
 cv::Mat skinMask(const cv::Mat& bgr, const SkinRule& rule) {
     if (bgr.type() != CV_8UC3) throw InputError("skin mask: the colour image must be 8-bit BGR");
     cv::Mat mask(bgr.size(), CV_8UC1);

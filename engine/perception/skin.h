@@ -43,6 +43,29 @@ private:
     bool valueSaturationHue(int mx, int mn, std::uint8_t g, std::uint8_t b) const;
 };
 
+/// The rule compiled to integer bounds, for the per-pixel loops: no division and no floating point,
+/// and by construction the same answer as SkinRule for every 8-bit colour (tests check all 16.7
+/// million). For fixed max the saturation grows with the chroma, and for fixed chroma the hue grows
+/// with G - B, so each bound is an interval found by trying every value.
+class SkinLookup {
+public:
+    explicit SkinLookup(const SkinRule& rule);
+
+    bool operator()(std::uint8_t b, std::uint8_t g, std::uint8_t r) const {
+        if (r < g || r < b) return false;  // red is the largest
+        const int chroma = r - std::min(g, b);
+        if (!value_ok_[r] || chroma < chroma_lo_[r] || chroma > chroma_hi_[r]) return false;
+        const int hue_step = int(g) - int(b);
+        return hue_step >= hue_lo_[chroma] && hue_step <= hue_hi_[chroma];
+    }
+
+private:
+    // Per max (= R): whether the value passes, and the chroma interval that passes the chroma and
+    // saturation bounds. Per chroma: the interval of G - B whose hue passes.
+    std::array<bool, 256> value_ok_{};
+    std::array<std::int16_t, 256> chroma_lo_{}, chroma_hi_{}, hue_lo_{}, hue_hi_{};
+};
+
 /// A CV_8UC1 mask (255 = skin) of a CV_8UC3 BGR image under `rule`.
 cv::Mat skinMask(const cv::Mat& bgr, const SkinRule& rule = {});
 

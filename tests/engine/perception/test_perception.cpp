@@ -169,6 +169,36 @@ TEST(Skin, RuleHoldsAcrossSkinTonesAndRejectsLightWoodAndTheSleeve) {
     }
 }
 
+// The compiled rule answers as the rule does for every 8-bit colour: the default, the shaded-edge
+// variant the observer grows with, and rules with bounds that cut through the middle of the ranges.
+TEST(Skin, LookupAgreesWithTheRuleOnEveryColour) {
+    SkinRule shaded;
+    shaded.chroma_min = 16.0;
+    SkinRule odd;
+    odd.hue_min_deg = -3.5, odd.hue_max_deg = 41.25, odd.saturation_min = 0.333, odd.saturation_max = 0.5;
+    odd.value_min = 0.2, odd.value_max = 0.9, odd.chroma_min = 7.5;
+    SkinRule none;
+    none.hue_min_deg = 30.0, none.hue_max_deg = 20.0;
+    for (const SkinRule& rule : {SkinRule{}, shaded, odd, none}) {
+        const SkinLookup lookup(rule);
+        long disagreements = 0, skin = 0;
+        for (int b = 0; b < 256; ++b)
+            for (int g = 0; g < 256; ++g)
+                for (int r = 0; r < 256; ++r) {
+                    const bool expected = rule(std::uint8_t(b), std::uint8_t(g), std::uint8_t(r));
+                    disagreements += expected != lookup(std::uint8_t(b), std::uint8_t(g), std::uint8_t(r));
+                    skin += expected;
+                }
+        EXPECT_EQ(disagreements, 0) << "hue " << rule.hue_min_deg << "-" << rule.hue_max_deg << ", chroma "
+                                    << rule.chroma_min;
+        if (rule.hue_min_deg < rule.hue_max_deg) {
+            EXPECT_GT(skin, 10000);  // the rules above pass many colours: the test compares something
+        } else {
+            EXPECT_EQ(skin, 0);
+        }
+    }
+}
+
 TEST(Skin, LearnedModelSeparatesItsSamplesAndRoundTripsThroughJson) {
     cv::Mat img(20, 20, CV_8UC3, cv::Scalar(200, 120, 40)), mask = cv::Mat::zeros(20, 20, CV_8UC1);
     img(cv::Rect(0, 0, 10, 20)).setTo(cv::Scalar(115, 148, 204));
