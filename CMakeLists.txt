@@ -32,10 +32,31 @@ find_package(PCL 1.12 REQUIRED COMPONENTS common io sample_consensus segmentatio
 find_package(urdfdom REQUIRED)
 find_package(orocos_kdl REQUIRED)
 
+# Fuzzing (tools/fuzz.sh): every library built for libFuzzer with AddressSanitizer and
+# UndefinedBehaviorSanitizer; clang only.
+option(GRASP_FUZZ "build the libFuzzer harnesses in fuzz/ (clang)" OFF)
+# Sanitizers for the whole build and its tests (./setup.sh sanitize).
+option(GRASP_SANITIZE "build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(GRASP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "GRASP_FUZZ needs clang (libFuzzer): configure with CMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+elseif(GRASP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(third_party)
 add_subdirectory(engine)
 add_subdirectory(studio)
 add_subdirectory(bench)
+
+if(GRASP_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 enable_testing()
 add_subdirectory(tests)

@@ -5,6 +5,7 @@
 #   ./setup.sh demo     ... then the main job on projects/demo (screenshots into out/demo)
 #   ./setup.sh test     ... then every test
 #   ./setup.sh bench    ... then build/grasp-bench
+#   ./setup.sh sanitize install, build with ASan and UBSan in build-sanitize/ and run every test there
 # Safe to rerun: with everything installed and built it takes seconds.
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -37,6 +38,17 @@ if ((${#missing[@]})); then
   $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
+if [[ "${1:-build}" == sanitize ]]; then
+  # AddressSanitizer and UndefinedBehaviorSanitizer over everything, in a build of their own.
+  if [[ ! -f build-sanitize/CMakeCache.txt ]]; then
+    cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRASP_SANITIZE=ON
+  fi
+  cmake --build build-sanitize -j"$(nproc)"
+  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest --test-dir build-sanitize --output-on-failure -j"$(nproc)"
+  exit
+fi
+
 if [[ ! -f build/CMakeCache.txt ]]; then
   cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo
 fi
@@ -57,7 +69,7 @@ case "${1:-build}" in
     build/grasp-bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
     ;;
   *)
-    echo "usage: ./setup.sh [build|demo|test|bench]" >&2
+    echo "usage: ./setup.sh [build|demo|test|bench|sanitize]" >&2
     exit 2
     ;;
 esac

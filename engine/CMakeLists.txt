@@ -5,6 +5,7 @@
 add_library(grasp_engine STATIC
   core/assets.cpp
   core/atomic_file.cpp
+  core/staged_folder.cpp
   core/image_file.cpp
   core/json_fields.cpp
   rgbd/recording.cpp

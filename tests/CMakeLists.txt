@@ -119,7 +119,9 @@ target_link_libraries(test_dispatch PRIVATE grasp_dispatch grasp_rosgraph grasp_
 grasp_test(test_studio studio
   studio/headless/test_headless_studio.cpp
   studio/cli/test_cli.cpp
-  studio/cli/test_bad_inputs.cpp)
+  studio/cli/test_bad_inputs.cpp
+  studio/cli/test_kill_writers.cpp
+  studio/cli/test_concurrency.cpp)
 target_link_libraries(test_studio PRIVATE grasp_studio_ui grasp_synth grasp_pipeline grasp_seeding)
 
 # The engine include guard runs at build time (the build fails on a violation) and as tests,
@@ -233,3 +235,30 @@ add_test(NAME formats.check_catches_an_unlisted_field
           sim.json=${CMAKE_CURRENT_SOURCE_DIR}/lint_fixtures/formats/sim_with_an_unlisted_field.json)
 set_tests_properties(formats.check_catches_an_unlisted_field PROPERTIES LABELS lint
   PASS_REGULAR_EXPRESSION "field 'held_by_magic' is in the file but not in the doc's sim.json table")
+
+# The fuzz harnesses (fuzz/) without libFuzzer: their seeds and every finding kept in
+# tests/data/fuzz/NAME replayed, each input answered cleanly (an InputError at most).
+include(${PROJECT_SOURCE_DIR}/fuzz/harnesses.cmake)
+set(_fuzz_entries "")
+function(grasp_fuzz_harness name source reader file)
+  add_library(fuzz_replay_${name} OBJECT ${source})
+  target_compile_definitions(fuzz_replay_${name} PRIVATE GRASP_FUZZ_READER=${reader} GRASP_FUZZ_FILE="${file}"
+                                                         LLVMFuzzerTestOneInput=fuzz_entry_${name})
+  target_include_directories(fuzz_replay_${name} PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
+  target_link_libraries(fuzz_replay_${name} PRIVATE ${GRASP_FUZZ_LIBRARIES})
+  grasp_set_warnings(fuzz_replay_${name})
+  set_property(GLOBAL APPEND PROPERTY GRASP_FUZZ_REPLAY_OBJECTS $<TARGET_OBJECTS:fuzz_replay_${name}>)
+  set_property(GLOBAL APPEND_STRING PROPERTY GRASP_FUZZ_REPLAY_ENTRIES "GRASP_HARNESS(${name})\n")
+  add_test(NAME fuzz_replay_${name}
+           COMMAND fuzz_replay ${name} ${PROJECT_SOURCE_DIR}/fuzz/seeds/${name} ${CMAKE_CURRENT_SOURCE_DIR}/data/fuzz/${name})
+  set_tests_properties(fuzz_replay_${name} PROPERTIES LABELS engine
+                       ENVIRONMENT "GRASP_FUZZ_TMP=${CMAKE_BINARY_DIR}/test-output/fuzz")
+endfunction()
+grasp_for_each_fuzz_harness()
+get_property(_fuzz_objects GLOBAL PROPERTY GRASP_FUZZ_REPLAY_OBJECTS)
+get_property(_fuzz_entries GLOBAL PROPERTY GRASP_FUZZ_REPLAY_ENTRIES)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/fuzz_replay_include/fuzz_harnesses.inc "${_fuzz_entries}")
+add_executable(fuzz_replay ${PROJECT_SOURCE_DIR}/fuzz/replay_main.cpp ${_fuzz_objects})
+target_include_directories(fuzz_replay PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/fuzz_replay_include)
+target_link_libraries(fuzz_replay PRIVATE ${GRASP_FUZZ_LIBRARIES})
+grasp_set_warnings(fuzz_replay)

@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <zlib.h>
 
+#include "core/atomic_file.h"
 #include "core/errors.h"
 
 namespace fs = std::filesystem;
@@ -68,6 +69,18 @@ cv::Mat readImageFile(const fs::path& path) {
     }
     if (image.empty()) throw InputError(path.string() + ": unreadable image (unknown or corrupt format)");
     return image;
+}
+
+void writeImageFileAtomic(const fs::path& path, const cv::Mat& image) {
+    std::vector<unsigned char> encoded;
+    bool ok = false;
+    try {
+        ok = !image.empty() && cv::imencode(path.extension().string(), image, encoded);
+    } catch (const cv::Exception&) {
+        ok = false;  // an extension or an image type the encoder does not take
+    }
+    if (!ok) throw InputError(path.string() + ": cannot encode the image as " + path.extension().string());
+    writeFileAtomic(path, std::string(encoded.begin(), encoded.end()));
 }
 
 }  // namespace grasp

@@ -13,4 +13,9 @@ namespace grasp {
 /// is missing, truncated, corrupt (a chunk's CRC does not match) or not an image OpenCV reads.
 cv::Mat readImageFile(const std::filesystem::path& path);
 
+/// Writes `image`, encoded as the path's extension says (.png, .jpg), atomically: a reader, or
+/// whatever is left after a crash, sees the old file or the new one, whole. Throws InputError naming
+/// the file when the image cannot be encoded or written.
+void writeImageFileAtomic(const std::filesystem::path& path, const cv::Mat& image);
+
 }  // namespace grasp

@@ -3,14 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <set>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/image_file.h"
 #include "db/csv.h"
 #include "db/import_export.h"
 
@@ -117,13 +117,7 @@ void tally(EvalReport& report) {
     }
 }
 
-void writeText(const fs::path& path, const std::string& text) {
-    std::ofstream out(path, std::ios::trunc);
-    if (!out) throw InputError(path.string() + ": cannot write");
-    out << text;
-    out.close();
-    if (!out) throw InputError(path.string() + ": write failed");
-}
+void writeText(const fs::path& path, const std::string& text) { writeFileAtomic(path, text); }
 
 }  // namespace
 
@@ -268,9 +262,7 @@ std::vector<fs::path> writeEvalReport(const EvalReport& report, const fs::path& 
     writeText(written.back(), text);
 
     written.push_back(dir / "confusion.png");
-    if (!cv::imwrite(written.back().string(), drawConfusionMatrix(report))) {
-        throw InputError(written.back().string() + ": cannot write");
-    }
+    writeImageFileAtomic(written.back(), drawConfusionMatrix(report));
 
     text = "label,support,predicted,correct,precision,recall,f1\n";
     for (std::size_t i = 0; i < report.labels.size(); ++i) {

@@ -1,10 +1,11 @@
 #include "db/import_export.h"
 
-#include <fstream>
+#include <sstream>
 
-#include <opencv2/imgcodecs.hpp>
 
+#include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/image_file.h"
 #include "db/csv.h"
 #include "handpose/hlac.h"
 
@@ -92,20 +93,18 @@ ExportResult exportDatabase(Database& db, const fs::path& dir, bool include_reje
     const std::vector<Sample> samples = db.samples(filter);
     ExportResult result;
     result.csv = dir / "samples.csv";
-    std::ofstream out(result.csv, std::ios::trunc);
-    if (!out) throw InputError(result.csv.string() + ": cannot write");
+    // The table goes last and whole: an export cut short has images but no samples.csv to import.
+    std::ostringstream out;
     out << "path,label,group,id,status,source\n";
     for (const Sample& s : samples) {
         const std::string name = "images/" + std::to_string(s.id) + ".png";
-        const cv::Mat img = db.image(s.id);
-        if (!cv::imwrite((dir / name).string(), img)) throw InputError((dir / name).string() + ": cannot write");
+        writeImageFileAtomic(dir / name, db.image(s.id));
         out << csvField(name) << ',' << csvField(s.label) << ',' << handpose::groupName(s.group) << ',' << s.id << ','
             << statusName(s.status) << ',' << csvField(s.source.describe()) << '\n';
         ++result.count;
         if (progress) progress(result.count, static_cast<int>(samples.size()));
     }
-    out.close();
-    if (!out) throw InputError(result.csv.string() + ": write failed");
+    writeFileAtomic(result.csv, out.str());
     return result;
 }
 

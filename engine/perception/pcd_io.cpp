@@ -1,5 +1,12 @@
 #include "perception/pcd_io.h"
 
+#include <cstdint>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
@@ -7,8 +14,74 @@
 
 namespace grasp::perception {
 
+namespace {
+
+// PCL's reader trusts the header (an empty file, or a binary body shorter than it says, crashes it:
+// found by fuzzing), so the header is checked here first: every line PCL needs, consistent field
+// lists, width x height points, and a body as long as a binary header says.
+void checkPcdHeader(const std::filesystem::path& path) {
+    const std::string file = path.string();
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(file + ": cannot open the PCD file");
+    in.seekg(0, std::ios::end);
+    const std::streamoff file_size = in.tellg();
+    in.seekg(0);
+    auto bad = [&](const std::string& why) -> void { throw InputError(file + ": not a PCD file PCL reads: " + why); };
+    std::map<std::string, std::vector<std::string>> header;
+    std::string line;
+    while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#') continue;
+        std::istringstream words(line);
+        std::string key, word;
+        words >> key;
+        std::vector<std::string>& values = header[key];
+        while (words >> word) values.push_back(word);
+        if (key == "DATA") break;
+    }
+    for (const char* key : {"FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT", "POINTS", "DATA"})
+        if (!header.count(key) || header[key].empty()) bad(std::string("no ") + key + " line");
+    const size_t fields = header["FIELDS"].size();
+    if (header["SIZE"].size() != fields || header["TYPE"].size() != fields ||
+        (header.count("COUNT") && header["COUNT"].size() != fields))
+        bad("FIELDS, SIZE, TYPE and COUNT must list as many entries");
+    const auto number = [&](const std::string& text, const char* what) {
+        if (text.empty() || text.size() > 9 || text.find_first_not_of("0123456789") != std::string::npos)
+            bad(std::string(what) + " must be a whole number below 10^9");
+        return std::stoll(text);
+    };
+    long long point_bytes = 0;
+    for (size_t i = 0; i < fields; ++i) {
+        const long long size = number(header["SIZE"][i], "SIZE");
+        const std::string& type = header["TYPE"][i];
+        const long long count = header.count("COUNT") ? number(header["COUNT"][i], "COUNT") : 1;
+        if (size != 1 && size != 2 && size != 4 && size != 8) bad("SIZE must be 1, 2, 4 or 8");
+        if (type != "I" && type != "U" && type != "F") bad("TYPE must be I, U or F");
+        if (type == "F" && size != 4 && size != 8) bad("a TYPE F field must have SIZE 4 or 8");
+        if (count < 1) bad("COUNT must be at least 1");
+        point_bytes += size * count;
+    }
+    const long long width = number(header["WIDTH"][0], "WIDTH"), height = number(header["HEIGHT"][0], "HEIGHT");
+    const long long points = number(header["POINTS"][0], "POINTS");
+    if (width * height != points) bad("WIDTH x HEIGHT must equal POINTS");
+    const std::string& data = header["DATA"][0];
+    if (data != "ascii" && data != "binary" && data != "binary_compressed")
+        bad("DATA must be ascii, binary or binary_compressed");
+    const std::streamoff body = in.tellg() < 0 ? file_size : std::streamoff(in.tellg());
+    if (data == "binary" && file_size - body < points * point_bytes)
+        bad("the binary body is shorter than POINTS x the point's size");
+    if (data == "binary_compressed") {
+        std::uint32_t sizes[2] = {0, 0};  // compressed, uncompressed
+        if (file_size - body < 8 || !in.read(reinterpret_cast<char*>(sizes), 8)) bad("the compressed body is missing");
+        if (sizes[1] != static_cast<std::uint64_t>(points * point_bytes) || file_size - body - 8 < sizes[0])
+            bad("the compressed body's sizes do not match the header");
+    }
+}
+
+}  // namespace
+
 PcdCloud readPcd(const std::filesystem::path& path) {
     if (!std::filesystem::exists(path)) throw InputError(path.string() + ": no such file");
+    checkPcdHeader(path);
     pcl::PCLPointCloud2 blob;
     pcl::PCDReader reader;
     if (reader.read(path.string(), blob) < 0) throw InputError(path.string() + ": not a readable PCD file");

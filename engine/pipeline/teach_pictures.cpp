@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/errors.h"
 #include "core/format.h"
+#include "core/image_file.h"
 #include "robot/gripper.h"
 
 namespace fs = std::filesystem;
@@ -65,9 +65,7 @@ public:
         cv::putText(image_, s, {8, 20 + 18 * row}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 3, cv::LINE_AA);
         cv::putText(image_, s, {8, 20 + 18 * row}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {255, 255, 255}, 1, cv::LINE_AA);
     }
-    void save(const fs::path& path) const {
-        if (!cv::imwrite(path.string(), image_)) throw InputError(path.string() + ": cannot write the picture");
-    }
+    void save(const fs::path& path) const { writeImageFileAtomic(path, image_); }
 
 private:
     rgbd::RecordingInfo info_;

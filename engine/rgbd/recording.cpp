@@ -1,17 +1,11 @@
 #include "rgbd/recording.h"
 
 #include <array>
-#include <cerrno>
 #include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
 #include <system_error>
-
-#include <fcntl.h>
-#include <signal.h>
-#include <stdio.h>  // renameat2
-#include <unistd.h>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -133,6 +127,7 @@ void requireCameraPose(const RecordingInfo& info, const fs::path& recording) {
 struct RecordingReader::FrameCache {
     std::mutex mutex;
     std::vector<std::optional<RgbdFrame>> frames;
+    std::size_t bytes = 0;  ///< of the frames kept, at most kKeptFrameBytes
 };
 
 RecordingReader::RecordingReader(fs::path recording, FrameCaching caching)
@@ -157,8 +152,13 @@ RgbdFrame RecordingReader::readFrame(int index) const {
     f.color = readPng(framePath(path_, "color", index), CV_8UC3, info_.intrinsics);
     f.depth_mm = readPng(framePath(path_, "depth", index), CV_16UC1, info_.intrinsics);
     if (cache_) {
+        const std::size_t bytes = f.color.total() * f.color.elemSize() + f.depth_mm.total() * f.depth_mm.elemSize();
         const std::lock_guard<std::mutex> lock(cache_->mutex);
-        cache_->frames[static_cast<size_t>(index)] = f;
+        auto& kept = cache_->frames[static_cast<size_t>(index)];
+        if (!kept && cache_->bytes + bytes <= kKeptFrameBytes) {
+            kept = f;
+            cache_->bytes += bytes;
+        }
     }
     return f;
 }
@@ -196,45 +196,16 @@ namespace {
 constexpr std::size_t kEncoders = 2;
 
 
-// Everything written under `dir` on disk: one syncfs for the frames' files, then the folders.
-void syncFolderTree(const fs::path& dir) {
-    const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (fd < 0) return;
-    ::syncfs(fd);
-    ::close(fd);
-    for (const char* sub : {"color", "depth"}) syncFolder(dir / sub);
-    syncFolder(dir);
-}
-
-// Temporary folders of writers that were killed (.NAME.partial-PID, .NAME.old-PID of a process that
-// is gone): nobody will finish them, so the next writer of NAME removes them.
-void removeStaleFolders(const fs::path& parent, const std::string& name) {
-    const std::array<std::string, 2> prefixes = {"." + name + ".partial-", "." + name + ".old-"};
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(parent, ec)) {
-        const std::string file = e.path().filename().string();
-        for (const std::string& prefix : prefixes) {
-            if (file.rfind(prefix, 0) != 0) continue;
-            const std::string pid_text = file.substr(prefix.size());
-            if (pid_text.empty() || pid_text.find_first_not_of("0123456789") != std::string::npos) continue;
-            const pid_t pid = static_cast<pid_t>(std::stol(pid_text));
-            if (pid != ::getpid() && ::kill(pid, 0) != 0 && errno == ESRCH) fs::remove_all(e.path(), ec);
-        }
-    }
-}
 }  // namespace
 
 RecordingWriter::RecordingWriter(fs::path target, RecordingInfo info)
-    : target_(std::move(target)), info_(std::move(info)) {
-    if (target_.filename().empty()) target_ = target_.parent_path();
-    const fs::path parent = target_.has_parent_path() ? target_.parent_path() : fs::path(".");
+    : target_(target.filename().empty() ? target.parent_path() : target), staged_(target_, "recording"),
+      info_(std::move(info)) {
     std::error_code ec;
-    fs::create_directories(parent, ec);
-    removeStaleFolders(parent, target_.filename().string());
-    temp_ = parent / ("." + target_.filename().string() + ".partial-" + std::to_string(::getpid()));
-    fs::remove_all(temp_, ec);
-    if (!fs::create_directories(temp_ / "color", ec) || !fs::create_directories(temp_ / "depth", ec)) {
-        throw InputError(temp_.string() + ": cannot create the recording's temporary folder (" + ec.message() + ")");
+    if (!fs::create_directories(staged_.path() / "color", ec) ||
+        !fs::create_directories(staged_.path() / "depth", ec)) {
+        throw InputError(staged_.path().string() + ": cannot create the recording's temporary folder (" + ec.message() +
+                         ")");
     }
     // Two encoders: a VGA frame's two PNGs take about one core's 30 fps, and a sensor gives 30 fps.
     for (std::size_t i = 0; i < kEncoders; ++i) encoders_.emplace_back([this] { encodeLoop(); });
@@ -244,14 +215,10 @@ RecordingWriter::~RecordingWriter() {
     {
         std::lock_guard<std::mutex> lock(mutex_);
         stopping_ = true;
-        if (!committed_) queue_.clear();  // abandoned: nothing more to encode
+        if (!staged_.committed()) queue_.clear();  // abandoned: nothing more to encode
     }
     changed_.notify_all();
-    for (std::thread& encoder : encoders_) encoder.join();
-    if (!committed_) {
-        std::error_code ec;
-        fs::remove_all(temp_, ec);
-    }
+    for (std::thread& encoder : encoders_) encoder.join();  // before staged_ removes an uncommitted folder
 }
 
 void RecordingWriter::writeFrame(const RgbdFrame& frame) {
@@ -295,7 +262,7 @@ void RecordingWriter::encodeLoop() {
         std::exception_ptr failure;
         for (const auto& [kind, img] : {std::pair<const char*, const cv::Mat&>{"color", frame.color},
                                         std::pair<const char*, const cv::Mat&>{"depth", frame.depth_mm}}) {
-            const fs::path file = framePath(temp_, kind, frame.index);
+            const fs::path file = framePath(staged_.path(), kind, frame.index);
             if (!cv::imwrite(file.string(), img, std::string(kind) == "color" ? color_png : depth_png)) {
                 failure = std::make_exception_ptr(InputError(file.string() + ": cannot write PNG"));
                 break;
@@ -315,13 +282,13 @@ void RecordingWriter::drain() {
 }
 
 void RecordingWriter::writeSideFile(const std::string& name, const std::string& contents) {
-    std::ofstream out(temp_ / name, std::ios::binary | std::ios::trunc);
+    std::ofstream out(staged_.path() / name, std::ios::binary | std::ios::trunc);
     out << contents;
-    if (!out) throw InputError((temp_ / name).string() + ": cannot write file");
+    if (!out) throw InputError((staged_.path() / name).string() + ": cannot write file");
 }
 
 fs::path RecordingWriter::commit() {
-    if (committed_) return target_;
+    if (staged_.committed()) return target_;
     drain();
     if (frames_written_ < 1) throw InputError(target_.string() + ": a recording needs at least one frame");
     const Eigen::Quaterniond q(info_.X_WC.linear());
@@ -337,40 +304,8 @@ fs::path RecordingWriter::commit() {
         {"X_WC", info_.camera_pose_known ? poseToJson(info_.X_WC) : nlohmann::json()},
         {"source", info_.source},
     };
-    writeJsonFileAtomic(temp_ / "recording.json", doc);
-
-    // On disk before it gets its name: a power cut after the rename must not leave empty PNGs.
-    syncFolderTree(temp_);
-    // Swap into place: an old recording and the new one trade names in one step (RENAME_EXCHANGE),
-    // so at every instant one whole recording sits under the target name; the old one then goes.
-    std::error_code ec;
-    if (fs::exists(target_)) {
-        if (::renameat2(AT_FDCWD, temp_.c_str(), AT_FDCWD, target_.c_str(), RENAME_EXCHANGE) != 0) {
-            // A file system without the exchange: the old one aside, the new one in, the old one back on failure.
-            const fs::path old = target_.parent_path() /
-                                 ("." + target_.filename().string() + ".old-" + std::to_string(::getpid()));
-            fs::remove_all(old, ec);
-            fs::rename(target_, old, ec);
-            if (ec)
-                throw InputError(target_.string() + ": cannot move the existing recording aside (" + ec.message() +
-                                 ")");
-            fs::rename(temp_, target_, ec);
-            if (ec) {
-                fs::rename(old, target_);
-                throw InputError(target_.string() + ": cannot move the new recording into place (" + ec.message() +
-                                 ")");
-            }
-            fs::remove_all(old, ec);
-        } else {
-            fs::remove_all(temp_, ec);  // now the old recording
-        }
-    } else {
-        fs::rename(temp_, target_, ec);
-        if (ec)
-            throw InputError(target_.string() + ": cannot move the new recording into place (" + ec.message() + ")");
-    }
-    syncFolder(target_.parent_path());
-    committed_ = true;
+    writeJsonFileAtomic(staged_.path() / "recording.json", doc);
+    staged_.commit();
     return target_;
 }
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <condition_variable>
+#include <cstddef>
 #include <deque>
 #include <exception>
 #include <filesystem>
@@ -18,6 +19,8 @@
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
+
+#include "core/staged_folder.h"
 
 #include "rgbd/pinhole.h"
 
@@ -59,8 +62,11 @@ RecordingInfo readRecordingInfo(const std::filesystem::path& recording);
 
 /// Opens a recording and reads its frames on demand, checking each as it is read.
 /// Whether a reader keeps the frames it decodes: Keep decodes each frame at most once, so the stages
-/// of one run (observation, recognition, the hand model, the object's pose) read the files once.
+/// of one run (observation, recognition, the hand model, the object's pose) read the files once, up
+/// to kKeptFrameBytes of frames (some 340 at VGA, the first ones read); frames beyond are read again
+/// when asked, so a long recording's memory stays flat.
 enum class FrameCaching { None, Keep };
+inline constexpr std::size_t kKeptFrameBytes = std::size_t(512) << 20;
 
 class RecordingReader {
 public:
@@ -117,10 +123,9 @@ private:
     void drain();  // waits for the queue to empty; rethrows an encoding error
 
     std::filesystem::path target_;
-    std::filesystem::path temp_;
+    StagedFolder staged_;  ///< the frames' folder until commit()
     RecordingInfo info_;
     int frames_written_ = 0;
-    bool committed_ = false;
 
     std::mutex mutex_;
     std::condition_variable changed_;

@@ -6,6 +6,7 @@
 #include "cli/commands.h"
 #include "core/errors.h"
 #include "core/json_fields.h"
+#include "core/staged_folder.h"
 #include "grasp/grasp_types.h"
 #include "grasp/mapping.h"
 #include "pipeline/plan_in_scene.h"
@@ -114,11 +115,15 @@ int runTeach(const TeachArgs& a) {
     options.method = a.method;
     options.database = a.db;
     ProgressLine progress("teach");
+    // The whole run is written aside and swapped in at its end: a killed teach leaves the last
+    // run's report, whole, with every file it names.
+    StagedFolder staged(out, "teach report");
     const pipeline::TeachReport report = pipeline::teachProject(
-        project, out, options,
+        project, staged.path(), options,
         [&progress](int done, int total, const std::string& what) { progress.update(done, total, what); });
     endProgressLine();
-    pipeline::writeTeachReport(report, out);
+    pipeline::writeTeachReport(report, staged.path());
+    staged.commit();
     for (const pipeline::TeachCase& c : report.cases)
         std::printf("  %-12s %s\n", c.demonstration.c_str(),
                     c.stopped_at.empty() ? ("held in " + c.scene + ": " + c.sim_summary).c_str()

@@ -21,6 +21,9 @@ CommandFamily addHeadlessCommand(CLI::App& app) {
             [=] {
                 const auto result = studio::runHeadlessScript(o->script, o->out_dir);
                 for (const auto& path : result.screenshots) std::printf("%s\n", path.string().c_str());
+                if (result.failed_actions > 0)
+                    std::fprintf(stderr, "headless: %d actions failed and went to the studio's log (keep_going)\n",
+                                 result.failed_actions);
                 return 0;
             }};
 }

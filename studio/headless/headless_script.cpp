@@ -44,6 +44,7 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
         options.frame_time_s = r.number("frame_time_s");
         if (options.frame_time_s <= 0) r.fail("frame_time_s", "must be positive");
     }
+    const bool keep_going = r.has("keep_going") && r.field("keep_going") == true;
     const auto& actions = r.field("actions");
     if (!actions.is_array()) r.fail("actions", "must be an array");
 
@@ -97,8 +98,7 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                 std::string source = a.string(key);
                 if (source.rfind("replay:", 0) == 0)
                     source = "replay:" + project::resolveInProject(base, source.substr(7), file, key_field).string();
-                else if (what == "import")
-                    source = project::resolveInProject(base, source, file, key_field).string();
+                else if (what == "import") source = project::resolveInProject(base, source, file, key_field).string();
                 const std::string name = a.has("name") ? a.string("name") : "demonstration";
                 if (what == "record") d.startRecording(source, name, a.has("frames") ? a.integer("frames") : -1);
                 else d.startImport(source, name);
@@ -138,9 +138,9 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                 // The script stands for the operator who confirmed: no modal.
                 std::string to = a.string("to");
                 if (to.rfind("file:", 0) == 0)
-                    to = "file:" + project::resolveInProject(out_dir, to.substr(5), file,
-                                                             "actions[" + std::to_string(i) + "].to")
-                                       .string();
+                    to = "file:" +
+                         project::resolveInProject(out_dir, to.substr(5), file, "actions[" + std::to_string(i) + "].to")
+                             .string();
                 d.grasp.dispatchPlan(to);
                 while (d.grasp.dispatching()) studio.renderFrames(1);  // ros: until it is sent or refused
             } else if (what == "open_database") {
@@ -169,8 +169,12 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
             }
         } catch (const InputError& e) {
             const std::string msg = e.what();
-            if (msg.rfind(file, 0) == 0) throw;  // already names the script
-            throw InputError(file + ": actions[" + std::to_string(i) + "] (" + what + "): " + msg);
+            const std::string named = msg.rfind(file, 0) == 0  // already names the script
+                                          ? msg
+                                          : file + ": actions[" + std::to_string(i) + "] (" + what + "): " + msg;
+            if (!keep_going) throw InputError(named);
+            d.log.error(named);
+            ++result.failed_actions;
         }
         studio.renderFrames(kSettleFrames);
     }

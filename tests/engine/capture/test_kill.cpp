@@ -2,17 +2,13 @@
 // 50 times each. Afterwards the recording under the target's name is always whole (it validates) and
 // is either the old one or the new one; what a killed writer left in hidden folders is removed by the
 // next writer of that name.
-#include <csignal>
 #include <cstdio>
 #include <random>
-#include <thread>
 
 #include <gtest/gtest.h>
-#include <fcntl.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include "rgbd/recording.h"
+#include "support/kill_run.h"
 #include "support/random_recording.h"
 #include "support/temp_dir.h"
 
@@ -20,28 +16,6 @@ namespace fs = std::filesystem;
 using namespace grasp;
 
 namespace {
-
-// Runs grasp-studio with `args`, killed after `kill_after_ms` (unless it ended before); true when it
-// was killed.
-bool runAndKill(const std::vector<std::string>& args, int kill_after_ms) {
-    const pid_t pid = ::fork();
-    if (pid == 0) {
-        std::vector<char*> argv{const_cast<char*>(GRASP_STUDIO_EXE)};
-        for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-        argv.push_back(nullptr);
-        const int null = ::open("/dev/null", O_WRONLY);
-        ::dup2(null, 1), ::dup2(null, 2);
-        ::execv(GRASP_STUDIO_EXE, argv.data());
-        ::_exit(127);
-    }
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(kill_after_ms);
-    int status = 0;
-    while (std::chrono::steady_clock::now() < deadline)
-        if (::waitpid(pid, &status, WNOHANG) == pid) return false;
-    ::kill(pid, SIGKILL);
-    ::waitpid(pid, &status, 0);
-    return WIFSIGNALED(status);
-}
 
 struct Outcomes {
     int killed = 0, old_kept = 0, new_whole = 0;
@@ -53,7 +27,7 @@ Outcomes killRepeatedly(const fs::path& dir, const std::vector<std::string>& arg
     std::mt19937 rng(11);
     std::uniform_int_distribution<int> when(0, max_ms);
     for (int run = 0; run < 50; ++run) {
-        o.killed += runAndKill(args, when(rng));
+        o.killed += test::runAndKill(args, when(rng));
         const rgbd::RecordingInfo info = rgbd::validateRecording(dir / "target");  // throws when not whole
         if (info.frame_count == old_frames) ++o.old_kept;
         else if (info.frame_count == new_frames) ++o.new_whole;
@@ -70,7 +44,7 @@ Outcomes killRepeatedly(const fs::path& dir, const std::vector<std::string>& arg
 }
 
 void expectNoLeftoversAfterACleanRun(const fs::path& dir, const std::vector<std::string>& args) {
-    EXPECT_FALSE(runAndKill(args, 60000)) << "a run to its end";
+    EXPECT_FALSE(test::runAndKill(args, 60000)) << "a run to its end";
     for (const auto& e : fs::directory_iterator(dir))
         EXPECT_EQ(e.path().filename().string().find(".target."), std::string::npos)
             << e.path() << " was left by a killed writer and not removed by the next one";
