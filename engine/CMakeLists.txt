@@ -121,6 +121,7 @@ add_library(grasp_capture STATIC
   capture/ros_source.cpp
   capture/ros_publish.cpp
   capture/bag_source.cpp
+  capture/bag_structure.cpp
   capture/kinect_depth.cpp
   capture/freenect_source.cpp
   capture/openni2_source.cpp

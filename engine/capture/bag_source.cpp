@@ -12,6 +12,7 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 
+#include "capture/bag_structure.h"
 #include "capture/frame_source.h"
 #include "capture/ros_images.h"
 #include "capture/stamp_pairing.h"
@@ -38,6 +39,7 @@ class BagSource : public FrameSource {
 public:
     BagSource(const fs::path& file, const BagTopics& given, const GivenIntrinsics& intrinsics, double tolerance_s)
         : file_(file.string()), tolerance_s_(tolerance_s) {
+        checkBagStructure(file);
         try {
             bag_.open(file_, rosbag::bagmode::Read);
             chooseTopics(given);
