@@ -30,7 +30,11 @@ void checkPcdHeader(const std::filesystem::path& path) {
     std::map<std::string, std::vector<std::string>> header;
     std::string line;
     while (std::getline(in, line)) {
+        if (!line.empty() && line.back() == '\r') line.pop_back();
         if (line.empty() || line[0] == '#') continue;
+        for (const char c : line)
+            if ((static_cast<unsigned char>(c) < 0x20 && c != '\t') || static_cast<unsigned char>(c) >= 0x7f)
+                bad("a header line holds a control or non-ASCII character");
         std::istringstream words(line);
         std::string key, word;
         words >> key;
@@ -41,6 +45,10 @@ void checkPcdHeader(const std::filesystem::path& path) {
     for (const char* key : {"FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT", "POINTS", "DATA"})
         if (!header.count(key) || header[key].empty()) bad(std::string("no ") + key + " line");
     const size_t fields = header["FIELDS"].size();
+    for (const std::string& name : header["FIELDS"])
+        if (name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") !=
+            std::string::npos)
+            bad("a field name may hold letters, digits and _ only");
     if (header["SIZE"].size() != fields || header["TYPE"].size() != fields ||
         (header.count("COUNT") && header["COUNT"].size() != fields))
         bad("FIELDS, SIZE, TYPE and COUNT must list as many entries");
@@ -93,6 +101,10 @@ PcdCloud readPcd(const std::filesystem::path& path) {
     }
     has_xyz = fields_xyz == 3;
     if (!has_xyz) throw InputError(path.string() + ": the PCD file has no x, y, z fields");
+    // PCL reads a malformed ASCII body with a warning and fewer values than the header says.
+    if (blob.width == 0 || blob.height == 0 ||
+        blob.data.size() != static_cast<size_t>(blob.width) * blob.height * blob.point_step)
+        throw InputError(path.string() + ": the PCD file's points do not match its WIDTH x HEIGHT");
     pcl::PointCloud<pcl::PointXYZRGBA> cloud;
     pcl::fromPCLPointCloud2(blob, cloud);
     PcdCloud out;
