@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -38,10 +39,15 @@ void checkPcdHeader(const std::filesystem::path& path) {
         std::istringstream words(line);
         std::string key, word;
         words >> key;
+        // PCL stumbles over a line it does not know (a crash, found by fuzzing): only its own keys.
+        static const std::set<std::string> known = {"VERSION", "FIELDS", "COLUMNS",   "SIZE",   "TYPE", "COUNT",
+                                                    "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+        if (!known.count(key)) bad("'" + key.substr(0, 20) + "' is not a PCD header line");
         std::vector<std::string>& values = header[key];
         while (words >> word) values.push_back(word);
         if (key == "DATA") break;
     }
+    if (!header.count("FIELDS") && header.count("COLUMNS")) header["FIELDS"] = header["COLUMNS"];  // PCD 0.5's name
     for (const char* key : {"FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT", "POINTS", "DATA"})
         if (!header.count(key) || header[key].empty()) bad(std::string("no ") + key + " line");
     const size_t fields = header["FIELDS"].size();
