@@ -1,6 +1,7 @@
 #include "perception/pcd_io.h"
 
 #include <cstdint>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <set>
@@ -16,6 +17,31 @@
 namespace grasp::perception {
 
 namespace {
+
+// An ASCII body PCL reads without trouble: `points` lines of `values` numbers each (PCL crashes on
+// some that are not: found by fuzzing).
+template <class Bad>
+void checkAsciiBody(std::istream& in, long long values, long long points, const Bad& bad) {
+    long long lines = 0;
+    std::string line, token;
+    while (std::getline(in, line)) {
+        if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+        std::istringstream words(line);
+        long long n = 0;
+        while (words >> token) {
+            char* end = nullptr;
+            std::strtod(token.c_str(), &end);
+            if (end == token.c_str() || *end != '\0')
+                bad("point " + std::to_string(lines) + " holds a value that is not a number");
+            ++n;
+        }
+        if (n != values)
+            bad("point " + std::to_string(lines) + " has " + std::to_string(n) + " values, not " +
+                std::to_string(values));
+        ++lines;
+    }
+    if (lines != points) bad("the body has " + std::to_string(lines) + " points, not POINTS " + std::to_string(points));
+}
 
 // PCL's reader trusts the header (an empty file, or a binary body shorter than it says, crashes it:
 // found by fuzzing), so the header is checked here first: every line PCL needs, consistent field
@@ -63,7 +89,7 @@ void checkPcdHeader(const std::filesystem::path& path) {
             bad(std::string(what) + " must be a whole number below 10^9");
         return std::stoll(text);
     };
-    long long point_bytes = 0;
+    long long point_bytes = 0, values_per_point = 0;
     for (size_t i = 0; i < fields; ++i) {
         const long long size = number(header["SIZE"][i], "SIZE");
         const std::string& type = header["TYPE"][i];
@@ -73,6 +99,7 @@ void checkPcdHeader(const std::filesystem::path& path) {
         if (type == "F" && size != 4 && size != 8) bad("a TYPE F field must have SIZE 4 or 8");
         if (count < 1) bad("COUNT must be at least 1");
         point_bytes += size * count;
+        values_per_point += count;
     }
     const long long width = number(header["WIDTH"][0], "WIDTH"), height = number(header["HEIGHT"][0], "HEIGHT");
     const long long points = number(header["POINTS"][0], "POINTS");
@@ -83,6 +110,7 @@ void checkPcdHeader(const std::filesystem::path& path) {
     const std::streamoff body = in.tellg() < 0 ? file_size : std::streamoff(in.tellg());
     if (data == "binary" && file_size - body < points * point_bytes)
         bad("the binary body is shorter than POINTS x the point's size");
+    if (data == "ascii") checkAsciiBody(in, values_per_point, points, bad);
     if (data == "binary_compressed") {
         std::uint32_t sizes[2] = {0, 0};  // compressed, uncompressed
         if (file_size - body < 8 || !in.read(reinterpret_cast<char*>(sizes), 8)) bad("the compressed body is missing");
@@ -98,7 +126,12 @@ PcdCloud readPcd(const std::filesystem::path& path) {
     checkPcdHeader(path);
     pcl::PCLPointCloud2 blob;
     pcl::PCDReader reader;
-    if (reader.read(path.string(), blob) < 0) throw InputError(path.string() + ": not a readable PCD file");
+    try {
+        if (reader.read(path.string(), blob) < 0) throw InputError(path.string() + ": not a readable PCD file");
+    } catch (const std::exception& e) {  // PCL's header parser throws the standard library's errors
+        if (dynamic_cast<const InputError*>(&e)) throw;
+        throw InputError(path.string() + ": not a readable PCD file (" + e.what() + ")");
+    }
     bool has_xyz = false, has_rgb = false;
     int fields_xyz = 0;
     for (const auto& f : blob.fields) {
