@@ -1,5 +1,6 @@
 #include "perception/pcd_io.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
 #include <fstream>
@@ -18,6 +19,13 @@ namespace grasp::perception {
 
 namespace {
 
+// The whole of `token` is a number (strtod's syntax, nan and inf included).
+bool isNumber(const std::string& token) {
+    char* end = nullptr;
+    std::strtod(token.c_str(), &end);
+    return end != token.c_str() && *end == '\0';
+}
+
 // An ASCII body PCL reads without trouble: `points` lines of `values` numbers each (PCL crashes on
 // some that are not: found by fuzzing).
 template <class Bad>
@@ -29,10 +37,7 @@ void checkAsciiBody(std::istream& in, long long values, long long points, const 
         std::istringstream words(line);
         long long n = 0;
         while (words >> token) {
-            char* end = nullptr;
-            std::strtod(token.c_str(), &end);
-            if (end == token.c_str() || *end != '\0')
-                bad("point " + std::to_string(lines) + " holds a value that is not a number");
+            if (!isNumber(token)) bad("point " + std::to_string(lines) + " holds a value that is not a number");
             ++n;
         }
         if (n != values)
@@ -101,6 +106,11 @@ void checkPcdHeader(const std::filesystem::path& path) {
         point_bytes += size * count;
         values_per_point += count;
     }
+    for (const char* key : {"VERSION", "WIDTH", "HEIGHT", "POINTS", "DATA"})
+        if (header.count(key) && header[key].size() != 1) bad(std::string(key) + " takes one value");
+    if (header.count("VIEWPOINT") && (header["VIEWPOINT"].size() != 7 ||
+                                      !std::all_of(header["VIEWPOINT"].begin(), header["VIEWPOINT"].end(), isNumber)))
+        bad("VIEWPOINT takes seven numbers");
     const long long width = number(header["WIDTH"][0], "WIDTH"), height = number(header["HEIGHT"][0], "HEIGHT");
     const long long points = number(header["POINTS"][0], "POINTS");
     if (width * height != points) bad("WIDTH x HEIGHT must equal POINTS");
