@@ -62,7 +62,7 @@ target_link_libraries(test_ros_capture PRIVATE grasp_capture grasp_rosgraph)
 grasp_test(test_perception engine
   engine/perception/test_perception.cpp
   engine/perception/test_pixel_grid.cpp)
-target_link_libraries(test_perception PRIVATE grasp_perception pcl_segmentation pcl_sample_consensus pcl_common)
+target_link_libraries(test_perception PRIVATE grasp_perception pcl_segmentation pcl_sample_consensus pcl_common pcl_io)
 target_include_directories(test_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 
 # Observation on synthetic demonstrations rendered with EGL, against their truth.json.

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -26,39 +28,62 @@ bool isNumber(const std::string& token) {
     return end != token.c_str() && *end == '\0';
 }
 
-// An ASCII body PCL reads without trouble: `points` lines of `values` numbers each (PCL crashes on
-// some that are not: found by fuzzing).
+// The fields a cloud needs, as value positions in a point (a field of COUNT n takes n values).
+struct AsciiLayout {
+    long long values = 0;        ///< per point
+    int x = -1, y = -1, z = -1;  ///< value positions, -1: absent
+    int rgb = -1;
+    bool rgb_is_float = false;  ///< PCL's packed float (its bits are the colour), else an integer
+};
+
+// An ASCII body, read here rather than by PCL, which crashes on some malformed ones (found by
+// fuzzing): `points` lines of `layout.values` numbers each.
 template <class Bad>
-void checkAsciiBody(std::istream& in, long long values, long long points, const Bad& bad) {
-    long long lines = 0;
+void readAsciiBody(std::istream& in, const AsciiLayout& layout, long long points, PcdCloud& out, const Bad& bad) {
     std::string line, token;
+    std::vector<std::string> values;
     while (std::getline(in, line)) {
         if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+        const std::string point = "point " + std::to_string(out.points.size());
+        if (static_cast<long long>(out.points.size()) == points) bad("the body has more than POINTS points");
         std::istringstream words(line);
-        long long n = 0;
+        values.clear();
         while (words >> token) {
-            if (!isNumber(token)) bad("point " + std::to_string(lines) + " holds a value that is not a number");
-            ++n;
+            if (!isNumber(token)) bad(point + " holds a value that is not a number");
+            values.push_back(token);
         }
-        if (n != values)
-            bad("point " + std::to_string(lines) + " has " + std::to_string(n) + " values, not " +
-                std::to_string(values));
-        ++lines;
+        if (static_cast<long long>(values.size()) != layout.values)
+            bad(point + " has " + std::to_string(values.size()) + " values, not " + std::to_string(layout.values));
+        const auto coordinate = [&](int at) { return std::strtof(values[static_cast<size_t>(at)].c_str(), nullptr); };
+        out.points.emplace_back(coordinate(layout.x), coordinate(layout.y), coordinate(layout.z));
+        std::uint32_t packed = 0;
+        if (layout.rgb >= 0) {
+            const std::string& v = values[static_cast<size_t>(layout.rgb)];
+            if (layout.rgb_is_float) {
+                const float f = std::strtof(v.c_str(), nullptr);
+                std::memcpy(&packed, &f, 4);
+            } else {
+                packed = static_cast<std::uint32_t>(std::strtoull(v.c_str(), nullptr, 10));
+            }
+        }
+        out.bgr.emplace_back(packed & 0xff, (packed >> 8) & 0xff, (packed >> 16) & 0xff);
     }
-    if (lines != points) bad("the body has " + std::to_string(lines) + " points, not POINTS " + std::to_string(points));
+    if (static_cast<long long>(out.points.size()) != points)
+        bad("the body has " + std::to_string(out.points.size()) + " points, not POINTS " + std::to_string(points));
 }
 
 // PCL's reader trusts the header (an empty file, or a binary body shorter than it says, crashes it:
 // found by fuzzing), so the header is checked here first: every line PCL needs, consistent field
-// lists, width x height points, and a body as long as a binary header says.
-void checkPcdHeader(const std::filesystem::path& path) {
+// lists, width x height points, and a body as long as a binary header says. An ASCII body is read
+// here too: the cloud is returned; a binary one is left to PCL.
+std::optional<PcdCloud> readHeaderAndAsciiBody(const std::filesystem::path& path) {
     const std::string file = path.string();
     std::ifstream in(path, std::ios::binary);
     if (!in) throw InputError(file + ": cannot open the PCD file");
     in.seekg(0, std::ios::end);
     const std::streamoff file_size = in.tellg();
     in.seekg(0);
-    auto bad = [&](const std::string& why) -> void { throw InputError(file + ": not a PCD file PCL reads: " + why); };
+    auto bad = [&](const std::string& why) -> void { throw InputError(file + ": not a readable PCD file: " + why); };
     std::map<std::string, std::vector<std::string>> header;
     std::string line;
     while (std::getline(in, line)) {
@@ -94,7 +119,8 @@ void checkPcdHeader(const std::filesystem::path& path) {
             bad(std::string(what) + " must be a whole number below 10^9");
         return std::stoll(text);
     };
-    long long point_bytes = 0, values_per_point = 0;
+    long long point_bytes = 0;
+    AsciiLayout layout;
     for (size_t i = 0; i < fields; ++i) {
         const long long size = number(header["SIZE"][i], "SIZE");
         const std::string& type = header["TYPE"][i];
@@ -103,8 +129,14 @@ void checkPcdHeader(const std::filesystem::path& path) {
         if (type != "I" && type != "U" && type != "F") bad("TYPE must be I, U or F");
         if (type == "F" && size != 4 && size != 8) bad("a TYPE F field must have SIZE 4 or 8");
         if (count < 1) bad("COUNT must be at least 1");
+        const std::string& name = header["FIELDS"][i];
+        const int at = static_cast<int>(layout.values);
+        if (name == "x") layout.x = at;
+        if (name == "y") layout.y = at;
+        if (name == "z") layout.z = at;
+        if (name == "rgb" || name == "rgba") layout.rgb = at, layout.rgb_is_float = type == "F";
         point_bytes += size * count;
-        values_per_point += count;
+        layout.values += count;
     }
     for (const char* key : {"VERSION", "WIDTH", "HEIGHT", "POINTS", "DATA"})
         if (header.count(key) && header[key].size() != 1) bad(std::string(key) + " takes one value");
@@ -120,20 +152,27 @@ void checkPcdHeader(const std::filesystem::path& path) {
     const std::streamoff body = in.tellg() < 0 ? file_size : std::streamoff(in.tellg());
     if (data == "binary" && file_size - body < points * point_bytes)
         bad("the binary body is shorter than POINTS x the point's size");
-    if (data == "ascii") checkAsciiBody(in, values_per_point, points, bad);
     if (data == "binary_compressed") {
         std::uint32_t sizes[2] = {0, 0};  // compressed, uncompressed
         if (file_size - body < 8 || !in.read(reinterpret_cast<char*>(sizes), 8)) bad("the compressed body is missing");
         if (sizes[1] != static_cast<std::uint64_t>(points * point_bytes) || file_size - body - 8 < sizes[0])
             bad("the compressed body's sizes do not match the header");
     }
+    if (data != "ascii") return std::nullopt;
+    if (layout.x < 0 || layout.y < 0 || layout.z < 0) throw InputError(file + ": the PCD file has no x, y, z fields");
+    if (points == 0) bad("it holds no points");
+    PcdCloud cloud;
+    cloud.width = static_cast<int>(width), cloud.height = static_cast<int>(height);
+    cloud.has_color = layout.rgb >= 0;
+    readAsciiBody(in, layout, points, cloud, bad);
+    return cloud;
 }
 
 }  // namespace
 
 PcdCloud readPcd(const std::filesystem::path& path) {
     if (!std::filesystem::exists(path)) throw InputError(path.string() + ": no such file");
-    checkPcdHeader(path);
+    if (std::optional<PcdCloud> ascii = readHeaderAndAsciiBody(path)) return std::move(*ascii);
     pcl::PCLPointCloud2 blob;
     pcl::PCDReader reader;
     try {
@@ -150,7 +189,6 @@ PcdCloud readPcd(const std::filesystem::path& path) {
     }
     has_xyz = fields_xyz == 3;
     if (!has_xyz) throw InputError(path.string() + ": the PCD file has no x, y, z fields");
-    // PCL reads a malformed ASCII body with a warning and fewer values than the header says.
     if (blob.width == 0 || blob.height == 0 ||
         blob.data.size() != static_cast<size_t>(blob.width) * blob.height * blob.point_step)
         throw InputError(path.string() + ": the PCD file's points do not match its WIDTH x HEIGHT");

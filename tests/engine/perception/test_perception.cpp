@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 #include <pcl/ModelCoefficients.h>
+#include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
@@ -599,6 +600,38 @@ TEST(PcdIo, LabelCloudRoundTripsAndMissingFilesAreNamed) {
         FAIL();
     } catch (const InputError& e) {
         EXPECT_NE(std::string(e.what()).find("missing.pcd"), std::string::npos);
+    }
+}
+
+// ASCII clouds are read by our own parser (PCL's crashes on some malformed ones): a cloud PCL writes
+// as ASCII reads back as PCL writes it, points, NaN and packed colour alike, as its binary form does.
+TEST(PcdIo, AsciiCloudsReadBackAsTheirBinaryForm) {
+    test::TempDir dir("pcd");
+    pcl::PointCloud<pcl::PointXYZRGBA> cloud(3, 2);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> coordinate(-2.0f, 2.0f);
+    for (auto& p : cloud.points) {
+        p.x = coordinate(rng), p.y = coordinate(rng), p.z = coordinate(rng);
+        p.r = static_cast<std::uint8_t>(rng()), p.g = static_cast<std::uint8_t>(rng()),
+        p.b = static_cast<std::uint8_t>(rng());
+        p.a = 255;
+    }
+    cloud.points[4].x = cloud.points[4].y = cloud.points[4].z = std::nanf("");
+    ASSERT_EQ(pcl::io::savePCDFileASCII((dir.path() / "a.pcd").string(), cloud), 0);
+    ASSERT_EQ(pcl::io::savePCDFileBinary((dir.path() / "b.pcd").string(), cloud), 0);
+    const PcdCloud ascii = readPcd(dir.path() / "a.pcd"), binary = readPcd(dir.path() / "b.pcd");
+    EXPECT_EQ(ascii.width, 3);
+    EXPECT_EQ(ascii.height, 2);
+    EXPECT_TRUE(ascii.has_color);
+    ASSERT_EQ(ascii.points.size(), binary.points.size());
+    for (size_t i = 0; i < ascii.points.size(); ++i) {
+        if (i == 4) {
+            EXPECT_FALSE(std::isfinite(ascii.points[i].x()));
+            continue;
+        }
+        EXPECT_NEAR((ascii.points[i] - binary.points[i]).norm(), 0.0f, 1e-6f) << "point " << i;
+        EXPECT_EQ(ascii.bgr[i], binary.bgr[i]) << "point " << i;
+        EXPECT_EQ(binary.bgr[i], cv::Vec3b(cloud.points[i].b, cloud.points[i].g, cloud.points[i].r));
     }
 }
 
