@@ -90,10 +90,11 @@ private:
 
     void onDepth(const std::uint16_t* data) {
         if (depth_) ++stats_.unpaired;  // a second depth image before a video image
+        // Copied first: libfreenect's buffer need not be 2-byte aligned (UBSan found it so in playback).
         cv::Mat mm(kHeight, kWidth, CV_16UC1);
-        for (int i = 0; i < kWidth * kHeight; ++i)
-            mm.ptr<std::uint16_t>()[i] = playback_ ? kinectRawToMm(data[i])
-                                                   : (data[i] == FREENECT_DEPTH_MM_NO_VALUE ? 0 : data[i]);
+        std::memcpy(mm.data, data, sizeof(std::uint16_t) * kWidth * kHeight);
+        for (std::uint16_t& d : cv::Mat_<std::uint16_t>(mm))
+            d = playback_ ? kinectRawToMm(d) : (d == FREENECT_DEPTH_MM_NO_VALUE ? 0 : d);
         depth_ = std::move(mm);
     }
 

@@ -272,9 +272,9 @@ TEST(SceneModel, ObjectPointsAreSmoothedSoTheirExtremesStayOnTheSurface) {
     std::vector<rgbd::RgbdFrame> frames;
     for (int i = 0; i < 5; ++i) {
         rgbd::RgbdFrame f = renderFlatScene(info, lo, hi, i);
-        f.depth_mm.forEach<std::uint16_t>([&](std::uint16_t& d, const int*) {
+        // A plain loop: forEach runs in parallel, and one generator must not be shared by threads.
+        for (std::uint16_t& d : cv::Mat_<std::uint16_t>(f.depth_mm))
             if (d) d = static_cast<std::uint16_t>(std::lround(d + noise(rng)));
-        });
         frames.push_back(f);
     }
     auto topExtremes = [&](const SceneModelOptions& o) {
