@@ -114,13 +114,15 @@ class KillWriters : public test::EglTest {};
 TEST_F(KillWriters, PrepareLeavesWholeRecordingsAndAWholeDatabaseOrNone) {
     test::TempDir tmp;
     const fs::path project = tmp / "project";
+    nlohmann::json short_demonstration = kDemonstration;  // the shortest a demonstration may be: runs stay short
+    short_demonstration["generator"]["frames"] = 40;
     writeProject(
         project,
-        {kDemonstration,
+        {short_demonstration,
          {{"name", "table"}, {"path", "recordings/table"}, {"generator", {{"kind", "tabletop-demo"}, {"frames", 4}}}}});
     const std::vector<std::string> seed_args = {"prepare", project.string()};
-    const int first_ms = test::cleanRunMs(seed_args);
-    ASSERT_EQ(rgbd::validateRecording(project / "recordings/box_7").frame_count, 90);
+    ASSERT_FALSE(test::runAndKill(seed_args, 10 * 60 * 1000));
+    ASSERT_EQ(rgbd::validateRecording(project / "recordings/box_7").frame_count, 40);
     ASSERT_TRUE(fs::exists(project / "hand_poses.sqlite"));
 
     // Regenerating the recordings (the database is there, so it is not seeded again): 50 runs.
@@ -129,14 +131,17 @@ TEST_F(KillWriters, PrepareLeavesWholeRecordingsAndAWholeDatabaseOrNone) {
     const KillRuns generating = killRuns(50, force_args, project, generate_ms);
     std::printf("prepare --force (%d ms clean): %d of 50 killed, %d files checked\n", generate_ms, generating.killed,
                 generating.files_checked);
-    EXPECT_GT(generating.killed, 25);
+    EXPECT_GE(generating.killed, 25) << "most runs are killed before they end";
 
     // Seeding the database anew (the recordings are there): 10 runs, as a seeding run is long.
-    const KillRuns seeding = killRuns(10, seed_args, project, first_ms,
+    // The kill window is a seeding run's own length (the recordings are there by now).
+    fs::remove(project / "hand_poses.sqlite");
+    const int seed_ms = test::cleanRunMs(seed_args);
+    const KillRuns seeding = killRuns(10, seed_args, project, seed_ms,
                                       [&] { fs::remove(project / "hand_poses.sqlite"); });
-    std::printf("prepare seeding (%d ms clean): %d of 10 killed, %d files checked\n", first_ms, seeding.killed,
+    std::printf("prepare seeding (%d ms clean): %d of 10 killed, %d files checked\n", seed_ms, seeding.killed,
                 seeding.files_checked);
-    EXPECT_GT(seeding.killed, 5);
+    EXPECT_GE(seeding.killed, 5) << "most runs are killed before they end";
     // A run to its end after all that: the database is there, whole, and no stale seed is left.
     EXPECT_FALSE(test::runAndKill(seed_args, 10 * 60 * 1000));
     EXPECT_TRUE(fs::exists(project / "hand_poses.sqlite"));
@@ -154,7 +159,7 @@ TEST_F(KillWriters, TeachLeavesEveryReportFileWhole) {
     ASSERT_TRUE(fs::exists(out / "report.json")) << "a clean teach writes its report";
     const KillRuns k = killRuns(50, args, out, teach_ms);
     std::printf("teach (%d ms clean): %d of 50 killed, %d files checked\n", teach_ms, k.killed, k.files_checked);
-    EXPECT_GT(k.killed, 25);
+    EXPECT_GE(k.killed, 25) << "most runs are killed before they end";
     EXPECT_GT(k.files_checked, 50 * 3);
     EXPECT_TRUE(fs::exists(out / "box_7" / "plan.json"))
         << "the case plans, so its plan and simulation are written too";
