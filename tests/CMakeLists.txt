@@ -239,7 +239,6 @@ set_tests_properties(formats.check_catches_an_unlisted_field PROPERTIES LABELS l
 # The fuzz harnesses (fuzz/) without libFuzzer: their seeds and every finding kept in
 # tests/data/fuzz/NAME replayed, each input answered cleanly (an InputError at most).
 include(${PROJECT_SOURCE_DIR}/fuzz/harnesses.cmake)
-set(_fuzz_entries "")
 function(grasp_fuzz_harness name source reader file)
   add_library(fuzz_replay_${name} OBJECT ${source})
   target_compile_definitions(fuzz_replay_${name} PRIVATE GRASP_FUZZ_READER=${reader} GRASP_FUZZ_FILE="${file}"

@@ -199,8 +199,7 @@ constexpr std::size_t kEncoders = 2;
 }  // namespace
 
 RecordingWriter::RecordingWriter(fs::path target, RecordingInfo info)
-    : target_(target.filename().empty() ? target.parent_path() : target), staged_(target_, "recording"),
-      info_(std::move(info)) {
+    : staged_(std::move(target), "recording"), info_(std::move(info)) {
     std::error_code ec;
     if (!fs::create_directories(staged_.path() / "color", ec) ||
         !fs::create_directories(staged_.path() / "depth", ec)) {
@@ -288,9 +287,9 @@ void RecordingWriter::writeSideFile(const std::string& name, const std::string& 
 }
 
 fs::path RecordingWriter::commit() {
-    if (staged_.committed()) return target_;
+    if (staged_.committed()) return staged_.target();
     drain();
-    if (frames_written_ < 1) throw InputError(target_.string() + ": a recording needs at least one frame");
+    if (frames_written_ < 1) throw InputError(staged_.target().string() + ": a recording needs at least one frame");
     const Eigen::Quaterniond q(info_.X_WC.linear());
     const auto& K = info_.intrinsics;
     nlohmann::json doc = {
@@ -306,7 +305,7 @@ fs::path RecordingWriter::commit() {
     };
     writeJsonFileAtomic(staged_.path() / "recording.json", doc);
     staged_.commit();
-    return target_;
+    return staged_.target();
 }
 
 }  // namespace grasp::rgbd

@@ -122,7 +122,6 @@ private:
     void encodeLoop();
     void drain();  // waits for the queue to empty; rethrows an encoding error
 
-    std::filesystem::path target_;
     StagedFolder staged_;  ///< the frames' folder until commit()
     RecordingInfo info_;
     int frames_written_ = 0;
