@@ -196,6 +196,15 @@ void runChecks(Plan& plan, const HiroModel& model, const ArmPlan& solved, const 
                                                          o.finger_radius_m);
         addCheck(plan, "fingers_clear_object", hit.points == 0, hit.points, 0.0, "surface samples inside a finger",
                  hit.points ? formatText("t = %.2f s", hit.time_s) : "open fingers, start to target");
+        // A plan that knows its pads close on air must not be sent: the sim (and HIRO) would find
+        // the hand empty. Refused with the reason, like an unreachable one.
+        addCheck(plan, "pads_close_on_object", plan.closes_on_surface, plan.closes_on_surface ? 1.0 : 0.0, 1.0,
+                 "(1: object material between the closed pads)",
+                 plan.closes_on_surface
+                     ? "the pads close on the object"
+                     : formatText("the pads would close on air: the target moved back %.1f mm, the hand closing "
+                                  "to %.1f mm",
+                                  1000.0 * plan.target_raised_m, 1000.0 * plan.close_width_m));
     }
 
     // The straight segments: how far the gripper strays from its line between waypoints.

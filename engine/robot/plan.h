@@ -91,7 +91,7 @@ struct PlanOptions {
 /// One check written into plan.json: its figure and the limit it was held to.
 struct PlanCheck {
     std::string
-        name;  ///< "joint_limits", "speed_limits", "finger_table_clearance", "link_table_clearance", "fingers_clear_object", ...
+        name;  ///< "joint_limits", "speed_limits", "finger_table_clearance", "link_table_clearance", "fingers_clear_object", "pads_close_on_object", ...
     bool ok = false;
     double value = 0.0;  ///< the figure (units in `unit`)
     double limit = 0.0;  ///< the bound it is compared with

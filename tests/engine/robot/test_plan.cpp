@@ -177,13 +177,45 @@ TEST(Plan, OpenFingersThroughTheObjectAreRefused) {
     EXPECT_FALSE(r.plan->safe());
     EXPECT_NE(r.plan->refusal().find("fingers_clear_object failed"), std::string::npos) << r.plan->refusal();
 
+    // 3 cm further out, with a block between the pads for them to close on (a plan closing on air
+    // is refused by its own check).
     goal.object_points_W = wall(0.084);
+    for (double x = 0.35; x <= 0.37 + 1e-9; x += 0.003)
+        for (double y = -0.02; y <= 0.02 + 1e-9; y += 0.003)
+            for (double z = -0.12; z <= -0.04 + 1e-9; z += 0.003) goal.object_points_W.emplace_back(x, y, z);
     const robot::PlanResult clear = robot::planGrasp(model, goal, o);
     ASSERT_TRUE(clear.plan) << clear.plan.reason();
     const auto check = std::find_if(clear.plan->checks.begin(), clear.plan->checks.end(),
                                     [](const robot::PlanCheck& c) { return c.name == "fingers_clear_object"; });
     ASSERT_NE(check, clear.plan->checks.end());
     EXPECT_TRUE(check->ok) << check->value << " at " << check->detail;
+}
+
+// The object's surface is known but lies beside the pads, not between them: whatever the planner
+// tries, the hand would close on air. Such a plan is refused with that reason (it was once marked
+// safe and sent, and the sim then found the pads closing on nothing).
+TEST(Plan, APlanWhosePadsWouldCloseOnAirIsRefused) {
+    const robot::HiroModel model = robot::HiroModel::load();
+    robot::GraspGoal goal = topGrasp({0.36, 0.0, -0.05}, 0.04);
+    for (double x = 0.44; x <= 0.47 + 1e-9; x += 0.003)  // a block 8 cm in front of the target
+        for (double y = -0.015; y <= 0.015 + 1e-9; y += 0.003)
+            for (double z = -0.12; z <= -0.06 + 1e-9; z += 0.003) goal.object_points_W.emplace_back(x, y, z);
+    const robot::PlanResult r = robot::planGrasp(model, goal);
+    ASSERT_TRUE(r.plan) << r.plan.reason();
+    EXPECT_FALSE(r.plan->closes_on_surface);
+    EXPECT_FALSE(r.plan->safe());
+    EXPECT_NE(r.plan->refusal().find("pads_close_on_object failed"), std::string::npos) << r.plan->refusal();
+    EXPECT_NE(r.plan->refusal().find("close on air"), std::string::npos) << r.plan->refusal();
+
+    // The same grasp with the block between the pads closes on it and passes.
+    goal.object_points_W.clear();
+    for (double x = 0.35; x <= 0.37 + 1e-9; x += 0.003)
+        for (double y = -0.015; y <= 0.015 + 1e-9; y += 0.003)
+            for (double z = -0.12; z <= -0.04 + 1e-9; z += 0.003) goal.object_points_W.emplace_back(x, y, z);
+    const robot::PlanResult on_block = robot::planGrasp(model, goal);
+    ASSERT_TRUE(on_block.plan) << on_block.plan.reason();
+    EXPECT_TRUE(on_block.plan->closes_on_surface);
+    EXPECT_TRUE(on_block.plan->safe()) << on_block.plan->refusal();
 }
 
 // Approaching along +x far out on the robot's right, the right wrist does not reach the grasp as
