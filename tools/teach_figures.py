@@ -49,7 +49,7 @@ def draw_pose(rng, human_type):
 
 def write_round(exe, work, index, rng, database, moved):
     """The round's project; its demonstrations rendered here, a pose the synthetic hand cannot
-    demonstrate at (it hides nothing of the object, say) drawn again."""
+    demonstrate at drawn again."""
     folder = os.path.join(work, "round_%02d" % index)
     os.makedirs(os.path.join(folder, "recordings"), exist_ok=True)
     recordings = []

@@ -1000,24 +1000,71 @@ bool setNoResultStatus(Observation& o, const ObserveOptions& options) {
     return false;
 }
 
+// Which object points (scene.object_points_W, then object_low_points_W) lie nearest the hands
+// given (each frame's hand points): those whose mean distance to the hand is within `band_m` of the
+// smallest, and within `patch_m` of the point that has it (a fingertip's reach: a hand resting beside
+// a rim lies near much of it, but touches it where it comes nearest). The mean over the frames keeps
+// the choice steady where thumb and finger come about as near.
+std::vector<std::uint8_t> nearestToHand(const SceneModel& scene, const std::vector<std::vector<Eigen::Vector3f>>& hands,
+                                        double band_m, double patch_m) {
+    std::vector<const Eigen::Vector3f*> points;
+    for (const auto& p : scene.object_points_W) points.push_back(&p);
+    for (const auto& p : scene.object_low_points_W) points.push_back(&p);
+    std::vector<double> mean(points.size(), 0.0);
+    int frames = 0;
+    for (const auto& hand : hands) {
+        if (hand.empty()) continue;
+        ++frames;
+        PointsAdaptor adaptor{&hand};
+        KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+        tree.buildIndex();
+        for (size_t i = 0; i < points.size(); ++i) {
+            unsigned int index = 0;
+            float squared = 0.0f;
+            tree.knnSearch(points[i]->data(), 1, &index, &squared);
+            mean[i] += std::sqrt(squared);
+        }
+    }
+    std::vector<std::uint8_t> chosen(points.size(), 0);
+    if (frames == 0 || points.empty()) return chosen;
+    const size_t touch = std::min_element(mean.begin(), mean.end()) - mean.begin();
+    for (size_t i = 0; i < points.size(); ++i)
+        chosen[i] = mean[i] <= mean[touch] + frames * band_m && (*points[i] - *points[touch]).norm() <= patch_m;
+    return chosen;
+}
+
 // The contact candidates: the reference object points, and those of its low surface, hidden in the
-// final stage's last contact_window still frames (its first frame is the one before the hand came to rest).
+// final stage's last contact_window still frames (its first frame is the one before the hand came to
+// rest). Where the hand hides none of them (a rim pinched from the side, the fingers beside it as
+// the camera sees them), those nearest the hand in those frames instead.
 void findContactCandidates(const rgbd::RecordingReader& reader, FrameObserver& observer, const SceneModel& scene,
                            const NearRangeDepths& near, Observation& o, const ObserveOptions& options) {
     std::vector<int> hidden_count(scene.object_pixels.size() + scene.object_low_pixels.size(), 0);
     std::vector<std::uint8_t> hidden;
+    std::vector<std::vector<Eigen::Vector3f>> hands;  // each window frame's hand points, W
     const int window_begin = std::max(o.final_begin + 1, o.final_end - options.contact_window + 1);
     for (int f = window_begin; f <= o.final_end; ++f) {
         observer.observe(reader.readFrame(f), &hidden, near.at(f));
         for (size_t i = 0; i < hidden.size(); ++i) hidden_count[i] += hidden[i];
+        hands.push_back(observer.handPointsW());
     }
     const int window = o.final_end - window_begin + 1;
     const int need = std::max(1, static_cast<int>(std::ceil(options.contact_stable_fraction * window)));
+    const auto stable = [&](const std::vector<int>& counts) {
+        return std::count_if(counts.begin(), counts.end(), [&](int c) { return c >= need; });
+    };
+    o.contacts_nearest_hand = stable(hidden_count) == 0 && options.nearest_contact_band_m > 0.0;
+    std::vector<int> counts = hidden_count;
+    if (o.contacts_nearest_hand) {
+        const std::vector<std::uint8_t> nearest = nearestToHand(scene, hands, options.nearest_contact_band_m,
+                                                                options.nearest_contact_patch_m);
+        for (size_t i = 0; i < counts.size(); ++i) counts[i] = nearest[i] ? need : 0;
+    }
     o.contact_min_W = Eigen::Vector3d::Constant(1e30);
     o.contact_max_W = Eigen::Vector3d::Constant(-1e30);
     const size_t standing = scene.object_points_W.size();
-    for (size_t i = 0; i < hidden_count.size(); ++i) {
-        if (hidden_count[i] < need) continue;
+    for (size_t i = 0; i < counts.size(); ++i) {
+        if (counts[i] < need) continue;
         ++o.contact_count;
         const Eigen::Vector3d p =
             (i < standing ? scene.object_points_W[i] : scene.object_low_points_W[i - standing]).cast<double>();
@@ -1112,9 +1159,11 @@ nlohmann::json observationToJson(const Observation& o) {
         {"recognition", nullptr},
         {"contact_candidates",
          o.contact_count > 0
-             ? nlohmann::json(
-                   {{"count", o.contact_count}, {"min_W", vec(o.contact_min_W)}, {"max_W", vec(o.contact_max_W)}})
-             : nlohmann::json({{"count", 0}, {"min_W", nullptr}, {"max_W", nullptr}})},
+             ? nlohmann::json({{"count", o.contact_count},
+                               {"min_W", vec(o.contact_min_W)},
+                               {"max_W", vec(o.contact_max_W)},
+                               {"rule", o.contacts_nearest_hand ? "nearest the hand" : "hidden"}})
+             : nlohmann::json({{"count", 0}, {"min_W", nullptr}, {"max_W", nullptr}, {"rule", nullptr}})},
         {"table_plane_W", {{"normal", vec(o.table_W.normal)}, {"offset", o.table_W.offset}}},
         {"object_W", {{"points", o.object_points}, {"min_W", vec(o.object_min_W)}, {"max_W", vec(o.object_max_W)}}},
         {"X_WO", nullptr},

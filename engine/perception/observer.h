@@ -70,7 +70,12 @@ struct ObserveOptions {
     int still_frames = 4;                   ///< the final grasp stage is at least this many still frames
     int contact_window = 8;                 ///< candidates are judged over the stage's last frames
     double contact_stable_fraction = 0.75;  ///< hidden in at least this fraction of them
-    int hidden_near_px = 4;                 ///< a missing reading this close to something in front counts as hidden
+    /// Where the hand hides no object point, the candidates are the object points within this of the
+    /// nearest one's distance to the hand, in that fraction of them; 0: none then.
+    double nearest_contact_band_m = 0.005;
+    /// ... and within this of the object point nearest the hand (about a fingertip's width).
+    double nearest_contact_patch_m = 0.02;
+    int hidden_near_px = 4;           ///< a missing reading this close to something in front counts as hidden
     int colour_change = 30;           ///< ... where the colour differs from the reference's by more (sum over B, G, R)
     int max_distance_queries = 3000;  ///< hand points sent to the kd-tree per frame, at most
     /// A frame whose hand has fewer own readings than this share of the resting hand's (the final
@@ -225,6 +230,9 @@ struct Observation {
     /// approach line is a guess (paper-mode mapping then takes the recognised type's axis).
     bool approach_track_unreliable = false;
     int contact_count = 0;
+    /// The hand hid none of the object's points: the candidates are those nearest the resting hand
+    /// (ObserveOptions::nearest_contact_band_m), not the paper's hidden ones.
+    bool contacts_nearest_hand = false;
     Eigen::Vector3d contact_min_W = Eigen::Vector3d::Zero(), contact_max_W = Eigen::Vector3d::Zero();
     Plane table_W;
     Eigen::Vector3d object_min_W = Eigen::Vector3d::Zero(), object_max_W = Eigen::Vector3d::Zero();

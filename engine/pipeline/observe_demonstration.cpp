@@ -82,6 +82,11 @@ DemonstrationObservation observeDemonstration(const rgbd::RecordingReader& recor
     d.observation = perception::observeRecording(recording, options.observe, observing);
     if (cancelled || !d.ok()) return d;
     if (!d.observation.near_range_warning.empty()) d.notes.push_back({Kind::Warning, d.observation.near_range_warning});
+    if (d.observation.contacts_nearest_hand)
+        d.notes.push_back({Kind::Info, formatText("the hand hides no part of the object from the camera: the "
+                                                  "contact candidates are the %d object points nearest the "
+                                                  "resting hand",
+                                                  d.observation.contact_count)});
     if (recogniser) recognise(recording, options, *recogniser, d);
     findObjectPose(recording, d);
     return d;

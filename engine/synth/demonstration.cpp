@@ -54,6 +54,17 @@ double penetration(const PosedHand& hand, const ObjectModel& object, const Eigen
     return worst;
 }
 
+// The point `distance_m` from p_O towards the object's surface, along its distance gradient (O).
+Vector3d towardsSurface(const ObjectModel& object, const Vector3d& p_O, double distance_m) {
+    const double h = 1e-4;
+    Vector3d gradient_O;
+    for (int k = 0; k < 3; ++k) {
+        const Vector3d e = h * Vector3d::Unit(k);
+        gradient_O[k] = object.signedDistance(p_O + e, false) - object.signedDistance(p_O - e, false);
+    }
+    return gradient_O.norm() < 1e-12 ? p_O : Vector3d(p_O - distance_m * gradient_O.normalized());
+}
+
 // The hand's (not the sleeve's) point nearest the item, in W, and its distance to it (negative:
 // inside): on the nearest collision sphere, towards the item (along the item's distance gradient).
 struct NearestHandPoint {
@@ -67,17 +78,28 @@ NearestHandPoint nearestHandPoint(const PosedHand& hand, const ObjectModel& obje
         const double d = object.signedDistance(X_OW * s.center, false) - s.radius;
         if (d < out.distance_m) out.distance_m = d, nearest = s;
     }
-    const Vector3d c_O = X_OW * nearest.center;
-    const double h = 1e-4;
-    Vector3d gradient_O;
-    for (int k = 0; k < 3; ++k) {
-        const Vector3d e = h * Vector3d::Unit(k);
-        gradient_O[k] = object.signedDistance(c_O + e, false) - object.signedDistance(c_O - e, false);
-    }
-    out.point_W = gradient_O.norm() < 1e-12 ? nearest.center
-                                            : Vector3d(nearest.center - nearest.radius * (X_OW.linear().transpose() *
-                                                                                          gradient_O.normalized()));
+    out.point_W = X_OW.inverse() * towardsSurface(object, X_OW * nearest.center, nearest.radius);
     return out;
+}
+
+// The object surface the fingers and thumb touch in the hand's final grasp (W): where each of their
+// collision spheres within `touch_m` of the object (or the nearest ones, where none is) meets it.
+std::vector<Vector3d> touchedSurfaceW(const PosedHand& hand, const ObjectModel& object, const Eigen::Isometry3d& X_WO,
+                                      double touch_m) {
+    const Eigen::Isometry3d X_OW = X_WO.inverse();
+    std::vector<std::pair<double, Vector3d>> gaps;  // (gap to the surface, sphere centre in O)
+    for (int chain = 0; chain <= 4; ++chain)
+        for (const auto& sphere : hand.spheres(chain)) {
+            const Vector3d c_O = X_OW * sphere.center;
+            gaps.emplace_back(object.signedDistance(c_O, false) - sphere.radius, c_O);
+        }
+    double nearest = 1e9;
+    for (const auto& g : gaps) nearest = std::min(nearest, g.first);
+    std::vector<Vector3d> touched;
+    for (const auto& [gap, c_O] : gaps)
+        if (gap <= std::max(nearest, 0.0) + touch_m)
+            touched.push_back(X_WO * towardsSurface(object, c_O, object.signedDistance(c_O, false)));
+    return touched;
 }
 
 // The fully closed angles the fingers move towards while grasping.
@@ -584,9 +606,15 @@ nlohmann::json DemonstrationJob::finish() {
                 extremes.max = extremes.max.cwiseMax(p);
                 ++occluded;
             }
-        if (occluded == 0)
-            throw InputError(o.object + " type " + std::to_string(o.human_type) +
-                             ": the hand hides no part of the object from the camera in its final grasp");
+        // A hand that hides nothing of the object (a rim pinched from the side, the fingers beside
+        // the rim as the camera sees them): the true contacts are the surface its fingers touch.
+        const bool touched = occluded == 0;
+        if (touched)
+            for (const Vector3d& p :
+                 touchedSurfaceW(PosedHand(st.shape, st.grasp.final_pose), object, st.X_WO, 0.003)) {
+                extremes.min = extremes.min.cwiseMin(p);
+                extremes.max = extremes.max.cwiseMax(p);
+            }
         const int robot_type = grasping::robotType(o.human_type);
         const grasping::TableOneResult table = grasping::tableOne(robot_type, extremes);
         const int k = o.object_only_frames;
@@ -604,6 +632,7 @@ nlohmann::json DemonstrationJob::finish() {
             {"target_position_W", vec(table.target)},
             {"grasp_width_m", table.width_m},
             {"occluded_object_points", occluded},
+            {"contacts_from", touched ? "touched surface" : "hidden surface"},
             {"occluded_extremes_W", {{"min", vec(extremes.min)}, {"max", vec(extremes.max)}}},
             {"final_hand_object_distance_m", st.final_distance},
             {"max_interpenetration_m", st.grasp.max_interpenetration_m},

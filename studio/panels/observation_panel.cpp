@@ -201,7 +201,8 @@ void ObservationPanel::drawContents() {
                     ? "the operator's"
                     : (o->approach_end_by_hand_model ? "the hand model's" : "hand-object distance"),
                 o->final_begin, o->final_end);
-    ImGui::Text("%d contact candidates in [%.3f %.3f %.3f] .. [%.3f %.3f %.3f] m", o->contact_count,
+    ImGui::Text("%d contact candidates (%s) in [%.3f %.3f %.3f] .. [%.3f %.3f %.3f] m", o->contact_count,
+                o->contacts_nearest_hand ? "nearest the hand: it hides none" : "hidden by the hand",
                 o->contact_min_W.x(), o->contact_min_W.y(), o->contact_min_W.z(), o->contact_max_W.x(),
                 o->contact_max_W.y(), o->contact_max_W.z());
     if (!o->near_range_warning.empty()) {
@@ -217,8 +218,7 @@ void ObservationPanel::drawContents() {
     if (!r) {
         if (database_.database())
             ImGui::TextDisabled("No pre-grasp recognition: %s.", observation_.result()->recognition.reason().c_str());
-        else
-            ImGui::TextDisabled("Open a hand-pose database to recognise the pre-grasp type.");
+        else ImGui::TextDisabled("Open a hand-pose database to recognise the pre-grasp type.");
         return;
     }
     // (Re)make the strip's textures when the recognition changes.

@@ -14,6 +14,7 @@
 #include "dispatch/sim.h"
 #include "grasp/mapping.h"
 #include "perception/observer.h"
+#include "pipeline/observe_demonstration.h"
 #include "pipeline/plan_in_scene.h"
 #include "robot/gripper.h"
 #include "robot/plan.h"
@@ -367,6 +368,52 @@ TEST_F(Reproduce, DemonstrationCarriedToAnotherPoseIsPlannedAndHeldInSim) {
         EXPECT_GT(sim.object_points_between, 0);
         EXPECT_NEAR(sim.lifted_m, 0.10, 0.005);
     }
+}
+
+// A rim pinched from the side at the near corner of the dish's demonstration area: the hand hides no
+// part of the dish from the camera. It is rendered (the truth's contacts are the surface the fingers
+// touch), observed with the object points nearest the resting hand as candidates (marked so), mapped,
+// planned and held.
+TEST_F(Reproduce, AHandThatHidesNothingIsObservedMappedPlannedAndHeld) {
+    test::TempDir tmp;
+    synth::DemoOptions demo;
+    demo.object = "dish";
+    demo.human_type = 5;
+    demo.seed = 2;
+    demo.object_pose = {0.32, -0.08, -20.0};
+    const nlohmann::json truth = synth::generateDemonstration(demo, tmp / "demo");
+    ASSERT_EQ(truth.at("occluded_object_points").get<int>(), 0) << "the case this test is about";
+    EXPECT_EQ(truth.at("contacts_from").get<std::string>(), "touched surface");
+
+    const rgbd::RecordingReader reader(tmp / "demo", rgbd::FrameCaching::Keep);
+    const pipeline::DemonstrationObservation d = pipeline::observeDemonstration(reader, {}, nullptr);
+    ASSERT_TRUE(d.ok()) << d.observation.message;
+    const perception::Observation& o = d.observation;
+    ASSERT_GT(o.contact_count, 0);
+    EXPECT_TRUE(o.contacts_nearest_hand);
+    EXPECT_EQ(observationFileJson(d).at("contact_candidates").at("rule").get<std::string>(), "nearest the hand");
+    EXPECT_TRUE(std::any_of(d.notes.begin(), d.notes.end(), [](const pipeline::ObservationNote& n) {
+        return n.text.find("hides no part of the object") != std::string::npos;
+    }));
+    // The candidates lie where the fingers touch: their box within 2 cm of the true contacts' box.
+    const JsonReader t(truth, "truth.json");
+    const JsonReader touched = t.child("occluded_extremes_W");
+    const Eigen::Vector3d truth_mid = 0.5 * (touched.vector3("min") + touched.vector3("max"));
+    EXPECT_LT((0.5 * (o.contact_min_W + o.contact_max_W) - truth_mid).norm(), 0.02);
+
+    const auto mapped = grasping::mapGrasp(pipeline::mappingInputOf(d, "demo", 5));
+    ASSERT_TRUE(mapped) << mapped.reason();
+    EXPECT_LT((mapped->X_WT.translation() - t.vector3("target_position_W")).norm(), 0.02);
+    const pipeline::SceneObservation scene = pipeline::observeScene(reader, o);
+    const auto goal = pipeline::goalInScene(*mapped, &scene);
+    ASSERT_TRUE(goal) << goal.reason();
+    const robot::HiroModel model = robot::HiroModel::load();
+    const robot::PlanResult planned = robot::planGrasp(model, *goal);
+    ASSERT_TRUE(planned.plan) << planned.plan.reason();
+    ASSERT_TRUE(planned.plan->safe()) << planned.plan->refusal();
+    const dispatch::SimResult sim = dispatch::simulatePlan(model, *planned.plan);
+    EXPECT_TRUE(sim.ok) << sim.summary;
+    EXPECT_NEAR(sim.lifted_m, 0.10, 0.005);
 }
 
 // `teach` on a project of one demonstration and one scene of the same object moved: the report, the
