@@ -18,6 +18,7 @@ add_library(grasp_engine STATIC
   grasp/table_one.cpp
   grasp/mapping.cpp
   handpose/feature_set.cpp
+  handpose/silhouette.cpp
   handpose/nn_index.cpp
   handpose/recogniser.cpp
   handpose/hand_roi.cpp

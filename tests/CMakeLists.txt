@@ -29,7 +29,8 @@ grasp_test(test_engine engine
   engine/geometry/test_triangle_mesh.cpp
   engine/project/test_project.cpp
   engine/handpose/test_hlac.cpp
-  engine/handpose/test_hand_roi.cpp)
+  engine/handpose/test_hand_roi.cpp
+  engine/handpose/test_silhouette.cpp)
 target_link_libraries(test_engine PRIVATE grasp_engine assimp::assimp)
 
 # The hand-pose database and recogniser (no GL): engine/db, the recogniser, and the db/hlac CLI.

@@ -119,6 +119,18 @@ void tally(EvalReport& report) {
 
 void writeText(const fs::path& path, const std::string& text) { writeFileAtomic(path, text); }
 
+// Each label's examples (in id order) cut into `blocks` consecutive runs: the fold of each example.
+std::vector<int> blockFolds(const std::vector<Example>& examples, int blocks) {
+    std::vector<int> fold(examples.size());
+    std::map<std::string, int> size, seen;
+    for (const auto& e : examples) ++size[e.label];
+    for (std::size_t i = 0; i < examples.size(); ++i) {
+        const int rank = seen[examples[i].label]++;
+        fold[i] = rank * blocks / size[examples[i].label];
+    }
+    return fold;
+}
+
 }  // namespace
 
 bool naturalLess(const std::string& a, const std::string& b) {
@@ -129,7 +141,48 @@ bool naturalLess(const std::string& a, const std::string& b) {
 }
 
 EvalReport evaluate(Database& db, const EvalOptions& options, const ProgressFn& progress) {
-    return evaluateExamples(db.examples(options.recogniser.features), options, progress);
+    std::vector<Example> examples = db.examples(options.recogniser.features);
+    if (!options.perturb) return evaluateExamples(examples, options, progress);
+    std::vector<cv::Mat> images;
+    images.reserve(examples.size());
+    for (const Example& e : examples) images.push_back(db.image(e.id));
+    return evaluateDamaged(examples, images, options, progress);
+}
+
+EvalReport evaluateDamaged(const std::vector<Example>& examples, const std::vector<cv::Mat>& images,
+                           const EvalOptions& options, const ProgressFn& progress) {
+    if (images.size() != examples.size()) throw std::logic_error("evaluateDamaged: one image per example");
+    EvalReport report;
+    report.method = options.recogniser.describe();
+    const int blocks = std::max(options.blocks, 2);
+    report.mode = "blocks(" + std::to_string(blocks) + ") damaged (seed " + std::to_string(options.perturb_seed) + ")";
+    const std::vector<int> fold = blockFolds(examples, blocks);
+    std::vector<std::optional<Recognition>> results(examples.size());
+    for (int f = 0; f < blocks; ++f) {
+        std::vector<Example> fitted;
+        for (std::size_t i = 0; i < examples.size(); ++i)
+            if (fold[i] != f) fitted.push_back(examples[i]);
+        const handpose::Recogniser recogniser(options.recogniser, std::move(fitted));
+        for (std::size_t i = 0; i < examples.size(); ++i) {
+            if (fold[i] != f) continue;
+            const std::uint64_t seed = options.perturb_seed * 0x9E3779B97F4A7C15ull +
+                                       static_cast<std::uint64_t>(examples[i].id);
+            const cv::Mat damaged = handpose::damageSilhouette(images[i], seed, options.damage);
+            results[i] = recogniser.recognise(options.recogniser.features.compute(damaged), examples[i].group);
+        }
+        if (progress) progress(f + 1, blocks);
+    }
+    for (std::size_t i = 0; i < examples.size(); ++i) {
+        EvalPrediction p;
+        p.query = "sample " + std::to_string(examples[i].id) + " damaged";
+        p.sample_id = examples[i].id;
+        p.truth = examples[i].label;
+        p.recognition = results[i];
+        report.predictions.push_back(std::move(p));
+    }
+    tally(report);
+    findSuspectsAndDuplicates(examples, options, report);
+    return report;
 }
 
 EvalReport evaluateExamples(const std::vector<Example>& examples, const EvalOptions& options,
@@ -158,12 +211,7 @@ EvalReport evaluateExamples(const std::vector<Example>& examples, const EvalOpti
         } else {
             const int blocks = std::max(options.blocks, 2);
             report.mode = "blocks(" + std::to_string(blocks) + ")";
-            std::map<std::string, int> size, seen;
-            for (const auto& e : examples) ++size[e.label];
-            for (std::size_t i = 0; i < examples.size(); ++i) {
-                const int rank = seen[examples[i].label]++;
-                fold[i] = rank * blocks / size[examples[i].label];
-            }
+            fold = blockFolds(examples, blocks);
         }
         const auto results = handpose::crossValidate(options.recogniser, examples, fold, progress);
         for (std::size_t i = 0; i < examples.size(); ++i) {

@@ -12,6 +12,7 @@
 
 #include "db/database.h"
 #include "handpose/recogniser.h"
+#include "handpose/silhouette.h"
 
 namespace grasp::db {
 
@@ -25,6 +26,12 @@ struct EvalOptions {
     Mode mode = Mode::LeaveOneOut;
     int blocks = 5;
     std::filesystem::path queries_csv;
+    /// Blocks mode only: each held-out query is its sample's image damaged the way another capture
+    /// session's segmentation differs (handpose::damageSilhouette, seeded by `perturb_seed` and the
+    /// sample's id), so neither its near-copies nor its own clean image answer it.
+    bool perturb = false;
+    std::uint64_t perturb_seed = 1;
+    handpose::SilhouetteDamage damage;
     /// A sample is "likely mislabelled" when at least `suspect_min_agree` of its `suspect_k` nearest
     /// neighbours (in its approach group, itself excluded) share one label different from its own.
     int suspect_k = 5;
@@ -71,6 +78,10 @@ struct EvalReport {
 /// Runs the evaluation. Throws grasp::InputError for a bad query CSV. A database with no active
 /// sample gives total = 0 (the CLI reports "no result").
 EvalReport evaluate(Database& db, const EvalOptions& options, const ProgressFn& progress = {});
+/// Blocks mode with each held-out query damaged (EvalOptions::perturb): `images[i]` is the stored
+/// image of `examples[i]`.
+EvalReport evaluateDamaged(const std::vector<handpose::Example>& examples, const std::vector<cv::Mat>& images,
+                           const EvalOptions& options, const ProgressFn& progress = {});
 /// The same over examples taken from the database before (Database::examples with
 /// options.recogniser.features): touches no database, so it can run off the thread that owns it.
 /// A progress callback returning false stops the cross-validation early (the report is then partial).

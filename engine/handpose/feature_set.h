@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 
 #include "handpose/hlac.h"
+#include "handpose/silhouette.h"
 
 namespace grasp::handpose {
 
@@ -16,18 +17,24 @@ namespace grasp::handpose {
 /// the database then recomputes every stored vector of every set.
 inline constexpr int kHlacAlgorithmVersion = 1;
 
-/// The raw HLAC counts of each width, concatenated in the order of `widths` (25 values per width).
+/// The raw HLAC counts of each width, concatenated in the order of `widths` (25 values per width),
+/// of the image prepared as `prep` says.
 struct FeatureSet {
     std::vector<int> widths{1};  ///< displacement widths r in pixels, each >= 1
     HlacBorder border = HlacBorder::Valid;
+    SilhouettePrep prep = SilhouettePrep::None;
 
-    /// "hlac25_r<w1>-<w2>..._<valid|pad>", e.g. "hlac25_r1_valid", "hlac25_r1-2-3_pad".
+    /// "hlac25_r<w1>-<w2>..._<valid|pad>[_clean|_norm|_both]", e.g. "hlac25_r1_valid", "hlac25_r1-2-3_pad_norm".
     std::string name() const;
-    int dims() const { return static_cast<int>(widths.size()) * kHlac25Size; }
+    int dims() const {
+        return static_cast<int>(widths.size()) * kHlac25Size * (prep == SilhouettePrep::CleanAndNormalised ? 2 : 1);
+    }
     /// Raw counts as float (exact up to 2^24, i.e. images up to 4096x4096). Throws as hlac25Counts().
     std::vector<float> compute(const cv::Mat& binary) const;
 
-    bool operator==(const FeatureSet& other) const { return widths == other.widths && border == other.border; }
+    bool operator==(const FeatureSet& other) const {
+        return widths == other.widths && border == other.border && prep == other.prep;
+    }
 };
 
 /// Parses a name made by FeatureSet::name(). Throws grasp::InputError naming the problem.

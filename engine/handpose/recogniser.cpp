@@ -37,10 +37,13 @@ RecogniserOptions RecogniserOptions::paper() { return RecogniserOptions{}; }
 
 RecogniserOptions RecogniserOptions::best() {
     // Chosen by the figures in docs/database.md: counts at widths 1, 2, 4 and 8 (fine and coarse
-    // shape), z-scored, projected onto the linear discriminants, then a 3-NN vote.
+    // shape) of the cleaned silhouette and of it turned and scaled by its moments (the hand's
+    // orientation tells some types apart; the normalised shape holds across sessions), z-scored,
+    // projected onto the linear discriminants, then a 3-NN vote.
     RecogniserOptions o;
     o.features.widths = {1, 2, 4, 8};
     o.features.border = HlacBorder::Valid;
+    o.features.prep = SilhouettePrep::CleanAndNormalised;
     o.normalisation = HlacNormalisation::Raw;
     o.standardise = true;
     o.lda = true;

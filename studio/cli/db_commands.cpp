@@ -32,9 +32,10 @@ std::string defaultWho() {
 
 struct DbOptions {
     std::string db, csv, label, status, who, dir, queries, out, method = "paper";
-    std::string widths, border, norm, group;
+    std::string widths, border, norm, group, prep;
     std::int64_t id = -1;
-    bool include_rejected = false, loo = false, zscore = false, lda = false, all_groups = false;
+    bool include_rejected = false, loo = false, zscore = false, lda = false, all_groups = false, perturb = false;
+    std::uint64_t perturb_seed = 1;
     int blocks = 0, k = 0;
     int per_type = 20;
     std::int64_t seed = 1000;
@@ -165,12 +166,13 @@ int runCheck(const DbOptions& o) {
     return result == "ok" ? 0 : 1;
 }
 
-int runEval(const DbOptions& o) {
-    db::EvalOptions e;
-    e.recogniser = o.method == "best" ? handpose::RecogniserOptions::best() : handpose::RecogniserOptions::paper();
-    handpose::RecogniserOptions& r = e.recogniser;
+// --method with the overrides given.
+handpose::RecogniserOptions evalMethod(const DbOptions& o, const std::string& method) {
+    handpose::RecogniserOptions r = method == "best" ? handpose::RecogniserOptions::best()
+                                                     : handpose::RecogniserOptions::paper();
     if (!o.widths.empty()) r.features.widths = handpose::parseWidthList(o.widths);
     if (!o.border.empty()) r.features.border = handpose::parseBorder(o.border);
+    if (!o.prep.empty()) r.features.prep = handpose::parsePrep(o.prep);
     if (o.norm == "raw") r.normalisation = handpose::HlacNormalisation::Raw;
     if (o.norm == "area") r.normalisation = handpose::HlacNormalisation::PerArea;
     if (o.norm == "l2") r.normalisation = handpose::HlacNormalisation::L2;
@@ -178,6 +180,54 @@ int runEval(const DbOptions& o) {
     if (o.lda) r.lda = true;
     if (o.k > 0) r.k = o.k;
     if (o.all_groups) r.restrict_to_group = false;
+    return r;
+}
+
+// db eval --perturb: paper and best (and --method with overrides, where given) by leave-one-out, by
+// blocks and by blocks with damaged queries, side by side; the report files are the last method's
+// damaged evaluation.
+int runPerturbedEval(const DbOptions& o) {
+    Database db = Database::open(o.db);
+    std::vector<std::pair<std::string, handpose::RecogniserOptions>> methods = {
+        {"paper", handpose::RecogniserOptions::paper()}, {"best", handpose::RecogniserOptions::best()}};
+    const handpose::RecogniserOptions chosen = evalMethod(o, o.method);
+    if (chosen.describe() != methods[o.method == "best" ? 1 : 0].second.describe())
+        methods.emplace_back(o.method + "+overrides", chosen);
+    const int blocks = o.blocks > 0 ? o.blocks : 5;
+    std::printf("%-16s %-44s %14s %10s %10s\n", "method", "features and classifier", "leave-one-out",
+                ("blocks(" + std::to_string(blocks) + ")").c_str(), "damaged");
+    db::EvalReport last;
+    for (const auto& [name, recogniser] : methods) {
+        db::EvalOptions e;
+        e.recogniser = recogniser;
+        e.blocks = blocks;
+        e.perturb_seed = o.perturb_seed;
+        double figure[3];
+        for (int k = 0; k < 3; ++k) {
+            e.mode = k == 0 ? db::EvalOptions::Mode::LeaveOneOut : db::EvalOptions::Mode::Blocks;
+            e.perturb = k == 2;
+            last = db::evaluate(db, e, progressLine("evaluating " + name));
+            figure[k] = last.accuracy();
+        }
+        std::printf("%-16s %-44s %14.3f %10.3f %10.3f\n", name.c_str(), recogniser.describe().c_str(), figure[0],
+                    figure[1], figure[2]);
+    }
+    if (last.total == 0) {
+        message(o.db + ": no query to evaluate (the database has no active sample)");
+        return 3;
+    }
+    const fs::path out = o.out.empty() ? fs::path(o.db).replace_extension(".eval") : fs::path(o.out);
+    db::writeEvalReport(last, out);
+    std::printf("queries: %d (%zu labels), damage seed %llu\nreport (%s, %s): %s\n", last.total, last.labels.size(),
+                static_cast<unsigned long long>(o.perturb_seed), last.method.c_str(), last.mode.c_str(),
+                out.string().c_str());
+    return 0;
+}
+
+int runEval(const DbOptions& o) {
+    if (o.perturb) return runPerturbedEval(o);
+    db::EvalOptions e;
+    e.recogniser = evalMethod(o, o.method);
     if (!o.queries.empty()) {
         e.mode = db::EvalOptions::Mode::Queries;
         e.queries_csv = o.queries;
@@ -274,11 +324,19 @@ auto* queries = eval->add_option("--queries", o->queries, "CSV of query images (
 auto* blocks = eval->add_option("--blocks", o->blocks, "hold out N runs of consecutive samples per label in turn");
 loo->excludes(queries)->excludes(blocks);
 queries->excludes(blocks);
+auto* perturb = eval->add_flag("--perturb", o->perturb,
+                               "paper and best by leave-one-out, by blocks (default 5) and by blocks with each query "
+                               "damaged as another capture session's segmentation is (holes, speckle, ragged edges, "
+                               "rotation +-30 deg, scale +-15 %)");
+perturb->excludes(queries)->excludes(loo);
+eval->add_option("--perturb-seed", o->perturb_seed, "seeds the damage (default 1)")->needs(perturb);
 eval->add_option("--method", o->method, "paper (HLAC-25 r=1 1-NN) or best (default paper)")
     ->check(CLI::IsMember({"paper", "best"}));
 eval->add_option("--out", o->out, "report folder (default: DB with extension .eval)");
 eval->add_option("--widths", o->widths, "override: displacement widths, e.g. 1,2,3");
 eval->add_option("--border", o->border, "override: valid or pad")->check(CLI::IsMember({"valid", "pad"}));
+eval->add_option("--prep", o->prep, "override: silhouette preparation none, clean, norm or both")
+    ->check(CLI::IsMember({"none", "clean", "norm", "both"}));
 eval->add_option("--norm", o->norm, "override: raw, area or l2")->check(CLI::IsMember({"raw", "area", "l2"}));
 eval->add_flag("--zscore", o->zscore, "override: standardise each dimension");
 eval->add_flag("--lda", o->lda, "override: project onto the linear discriminants");

@@ -78,8 +78,9 @@ TEST_F(DbEvalStes, ThreeWidthsLeaveOneOutReachesTheReference) {
 }
 
 TEST_F(DbEvalStes, BestModeLeaveOneOutBeatsThreeWidths) {
-    // 0.953 when measured (docs/database.md); the bound leaves room for harmless changes only.
-    EXPECT_GE(run(handpose::RecogniserOptions::best()).accuracy(), 0.93);
+    // 0.989 when measured (0.953 before the silhouette preparation; docs/database.md); the bound
+    // leaves room for harmless changes only.
+    EXPECT_GE(run(handpose::RecogniserOptions::best()).accuracy(), 0.97);
 }
 
 TEST_F(DbEvalStes, BestModeBeatsPaperOnHeldOutBlocks) {
@@ -88,6 +89,29 @@ TEST_F(DbEvalStes, BestModeBeatsPaperOnHeldOutBlocks) {
     const double paper = run(handpose::RecogniserOptions::paper(), EvalOptions::Mode::Blocks).accuracy();
     const double best = run(handpose::RecogniserOptions::best(), EvalOptions::Mode::Blocks).accuracy();
     EXPECT_GT(best, paper);
+}
+
+// Queries damaged the way another capture session's segmentation differs (holes, speckle, ragged
+// edges, rotation +-30 deg, scale +-15 %), from held-out blocks: the paper's method, near-perfect on
+// its own frames' neighbours, falls apart; the best method, which cleans the mask and adds the
+// moment-normalised shape, holds. Measured: paper 0.300, best 0.819 (LOO 0.989); the old best
+// (no preparation) 0.273. The bounds leave room for harmless changes only.
+TEST_F(DbEvalStes, DamagedQueriesShowTheSessionGapAndTheBestMethodHolds) {
+    EvalOptions e;
+    e.mode = EvalOptions::Mode::Blocks;
+    e.perturb = true;
+    e.recogniser = handpose::RecogniserOptions::paper();
+    const EvalReport paper = evaluate(*db_, e);
+    e.recogniser = handpose::RecogniserOptions::best();
+    const EvalReport best = evaluate(*db_, e);
+    std::printf("[ figure   ] %s: paper %.4f, best %.4f\n", best.mode.c_str(), paper.accuracy(), best.accuracy());
+    EXPECT_EQ(best.total, 700);
+    EXPECT_NE(best.mode.find("damaged"), std::string::npos) << best.mode;
+    EXPECT_LT(paper.accuracy(), 0.45) << "the gap leave-one-out (0.674) does not show";
+    EXPECT_GE(best.accuracy(), 0.78);
+    EXPECT_GE(run(handpose::RecogniserOptions::best()).accuracy(), 0.97) << "and leave-one-out as good as before";
+    // The same seed gives the same damage, hence the same figure.
+    EXPECT_EQ(evaluate(*db_, e).correct, best.correct);
 }
 
 TEST_F(DbEvalStes, ReportFilesAreComplete) {
