@@ -119,6 +119,19 @@ void tally(EvalReport& report) {
 
 void writeText(const fs::path& path, const std::string& text) { writeFileAtomic(path, text); }
 
+// One prediction per example, its query named "sample ID" and `suffix`.
+void addSamplePredictions(const std::vector<Example>& examples, const std::vector<std::optional<Recognition>>& results,
+                          const std::string& suffix, EvalReport& report) {
+    for (std::size_t i = 0; i < examples.size(); ++i) {
+        EvalPrediction p;
+        p.query = "sample " + std::to_string(examples[i].id) + suffix;
+        p.sample_id = examples[i].id;
+        p.truth = examples[i].label;
+        p.recognition = results[i];
+        report.predictions.push_back(std::move(p));
+    }
+}
+
 // Each label's examples (in id order) cut into `blocks` consecutive runs: the fold of each example.
 std::vector<int> blockFolds(const std::vector<Example>& examples, int blocks) {
     std::vector<int> fold(examples.size());
@@ -172,14 +185,7 @@ EvalReport evaluateDamaged(const std::vector<Example>& examples, const std::vect
         }
         if (progress) progress(f + 1, blocks);
     }
-    for (std::size_t i = 0; i < examples.size(); ++i) {
-        EvalPrediction p;
-        p.query = "sample " + std::to_string(examples[i].id) + " damaged";
-        p.sample_id = examples[i].id;
-        p.truth = examples[i].label;
-        p.recognition = results[i];
-        report.predictions.push_back(std::move(p));
-    }
+    addSamplePredictions(examples, results, " damaged", report);
     tally(report);
     findSuspectsAndDuplicates(examples, options, report);
     return report;
@@ -213,15 +219,8 @@ EvalReport evaluateExamples(const std::vector<Example>& examples, const EvalOpti
             report.mode = "blocks(" + std::to_string(blocks) + ")";
             fold = blockFolds(examples, blocks);
         }
-        const auto results = handpose::crossValidate(options.recogniser, examples, fold, progress);
-        for (std::size_t i = 0; i < examples.size(); ++i) {
-            EvalPrediction p;
-            p.query = "sample " + std::to_string(examples[i].id);
-            p.sample_id = examples[i].id;
-            p.truth = examples[i].label;
-            p.recognition = results[i];
-            report.predictions.push_back(std::move(p));
-        }
+        addSamplePredictions(examples, handpose::crossValidate(options.recogniser, examples, fold, progress), "",
+                             report);
     }
     tally(report);
     findSuspectsAndDuplicates(examples, options, report);
