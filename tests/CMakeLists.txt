@@ -68,7 +68,8 @@ target_include_directories(test_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 
 # Observation on synthetic demonstrations rendered with EGL, against their truth.json.
 grasp_test(test_observe render
-  engine/perception/test_observe_synth.cpp)
+  engine/perception/test_observe_synth.cpp
+  engine/perception/test_table_segmentation.cpp)
 target_link_libraries(test_observe PRIVATE grasp_perception grasp_synth)
 
 # The object pose from the ArUco marker: object-only scenes rendered with EGL and the demo

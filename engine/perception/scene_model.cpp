@@ -19,6 +19,7 @@ SegmentOptions sceneSegmentOptions(const rgbd::RecordingInfo& info, const SceneM
     s.crop_max = o.work_area.max_W;
     s.viewpoint = info.X_WC.translation();
     s.plane.axis = Eigen::Vector3d::UnitZ();
+    s.image_width = info.intrinsics.width;  // the reference frame's cloud is organised
     return s;
 }
 

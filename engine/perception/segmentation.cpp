@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <unordered_map>
 
 #include "core/errors.h"
+#include "perception/kinect_noise.h"
 
 namespace grasp::perception {
 namespace {
@@ -28,23 +30,140 @@ std::vector<int> cropToWorkArea(const std::vector<Eigen::Vector3f>& points, cons
     return cropped;
 }
 
-// Table inliers; object candidates above the plane. Labels the inliers in `s` and returns the
-// candidates.
-std::vector<int> labelTable(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& cropped,
-                            const SegmentOptions& o, SceneSegmentation& s) {
-    const float band = static_cast<float>(o.plane.inlier_distance_m);
-    const Eigen::Vector3f n = s.plane.normal.cast<float>();
-    const float d = static_cast<float>(s.plane.offset);
-    std::vector<int> candidates;
-    for (int i : cropped) {
-        const float h = n.dot(points[i]) + d;
-        if (std::abs(h) < band) {
-            s.labels[i] = kLabelTable;
-            ++s.plane_inliers;
-        } else if (h >= o.object_min_height_m) {
-            candidates.push_back(i);
+// The table's band at p: the fixed band, or the sensor's axial noise at p's range where wider.
+float tableBand(const Eigen::Vector3f& p, const SegmentOptions& o) {
+    const double fixed = o.plane.inlier_distance_m;
+    if (o.table_band_k_sigma <= 0.0) return static_cast<float>(fixed);
+    const double range = (p.cast<double>() - o.viewpoint).norm();
+    return static_cast<float>(std::max(fixed, o.table_band_k_sigma * kinectSigmaZ(range)));
+}
+
+// Over an organised cloud: where the surface at point i turns from the plane by less than
+// `max_slope` (rise over run along the image's rows and columns, each on the side that stays
+// flatter, so that table beside an object's foot is still table). The step grows with the range so
+// that the run outweighs the sensor's noise.
+struct OrganisedHeights {
+    const std::vector<Eigen::Vector3f>& points;
+    const std::vector<float>& height;  // NaN: not in the crop
+    const Eigen::Vector3f normal;
+    const int width, rows;
+    const Eigen::Vector3d viewpoint;
+
+    bool valid(int i) const { return !std::isnan(height[i]); }
+    // Rise over run towards the neighbour `step` pixels away along (du, dv); {infinity, 0} when
+    // there is none.
+    std::pair<float, float> slope(int i, int du, int dv, int step) const {
+        const std::pair<float, float> none{std::numeric_limits<float>::infinity(), 0.0f};
+        const int u = i % width + du * step, v = i / width + dv * step;
+        if (u < 0 || v < 0 || u >= width || v >= rows) return none;
+        const int q = v * width + u;
+        if (!valid(q)) return none;
+        const Eigen::Vector3f d = points[q] - points[i];
+        const float run = (d - d.dot(normal) * normal).norm();
+        return run > 1e-6f ? std::pair{std::abs(height[q] - height[i]) / run, run} : none;
+    }
+    // The flatter side of the two along one image axis.
+    std::pair<float, float> flatterSide(int i, int du, int dv, int step) const {
+        const auto a = slope(i, du, dv, step), b = slope(i, -du, -dv, step);
+        return a.first <= b.first ? a : b;
+    }
+    bool flat(int i, float max_slope) const {
+        const double sigma = kinectSigmaZ((points[i].cast<double>() - viewpoint).norm());
+        for (int step : {2, 4, 8}) {
+            const auto rows_side = flatterSide(i, 1, 0, step), columns_side = flatterSide(i, 0, 1, step);
+            // Enough run that the noise of the two readings stays well under the slope allowed.
+            const float run = std::min(rows_side.second, columns_side.second);
+            if (step < 8 && run * max_slope < 3.0 * sigma) continue;
+            return std::max(rows_side.first, columns_side.first) < max_slope;
+        }
+        return false;
+    }
+};
+
+// Grows the table over the organised cloud from the plane's fixed-band inliers (kLabelTable in
+// `s`) through flat points inside the band, then closes its small enclosed holes.
+void growTable(const std::vector<Eigen::Vector3f>& points, const std::vector<float>& height, const SegmentOptions& o,
+               SceneSegmentation& s) {
+    const int width = o.image_width, rows = static_cast<int>(points.size()) / o.image_width;
+    const OrganisedHeights grid{points, height, s.plane.normal.cast<float>(), width, rows, o.viewpoint};
+    const float max_slope = static_cast<float>(std::tan(o.table_normal_deg * M_PI / 180.0));
+    // Each region grown from seeds it reaches, numbered; its size.
+    std::vector<int> region(points.size(), -1), sizes;
+    for (size_t seed = 0; seed < points.size(); ++seed) {
+        if (s.labels[seed] != kLabelTable || region[seed] >= 0 || !grid.flat(static_cast<int>(seed), max_slope))
+            continue;
+        const int id = static_cast<int>(sizes.size());
+        sizes.push_back(1);
+        region[seed] = id;
+        std::vector<int> stack{static_cast<int>(seed)};
+        while (!stack.empty()) {
+            const int i = stack.back();
+            stack.pop_back();
+            const int u = i % width, v = i / width;
+            for (const auto& [du, dv] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+                if (u + du < 0 || v + dv < 0 || u + du >= width || v + dv >= rows) continue;
+                const int q = (v + dv) * width + u + du;
+                if (region[q] >= 0 || !grid.valid(q) || std::abs(height[q]) >= tableBand(points[q], o)) continue;
+                if (!grid.flat(q, max_slope)) continue;
+                region[q] = id;
+                ++sizes[id];
+                stack.push_back(q);
+            }
         }
     }
+    // The table is the largest region and those nearly as large (objects can cut it in two in the
+    // image); a small flat patch inside the band cut off by steep walls is an object's floor (a dish).
+    const int largest = sizes.empty() ? 0 : *std::max_element(sizes.begin(), sizes.end());
+    std::vector<std::uint8_t> table(points.size(), 0);
+    for (size_t i = 0; i < points.size(); ++i)
+        table[i] = region[i] >= 0 && sizes[region[i]] >= o.table_min_region_share * largest;
+    // Enclosed holes: what is not table, connected (4-neighbours) and touching no image border.
+    std::vector<int> component(points.size(), -1);
+    for (size_t start = 0; start < points.size(); ++start) {
+        if (table[start] || component[start] >= 0) continue;
+        std::vector<int> members{static_cast<int>(start)};
+        component[start] = static_cast<int>(start);
+        bool border = false;
+        for (size_t k = 0; k < members.size(); ++k) {
+            const int i = members[k], u = i % width, v = i / width;
+            border = border || u == 0 || v == 0 || u == width - 1 || v == rows - 1;
+            for (const auto& [du, dv] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+                if (u + du < 0 || v + dv < 0 || u + du >= width || v + dv >= rows) continue;
+                const int q = (v + dv) * width + u + du;
+                if (table[q] || component[q] >= 0) continue;
+                component[q] = static_cast<int>(start);
+                members.push_back(q);
+            }
+        }
+        if (border || members.size() > static_cast<size_t>(o.table_hole_px)) continue;
+        for (int i : members)
+            if (grid.valid(i) && height[i] < o.object_min_height_m) table[i] = 1;
+    }
+    s.plane_inliers = 0;
+    for (size_t i = 0; i < points.size(); ++i) {
+        if (s.labels[i] == kLabelTable && !table[i]) s.labels[i] = kLabelOther;
+        if (table[i]) s.labels[i] = kLabelTable, ++s.plane_inliers;
+    }
+}
+
+// Table points, into `s`; object candidates above the plane, returned.
+std::vector<int> labelTable(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& cropped,
+                            const SegmentOptions& o, SceneSegmentation& s) {
+    const Eigen::Vector3f n = s.plane.normal.cast<float>();
+    const float d = static_cast<float>(s.plane.offset);
+    const bool organised = o.image_width > 0 && points.size() % static_cast<size_t>(o.image_width) == 0;
+    std::vector<float> height(organised ? points.size() : 0, std::numeric_limits<float>::quiet_NaN());
+    for (int i : cropped) {
+        const float h = n.dot(points[i]) + d;
+        if (organised) height[i] = h;
+        // Organised, the fixed band seeds the table's growth; unorganised, the noise's band is it.
+        const float band = organised ? static_cast<float>(o.plane.inlier_distance_m) : tableBand(points[i], o);
+        if (std::abs(h) < band) s.labels[i] = kLabelTable, ++s.plane_inliers;
+    }
+    if (organised) growTable(points, height, o, s);
+    std::vector<int> candidates;
+    for (int i : cropped)
+        if (s.labels[i] != kLabelTable && n.dot(points[i]) + d >= o.object_min_height_m) candidates.push_back(i);
     return candidates;
 }
 

@@ -1,4 +1,5 @@
 // One cloud to a support plane and the objects standing on it: crop, RANSAC plane with refinement,
+// the table's points (an inlier band that follows the sensor's noise, grown over an organised cloud),
 // clusters above the plane. `observe` (on a recording's reference frame, in W) and `segment` (on
 // one PCD cloud, in C) run this same code.
 #pragma once
@@ -35,6 +36,22 @@ struct SegmentOptions {
     /// far from its own (a part whose ends the sensor lost: the kettle's handle; its spout's tip,
     /// 7 cm beyond the body's seen box, the spout's root hidden behind the body); else it is dropped.
     double attach_gap_m = 0.07;
+    /// The table's band follows the sensor's axial noise at each point's range from the viewpoint
+    /// (this many sigma plus one depth step, perception/kinect_noise.h), never narrower than
+    /// plane.inlier_distance_m: far from the sensor a 1 cm band misses the table's noisy points.
+    /// 0: the fixed band only.
+    double table_band_k_sigma = 3.0;
+    /// The points' image width when they are an organised cloud (row by row); 0: unorganised. Then
+    /// the table is the regions grown over neighbouring pixels from the plane's inliers, through
+    /// points inside the band whose surface turns less than `table_normal_deg` from the plane's (an
+    /// object's foot inside the band is a wall, not table), and its enclosed holes of at most
+    /// `table_hole_px` pixels whose points lie below object_min_height_m are closed.
+    int image_width = 0;
+    double table_normal_deg = 35.0;
+    int table_hole_px = 60;
+    /// ... and of the regions so grown, those at least this share of the largest (a flat patch cut
+    /// off by steep walls, a dish's floor inside the band, is not table).
+    double table_min_region_share = 0.1;
     double cluster_cell_m = 0.01;  ///< clusters connect through occupied cells of this size
     int min_object_points = 150;   ///< smaller clusters are noise
 };

@@ -448,6 +448,40 @@ void renderFrameImages(DemonstrationJob::State& st, int i, std::optional<PosedHa
     labels = labelImage(r.readColor());
 }
 
+SceneView DemonstrationJob::sceneView(int frame) {
+    State& st = *s_;
+    if (frame < 0 || frame >= st.o.frames)
+        throw InputError("frame " + std::to_string(frame) + " is outside the demonstration's " +
+                         std::to_string(st.o.frames) + " frames");
+    std::optional<PosedHand> hand;
+    cv::Mat color, clean_depth, labels;
+    renderFrameImages(st, frame, hand, color, clean_depth, labels);
+    if (labels.empty()) {  // no hand in view: the label pass of the table and the object alone
+        render::Renderer& r = *st.renderer;
+        r.begin(st.view, {0, 0, 0});
+        r.drawMeshFlat(*st.table_gpu, st.X_WTable, labelColor(kTable));
+        r.drawMeshFlat(*st.object_gpu, st.X_WO, labelColor(kObject));
+        r.finish();
+        labels = labelImage(r.readColor());
+    }
+    // The item alone: what it does not cover of the object's label is its marker board, flat on the
+    // table (no real table scene has one).
+    render::Renderer& r = *st.renderer;
+    r.begin(st.view, {0, 0, 0});
+    r.drawMeshFlat(*st.table_gpu, st.X_WTable, labelColor(kTable));
+    r.drawMeshFlat(render::GpuMesh(st.object.mesh(1.0, false)), st.X_WO, labelColor(kObject));
+    r.finish();
+    const cv::Mat item = labelImage(r.readColor()) == kObject;
+    SceneView view;
+    view.marker_truth = (labels == kObject) & ~item;
+    view.depth_mm = kinectDepth(clean_depth, st.info.intrinsics, st.noise, *st.sensor_rng);
+    view.table_truth = labels == kTable;
+    view.object_truth = (labels == kObject) & item;
+    view.intrinsics = st.info.intrinsics;
+    view.X_WC = st.info.X_WC;
+    return view;
+}
+
 // The centroid of the visible skin surface in W, or nothing when under 20 pixels show skin.
 std::optional<Vector3d> skinCentroidW(const DemonstrationJob::State& st, const cv::Mat& labels,
                                       const cv::Mat& clean_depth);

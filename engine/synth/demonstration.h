@@ -63,6 +63,17 @@ struct HandView {
     Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
 };
 
+/// One frame as the sensor sees it with the exact surface behind each pixel (for tests of the
+/// table's segmentation): the noisy depth and the true table and object masks.
+struct SceneView {
+    cv::Mat depth_mm;      ///< CV_16UC1, with the demonstration's noise
+    cv::Mat table_truth;   ///< CV_8UC1, 255 where the camera sees the table
+    cv::Mat object_truth;  ///< CV_8UC1, 255 where it sees the object
+    cv::Mat marker_truth;  ///< CV_8UC1, 255 where it sees the object's marker board (flat on the table)
+    rgbd::PinholeIntrinsics intrinsics;
+    Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+};
+
 /// A demonstration rendered one frame at a time, so that a window can show its progress between
 /// frames. Needs a current GL context for its whole life. The recording appears under `out` only
 /// once finish() has run; a job destroyed before that leaves nothing behind.
@@ -86,6 +97,8 @@ public:
     /// Renders the frame `frames_before_approach_end` before the approach ends, as the sensor sees
     /// it, without writing anything. Throws InputError when the hand never reaches the object.
     HandView handView(int frames_before_approach_end);
+    /// Renders frame `frame` with its true table and object masks, without writing anything.
+    SceneView sceneView(int frame);
 
     struct State;
 

@@ -91,6 +91,7 @@ int runObserve(const Options& a) {
 int runSegment(const Options& a) {
     const perception::PcdCloud cloud = perception::readPcd(a.cloud);
     perception::SegmentOptions options;  // in the cloud's own frame (C): no crop, viewpoint = origin
+    if (cloud.organized()) options.image_width = cloud.width;  // the table grown over neighbouring pixels
     const perception::SceneSegmentation s = perception::segmentScene(cloud.points, options, a.cloud);
     const perception::SkinRule skin;
     int skin_points = 0, finite = 0;
