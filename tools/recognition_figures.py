@@ -6,7 +6,7 @@ types, with seeds and object poses the database was not seeded with, go through
 Prints one row per demonstration, the accuracy per type and over all, and writes nothing but the
 recordings and observations under --work (default: a temporary folder).
 
-  tools/recognition_figures.py --exe build/grasp-studio --db projects/demo/hand_poses.sqlite --per-type 6
+  tools/recognition_figures.py --exe build/grasp-studio --db projects/demo/hand_poses.sqlite --per-type 6 [--left]
 
 Object poses are drawn uniformly in the area where an operator demonstrates each type (the same
 areas as synth::demonstrationArea in engine/synth/demonstration.cpp), yaw within +-25 degrees.
@@ -30,14 +30,15 @@ def area(human_type):
     return (0.48, 0.56, -0.08, 0.08) if human_type >= 7 else (0.32, 0.40, -0.08, 0.08)
 
 
-def run_case(exe, db, work, case):
-    name = "%s_%d_s%d" % (case["object"], case["type"], case["seed"])
+def run_case(exe, db, work, case, left=False):
+    name = "%s_%d_s%d%s" % (case["object"], case["type"], case["seed"], "_left" if left else "")
     rec = os.path.join(work, name)
     obs = os.path.join(work, name + ".observation.json")
     if not os.path.exists(os.path.join(rec, "truth.json")):
         pose = "%.4f,%.4f,%.1f" % case["pose"]
         p = subprocess.run([exe, "synth", "--object", case["object"], "--grasp", str(case["type"]), "--seed",
-                            str(case["seed"]), "--object-pose", pose, "--out", rec], capture_output=True, text=True)
+                            str(case["seed"]), "--object-pose", pose, "--out", rec] + (["--left"] if left else []),
+                           capture_output=True, text=True)
         if p.returncode != 0:
             return name, case, None, "synth failed: " + (p.stderr.strip().splitlines() or ["?"])[-1]
     p = subprocess.run([exe, "observe", rec, "--db", db, "--out", obs], capture_output=True, text=True)
@@ -45,7 +46,10 @@ def run_case(exe, db, work, case):
         return name, case, None, (p.stderr.strip().splitlines() or p.stdout.strip().splitlines() or ["?"])[-1]
     o = json.load(open(obs))
     r = o.get("recognition") or {}
-    return name, case, r.get("human_type"), "group %s" % o.get("approach_group")
+    truth = json.load(open(os.path.join(rec, "truth.json")))
+    end, true_end = o.get("approach_end_frame"), truth.get("approach_end_frame")
+    off = "-" if end is None or true_end is None else "%+d" % (end - true_end)
+    return name, case, r.get("human_type"), "group %s, approach end %s" % (o.get("approach_group"), off)
 
 
 def main():
@@ -56,6 +60,7 @@ def main():
     ap.add_argument("--seed", type=int, default=90000, help="first demonstration seed (keep clear of the database's)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--work", help="folder for the recordings (default: a temporary one)")
+    ap.add_argument("--left", action="store_true", help="demonstrate with the left hand (synth --left)")
     a = ap.parse_args()
     if not os.path.exists(a.db):
         sys.exit(a.db + ": no such database (./setup.sh demo seeds projects/demo/hand_poses.sqlite)")
@@ -70,7 +75,7 @@ def main():
                           "pose": (rng.uniform(x0, x1), rng.uniform(y0, y1), rng.uniform(-25, 25))})
     results = []
     with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as pool:
-        futures = [pool.submit(run_case, a.exe, a.db, work, c) for c in cases]
+        futures = [pool.submit(run_case, a.exe, a.db, work, c, a.left) for c in cases]
         for i, f in enumerate(concurrent.futures.as_completed(futures)):
             results.append(f.result())
             print("\r%d/%d demonstrations" % (i + 1, len(cases)), end="", file=sys.stderr, flush=True)
@@ -87,6 +92,9 @@ def main():
     print()
     print("per type: " + ", ".join("%d: %d/%d" % (t, v[0], v[1]) for t, v in per_type.items()))
     print("accuracy through observe: %d/%d = %.3f (recordings in %s)" % (right, len(results), right / len(results), work))
+    ends = [n for *_, n in results if "approach end " in n and n.split("approach end ")[1] != "-"]
+    within = sum(1 for n in ends if abs(int(n.split("approach end ")[1])) <= 2)
+    print("approach ends within +-2 frames of the truth: %d/%d" % (within, len(results)))
 
 
 if __name__ == "__main__":

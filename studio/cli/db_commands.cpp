@@ -37,7 +37,7 @@ struct DbOptions {
     bool include_rejected = false, loo = false, zscore = false, lda = false, all_groups = false, perturb = false;
     std::uint64_t perturb_seed = 1;
     int blocks = 0, k = 0;
-    int per_type = 20;
+    int per_type = 20, left_per_type = -1;
     std::int64_t seed = 1000;
     std::string recording;
 };
@@ -66,10 +66,13 @@ int runSeed(const DbOptions& o) {
     const auto context = render::createGlContext("egl");
     pipeline::SeedOptions options;
     options.per_type = o.per_type;
+    options.left_per_type = o.left_per_type;
     options.seed = static_cast<std::uint64_t>(o.seed);
     const pipeline::SeedReport r = pipeline::seedDatabase(db, options, progressLine("rendering hands"));
-    std::printf("%s: added %d virtual Kinect hand(s), %d per type asked, %d render(s) without enough skin skipped\n",
-                o.db.c_str(), r.added, o.per_type, r.skipped);
+    std::printf(
+        "%s: added %d virtual Kinect hand(s), %d right and %d left per type asked, %d render(s) without "
+        "enough skin skipped\n",
+        o.db.c_str(), r.added, o.per_type, o.left_per_type < 0 ? o.per_type / 2 : o.left_per_type, r.skipped);
     return r.added > 0 ? 0 : 3;
 }
 
@@ -311,7 +314,9 @@ exp->add_flag("--include-rejected", o->include_rejected, "also rejected samples"
 
 auto* seed = db->add_subcommand("seed", "add hand ROIs rendered by the virtual Kinect, N per pre-grasp type 1-9");
 addDb(seed);
-seed->add_option("--per-type", o->per_type, "samples per type (default 20)")->check(CLI::Range(1, 100000));
+seed->add_option("--per-type", o->per_type, "right-hand samples per type (default 20)")->check(CLI::Range(1, 100000));
+seed->add_option("--left-per-type", o->left_per_type, "left-hand samples per type besides them (default: half as many)")
+    ->check(CLI::Range(0, 100000));
 seed->add_option("--seed", o->seed, "first demonstration seed (default 1000)");
 
 auto* check = db->add_subcommand("check", "PRAGMA integrity_check and the schema version");

@@ -1,5 +1,7 @@
 // Seeding the database from the virtual Kinect: every type gets its samples with its approach group,
 // and the recogniser tells the nine pre-grasp types apart on them.
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "db/database.h"
@@ -16,12 +18,17 @@ TEST_F(SeedDatabase, NineTypesWithTheirGroupsAndTellableApart) {
     test::TempDir tmp;
     db::Database database = db::Database::create(tmp / "hands.sqlite");
     pipeline::SeedOptions options;
-    options.per_type = 6;
+    options.per_type = 6;  // and 3 left hands per type
     const pipeline::SeedReport report = pipeline::seedDatabase(database, options);
-    EXPECT_EQ(report.added + report.skipped, 54);
-    EXPECT_GE(report.added, 50);
+    EXPECT_EQ(report.added + report.skipped, 81);
+    EXPECT_GE(report.added, 75);
     const auto samples = database.samples();
     ASSERT_EQ(static_cast<int>(samples.size()), report.added);
+    const auto left = std::count_if(samples.begin(), samples.end(), [](const db::Sample& s) {
+        return s.source.recording.find(":left") != std::string::npos;
+    });
+    EXPECT_LE(left, 27) << "the left hands say so in their source";
+    EXPECT_GE(left, 27 - report.skipped);
     for (const auto& s : samples) {
         const int type = std::stoi(s.label);
         ASSERT_GE(type, 1);
