@@ -268,6 +268,7 @@ TEST(DatabasePanel, CuratesWithClicksKeysAndUndo) {
         db::Database database = db::Database::create(tmp / "hands.sqlite");
         pipeline::SeedOptions options;
         options.per_type = 2;
+        options.left_per_type = 0;  // the panel's golden holds these 18 right hands
         pipeline::seedDatabase(database, options);
     }
     Document& doc = studio.document();
