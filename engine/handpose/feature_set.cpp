@@ -54,7 +54,8 @@ FeatureSet parseFeatureSet(const std::string& full_name) {
     const std::string prefix = "hlac25_r";
     std::string name = full_name;
     SilhouettePrep prep = SilhouettePrep::None;
-    for (SilhouettePrep p : {SilhouettePrep::Clean, SilhouettePrep::Normalised, SilhouettePrep::CleanAndNormalised}) {
+    for (SilhouettePrep p : {SilhouettePrep::Clean, SilhouettePrep::Normalised, SilhouettePrep::CleanAndNormalised,
+                             SilhouettePrep::Scaled}) {
         const std::string suffix = "_" + prepName(p);
         if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
             prep = p;
@@ -64,7 +65,7 @@ FeatureSet parseFeatureSet(const std::string& full_name) {
     const std::size_t last = name.rfind('_');
     if (name.rfind(prefix, 0) != 0 || last == std::string::npos || last < prefix.size()) {
         throw InputError("feature set '" + full_name +
-                         "' is not of the form hlac25_r<w1>-<w2>..._<valid|pad>[_clean|_norm|_both]");
+                         "' is not of the form hlac25_r<w1>-<w2>..._<valid|pad>[_clean|_norm|_both|_scale]");
     }
     std::string widths = name.substr(prefix.size(), last - prefix.size());
     for (char& c : widths) c = c == '-' ? ',' : c;

@@ -24,10 +24,11 @@ struct FeatureSet {
     HlacBorder border = HlacBorder::Valid;
     SilhouettePrep prep = SilhouettePrep::None;
 
-    /// "hlac25_r<w1>-<w2>..._<valid|pad>[_clean|_norm|_both]", e.g. "hlac25_r1_valid", "hlac25_r1-2-3_pad_norm".
+    /// "hlac25_r<w1>-<w2>..._<valid|pad>[_clean|_norm|_both|_scale]", e.g. "hlac25_r1_valid", "hlac25_r1-2-3_pad_norm".
     std::string name() const;
     int dims() const {
-        return static_cast<int>(widths.size()) * kHlac25Size * (prep == SilhouettePrep::CleanAndNormalised ? 2 : 1);
+        const int images = prep == SilhouettePrep::CleanAndNormalised ? 2 : 1;
+        return static_cast<int>(widths.size()) * kHlac25Size * images;
     }
     /// Raw counts as float (exact up to 2^24, i.e. images up to 4096x4096). Throws as hlac25Counts().
     std::vector<float> compute(const cv::Mat& binary) const;

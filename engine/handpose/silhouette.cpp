@@ -16,15 +16,16 @@ std::string prepName(SilhouettePrep prep) {
         case SilhouettePrep::Clean: return "clean";
         case SilhouettePrep::Normalised: return "norm";
         case SilhouettePrep::CleanAndNormalised: return "both";
+        case SilhouettePrep::Scaled: return "scale";
     }
     return "none";
 }
 
 SilhouettePrep parsePrep(const std::string& text) {
-    for (SilhouettePrep p :
-         {SilhouettePrep::None, SilhouettePrep::Clean, SilhouettePrep::Normalised, SilhouettePrep::CleanAndNormalised})
+    for (SilhouettePrep p : {SilhouettePrep::None, SilhouettePrep::Clean, SilhouettePrep::Normalised,
+                             SilhouettePrep::CleanAndNormalised, SilhouettePrep::Scaled})
         if (text == prepName(p)) return p;
-    throw InputError("silhouette preparation '" + text + "' is not one of none, clean, norm, both");
+    throw InputError("silhouette preparation '" + text + "' is not one of none, clean, norm, both, scale");
 }
 
 cv::Mat cleanSilhouette(const cv::Mat& binary) {
@@ -44,7 +45,7 @@ cv::Mat cleanSilhouette(const cv::Mat& binary) {
     return out;
 }
 
-cv::Mat normaliseSilhouette(const cv::Mat& binary, double spread, int margin_px) {
+cv::Mat normaliseSilhouette(const cv::Mat& binary, double spread, int margin_px, bool turn) {
     const cv::Mat clean = cleanSilhouette(binary);
     const cv::Moments m = cv::moments(clean, true);
     if (m.m00 < 3) return clean;
@@ -55,7 +56,7 @@ cv::Mat normaliseSilhouette(const cv::Mat& binary, double spread, int margin_px)
     const double skew = ct * ct * ct * m.mu30 + 3 * ct * ct * st * m.mu21 + 3 * ct * st * st * m.mu12 +
                         st * st * st * m.mu03;
     const double axis = skew >= 0 ? theta : theta + M_PI;  // the longer tail (the fingers, mostly) goes up
-    const double phi = -M_PI / 2 - axis;
+    const double phi = turn ? -M_PI / 2 - axis : 0.0;
     const double rms = std::sqrt(std::max(a + c, 1e-9));
     const double s = spread * std::min(clean.cols, clean.rows) / rms;
     const double r00 = s * std::cos(phi), r01 = -s * std::sin(phi), r10 = s * std::sin(phi), r11 = s * std::cos(phi);
@@ -80,6 +81,7 @@ std::vector<cv::Mat> prepareSilhouette(const cv::Mat& binary, SilhouettePrep pre
         case SilhouettePrep::Clean: return {cleanSilhouette(binary)};
         case SilhouettePrep::Normalised: return {normaliseSilhouette(binary)};
         case SilhouettePrep::CleanAndNormalised: return {cleanSilhouette(binary), normaliseSilhouette(binary)};
+        case SilhouettePrep::Scaled: return {normaliseSilhouette(binary, 0.2, 4, false)};
     }
     return {binary};
 }

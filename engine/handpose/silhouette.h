@@ -20,9 +20,11 @@ enum class SilhouettePrep {
     /// Both: the cleaned image's features, then the normalised one's (the hand's orientation in the
     /// ROI tells some types apart; the normalised shape holds across rotations and scales).
     CleanAndNormalised,
+    /// Cleaned, then scaled to one spread and centred, not turned.
+    Scaled,
 };
 
-/// "none", "clean", "norm", "both".
+/// "none", "clean", "norm", "both", "scale".
 std::string prepName(SilhouettePrep prep);
 /// Accepts the names prepName gives. Throws grasp::InputError otherwise.
 SilhouettePrep parsePrep(const std::string& text);
@@ -34,8 +36,9 @@ cv::Mat cleanSilhouette(const cv::Mat& binary);
 /// The cleaned silhouette turned about its centroid so that its main axis (second moments) is
 /// vertical, the end with more of the hand (third moment along the axis) up, scaled so that the
 /// root-mean-square distance of its pixels from the centroid is `spread` of the image's side, and
-/// centred; `margin_px` border pixels are left zero. Same size as the input.
-cv::Mat normaliseSilhouette(const cv::Mat& binary, double spread = 0.2, int margin_px = 4);
+/// centred; `margin_px` border pixels are left zero. Same size as the input. Without `turn`, only
+/// scaled and centred.
+cv::Mat normaliseSilhouette(const cv::Mat& binary, double spread = 0.2, int margin_px = 4, bool turn = true);
 
 /// The images whose features make up a prepared vector, in order: `binary` prepared as `prep` says
 /// (two images for CleanAndNormalised).

@@ -340,8 +340,8 @@ eval->add_option("--method", o->method, "paper (HLAC-25 r=1 1-NN) or best (defau
 eval->add_option("--out", o->out, "report folder (default: DB with extension .eval)");
 eval->add_option("--widths", o->widths, "override: displacement widths, e.g. 1,2,3");
 eval->add_option("--border", o->border, "override: valid or pad")->check(CLI::IsMember({"valid", "pad"}));
-eval->add_option("--prep", o->prep, "override: silhouette preparation none, clean, norm or both")
-    ->check(CLI::IsMember({"none", "clean", "norm", "both"}));
+eval->add_option("--prep", o->prep, "override: silhouette preparation none, clean, norm, both or scale")
+    ->check(CLI::IsMember({"none", "clean", "norm", "both", "scale"}));
 eval->add_option("--norm", o->norm, "override: raw, area or l2")->check(CLI::IsMember({"raw", "area", "l2"}));
 eval->add_flag("--zscore", o->zscore, "override: standardise each dimension");
 eval->add_flag("--lda", o->lda, "override: project onto the linear discriminants");
