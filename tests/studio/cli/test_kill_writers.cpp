@@ -15,6 +15,7 @@
 #include "core/image_file.h"
 #include "core/json_fields.h"
 #include "db/database.h"
+#include "pipeline/seed_database.h"
 #include "rgbd/recording.h"
 #include "support/egl_fixture.h"
 #include "support/kill_run.h"
@@ -58,7 +59,9 @@ int expectEveryVisibleFileWhole(const fs::path& dir, int run) {
             if (ext == ".sqlite") {
                 db::Database db = db::Database::open(p);
                 EXPECT_EQ(db.integrityCheck(), "ok") << "run " << run << ": " << p;
-                EXPECT_EQ(db.samples({}).size(), 180u) << "run " << run << ": " << p << " is not the whole seed";
+                const pipeline::SeedOptions seed;  // what prepare seeds: right hands and half as many left
+                EXPECT_EQ(db.samples({}).size(), static_cast<size_t>(9 * (seed.per_type + seed.per_type / 2)))
+                    << "run " << run << ": " << p << " is not the whole seed";
             }
             if (p.filename() == "recording.json") (void)rgbd::validateRecording(p.parent_path());
         } catch (const std::exception& e) {
