@@ -32,7 +32,7 @@ SeedReport seedDatabase(db::Database& database, const SeedOptions& o, const std:
     std::uniform_real_distribution<double> unit(0.0, 1.0), yaw(-20.0, 20.0);
     std::vector<db::NewSample> samples;
     SeedReport report;
-    const int left_per_type = o.left_per_type < 0 ? o.per_type / 2 : o.left_per_type;
+    const int left_per_type = o.leftPerType();
     if (left_per_type > 100000) throw InputError("--left-per-type must be within 0..100000");
     const int total = 9 * (o.per_type + left_per_type);
     int done = 0;

@@ -16,10 +16,12 @@
 namespace grasp::pipeline {
 
 struct SeedOptions {
-    int per_type = 20;          ///< right-hand samples per human type 1..9
+    int per_type = 20;  ///< right-hand samples per human type 1..9
     /// Left-hand samples per type besides them (-1: half of per_type): an operator shows the grasp
     /// with whichever hand is nearer the object, and a left hand's silhouette is no right hand's.
     int left_per_type = -1;
+    /// The left-hand samples per type these options ask for.
+    int leftPerType() const { return left_per_type < 0 ? per_type / 2 : left_per_type; }
     std::uint64_t seed = 1000;  ///< first demonstration seed; sample i uses seed + i
     double variation = 1.0;     ///< the virtual Kinect's variation level
     bool noise = true;

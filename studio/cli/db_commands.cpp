@@ -72,7 +72,7 @@ int runSeed(const DbOptions& o) {
     std::printf(
         "%s: added %d virtual Kinect hand(s), %d right and %d left per type asked, %d render(s) without "
         "enough skin skipped\n",
-        o.db.c_str(), r.added, o.per_type, o.left_per_type < 0 ? o.per_type / 2 : o.left_per_type, r.skipped);
+        o.db.c_str(), r.added, options.per_type, options.leftPerType(), r.skipped);
     return r.added > 0 ? 0 : 3;
 }
 

@@ -66,7 +66,7 @@ int runPrepare(const fs::path& project_dir, bool force) {
             const pipeline::SeedReport r = pipeline::seedDatabase(database, options,
                                                                   progressLine("seeding the hand-pose database"));
             std::printf("%s: seeded %s with %d hand images (%d right and %d left per type)\n", project.name.c_str(),
-                        project.database.string().c_str(), r.added, options.per_type, options.per_type / 2);
+                        project.database.string().c_str(), r.added, options.per_type, options.leftPerType());
         }
         for (const char* suffix : {"-wal", "-shm"}) fs::remove(tmp.string() + suffix);
         fs::rename(tmp, project.database);

@@ -60,7 +60,7 @@ int expectEveryVisibleFileWhole(const fs::path& dir, int run) {
                 db::Database db = db::Database::open(p);
                 EXPECT_EQ(db.integrityCheck(), "ok") << "run " << run << ": " << p;
                 const pipeline::SeedOptions seed;  // what prepare seeds: right hands and half as many left
-                EXPECT_EQ(db.samples({}).size(), static_cast<size_t>(9 * (seed.per_type + seed.per_type / 2)))
+                EXPECT_EQ(db.samples({}).size(), static_cast<size_t>(9 * (seed.per_type + seed.leftPerType())))
                     << "run " << run << ": " << p << " is not the whole seed";
             }
             if (p.filename() == "recording.json") (void)rgbd::validateRecording(p.parent_path());
