@@ -59,7 +59,7 @@ case "${1:-build}" in
   build) ;;
   demo)
     build/grasp-studio prepare projects/demo
-    build/grasp-studio teach projects/demo --out out/demo/teach
+    build/grasp-studio teach projects/demo --out out/demo/teach --reach
     build/grasp-studio headless --script projects/demo/screenshots.json --out out/demo
     echo "setup: the teach report is out/demo/teach/report.html; the studio's screenshots are in out/demo/"
     ;;

@@ -139,6 +139,7 @@ add_library(grasp_pipeline STATIC
   pipeline/recognise_pre_grasp.cpp
   pipeline/observe_demonstration.cpp
   pipeline/plan_in_scene.cpp
+  pipeline/reachability.cpp
   pipeline/teach.cpp
   pipeline/teach_pictures.cpp
   pipeline/teach_report.cpp

@@ -7,6 +7,7 @@ Prints one row per demonstration, the accuracy per type and over all, and writes
 recordings and observations under --work (default: a temporary folder).
 
   tools/recognition_figures.py --exe build/grasp-studio --db projects/demo/hand_poses.sqlite --per-type 6 [--left]
+  tools/recognition_figures.py --db projects/demo/hand_poses.sqlite --per-case 4 --seed 91000 --work W [--left]
 
 Object poses are drawn uniformly in the area where an operator demonstrates each type (the same
 areas as synth::demonstrationArea in engine/synth/demonstration.cpp), yaw within +-25 degrees.
@@ -57,6 +58,8 @@ def main():
     ap.add_argument("--exe", default="build/grasp-studio")
     ap.add_argument("--db", required=True, help="the hand-pose database to recognise with")
     ap.add_argument("--per-type", type=int, default=4)
+    ap.add_argument("--per-case", type=int, help="instead of --per-type: this many demonstrations of each of the "
+                                                 "paper's eleven object/type cases (Table I)")
     ap.add_argument("--seed", type=int, default=90000, help="first demonstration seed (keep clear of the database's)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--work", help="folder for the recordings (default: a temporary one)")
@@ -69,8 +72,15 @@ def main():
     rng = random.Random(a.seed)
     cases = []
     for t in range(1, 10):
+        x0, x1, y0, y1 = area(t)
+        if a.per_case:
+            # Each object the type is demonstrated on, at its own seeds (10 apart per object).
+            for k, obj in enumerate(OBJECTS[t]):
+                for n in range(a.per_case):
+                    cases.append({"type": t, "object": obj, "seed": a.seed + 100 * t + 10 * k + n,
+                                  "pose": (rng.uniform(x0, x1), rng.uniform(y0, y1), rng.uniform(-25, 25))})
+            continue
         for n in range(a.per_type):
-            x0, x1, y0, y1 = area(t)
             cases.append({"type": t, "object": OBJECTS[t][n % len(OBJECTS[t])], "seed": a.seed + 100 * t + n,
                           "pose": (rng.uniform(x0, x1), rng.uniform(y0, y1), rng.uniform(-25, 25))})
     results = []

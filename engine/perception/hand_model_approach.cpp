@@ -29,11 +29,13 @@ double capsuleDistance(const Vector3d& p, const handpose::HandCapsule& c, Vector
 }
 
 // The skin capsules (hand and bare wrist, not the sleeve) of the type's nominal pre-shape at
-// `scale`, turned by `turn` about the palm normal, in W up to a translation.
-Capsules modelCapsules(int human_type, double scale, double turn) {
+// `scale`, turned by `turn` about the palm normal, in W up to a translation; the left hand is the
+// right one mirrored across its palm's long axis.
+Capsules modelCapsules(int human_type, double scale, double turn, bool left) {
     const Matrix3d R_nominal = handpose::handOrientation(human_type);
     handpose::HandShape shape;
     shape.scale = scale;
+    shape.left = left;
     handpose::HandPose pose = handpose::preGraspAngles(human_type);
     pose.X_WH.linear() = Eigen::AngleAxisd(turn, R_nominal.col(2)) * R_nominal;
     pose.forearm_dir_W = handpose::forearmDirection(human_type);
@@ -222,25 +224,29 @@ Fit fitTurnAndScale(const FitData& data, int human_type, double k, HandModelAppr
     for (const auto& p : data.points) mean_point += p;
     mean_point /= data.points.size();
     // From `start`, or without one from the model's centre on the points' mean.
-    auto tryPose = [&](double scale, double turn, const std::optional<Vector3d>& start) {
-        const Capsules model = modelCapsules(human_type, scale, turn);
+    auto tryPose = [&](double scale, double turn, bool left, const std::optional<Vector3d>& start) {
+        const Capsules model = modelCapsules(human_type, scale, turn, left);
         const Fit f = fitTranslation(data, model, start ? *start : Vector3d(mean_point - modelCentre(model)), k);
         if (f.cost < best.cost) {
             best = f;
             m.scale = scale;
             m.turn_rad = turn;
+            m.left = left;
         }
     };
+    // Either hand: the operator shows the grasp with whichever is nearer the object, and the one
+    // that fits the read points better is the one they used (mirrored, a thumb lies on the other side).
     const double deg = M_PI / 180.0;
-    for (double turn : {-15.0, -7.5, 0.0, 7.5, 15.0})
-        for (double scale : {0.88, 1.0, 1.12}) tryPose(scale, turn * deg, std::nullopt);
+    for (bool left : {false, true})
+        for (double turn : {-15.0, -7.5, 0.0, 7.5, 15.0})
+            for (double scale : {0.88, 1.0, 1.12}) tryPose(scale, turn * deg, left, std::nullopt);
     double turn_step = 3.75 * deg, scale_step = 0.03;
     for (int round = 0; round < 4; ++round, turn_step /= 2, scale_step /= 2) {
         const double s0 = m.scale, r0 = m.turn_rad;
         const Vector3d t0 = best.t;
         for (double ds : {-scale_step, 0.0, scale_step})
             for (double dr : {-turn_step, 0.0, turn_step})
-                if (ds != 0.0 || dr != 0.0) tryPose(s0 + ds, r0 + dr, t0);
+                if (ds != 0.0 || dr != 0.0) tryPose(s0 + ds, r0 + dr, m.left, t0);
     }
     return best;
 }
@@ -346,7 +352,8 @@ std::optional<HandModelApproach> fitInScene(const RecordingScene& in, const Obse
     m.shift_from_centroid_W = best.t - frames->mean_centroid;
     m.fitted_frames = static_cast<int>(frames->fitted.size());
 
-    const ModelOverTrack at(in.scene, modelCapsules(human_type, m.scale, m.turn_rad), best.t, frames->mean_centroid);
+    const ModelOverTrack at(in.scene, modelCapsules(human_type, m.scale, m.turn_rad, m.left), best.t,
+                            frames->mean_centroid);
     const Vector3d nearest_at_end = measureOverTrack(at, o, options, m);
     if (m.approach_end_frame < 0) return m;
 
@@ -370,7 +377,7 @@ int refineInScene(const RecordingScene& in, Observation& o, HandModelApproach& m
     ObserveOptions joining = options.observe;
     joining.near_range_join_px = options.near_range_join_px;
     FrameObserver observer(in.scene, joining);
-    const Capsules model = modelCapsules(m.human_type, m.scale, m.turn_rad);
+    const Capsules model = modelCapsules(m.human_type, m.scale, m.turn_rad, m.left);
     const Vector3d camera = info.X_WC.translation();
     const Matrix3d R_WC = info.X_WC.linear();
     const rgbd::PinholeIntrinsics& K = info.intrinsics;
@@ -526,6 +533,7 @@ nlohmann::json handModelApproachToJson(const HandModelApproach& m) {
     return {{"human_type", m.human_type},
             {"scale", m.scale},
             {"turn_deg", m.turn_rad * 180.0 / M_PI},
+            {"hand", m.left ? "left" : "right"},
             {"fit_rms_m", m.fit_rms_m},
             {"fitted_frames", m.fitted_frames},
             {"resting_distance_m", m.resting_distance_m},

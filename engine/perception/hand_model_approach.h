@@ -56,6 +56,7 @@ struct HandModelApproach {
     int human_type = 0;
     double scale = 1.0;      ///< hand length / 18.5 cm
     double turn_rad = 0.0;   ///< about the palm normal, from the type's nominal orientation
+    bool left = false;       ///< the left hand's model fitted better than the right's
     double fit_rms_m = 0.0;  ///< read points to the model's surface, over the fitted frames
     int fitted_frames = 0;
     /// The model's distance to the object at rest: its offset (as the distance rule's hidden

@@ -166,8 +166,7 @@ bool writeObservation(CaseRun& r) {
     const int shown = std::clamp(d.observation.approach_end_frame, 0, d.observation.frame_count - 1);
     drawObservationPicture(r.observed->approach_end_image, shown, r.c.demonstration, d, r.dir / "observe.png");
     r.c.images["observe"] = r.c.demonstration + "/observe.png";
-    if (!d.recognition)
-        return r.stop("recognise", "no pre-grasp type: " + d.recognition.reason());
+    if (!d.recognition) return r.stop("recognise", "no pre-grasp type: " + d.recognition.reason());
     r.c.human_type = d.recognition->human_type;
     r.c.robot_type = d.recognition->robot_type;
     return true;
@@ -246,6 +245,17 @@ bool planAndSimulate(CaseRun& r, const TeachRun& run, const robot::HiroModel& mo
     return true;
 }
 
+void sweepTable(CaseRun& r, const TeachRun& run, const robot::HiroModel& model) {
+    ReachabilityMap map = reachabilityMap(model, *r.grasp, run.options.reach);
+    if (map.object.empty()) map.object = r.c.object;
+    writeJsonFileAtomic(r.dir / "reach.json", reachabilityToJson(map));
+    drawReachabilityMap(map, r.dir / "reach.png");
+    r.c.files["reach"] = r.c.demonstration + "/reach.json";
+    r.c.images["reach"] = r.c.demonstration + "/reach.png";
+    r.c.reach_held = map.held();
+    r.c.reach_poses = static_cast<int>(map.poses.size());
+}
+
 TeachCase teachCase(const project::RecordingEntry& entry, const Observed& observed, const TeachRun& run,
                     const robot::HiroModel& model) {
     const auto started = std::chrono::steady_clock::now();
@@ -256,13 +266,15 @@ TeachCase teachCase(const project::RecordingEntry& entry, const Observed& observ
     fs::create_directories(r.dir);
     // A case that stops earlier than in a previous run into the same folder must not leave that
     // run's later stages beside its own: they would say it was planned and held.
-    for (const char* stale :
-         {"observation.json", "grasp.json", "plan.json", "sim.json", "observe.png", "map.png", "plan.png"})
+    for (const char* stale : {"observation.json", "grasp.json", "plan.json", "sim.json", "reach.json", "observe.png",
+                              "map.png", "plan.png", "reach.png"})
         fs::remove(r.dir / stale);
     r.truth = readTruth(entry.path);
     r.c.human_type_truth = r.truth.human_type;
     r.c.approach_end_truth = r.truth.approach_end_frame;
     writeObservation(r) && mapCase(r, run) && carryToScene(r, run) && planAndSimulate(r, run, model);
+    // Swept also where the case stopped at its scene: the map says whether that pose was the trouble.
+    if (run.options.reachability && r.grasp && r.grasp->X_WO) sweepTable(r, run, model);
     r.c.seconds = seconds(started);
     return r.c;
 }

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "grasp/mapping.h"
+#include "pipeline/reachability.h"
 #include "project/project.h"
 
 namespace grasp::pipeline {
@@ -22,6 +23,17 @@ struct TeachOptions {
     grasping::MappingMode mode = grasping::MappingMode::Paper;
     std::string method = "best";     ///< the recogniser: paper or best
     std::filesystem::path database;  ///< {} = the project's
+    /// Also sweep each taught grasp over the table (reach.json, reach.png per case): where HIRO can
+    /// reproduce it. Off by default: a sweep is a few hundred plans per case.
+    bool reachability = false;
+    ReachabilityOptions reach = teachReachabilityOptions();
+
+    /// The sweep teach makes: the default grid with the object as demonstrated, not turned.
+    static ReachabilityOptions teachReachabilityOptions() {
+        ReachabilityOptions o;
+        o.yaw_offsets_deg = {0.0};
+        return o;
+    }
 };
 
 /// One demonstration through the pipeline. NaN figures were not measured (no truth, or a stage stopped).
@@ -41,6 +53,7 @@ struct TeachCase {
     double tilt_deg = 0.0;
     bool plan_safe = false, sim_ok = false;
     std::string sim_summary;
+    int reach_held = -1, reach_poses = 0;  ///< the reachability sweep's held poses of all tried (-1: not swept)
     std::vector<std::string> notes;
     std::map<std::string, std::string> images;  ///< stage -> image file, relative to the report
     std::map<std::string, std::string> files;   ///< observation / grasp / plan / sim -> JSON file

@@ -43,6 +43,8 @@ nlohmann::json teachReportToJson(const TeachReport& report) {
                          {"plan_safe", c.plan_safe},
                          {"sim_ok", c.sim_ok},
                          {"sim_summary", c.sim_summary},
+                         {"reach_held", c.reach_held >= 0 ? nlohmann::json(c.reach_held) : nlohmann::json()},
+                         {"reach_poses", c.reach_poses},
                          {"notes", c.notes},
                          {"images", c.images},
                          {"files", c.files},
@@ -73,7 +75,7 @@ void writeTeachReport(const TeachReport& report, const fs::path& out_dir) {
     for (const auto& s : report.scenes) h << esc(s) << " ";
     h << "</p>\n<table><tr><th>demonstration</th><th>scene</th><th>approach end (truth)</th><th>type (truth)</th>"
          "<th>robot type</th><th>direction error</th><th>target error</th><th>width error</th><th>arm</th>"
-         "<th>plan</th><th>result</th></tr>\n";
+         "<th>plan</th><th>result</th><th>reachable</th></tr>\n";
     for (const TeachCase& c : report.cases) {
         const bool ok = c.stopped_at.empty() && c.sim_ok;
         h << "<tr class=\"" << (ok ? "ok" : "bad") << "\"><td>" << esc(c.demonstration) << "</td><td>" << esc(c.scene)
@@ -84,12 +86,15 @@ void writeTeachReport(const TeachReport& report, const fs::path& out_dir) {
           << formatFigure(1000.0 * c.width_error_m, "%.1f mm") << "</td><td>" << esc(c.arm) << "</td><td>"
           << formatFigure(c.plan_duration_s, "%.1f s")
           << (c.tilt_deg != 0.0 ? formatFigure(c.tilt_deg, ", tilt %.0f&deg;") : "") << "</td><td>"
-          << (ok ? "held: " + esc(c.sim_summary) : esc(c.stopped_at) + ": " + esc(c.reason)) << "</td></tr>\n";
+          << (ok ? "held: " + esc(c.sim_summary) : esc(c.stopped_at) + ": " + esc(c.reason)) << "</td><td>"
+          << (c.reach_held >= 0 ? std::to_string(c.reach_held) + " of " + std::to_string(c.reach_poses) + " poses"
+                                : std::string("-"))
+          << "</td></tr>\n";
     }
     h << "</table>\n";
     for (const TeachCase& c : report.cases) {
         h << "<h3>" << esc(c.demonstration) << "</h3>";
-        for (const char* stage : {"observe", "map", "plan"})
+        for (const char* stage : {"observe", "map", "plan", "reach"})
             if (auto it = c.images.find(stage); it != c.images.end())
                 h << "<a href=\"" << it->second << "\"><img src=\"" << it->second << "\" alt=\"" << stage << "\"></a>";
         for (const auto& n : c.notes) h << "<br><small>note: " << esc(n) << "</small>";

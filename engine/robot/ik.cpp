@@ -79,6 +79,14 @@ std::pair<double, int> limitMargin(const ArmJoints& q, const std::array<JointInf
     return {best, which};
 }
 
+namespace {
+std::string outOfReach(const HiroModel& model, Arm arm, double shoulder_distance_m) {
+    return armName(arm) + " arm: out of reach by " +
+           formatText("%.3f m (the target is %.3f m from the shoulder, the arm reaches at most %.3f m)",
+                      shoulder_distance_m - model.maxReachM(arm), shoulder_distance_m, model.maxReachM(arm));
+}
+}  // namespace
+
 IkResult solveIk(const HiroModel& model, Arm arm, const Eigen::Isometry3d& X_WL, const IkOptions& o,
                  const std::optional<ArmJoints>& reference) {
     const auto& joints = model.armJoints(arm);
@@ -96,6 +104,15 @@ IkResult solveIk(const HiroModel& model, Arm arm, const Eigen::Isometry3d& X_WL,
     }
 
     IkResult r;
+    // Beyond the arm's length no seed can succeed: the shoulder point stays put whatever JOINT0
+    // does (its axis passes through it), and the links after it are rigid lengths.
+    const double shoulder_distance = (X_WL.translation() - model.shoulderW(arm)).norm();
+    if (shoulder_distance > model.maxReachM(arm) + o.position_tolerance_m) {
+        r.q = seeds.front();
+        r.position_error_m = shoulder_distance - model.maxReachM(arm);
+        r.reason = outOfReach(model, arm, shoulder_distance);
+        return r;
+    }
     std::optional<Attempt> best_ok, closest;
     double best_score = -std::numeric_limits<double>::infinity();
     for (const ArmJoints& seed : seeds) {
@@ -124,11 +141,8 @@ IkResult solveIk(const HiroModel& model, Arm arm, const Eigen::Isometry3d& X_WL,
 
     // Why not: out of reach, joints at their limits, the orientation left over.
     const std::string who = armName(arm) + " arm";
-    const double d = (X_WL.translation() - model.shoulderW(arm)).norm();
-    if (d > model.maxReachM(arm)) {
-        r.reason = who + ": out of reach by " +
-                   formatText("%.3f m (the target is %.3f m from the shoulder, the arm reaches at most %.3f m)",
-                              d - model.maxReachM(arm), d, model.maxReachM(arm));
+    if (shoulder_distance > model.maxReachM(arm)) {
+        r.reason = outOfReach(model, arm, shoulder_distance);
         return r;
     }
     std::string at_limits;

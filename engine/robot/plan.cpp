@@ -365,12 +365,21 @@ bool fingersPassThrough(const Fit& f, const std::array<FingerSegments, 2>& finge
     const Eigen::Isometry3d X_GL = X_LGForWidth(f.close_m).inverse();
     const Eigen::Vector3d from = f.X_WA.translation(), to = f.X_WT.translation();
     const int steps = std::max(1, static_cast<int>((to - from).norm() / 0.005));
+    // The fingers' box in L: most points lie outside it and need no distance to a segment.
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (const FingerSegments& finger : fingers)
+        for (const Eigen::Vector3d* q : {&finger.pivot, &finger.knuckle, &finger.tip})
+            lo = lo.cwiseMin(*q), hi = hi.cwiseMax(*q);
+    lo.array() -= o.finger_radius_m, hi.array() += o.finger_radius_m;
     for (int i = 0; i <= steps; ++i) {
         Eigen::Isometry3d X = f.X_WT;
         X.translation() = from + (to - from) * (double(i) / steps);
         const Eigen::Isometry3d X_LW = (X * X_GL).inverse();
-        for (const auto& p : near)
-            if (insideFingers(fingers, X_LW * p, o.finger_radius_m)) return true;
+        for (const auto& p : near) {
+            const Eigen::Vector3d p_L = X_LW * p;
+            if ((p_L.array() < lo.array()).any() || (p_L.array() > hi.array()).any()) continue;
+            if (insideFingers(fingers, p_L, o.finger_radius_m)) return true;
+        }
     }
     return false;
 }
@@ -592,6 +601,16 @@ Eigen::Vector3d surfacePivot(const GraspGoal& goal, const PlanOptions& o) {
     return goal.X_WT.translation();
 }
 
+// The goal moved rigidly by R (W to W): its frames and contacts; the object stays where it is.
+GraspGoal turnedBy(const GraspGoal& goal, const Eigen::Isometry3d& R) {
+    GraspGoal out = goal;
+    out.X_WA = R * goal.X_WA;
+    out.X_WT = R * goal.X_WT;
+    out.c1_W = R * goal.c1_W;
+    out.c2_W = R * goal.c2_W;
+    return out;
+}
+
 // The goal turned by `deg` about the horizontal axis across its approach, through `pivot`.
 GraspGoal tilted(const GraspGoal& goal, double deg, const Eigen::Vector3d& pivot) {
     const Eigen::Vector3d x = goal.X_WT.linear().col(0);
@@ -600,12 +619,16 @@ GraspGoal tilted(const GraspGoal& goal, double deg, const Eigen::Vector3d& pivot
     Eigen::Isometry3d R = Eigen::Isometry3d::Identity();
     R.linear() = Eigen::AngleAxisd(deg * M_PI / 180.0, axis.normalized()).toRotationMatrix();
     R.translation() = pivot - R.linear() * pivot;
-    GraspGoal out = goal;
-    out.X_WA = R * goal.X_WA;
-    out.X_WT = R * goal.X_WT;
-    out.c1_W = R * goal.c1_W;
-    out.c2_W = R * goal.c2_W;
-    return out;
+    return turnedBy(goal, R);
+}
+
+// The goal swung by `deg` about the table's normal through `pivot`: the same contact approached
+// from another side, as a person walks round a round dish or bottle to reach it.
+GraspGoal swung(const GraspGoal& goal, double deg, const Eigen::Vector3d& pivot) {
+    Eigen::Isometry3d R = Eigen::Isometry3d::Identity();
+    R.linear() = Eigen::AngleAxisd(deg * M_PI / 180.0, goal.table.normal_W.normalized()).toRotationMatrix();
+    R.translation() = pivot - R.linear() * pivot;
+    return turnedBy(goal, R);
 }
 }  // namespace
 
@@ -632,21 +655,40 @@ PlanResult planGrasp(const HiroModel& model, const GraspGoal& goal, const PlanOp
     std::optional<PlanResult> safe;
     if (first.plan && first.plan->safe()) safe = first;
     const Eigen::Vector3d pivot = surfacePivot(goal, o);
-    for (double step = o.tilt_step_deg; step <= o.max_tilt_deg + 1e-9; step += o.tilt_step_deg)
-        for (double deg : {-step, step}) {
-            PlanResult r = planAsGiven(model, tilted(goal, deg, pivot), o);
-            if (!r.plan || !r.plan->safe()) continue;
-            r.plan->tilt_deg = deg;
-            r.plan->notes.push_back(formatText("approach tilted %.0f deg ", std::abs(deg)) +
-                                    (deg < 0 ? "downward" : "upward") +
-                                    (pivot.isApprox(goal.X_WT.translation())
-                                         ? std::string(" about the target")
-                                         : formatText(" about where the pads meet the object, %.0f mm from the target",
-                                                      1000.0 * (pivot - goal.X_WT.translation()).norm())) +
-                                    ": as mapped, the grasp " + as_mapped);
-            if (good(*r.plan)) return r;
-            if (!safe || better(*r.plan, *safe->plan)) safe = std::move(r);
+    const std::string about = pivot.isApprox(goal.X_WT.translation())
+                                  ? std::string(" about the target")
+                                  : formatText(" about where the pads meet the object, %.0f mm from the target",
+                                               1000.0 * (pivot - goal.X_WT.translation()).norm());
+    // Each variant in turn: the first good plan wins; failing all, the best safe one.
+    auto attempt = [&](const GraspGoal& variant, double tilt_deg, double swing_deg, const std::string& note) {
+        PlanResult r = planAsGiven(model, variant, o);
+        if (!r.plan || !r.plan->safe()) return false;
+        r.plan->tilt_deg = tilt_deg;
+        r.plan->swing_deg = swing_deg;
+        r.plan->notes.push_back(note + about + ": as mapped, the grasp " + as_mapped);
+        if (good(*r.plan)) {
+            safe = std::move(r);
+            return true;
         }
+        if (!safe || better(*r.plan, *safe->plan)) safe = std::move(r);
+        return false;
+    };
+    // Tilt the approach: downward (negative about x cross n) first, then upward, growing.
+    for (double step = o.tilt_step_deg; step <= o.max_tilt_deg + 1e-9; step += o.tilt_step_deg)
+        for (double deg : {-step, step})
+            if (attempt(tilted(goal, deg, pivot), deg, 0.0,
+                        formatText("approach tilted %.0f deg ", std::abs(deg)) + (deg < 0 ? "downward" : "upward")))
+                return *safe;
+    // Then swing it about the vertical, where it is not vertical itself: the arm that could not
+    // reach round the object's far side comes at the same contact from nearer its shoulder.
+    const bool horizontal_ish = std::abs(goal.X_WT.linear().col(0).dot(goal.table.normal_W)) < 0.5;
+    if (horizontal_ish && o.swing_step_deg > 0.0)
+        for (double step = o.swing_step_deg; step <= o.max_swing_deg + 1e-9; step += o.swing_step_deg)
+            for (double deg : {-step, step})
+                if (attempt(swung(goal, deg, pivot), 0.0, deg,
+                            formatText("approach swung %.0f deg ", std::abs(deg)) +
+                                (deg < 0 ? "clockwise" : "anticlockwise") + " seen from above"))
+                    return *safe;
     return safe ? *safe : first;
 }
 
@@ -756,6 +798,7 @@ nlohmann::json planToJson(const Plan& plan) {
         {"closes_on_surface", plan.closes_on_surface},
         {"contact_miss_m", plan.contact_miss_m},
         {"tilt_deg", plan.tilt_deg},
+        {"swing_deg", plan.swing_deg},
         {"gripper_turned", plan.gripper_turned},
         {"notes", plan.notes},
     };
@@ -831,6 +874,7 @@ Plan planFromJson(const nlohmann::json& doc, const std::string& file) {
     if (r.has("closes_on_surface")) plan.closes_on_surface = r.field("closes_on_surface").get<bool>();
     if (r.has("contact_miss_m")) plan.contact_miss_m = r.number("contact_miss_m");
     if (r.has("tilt_deg")) plan.tilt_deg = r.number("tilt_deg");
+    if (r.has("swing_deg")) plan.swing_deg = r.number("swing_deg");
     if (r.has("gripper_turned")) plan.gripper_turned = r.field("gripper_turned").get<bool>();
     if (r.has("notes"))
         for (const auto& note : r.field("notes"))

@@ -76,6 +76,10 @@ struct PlanOptions {
     double max_retreat_m = 0.09;
     double finger_radius_m = kFingerRadiusM;  ///< a finger as a capsule of this radius (as the sim has it)
     double max_tilt_deg = 30.0;
+    /// Where no tilt gives a good plan either, an approach that is not vertical is swung about the
+    /// table's normal through the same point, in these steps up to the maximum (0: off).
+    double swing_step_deg = 10.0;
+    double max_swing_deg = 30.0;
     /// With the object's surface known, the pads close on the material found between them (the
     /// pad's extent as the sim has it), searched this far beyond the mapped width on each side.
     double pinch_search_m = 0.010;
@@ -133,7 +137,8 @@ struct Plan {
     bool closes_on_surface = false;
     /// The larger distance of the closed pads from the line C1-C2 (moved back with the target), m.
     double contact_miss_m = 0.0;
-    double tilt_deg = 0.0;  ///< the approach tilt applied (negative: downward)
+    double tilt_deg = 0.0;   ///< the approach tilt applied (negative: downward)
+    double swing_deg = 0.0;  ///< the approach swung about the table's normal (positive: anticlockwise from above)
     /// The gripper is turned half a turn about the approach axis: pad 1 closes on C2, pad 2 on C1.
     bool gripper_turned = false;
     std::vector<std::string> notes;  ///< what the planner changed from the request, and why

@@ -10,6 +10,7 @@
 #include "grasp/grasp_types.h"
 #include "grasp/mapping.h"
 #include "pipeline/plan_in_scene.h"
+#include "pipeline/reachability.h"
 #include "pipeline/teach.h"
 #include "project/project.h"
 #include "robot/plan.h"
@@ -103,8 +104,40 @@ int runPlan(const PlanArgs& a) {
     return 0;
 }
 
+struct ReachArgs {
+    std::string input, out;
+    double step_m = 0.05;
+    std::vector<double> x_range{0.25, 0.55}, y_range{-0.30, 0.30}, yaws{-20.0, 0.0, 20.0};
+    bool no_sim = false;
+};
+
+int runReach(const ReachArgs& a) {
+    const grasping::GraspMapping grasp = grasping::graspFromJson(readJsonFile(a.input), a.input);
+    pipeline::ReachabilityOptions options;
+    options.x_min_m = a.x_range[0], options.x_max_m = a.x_range[1];
+    options.y_min_m = a.y_range[0], options.y_max_m = a.y_range[1];
+    options.step_m = a.step_m;
+    options.yaw_offsets_deg = a.yaws;
+    options.simulate = !a.no_sim;
+    const robot::HiroModel model = robot::HiroModel::load(options.plan.model);
+    ProgressLine progress("reachability");
+    const pipeline::ReachabilityMap map = pipeline::reachabilityMap(
+        model, grasp, options, [&progress](int done, int total) { progress.update(done, total); });
+    endProgressLine();
+    const fs::path dir = a.out.empty() ? fs::path(a.input).parent_path() : fs::path(a.out);
+    fs::create_directories(dir);
+    writeJsonFileAtomic(dir / "reach.json", pipeline::reachabilityToJson(map));
+    pipeline::drawReachabilityMap(map, dir / "reach.png");
+    std::printf("%s: held at %d of %zu poses (%d x %d positions, %zu turns each) -> %s\n", a.input.c_str(), map.held(),
+                map.poses.size(), map.columns, map.rows, options.yaw_offsets_deg.size(),
+                (dir / "reach.png").string().c_str());
+    for (const auto& [outcome, count] : map.outcomes()) std::printf("  %4d  %s\n", count, outcome.c_str());
+    return 0;
+}
+
 struct TeachArgs {
     std::string project, out, mode = "paper", method = "best", db;
+    bool reach = false;
 };
 
 int runTeach(const TeachArgs& a) {
@@ -114,6 +147,7 @@ int runTeach(const TeachArgs& a) {
     options.mode = grasping::parseMode(a.mode);
     options.method = a.method;
     options.database = a.db;
+    options.reachability = a.reach;
     ProgressLine progress("teach");
     // The whole run is written aside and swapped in at its end: a killed teach leaves the last
     // run's report, whole, with every file it names.
@@ -163,6 +197,20 @@ CommandFamily addGraspCommands(CLI::App& app) {
                      "x of LARM/RARM_JOINT5 in the JOINT4 link, m (hiro.md 1.1: -0.040, or -0.047 on some robots)");
     plan->add_option("--out", p->out, "output file (default: plan.json beside GRASP)");
 
+    auto r = std::make_shared<ReachArgs>();
+    auto* reach = app.add_subcommand(
+        "reach",
+        "where on the table HIRO can reproduce grasp.json: the object moved over a grid and turned, each pose "
+        "planned and run in the kinematic sim; writes reach.json and reach.png");
+    reach->add_option("GRASP", r->input, "grasp.json from map (it needs the object's pose from its marker)")
+        ->required();
+    reach->add_option("--out", r->out, "output folder (default: beside GRASP)");
+    reach->add_option("--step", r->step_m, "grid step, m")->check(CLI::Range(0.005, 0.5));
+    reach->add_option("--x", r->x_range, "x range of the object's origin in W, m (two values)")->expected(2);
+    reach->add_option("--y", r->y_range, "y range, m (two values)")->expected(2);
+    reach->add_option("--yaw", r->yaws, "turns about the vertical from the demonstrated yaw, degrees")->delimiter(',');
+    reach->add_flag("--no-sim", r->no_sim, "count safe plans without running the sim");
+
     auto t = std::make_shared<TeachArgs>();
     auto* teach = app.add_subcommand(
         "teach",
@@ -173,10 +221,16 @@ CommandFamily addGraspCommands(CLI::App& app) {
     teach->add_option("--mode", t->mode, "mapping: paper or oriented")->check(CLI::IsMember({"paper", "oriented"}));
     teach->add_option("--method", t->method, "recogniser: paper or best")->check(CLI::IsMember({"paper", "best"}));
     teach->add_option("--db", t->db, "hand-pose database (default: the project's)");
-    return {[=] { return map->parsed() || plan->parsed() || teach->parsed(); },
-            [=] { return map->parsed()    ? runMap(*m)
-                         : plan->parsed() ? runPlan(*p)
-                                          : runTeach(*t); }};
+    teach->add_flag("--reach", t->reach,
+                    "also sweep each grasp over the table: where HIRO can reproduce it (reach.png per case, "
+                    "a few hundred plans each)");
+    return {[=] { return map->parsed() || plan->parsed() || reach->parsed() || teach->parsed(); },
+            [=] {
+                return map->parsed()     ? runMap(*m)
+                       : plan->parsed()  ? runPlan(*p)
+                       : reach->parsed() ? runReach(*r)
+                                         : runTeach(*t);
+            }};
 }
 
 }  // namespace grasp::cli

@@ -10,12 +10,14 @@
 #include <gtest/gtest.h>
 
 #include "core/errors.h"
+#include "core/image_file.h"
 #include "core/json_fields.h"
 #include "dispatch/sim.h"
 #include "grasp/mapping.h"
 #include "perception/observer.h"
 #include "pipeline/observe_demonstration.h"
 #include "pipeline/plan_in_scene.h"
+#include "pipeline/reachability.h"
 #include "robot/gripper.h"
 #include "robot/plan.h"
 #include "support/cli_runner.h"
@@ -416,6 +418,81 @@ TEST_F(Reproduce, AHandThatHidesNothingIsObservedMappedPlannedAndHeld) {
     EXPECT_NEAR(sim.lifted_m, 0.10, 0.005);
 }
 
+// A taught grasp swept over the table: held where it was demonstrated, out of reach where the
+// carried target lies further from both shoulders than the arm's links reach (the analytic bound),
+// and every held pose within that bound of the arm that took it. The CLI writes the same map.
+TEST_F(Reproduce, ReachabilityMapHoldsWhereDemonstratedAndEndsWhereTheArmsDo) {
+    test::TempDir tmp;
+    synth::DemoOptions demo;
+    demo.object = "bottle";
+    demo.human_type = 4;
+    demo.seed = 310;
+    demo.object_pose = {0.34, 0.0, 0.0};
+    const nlohmann::json truth = synth::generateDemonstration(demo, tmp / "demo");
+    grasping::MappingInput input = grasping::mappingInputFromTruth(truth, "truth.json");
+    input.X_WO = JsonReader(truth, "truth.json").pose("X_WO");
+    auto mapped = grasping::mapGrasp(input);
+    ASSERT_TRUE(mapped) << mapped.reason();
+    mapped->object = "bottle";
+
+    pipeline::ReachabilityOptions o;
+    o.x_min_m = 0.34, o.x_max_m = 0.94, o.step_m = 0.30;  // 0.34, 0.64, 0.94
+    o.y_min_m = 0.0, o.y_max_m = 0.0;
+    o.yaw_offsets_deg = {0.0, 30.0};
+    const robot::HiroModel model = robot::HiroModel::load();
+    int progress_calls = 0;
+    const pipeline::ReachabilityMap map = pipeline::reachabilityMap(model, *mapped, o, [&](int done, int total) {
+        ++progress_calls;
+        EXPECT_LE(done, total);
+    });
+    ASSERT_EQ(map.columns, 3);
+    ASSERT_EQ(map.rows, 1);
+    ASSERT_EQ(map.poses.size(), 6u);
+    EXPECT_EQ(progress_calls, 6);
+    const pipeline::ReachabilityPose& at_demo = map.poses[0];
+    EXPECT_NEAR(at_demo.x_m, 0.34, 1e-9);
+    EXPECT_TRUE(at_demo.held) << at_demo.outcome << ": " << at_demo.detail;
+    for (const pipeline::ReachabilityPose& p : map.poses) {
+        SCOPED_TRACE(p.x_m);
+        // The target where this pose carries it, against each shoulder.
+        Eigen::Isometry3d X_WO = *mapped->X_WO;
+        X_WO.linear() = Eigen::AngleAxisd(p.yaw_offset_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()) * X_WO.linear();
+        X_WO.translation().head<2>() = Eigen::Vector2d(p.x_m, p.y_m);
+        const Eigen::Vector3d target = grasping::carryGrasp(*mapped, X_WO).X_WT.translation();
+        bool within_some_arm = false;
+        for (robot::Arm arm : {robot::Arm::Left, robot::Arm::Right})
+            within_some_arm |= (target - model.shoulderW(arm)).norm() <= model.maxReachM(arm);
+        if (!within_some_arm) {
+            EXPECT_EQ(p.outcome, "out of reach") << p.detail;
+        }
+        if (p.held) {
+            const robot::Arm arm = p.arm == "left" ? robot::Arm::Left : robot::Arm::Right;
+            EXPECT_LE((target - model.shoulderW(arm)).norm(), model.maxReachM(arm));
+        }
+    }
+    EXPECT_FALSE(map.poses[4].held) << "0.94 m out is beyond both arms";
+    const nlohmann::json doc = pipeline::reachabilityToJson(map);
+    EXPECT_EQ(doc.at("held").get<int>(), map.held());
+    int counted = 0;
+    for (const auto& [outcome, n] : doc.at("outcomes").items()) counted += n.get<int>();
+    EXPECT_EQ(counted, 6);
+
+    writeJsonFileAtomic(tmp / "grasp.json", grasping::graspToJson(*mapped));
+    const auto cli = test::runCli("reach " + (tmp / "grasp.json").string() + " --x 0.34 0.34 --y 0 0 --yaw 0 --out " +
+                                  (tmp / "map").string());
+    ASSERT_EQ(cli.exit_code, 0) << cli.output;
+    EXPECT_NE(cli.output.find("held at 1 of 1 poses"), std::string::npos) << cli.output;
+    EXPECT_EQ(readJsonFile(tmp / "map" / "reach.json").at("poses_tried").get<int>(), 1);
+    EXPECT_FALSE(readImageFile(tmp / "map" / "reach.png").empty());
+    // A grasp with no object pose cannot be carried: one line, exit 1.
+    grasping::GraspMapping no_pose = *mapped;
+    no_pose.X_WO.reset();
+    writeJsonFileAtomic(tmp / "no_pose.json", grasping::graspToJson(no_pose));
+    const auto refused = test::runCli("reach " + (tmp / "no_pose.json").string());
+    EXPECT_EQ(refused.exit_code, 1) << refused.output;
+    EXPECT_NE(refused.output.find("no object pose"), std::string::npos) << refused.output;
+}
+
 // `teach` on a project of one demonstration and one scene of the same object moved: the report, the
 // files of every stage and the grasp held in simulation.
 TEST_F(Reproduce, TeachWritesTheReportAndHoldsTheGrasp) {
@@ -449,7 +526,7 @@ TEST_F(Reproduce, TeachWritesTheReportAndHoldsTheGrasp) {
     ASSERT_EQ(test::runCli("db init " + (project / "hands.sqlite").string()).exit_code, 0);
     const auto seeded = test::runCli("db seed " + (project / "hands.sqlite").string() + " --per-type 10");
     ASSERT_EQ(seeded.exit_code, 0) << seeded.output;
-    const auto teach = test::runCli("teach " + project.string() + " --out " + (tmp / "out").string());
+    const auto teach = test::runCli("teach " + project.string() + " --out " + (tmp / "out").string() + " --reach");
     ASSERT_EQ(teach.exit_code, 0) << teach.output;
     const nlohmann::json report = readJsonFile(tmp / "out" / "report.json");
     ASSERT_EQ(report["cases"].size(), 1u) << teach.output;
@@ -458,9 +535,13 @@ TEST_F(Reproduce, TeachWritesTheReportAndHoldsTheGrasp) {
     EXPECT_EQ(c["human_type"], 4) << "recognised through observe";
     EXPECT_TRUE(c["sim_ok"].get<bool>()) << c.dump(2);
     EXPECT_LT(c["direction_error_deg"].get<double>(), 3.0);
-    for (const char* f :
-         {"observation.json", "grasp.json", "plan.json", "sim.json", "observe.png", "map.png", "plan.png"})
+    for (const char* f : {"observation.json", "grasp.json", "plan.json", "sim.json", "reach.json", "observe.png",
+                          "map.png", "plan.png", "reach.png"})
         EXPECT_TRUE(fs::exists(tmp / "out" / "bottle_4" / f)) << f;
+    // The sweep holds the grasp where it was demonstrated, so somewhere on the table.
+    EXPECT_GE(c["reach_held"].get<int>(), 1) << c.dump(2);
+    EXPECT_EQ(c["reach_poses"].get<int>(),
+              readJsonFile(tmp / "out" / "bottle_4" / "reach.json")["poses_tried"].get<int>());
     EXPECT_TRUE(fs::exists(tmp / "out" / "report.html"));
 }
 
