@@ -10,6 +10,7 @@ grasp). All rounds recognise with one hand-pose database (default: the demo proj
 row per case, then the issue's figures over all rounds:
 
   tools/teach_figures.py --exe build/grasp-studio --rounds 3
+  tools/teach_figures.py --rounds 6 --spread 0.25,0.40,-0.15,0.15   # execution poses over the area
 
 Exit status 0 whatever the figures; 2 when a round could not be prepared.
 """
@@ -47,7 +48,13 @@ def draw_pose(rng, human_type):
     return [round(rng.uniform(x0, x1), 4), round(rng.uniform(y0, y1), 4), round(rng.uniform(-20, 20), 1)]
 
 
-def write_round(exe, work, index, rng, database, moved):
+def spread_pose(rng, area):
+    """An execution pose drawn uniformly over the area (x0, x1, y0, y1), yaw within +-20 degrees."""
+    x0, x1, y0, y1 = area
+    return [round(rng.uniform(x0, x1), 4), round(rng.uniform(y0, y1), 4), round(rng.uniform(-20, 20), 1)]
+
+
+def write_round(exe, work, index, rng, database, moved, spread=None):
     """The round's project; its demonstrations rendered here, a pose the synthetic hand cannot
     demonstrate at drawn again."""
     folder = os.path.join(work, "round_%02d" % index)
@@ -73,6 +80,8 @@ def write_round(exe, work, index, rng, database, moved):
     for n, (obj, p) in enumerate(sorted(moved.items())):
         pose = [round(p[0] + rng.uniform(-0.03, 0.03), 4), round(p[1] + rng.uniform(-0.03, 0.03), 4),
                 round(p[2] + rng.uniform(-10, 10), 1)]
+        if spread:
+            pose = spread_pose(rng, spread)
         name = obj + "_moved"
         recordings.append({"name": name, "path": "recordings/" + name,
                            "generator": {"kind": "virtual-kinect", "object": obj, "with_hand": False,
@@ -105,7 +114,13 @@ def main():
     ap.add_argument("--seed", type=int, default=7, help="seeds the poses")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--work", help="folder for the rounds (default: a temporary one)")
+    ap.add_argument("--spread", help="X0,X1,Y0,Y1: draw each object's execution pose uniformly over this area "
+                                     "(metres in W, yaw within +-20 degrees) instead of near the demo's moved pose; "
+                                     "docs/robot.md gives the area HIRO reproduces the eleven cases in")
     a = ap.parse_args()
+    spread = [float(v) for v in a.spread.split(",")] if a.spread else None
+    if spread is not None and len(spread) != 4:
+        sys.exit("--spread takes X0,X1,Y0,Y1")
     if not os.path.exists(a.db):
         sys.exit(a.db + ": no such database (./setup.sh demo seeds projects/demo/hand_poses.sqlite)")
     work = a.work or tempfile.mkdtemp(prefix="teach-figures-")
@@ -114,7 +129,7 @@ def main():
     with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as pool:
         # Poses are drawn in order (the same --seed gives the same rounds); rendering runs in parallel.
         rngs = [random.Random(a.seed * 1000 + i) for i in range(a.rounds)]
-        folders = list(pool.map(lambda i: write_round(a.exe, work, i, rngs[i], a.db, moved), range(a.rounds)))
+        folders = list(pool.map(lambda i: write_round(a.exe, work, i, rngs[i], a.db, moved, spread), range(a.rounds)))
         for i, (folder, report, why) in enumerate(pool.map(lambda f: run_round(a.exe, f), folders)):
             if report is None:
                 print("%s: %s" % (folder, why), file=sys.stderr)
@@ -123,16 +138,19 @@ def main():
             print("\r%d/%d rounds" % (i + 1, len(folders)), end="", file=sys.stderr, flush=True)
     print(file=sys.stderr)
 
-    print("| round | case | type (truth) | direction error (deg) | target error (mm) | width error (mm) | sim |")
-    print("|---|---|---|---|---|---|---|")
+    print("| round | case | executed at (x, y, yaw) | type (truth) | direction error (deg) | target error (mm) | width error (mm) | sim |")
+    print("|---|---|---|---|---|---|---|---|")
     rows = []
     for folder, report in reports:
+        poses = {r["name"]: r["generator"]["object_pose"] for r in json.load(open(os.path.join(folder, "project.json")))["recordings"]}
         for c in report["cases"]:
             rows.append(c)
+            at = poses.get(c.get("scene") or "")
+            at = "-" if at is None else "%.3f, %.3f, %.0f" % tuple(at)
             fmt = lambda v, k: "-" if v is None else "%.1f" % (k * v)
             sim = "held" if c["sim_ok"] else (c.get("stopped_at") or "?") + ": " + (c.get("reason") or "")[:80]
-            print("| %s | %s | %s (%s) | %s | %s | %s | %s |" % (
-                os.path.basename(folder), c["demonstration"], c.get("human_type"), c.get("human_type_truth"),
+            print("| %s | %s | %s | %s (%s) | %s | %s | %s | %s |" % (
+                os.path.basename(folder), c["demonstration"], at, c.get("human_type"), c.get("human_type_truth"),
                 fmt(c.get("direction_error_deg"), 1), fmt(c.get("target_error_m"), 1000),
                 fmt(c.get("width_error_m"), 1000), sim))
     n = len(rows)
@@ -148,6 +166,13 @@ def main():
     print("target error <= 1 cm: %d/%d; width error <= 3 mm: %d/%d; held in sim: %d/%d (%.0f %%)" % (
         target_ok, n, width_ok, n, held, n, 100.0 * held / n))
     print("teach time per round: median %.1f s" % statistics.median(seconds))
+    reasons = {}
+    for c in rows:
+        if not c["sim_ok"]:
+            key = (c.get("stopped_at") or "?") + ": " + (c.get("reason") or "").split(" (")[0][:60]
+            reasons.setdefault(key, []).append(c["demonstration"])
+    for key, names in sorted(reasons.items(), key=lambda kv: -len(kv[1])):
+        print("not held, %d: %s (%s)" % (len(names), key, ", ".join(names)))
 
 
 if __name__ == "__main__":

@@ -109,7 +109,10 @@ ReachabilityMap reachabilityMap(const robot::HiroModel& model, const grasping::G
                 object.yaw_deg = (yaw0 * 180.0 / M_PI) + offset_deg;
                 scene.object = object;
                 map.poses.push_back(tryPose(model, grasp, scene, x, y, offset_deg, o));
-                if (progress) progress(static_cast<int>(map.poses.size()), total);
+                if (progress && !progress(static_cast<int>(map.poses.size()), total)) {
+                    map.complete = false;
+                    return map;
+                }
             }
     return map;
 }
@@ -142,6 +145,7 @@ nlohmann::json reachabilityToJson(const ReachabilityMap& map) {
               {"rows", map.rows},
               {"yaw_offsets_deg", o.yaw_offsets_deg}}},
             {"simulated", o.simulate},
+            {"complete", map.complete},
             {"held", map.held()},
             {"poses_tried", map.poses.size()},
             {"outcomes", map.outcomes()},

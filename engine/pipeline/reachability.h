@@ -48,14 +48,15 @@ struct ReachabilityMap {
     ReachabilityOptions options;
     int columns = 0, rows = 0;            ///< grid positions along x and along y
     std::vector<ReachabilityPose> poses;  ///< row-major over (y, x), the yaw offsets innermost
+    bool complete = true;                 ///< false: stopped by its progress callback before the end
 
     int held() const;
     /// Outcome -> count, over all poses.
     std::map<std::string, int> outcomes() const;
 };
 
-/// (done, total): progress over the grid's poses.
-using ReachabilityProgress = std::function<void(int, int)>;
+/// (done, total): progress over the grid's poses; returning false stops the sweep there.
+using ReachabilityProgress = std::function<bool(int, int)>;
 
 /// Sweeps the grid. The grasp needs its object pose (X_WO: the demonstration's marker); the table
 /// is the grasp's own (its table_plane_W) or the demo table. Throws InputError for a grasp with no

@@ -83,6 +83,7 @@ void Document::pollTasks() {
         }
     }
     grasp.pollDispatch();
+    grasp.pollSweep();
     database.pollEvaluation();
 }
 
@@ -90,6 +91,7 @@ void Document::waitForTasks() {
     capture.wait();
     observation.wait();
     grasp.waitForDispatch();
+    grasp.waitForSweep();
     database.waitForEvaluation();
     pollTasks();
 }

@@ -32,6 +32,8 @@ void GraspSession::reset(bool keep_settings) {
     mapping_.reset();
     mapping_reason_.clear();
     resetPlan();
+    sweeping_.reset();  // cancels and waits
+    reachability_.reset();
     if (!keep_settings) {
         mapping_settings_ = {};
         mapping_undo_.clear();
@@ -282,5 +284,49 @@ void GraspSession::dispatchPlan(const std::string& target_text) {
     finishDispatch(sendPlan(*plan_, target, target_text));
 }
 
+
+void GraspSession::sweepTable(const pipeline::ReachabilityOptions& options) {
+    if (sweeping_) return;
+    if (!mapping_) {
+        log_.warning("no sweep: map the observation first");
+        return;
+    }
+    if (!mapping_->X_WO) {
+        log_.warning(
+            "no sweep: no marker was seen in the demonstration, so the grasp cannot be carried over the table");
+        return;
+    }
+    reachability_.reset();
+    // The task works on its own copies and its own HIRO model (KDL's chains keep joint state).
+    const grasping::GraspMapping grasp = *mapping_;
+    sweeping_ = std::make_unique<BackgroundTask<pipeline::ReachabilityMap>>(
+        "sweeping the table", [grasp, options](const BackgroundTask<pipeline::ReachabilityMap>::Progress& progress) {
+            const robot::HiroModel model = robot::HiroModel::load(options.plan.model);
+            return pipeline::reachabilityMap(model, grasp, options, progress);
+        });
+    log_.info("sweeping the grasp over the table");
+}
+
+void GraspSession::cancelSweep() {
+    if (sweeping_) sweeping_->cancel();
+}
+
+void GraspSession::pollSweep() {
+    if (!sweeping_ || !sweeping_->done()) return;
+    const auto task = std::move(sweeping_);
+    try {
+        reachability_ = task->take();
+        const pipeline::ReachabilityMap& m = *reachability_;
+        log_.info("reachability: held at " + std::to_string(m.held()) + " of " + std::to_string(m.poses.size()) +
+                  " poses" + (m.complete ? "" : " (stopped before the end)"));
+    } catch (const std::exception& e) {
+        log_.error(std::string("reachability: ") + e.what());
+    }
+}
+
+void GraspSession::waitForSweep() {
+    if (sweeping_) sweeping_->wait();
+    pollSweep();
+}
 
 }  // namespace grasp::studio

@@ -15,6 +15,7 @@
 #include "app/log_buffer.h"
 #include "app/observation_session.h"
 #include "grasp/mapping.h"
+#include "pipeline/reachability.h"
 #include "robot/hiro_model.h"
 #include "robot/plan.h"
 
@@ -102,6 +103,19 @@ public:
     const std::filesystem::path& defaultDispatchDir() const { return default_dispatch_dir_; }
     void setDefaultDispatchDir(std::filesystem::path dir) { default_dispatch_dir_ = std::move(dir); }
 
+    // --- Where on the table the grasp can be reproduced ------------------------------------------
+    /// Sweeps the mapped grasp over the table (pipeline::reachabilityMap with `options`) off the UI
+    /// thread; needs the object's pose from its marker. pollSweep() takes the map when it is done;
+    /// cancelSweep() stops it (the poses done so far are kept, marked incomplete). A new mapping or
+    /// recording drops the map: it belongs to the grasp it was swept for.
+    void sweepTable(const pipeline::ReachabilityOptions& options = pipeline::ReachabilityOptions{});
+    bool sweeping() const { return sweeping_ != nullptr; }
+    std::pair<int, int> sweepProgress() const { return sweeping_ ? sweeping_->progress() : std::pair<int, int>{0, 0}; }
+    void cancelSweep();
+    void pollSweep();
+    void waitForSweep();
+    const std::optional<pipeline::ReachabilityMap>& reachability() const { return reachability_; }
+
 private:
     void finishDispatch(DispatchRecord record);
     void resetPlan();
@@ -123,6 +137,8 @@ private:
     std::vector<DispatchRecord> dispatch_log_;
     std::unique_ptr<BackgroundTask<DispatchRecord>> dispatching_;
     std::filesystem::path default_dispatch_dir_ = "dispatch/plan";
+    std::optional<pipeline::ReachabilityMap> reachability_;
+    std::unique_ptr<BackgroundTask<pipeline::ReachabilityMap>> sweeping_;
 };
 
 }  // namespace grasp::studio

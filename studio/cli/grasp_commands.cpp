@@ -121,8 +121,11 @@ int runReach(const ReachArgs& a) {
     options.simulate = !a.no_sim;
     const robot::HiroModel model = robot::HiroModel::load(options.plan.model);
     ProgressLine progress("reachability");
-    const pipeline::ReachabilityMap map = pipeline::reachabilityMap(
-        model, grasp, options, [&progress](int done, int total) { progress.update(done, total); });
+    const pipeline::ReachabilityMap map = pipeline::reachabilityMap(model, grasp, options,
+                                                                    [&progress](int done, int total) {
+                                                                        progress.update(done, total);
+                                                                        return true;
+                                                                    });
     endProgressLine();
     const fs::path dir = a.out.empty() ? fs::path(a.input).parent_path() : fs::path(a.out);
     fs::create_directories(dir);

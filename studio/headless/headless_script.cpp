@@ -143,6 +143,33 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                              .string();
                 d.grasp.dispatchPlan(to);
                 while (d.grasp.dispatching()) studio.renderFrames(1);  // ros: until it is sent or refused
+            } else if (what == "sweep") {
+                // As the Dispatch panel's "Sweep the table"; the grid's fields are optional.
+                pipeline::ReachabilityOptions o;
+                auto range = [&](const char* key, double& lo, double& hi) {
+                    if (!a.has(key)) return;
+                    const auto v = a.field(key);
+                    if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
+                        a.fail(key, "must be [min, max] in metres");
+                    lo = v[0].get<double>(), hi = v[1].get<double>();
+                };
+                range("x", o.x_min_m, o.x_max_m);
+                range("y", o.y_min_m, o.y_max_m);
+                if (a.has("step")) o.step_m = a.number("step");
+                if (!(o.step_m >= 0.005) || o.x_max_m < o.x_min_m || o.y_max_m < o.y_min_m)
+                    a.fail("step", "the grid is empty (step at least 0.005 m, each range's min no more than its max)");
+                if (a.has("yaw")) {
+                    const auto v = a.field("yaw");
+                    if (!v.is_array() || v.empty()) a.fail("yaw", "must be a list of degrees");
+                    o.yaw_offsets_deg.clear();
+                    for (const auto& y : v) {
+                        if (!y.is_number()) a.fail("yaw", "must be a list of degrees");
+                        o.yaw_offsets_deg.push_back(y.get<double>());
+                    }
+                }
+                d.grasp.sweepTable(o);
+                while (d.grasp.sweeping()) studio.renderFrames(1);
+                d.grasp.pollSweep();
             } else if (what == "open_database") {
                 d.openDatabase(inScriptFolder());
             } else if (what == "press_key") {
@@ -165,7 +192,7 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                     "'" + what +
                         "' is not an action (open_project, open_recording, go_to_frame, "
                         "set_orbit_camera, select_panel, press_key, click, open_database, observe, map, nudge_target, plan, "
-                        "plan_time, play_plan, dispatch, wait_frames, generate, record, import, screenshot)");
+                        "plan_time, play_plan, dispatch, sweep, wait_frames, generate, record, import, screenshot)");
             }
         } catch (const InputError& e) {
             const std::string msg = e.what();

@@ -31,6 +31,57 @@ void DispatchPanel::drawContents() {
     }
     drawPlan();
     if (grasp_.plan()) drawSend();
+    drawReach();
+}
+
+// Where on the table the grasp can be reproduced: the sweep's button, its progress, and the map as
+// a top view (x_W up, y_W to the left, as seen from behind HIRO), one cell per position coloured by
+// how many of its turns held, the demonstrated pose crossed.
+void DispatchPanel::drawReach() {
+    ImGui::Separator();
+    if (grasp_.sweeping()) {
+        const auto [done, total] = grasp_.sweepProgress();
+        ImGui::ProgressBar(total > 0 ? static_cast<float>(done) / total : 0.0f, ImVec2(-80, 0),
+                           (std::to_string(done) + " of " + std::to_string(total) + " poses").c_str());
+        ImGui::SameLine();
+        if (ImGui::Button("Cancel##sweep", ImVec2(-1, 0))) grasp_.cancelSweep();
+    } else {
+        if (ImGui::Button("Sweep the table")) grasp_.sweepTable();
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip(
+                "Where HIRO can reproduce this grasp: the object moved over a 5 cm grid and turned,\n"
+                "planned and run in the sim at each pose (grasp-studio reach)");
+    }
+    const auto& map = grasp_.reachability();
+    if (!map) return;
+    const pipeline::ReachabilityOptions& o = map->options;
+    ImGui::Text("Held at %d of %zu poses%s", map->held(), map->poses.size(), map->complete ? "" : " (stopped)");
+    const float cell = 18.0f;
+    const ImVec2 origin = ImGui::GetCursorScreenPos();
+    ImDrawList* draw = ImGui::GetWindowDrawList();
+    auto at = [&](double x, double y) {
+        return ImVec2(origin.x + static_cast<float>((o.y_max_m - y) / o.step_m) * cell,
+                      origin.y + static_cast<float>((o.x_max_m - x) / o.step_m) * cell);
+    };
+    const size_t turns = o.yaw_offsets_deg.size();
+    for (size_t i = 0; i + turns <= map->poses.size(); i += turns) {
+        size_t held = 0;
+        for (size_t k = 0; k < turns; ++k) held += map->poses[i + k].held;
+        const ImU32 colour = held == turns ? IM_COL32(60, 170, 60, 255)
+                             : held > 0    ? IM_COL32(230, 180, 40, 255)
+                                           : IM_COL32(200, 60, 60, 255);
+        const ImVec2 c = at(map->poses[i].x_m, map->poses[i].y_m);
+        draw->AddRectFilled(ImVec2(c.x + 1, c.y + 1), ImVec2(c.x + cell - 1, c.y + cell - 1), colour);
+    }
+    const Eigen::Vector3d demo = map->X_WO_demonstrated.translation();
+    const ImVec2 d = at(demo.x(), demo.y());
+    const ImVec2 m(d.x + cell / 2, d.y + cell / 2);
+    draw->AddLine(ImVec2(m.x - 6, m.y), ImVec2(m.x + 6, m.y), IM_COL32(20, 20, 20, 255), 2.0f);
+    draw->AddLine(ImVec2(m.x, m.y - 6), ImVec2(m.x, m.y + 6), IM_COL32(20, 20, 20, 255), 2.0f);
+    ImGui::Dummy(ImVec2(map->rows * cell, map->columns * cell));
+    ImGui::TextColored(kDim, "x %.2f-%.2f m up, y %.2f-%.2f m to the left; + demonstrated", o.x_min_m, o.x_max_m,
+                       o.y_min_m, o.y_max_m);
+    for (const auto& [outcome, count] : map->outcomes()) ImGui::TextColored(kDim, "%4d  %s", count, outcome.c_str());
 }
 
 void DispatchPanel::drawPlan() {

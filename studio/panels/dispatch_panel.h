@@ -13,7 +13,8 @@ namespace grasp::studio {
 /// Planning and dispatch (paper IV.B): the plan button (arm auto, left or right), the plan's checks
 /// with their figures in green or red, what each arm's attempt found, HIRO's playback along the plan
 /// (play, pause, scrub; separate from the recording's timeline), the targets (sim, file folder, ros;
-/// anything but sim asks for confirmation in a modal) and the log of what was sent.
+/// anything but sim asks for confirmation in a modal), the log of what was sent, and the sweep of the
+/// grasp over the table with its map (where HIRO can reproduce it).
 class DispatchPanel : public Panel {
 public:
     std::string id() const override { return "dispatch"; }
@@ -25,6 +26,7 @@ public:
 private:
     void drawPlan();
     void drawSend();
+    void drawReach();
 
     GraspSession& grasp_;
     const PlaybackSession& playback_;

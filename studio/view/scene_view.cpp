@@ -87,6 +87,7 @@ void SceneView::render(const Document& doc, int width, int height) {
         }
         renderer_->setDepthTest(true);
     }
+    if (options.show_reachability) drawReachability(doc);
     if (options.show_robot) drawRobot(doc);
     if (options.show_mapping) drawMapping(doc);
     if (options.show_frames) {
@@ -119,6 +120,36 @@ void SceneView::drawMapping(const Document& doc) {
     renderer_->drawLines({{g->c1_W.cast<float>(), {1.0f, 0.9f, 0.2f}}, {g->c2_W.cast<float>(), {1.0f, 0.55f, 0.1f}}});
     renderer_->drawTriad(g->X_WA, 0.07f);
     renderer_->drawTriad(g->X_WT, 0.07f);
+    renderer_->setDepthTest(true);
+}
+
+void SceneView::drawReachability(const Document& doc) {
+    const auto& map = doc.grasp.reachability();
+    if (!map) return;
+    const pipeline::ReachabilityOptions& o = map->options;
+    // On the table top where the object stood (its origin is on the table), just above it.
+    const double z = map->X_WO_demonstrated.translation().z() + 0.002;
+    const double half = 0.42 * o.step_m;
+    const size_t turns = o.yaw_offsets_deg.size();
+    // Over the cloud, as the track is (the table's noisy points would cut through solid tiles): each
+    // cell's outline and a small marker at its centre, which hide little of the objects.
+    renderer_->setDepthTest(false);
+    for (size_t i = 0; i + turns <= map->poses.size(); i += turns) {
+        size_t held = 0;
+        for (size_t k = 0; k < turns; ++k) held += map->poses[i + k].held;
+        const Eigen::Vector3f colour = held == turns ? Eigen::Vector3f(0.25f, 0.85f, 0.3f)
+                                       : held > 0    ? Eigen::Vector3f(1.0f, 0.8f, 0.2f)
+                                                     : Eigen::Vector3f(0.95f, 0.25f, 0.25f);
+        const double x = map->poses[i].x_m, y = map->poses[i].y_m;
+        std::vector<Eigen::Vector3f> outline;
+        for (const auto& [dx, dy] :
+             {std::pair{-1, -1}, std::pair{1, -1}, std::pair{1, 1}, std::pair{-1, 1}, std::pair{-1, -1}})
+            outline.emplace_back(float(x + dx * half), float(y + dy * half), float(z));
+        renderer_->drawPolyline(outline, colour);
+        Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+        X.translation() = Eigen::Vector3d(x, y, z);
+        renderer_->drawBoxSolid(X, Eigen::Vector3f(0.012f, 0.012f, 0.003f), colour);
+    }
     renderer_->setDepthTest(true);
 }
 

@@ -21,6 +21,9 @@ struct SceneViewOptions {
     /// at the target opened to the grasp width.
     bool show_mapping = true;
     bool show_robot = true;  ///< HIRO at the plan's playback time (the other arm at its init pose)
+    /// The table sweep's map on the table top: a tile per grid position, green where every turn
+    /// held, amber some, red none.
+    bool show_reachability = true;
 };
 
 class SceneView {
@@ -35,6 +38,7 @@ public:
 private:
     void uploadFrame(const Document& doc);
     void drawMapping(const Document& doc);
+    void drawReachability(const Document& doc);
     void drawRobot(const Document& doc);
 
     std::unique_ptr<render::Renderer> renderer_;

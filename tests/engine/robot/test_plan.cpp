@@ -444,6 +444,7 @@ TEST_F(Reproduce, ReachabilityMapHoldsWhereDemonstratedAndEndsWhereTheArmsDo) {
     const pipeline::ReachabilityMap map = pipeline::reachabilityMap(model, *mapped, o, [&](int done, int total) {
         ++progress_calls;
         EXPECT_LE(done, total);
+        return true;
     });
     ASSERT_EQ(map.columns, 3);
     ASSERT_EQ(map.rows, 1);
@@ -471,6 +472,11 @@ TEST_F(Reproduce, ReachabilityMapHoldsWhereDemonstratedAndEndsWhereTheArmsDo) {
         }
     }
     EXPECT_FALSE(map.poses[4].held) << "0.94 m out is beyond both arms";
+    EXPECT_TRUE(map.complete);
+    const pipeline::ReachabilityMap stopped = pipeline::reachabilityMap(model, *mapped, o,
+                                                                        [](int done, int) { return done < 2; });
+    EXPECT_FALSE(stopped.complete);
+    EXPECT_EQ(stopped.poses.size(), 2u) << "the sweep stops where its caller says";
     const nlohmann::json doc = pipeline::reachabilityToJson(map);
     EXPECT_EQ(doc.at("held").get<int>(), map.held());
     int counted = 0;

@@ -610,6 +610,50 @@ TEST_F(GraspReviewTest, DispatchesSafePlansAndRefusesUnsafeOnes) {
     doc.grasp.undoMapping();
 }
 
+// The Dispatch panel's sweep: off the UI thread (the window keeps drawing), held where the box was
+// shown and out of reach 90 cm out, the map drawn in the panel (its golden), a cancelled sweep kept
+// as far as it got, and a new mapping drops the map it no longer belongs to.
+TEST_F(GraspReviewTest, SweepsTheGraspOverTheTableAndShowsWhereItHolds) {
+    Document& doc = studio_->document();
+    ASSERT_NO_FATAL_FAILURE(planAsType7(doc));
+    pipeline::ReachabilityOptions o;
+    o.x_min_m = 0.30, o.x_max_m = 0.90, o.step_m = 0.30;  // 0.30, 0.60, 0.90 out
+    o.y_min_m = -0.30, o.y_max_m = 0.30;                  // -0.30, 0, 0.30 across
+    o.yaw_offsets_deg = {0.0};
+    doc.grasp.sweepTable(o);
+    ASSERT_TRUE(doc.grasp.sweeping());
+    int frames = 0;
+    while (doc.grasp.sweeping()) {
+        studio_->renderFrames(1);  // polls the task as the window does
+        ++frames;
+    }
+    EXPECT_GT(frames, 1) << "the window drew while the sweep ran";
+    const auto& map = doc.grasp.reachability();
+    ASSERT_TRUE(map);
+    ASSERT_EQ(map->poses.size(), 9u);
+    EXPECT_TRUE(map->complete);
+    const pipeline::ReachabilityPose& middle = map->poses[3];  // row y = 0, x = 0.30: where it was shown
+    EXPECT_NEAR(middle.y_m, 0.0, 1e-9);
+    EXPECT_TRUE(middle.held) << middle.outcome << ": " << middle.detail;
+    for (int row = 0; row < 3; ++row) EXPECT_EQ(map->poses[3 * row + 2].outcome, "out of reach") << "0.90 m out";
+    // The map on the table in the 3D view (the side panel's "Sent" list names a temporary folder).
+    doc.focus_request = "dispatch";
+    studio_->renderFrames(4);
+    const auto result = test::compareWithGolden(studio_->screenshotView(), "studio", "reach_view");
+    EXPECT_TRUE(result.passed) << result.report;
+
+    pipeline::ReachabilityOptions wide;
+    wide.yaw_offsets_deg = {-20.0, 0.0, 20.0};
+    doc.grasp.sweepTable(wide);
+    doc.grasp.cancelSweep();
+    doc.grasp.waitForSweep();
+    ASSERT_TRUE(doc.grasp.reachability());
+    EXPECT_FALSE(doc.grasp.reachability()->complete);
+    EXPECT_LT(doc.grasp.reachability()->poses.size(), 273u);
+    doc.grasp.mapObservation();
+    EXPECT_FALSE(doc.grasp.reachability()) << "the map belonged to the grasp before";
+}
+
 // Observing runs off the UI thread: the window keeps drawing with a progress bar, the result is
 // the same as the one the suite started with, and a cancelled run leaves the observation as it was.
 TEST_F(GraspReviewTest, ObservesOffTheUiThreadWithProgressAndCancels) {
