@@ -158,7 +158,7 @@ const cv::Scalar kHeld(60, 170, 60), kSome(40, 180, 230), kNone(60, 60, 200), kI
 
 void drawReachabilityMap(const ReachabilityMap& map, const std::filesystem::path& png) {
     // x_W runs up the picture and y_W to the left, as seen standing behind HIRO.
-    const int cell = 36, margin = 60, legend_w = 330;
+    const int cell = 36, margin = 62, legend_w = 330;
     const int grid_w = map.rows * cell, grid_h = map.columns * cell;
     cv::Mat image(grid_h + 2 * margin, grid_w + 2 * margin + legend_w, CV_8UC3, cv::Scalar(250, 250, 250));
     const ReachabilityOptions& o = map.options;
@@ -179,13 +179,17 @@ void drawReachabilityMap(const ReachabilityMap& map, const std::filesystem::path
             cv::putText(image, std::to_string(held), c + cv::Point(-5, 5), cv::FONT_HERSHEY_SIMPLEX, 0.4,
                         cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
     }
-    // Axis ticks every 10 cm, and the demonstrated pose.
-    for (double x = std::ceil(o.x_min_m * 10 - 1e-9) / 10; x <= o.x_max_m + 1e-9; x += 0.1)
-        cv::putText(image, formatText("x %.1f", x), cv::Point(4, pixel(x, o.y_max_m).y + 4), cv::FONT_HERSHEY_SIMPLEX,
-                    0.38, kInk, 1, cv::LINE_AA);
-    for (double y = std::ceil(o.y_min_m * 10 - 1e-9) / 10; y <= o.y_max_m + 1e-9; y += 0.1)
-        cv::putText(image, formatText("%.1f", y), cv::Point(pixel(o.x_min_m, y).x - 12, grid_h + margin + 18),
-                    cv::FONT_HERSHEY_SIMPLEX, 0.38, kInk, 1, cv::LINE_AA);
+    // Each row's x and every other column's y at the cells' centres, and the demonstrated pose.
+    for (int c = 0; c < map.columns; ++c) {
+        const double x = o.x_min_m + c * o.step_m;
+        cv::putText(image, formatText("x %.2f", x), cv::Point(2, pixel(x, o.y_max_m).y + 4), cv::FONT_HERSHEY_SIMPLEX,
+                    0.36, kInk, 1, cv::LINE_AA);
+    }
+    for (int r = 0; r<map.rows; r += map.rows> 7 ? 2 : 1) {
+        const double y = o.y_min_m + r * o.step_m;
+        cv::putText(image, formatText("%.2f", y), cv::Point(pixel(o.x_min_m, y).x - 14, grid_h + margin + 18),
+                    cv::FONT_HERSHEY_SIMPLEX, 0.36, kInk, 1, cv::LINE_AA);
+    }
     cv::putText(image, "y (m, left of HIRO)", cv::Point(margin, grid_h + margin + 40), cv::FONT_HERSHEY_SIMPLEX, 0.42,
                 kInk, 1, cv::LINE_AA);
     const Eigen::Vector3d demo = map.X_WO_demonstrated.translation();

@@ -28,9 +28,11 @@ struct TeachOptions {
     bool reachability = false;
     ReachabilityOptions reach = teachReachabilityOptions();
 
-    /// The sweep teach makes: the default grid with the object as demonstrated, not turned.
+    /// The sweep teach makes: the default area on a 10 cm grid, the object as demonstrated, not
+    /// turned (28 poses a case; `grasp-studio reach` draws the finer map of one grasp).
     static ReachabilityOptions teachReachabilityOptions() {
         ReachabilityOptions o;
+        o.step_m = 0.10;
         o.yaw_offsets_deg = {0.0};
         return o;
     }
