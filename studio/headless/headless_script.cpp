@@ -153,8 +153,8 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                         a.fail(key, "must be [min, max] in metres");
                     lo = v[0].get<double>(), hi = v[1].get<double>();
                 };
-                range("x", o.x_min_m, o.x_max_m);
-                range("y", o.y_min_m, o.y_max_m);
+                range("x_range", o.x_min_m, o.x_max_m);
+                range("y_range", o.y_min_m, o.y_max_m);
                 if (a.has("step")) o.step_m = a.number("step");
                 if (!(o.step_m >= 0.005) || o.x_max_m < o.x_min_m || o.y_max_m < o.y_min_m)
                     a.fail("step", "the grid is empty (step at least 0.005 m, each range's min no more than its max)");

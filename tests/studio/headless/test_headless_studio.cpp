@@ -763,6 +763,7 @@ TEST(HeadlessScript, MapsPlansPosesAndDispatches) {
         {"do": "plan", "arm": "auto"},
         {"do": "plan_time", "t": 2.5},
         {"do": "dispatch", "to": "file:sent"},
+        {"do": "sweep", "x_range": [0.30, 0.30], "y_range": [0.0, 0.0], "yaw": [0]},
         {"do": "screenshot", "path": "review.png", "region": "3d_view"}
       ]})";
     const auto result = runHeadlessScript(tmp.path() / "review.json", tmp.path() / "script_out");
@@ -775,6 +776,14 @@ TEST(HeadlessScript, MapsPlansPosesAndDispatches) {
         FAIL();
     } catch (const InputError& e) {
         EXPECT_NE(std::string(e.what()).find("actions[0].axis"), std::string::npos) << e.what();
+    }
+    std::ofstream(tmp.path() / "bad_sweep.json") << R"({"format": "grasp-studio-script", "version": 1,
+      "actions": [{"do": "sweep", "x_range": [0.3]}]})";
+    try {
+        runHeadlessScript(tmp.path() / "bad_sweep.json", tmp.path() / "script_out");
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("actions[0].x_range"), std::string::npos) << e.what();
     }
 }
 
