@@ -18,6 +18,17 @@ int ReachabilityMap::held() const {
         std::count_if(poses.begin(), poses.end(), [](const ReachabilityPose& p) { return p.held; }));
 }
 
+std::vector<ReachabilityMap::Cell> ReachabilityMap::cells() const {
+    const size_t turns = options.yaw_offsets_deg.size();
+    std::vector<Cell> out;
+    for (size_t i = 0; turns > 0 && i + turns <= poses.size(); i += turns) {
+        Cell c{poses[i].x_m, poses[i].y_m, 0, static_cast<int>(turns)};
+        for (size_t k = 0; k < turns; ++k) c.held += poses[i + k].held;
+        out.push_back(c);
+    }
+    return out;
+}
+
 std::map<std::string, int> ReachabilityMap::outcomes() const {
     std::map<std::string, int> counts;
     for (const ReachabilityPose& p : poses) ++counts[p.outcome];
@@ -167,16 +178,13 @@ void drawReachabilityMap(const ReachabilityMap& map, const std::filesystem::path
         const double v = margin + (o.x_max_m - x) / o.step_m * cell + cell / 2.0;
         return cv::Point(static_cast<int>(std::lround(u)), static_cast<int>(std::lround(v)));
     };
-    const size_t per_cell = o.yaw_offsets_deg.size();
-    for (size_t i = 0; i + per_cell <= map.poses.size(); i += per_cell) {
-        int held = 0;
-        for (size_t k = 0; k < per_cell; ++k) held += map.poses[i + k].held;
-        const cv::Point c = pixel(map.poses[i].x_m, map.poses[i].y_m);
-        const cv::Scalar colour = held == static_cast<int>(per_cell) ? kHeld : held > 0 ? kSome : kNone;
+    for (const ReachabilityMap::Cell& at : map.cells()) {
+        const cv::Point c = pixel(at.x_m, at.y_m);
+        const cv::Scalar colour = at.held == at.turns ? kHeld : at.held > 0 ? kSome : kNone;
         cv::rectangle(image, c - cv::Point(cell / 2 - 1, cell / 2 - 1), c + cv::Point(cell / 2 - 1, cell / 2 - 1),
                       colour, cv::FILLED);
-        if (per_cell > 1)
-            cv::putText(image, std::to_string(held), c + cv::Point(-5, 5), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+        if (at.turns > 1)
+            cv::putText(image, std::to_string(at.held), c + cv::Point(-5, 5), cv::FONT_HERSHEY_SIMPLEX, 0.4,
                         cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
     }
     // Each row's x and every other column's y at the cells' centres, and the demonstrated pose.
@@ -193,9 +201,7 @@ void drawReachabilityMap(const ReachabilityMap& map, const std::filesystem::path
     cv::putText(image, "y (m, left of HIRO)", cv::Point(margin, grid_h + margin + 40), cv::FONT_HERSHEY_SIMPLEX, 0.42,
                 kInk, 1, cv::LINE_AA);
     const Eigen::Vector3d demo = map.X_WO_demonstrated.translation();
-    const double u = margin + (o.y_max_m - demo.y()) / o.step_m * cell + cell / 2.0;
-    const double v = margin + (o.x_max_m - demo.x()) / o.step_m * cell + cell / 2.0;
-    const cv::Point d(static_cast<int>(std::lround(u)), static_cast<int>(std::lround(v)));
+    const cv::Point d = pixel(demo.x(), demo.y());
     cv::drawMarker(image, d, kInk, cv::MARKER_CROSS, 16, 2);
     cv::putText(image, "demonstrated", d + cv::Point(8, -8), cv::FONT_HERSHEY_SIMPLEX, 0.38, kInk, 1, cv::LINE_AA);
 

@@ -50,6 +50,14 @@ struct ReachabilityMap {
     std::vector<ReachabilityPose> poses;  ///< row-major over (y, x), the yaw offsets innermost
     bool complete = true;                 ///< false: stopped by its progress callback before the end
 
+    /// One grid position: where it is and how many of its turns held.
+    struct Cell {
+        double x_m = 0.0, y_m = 0.0;
+        int held = 0, turns = 0;
+    };
+    /// The positions swept so far, in the poses' order (what the pictures colour).
+    std::vector<Cell> cells() const;
+
     int held() const;
     /// Outcome -> count, over all poses.
     std::map<std::string, int> outcomes() const;

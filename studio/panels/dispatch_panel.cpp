@@ -63,14 +63,11 @@ void DispatchPanel::drawReach() {
         return ImVec2(origin.x + static_cast<float>((o.y_max_m - y) / o.step_m) * cell,
                       origin.y + static_cast<float>((o.x_max_m - x) / o.step_m) * cell);
     };
-    const size_t turns = o.yaw_offsets_deg.size();
-    for (size_t i = 0; i + turns <= map->poses.size(); i += turns) {
-        size_t held = 0;
-        for (size_t k = 0; k < turns; ++k) held += map->poses[i + k].held;
-        const ImU32 colour = held == turns ? IM_COL32(60, 170, 60, 255)
-                             : held > 0    ? IM_COL32(230, 180, 40, 255)
-                                           : IM_COL32(200, 60, 60, 255);
-        const ImVec2 c = at(map->poses[i].x_m, map->poses[i].y_m);
+    for (const pipeline::ReachabilityMap::Cell& cell_at : map->cells()) {
+        const ImU32 colour = cell_at.held == cell_at.turns ? IM_COL32(60, 170, 60, 255)
+                             : cell_at.held > 0            ? IM_COL32(230, 180, 40, 255)
+                                                           : IM_COL32(200, 60, 60, 255);
+        const ImVec2 c = at(cell_at.x_m, cell_at.y_m);
         draw->AddRectFilled(ImVec2(c.x + 1, c.y + 1), ImVec2(c.x + cell - 1, c.y + cell - 1), colour);
     }
     const Eigen::Vector3d demo = map->X_WO_demonstrated.translation();

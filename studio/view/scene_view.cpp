@@ -130,17 +130,14 @@ void SceneView::drawReachability(const Document& doc) {
     // On the table top where the object stood (its origin is on the table), just above it.
     const double z = map->X_WO_demonstrated.translation().z() + 0.002;
     const double half = 0.42 * o.step_m;
-    const size_t turns = o.yaw_offsets_deg.size();
     // Over the cloud, as the track is (the table's noisy points would cut through solid tiles): each
     // cell's outline and a small marker at its centre, which hide little of the objects.
     renderer_->setDepthTest(false);
-    for (size_t i = 0; i + turns <= map->poses.size(); i += turns) {
-        size_t held = 0;
-        for (size_t k = 0; k < turns; ++k) held += map->poses[i + k].held;
-        const Eigen::Vector3f colour = held == turns ? Eigen::Vector3f(0.25f, 0.85f, 0.3f)
-                                       : held > 0    ? Eigen::Vector3f(1.0f, 0.8f, 0.2f)
-                                                     : Eigen::Vector3f(0.95f, 0.25f, 0.25f);
-        const double x = map->poses[i].x_m, y = map->poses[i].y_m;
+    for (const pipeline::ReachabilityMap::Cell& cell : map->cells()) {
+        const Eigen::Vector3f colour = cell.held == cell.turns ? Eigen::Vector3f(0.25f, 0.85f, 0.3f)
+                                       : cell.held > 0         ? Eigen::Vector3f(1.0f, 0.8f, 0.2f)
+                                                               : Eigen::Vector3f(0.95f, 0.25f, 0.25f);
+        const double x = cell.x_m, y = cell.y_m;
         std::vector<Eigen::Vector3f> outline;
         for (const auto& [dx, dy] :
              {std::pair{-1, -1}, std::pair{1, -1}, std::pair{1, 1}, std::pair{-1, 1}, std::pair{-1, -1}})
