@@ -160,6 +160,7 @@ add_library(grasp_robot STATIC
   robot/gripper.cpp
   robot/ik.cpp
   robot/plan.cpp
+  robot/head_camera.cpp
 )
 add_library(grasp::robot ALIAS grasp_robot)
 target_link_libraries(grasp_robot PUBLIC grasp_engine PRIVATE urdfdom::urdfdom_model ${orocos_kdl_LIBRARIES})

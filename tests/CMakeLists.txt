@@ -82,6 +82,7 @@ target_link_libraries(test_object_pose PRIVATE grasp_perception grasp_synth)
 # and analytic cases (no GL).
 grasp_test(test_robot engine
   engine/robot/test_hiro_model.cpp
+  engine/robot/test_head_camera.cpp
   engine/grasp/test_mapping.cpp
   engine/robot/test_reach_demo.cpp)
 target_link_libraries(test_robot PRIVATE grasp_robot grasp_synth grasp_engine)

@@ -36,6 +36,14 @@ Eigen::Isometry3d toEigen(const KDL::Frame& f) {
     return X;
 }
 
+// A revolute URDF joint as kdl_parser builds it: the joint at its origin (or `origin` in its place),
+// its axis in the parent frame.
+KDL::Segment kdlSegment(const urdf::Joint& j, const urdf::Pose* origin = nullptr) {
+    const KDL::Frame F = toKdl(origin ? *origin : j.parent_to_joint_origin_transform);
+    const KDL::Vector axis(j.axis.x, j.axis.y, j.axis.z);
+    return KDL::Segment(j.child_link_name, KDL::Joint(j.name, F.p, F.M * axis, KDL::Joint::RotAxis), F);
+}
+
 ArmJoints mirrored(const ArmJoints& left) {
     ArmJoints q = left;  // R has J0, J3 and J5 sign-flipped (hiro.md section 2)
     q[0] = -q[0], q[3] = -q[3], q[5] = -q[5];
@@ -71,6 +79,8 @@ struct HiroModel::Impl {
     std::vector<JointInfo> all;
     std::array<std::array<JointInfo, 6>, 2> arm_joints;
     std::array<KDL::Chain, 2> chains;  // CHEST_JOINT0_Link -> xARM_JOINT5_Link
+    KDL::Chain head;                   // CHEST_JOINT0_Link -> HEAD_JOINT1_Link
+    std::array<JointInfo, 2> head_joints;
     Eigen::Isometry3d X_WChest = Eigen::Isometry3d::Identity();
     std::array<Eigen::Vector3d, 2> shoulder_W;
     std::array<double, 2> reach{};
@@ -110,6 +120,17 @@ HiroModel HiroModel::load(const HiroModelOptions& options) {
         const KDL::Vector a(chest->axis.x, chest->axis.y, chest->axis.z);
         impl->X_WChest = toEigen(F * KDL::Frame(KDL::Rotation::Rot(a, options.chest_rad)));
     }
+    std::string head_parent = "CHEST_JOINT0_Link";
+    for (int k = 0; k < 2; ++k) {
+        const std::string name = "HEAD_JOINT" + std::to_string(k);
+        const urdf::JointConstSharedPtr j = joint(name);
+        if (j->parent_link_name != head_parent)
+            throw InputError(f + ": joint '" + name + "' must have parent '" + head_parent + "' (has '" +
+                             j->parent_link_name + "')");
+        impl->head.addSegment(kdlSegment(*j));
+        impl->head_joints[k] = {name, j->limits->lower, j->limits->upper, j->limits->velocity};
+        head_parent = j->child_link_name;
+    }
     for (int side = 0; side < 2; ++side) {
         const std::string prefix = armPrefix(side == 0 ? Arm::Left : Arm::Right);
         KDL::Chain& chain = impl->chains[side];
@@ -122,11 +143,7 @@ HiroModel HiroModel::load(const HiroModelOptions& options) {
                                  j->parent_link_name + "')");
             urdf::Pose origin = j->parent_to_joint_origin_transform;
             if (k == 5) origin.position.x = options.joint5_offset_x_m;  // the named setting
-            const KDL::Frame F = toKdl(origin);
-            const KDL::Vector axis(j->axis.x, j->axis.y, j->axis.z);
-            // As kdl_parser builds it: the joint at the origin, its axis in the parent frame.
-            chain.addSegment(
-                KDL::Segment(j->child_link_name, KDL::Joint(name, F.p, F.M * axis, KDL::Joint::RotAxis), F));
+            chain.addSegment(kdlSegment(*j, &origin));
             impl->arm_joints[side][k] = {name, j->limits->lower, j->limits->upper, j->limits->velocity};
             parent = j->child_link_name;
         }
@@ -149,6 +166,13 @@ const std::vector<JointInfo>& HiroModel::allJoints() const { return impl_->all; 
 Eigen::Vector3d HiroModel::shoulderW(Arm arm) const { return impl_->shoulder_W[int(arm)]; }
 double HiroModel::maxReachM(Arm arm) const { return impl_->reach[int(arm)]; }
 Eigen::Isometry3d HiroModel::X_WChest() const { return impl_->X_WChest; }
+
+const std::array<JointInfo, 2>& HiroModel::headJoints() const { return impl_->head_joints; }
+
+Eigen::Isometry3d HiroModel::headPose(double yaw_rad, double pitch_rad) const {
+    const KDL::Frame F = impl_->head.getSegment(0).pose(yaw_rad) * impl_->head.getSegment(1).pose(pitch_rad);
+    return impl_->X_WChest * toEigen(F);
+}
 
 Eigen::Isometry3d HiroModel::forward(Arm arm, const ArmJoints& q) const {
     const KDL::Chain& chain = impl_->chains[int(arm)];

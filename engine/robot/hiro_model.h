@@ -71,6 +71,11 @@ public:
     double maxReachM(Arm arm) const;
     /// CHEST_JOINT0_Link in W at options().chest_rad.
     Eigen::Isometry3d X_WChest() const;
+    /// HEAD_JOINT0 (neck yaw) and HEAD_JOINT1 (neck pitch), with limits from the URDF.
+    const std::array<JointInfo, 2>& headJoints() const;
+    /// X_W,HEAD_JOINT1_Link at neck yaw and pitch (rad), the chest at options().chest_rad; angles
+    /// outside the URDF's limits are the caller's to refuse (headJoints()).
+    Eigen::Isometry3d headPose(double yaw_rad, double pitch_rad) const;
 
 private:
     struct Impl;
