@@ -84,6 +84,7 @@ add_library(grasp_perception STATIC
   perception/near_range_depth.cpp
   perception/pcd_io.cpp
   perception/object_pose.cpp
+  perception/camera_calibration.cpp
   perception/hand_model_approach.cpp
 )
 add_library(grasp::perception ALIAS grasp_perception)
@@ -128,7 +129,7 @@ add_library(grasp_capture STATIC
   capture/openni2_source.cpp
 )
 add_library(grasp::capture ALIAS grasp_capture)
-target_link_libraries(grasp_capture PUBLIC grasp_engine
+target_link_libraries(grasp_capture PUBLIC grasp_engine grasp_robot
                                     PRIVATE grasp_perception grasp_rosgraph PkgConfig::ROSCPP grasp_rosbag
                                             PkgConfig::SENSOR_DRIVERS ${CMAKE_DL_LIBS})
 grasp_set_warnings(grasp_capture)

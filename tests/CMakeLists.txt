@@ -75,7 +75,8 @@ target_link_libraries(test_observe PRIVATE grasp_perception grasp_synth)
 # The object pose from the ArUco marker: object-only scenes rendered with EGL and the demo
 # recordings (skipped, saying so, when absent) against their truth.json X_WO; bad catalogues.
 grasp_test(test_object_pose render
-  engine/perception/test_object_pose.cpp)
+  engine/perception/test_object_pose.cpp
+  engine/perception/test_camera_calibration.cpp)
 target_link_libraries(test_object_pose PRIVATE grasp_perception grasp_synth)
 
 # HIRO's model, IK and the gripper (engine/robot), and mapping (engine/grasp) against the fact sheet

@@ -50,12 +50,14 @@ void requireFittingIntrinsics(const rgbd::PinholeIntrinsics& k, const std::strin
 
 namespace {
 
-// "COLOR,DEPTH,INFO": three names, each may be empty.
-std::vector<std::string> topicNames(const std::string& text, const std::string& what) {
+// "COLOR,DEPTH,INFO" (or with a fourth, JOINTS, where `joints` allows it): each may be empty.
+std::vector<std::string> topicNames(const std::string& text, const std::string& what, bool joints = false) {
     std::vector<std::string> names;
     std::stringstream in(text + ",");  // so that a trailing empty name counts
     for (std::string part; std::getline(in, part, ',');) names.push_back(part);
-    if (names.size() != 3) throw InputError(what + " '" + text + "' must be three topic names COLOR,DEPTH,INFO");
+    if (names.size() != 3 && !(joints && names.size() == 4))
+        throw InputError(what + " '" + text + "' must be three topic names COLOR,DEPTH,INFO" +
+                         (joints ? " (and JOINTS, HIRO's /joint_states)" : ""));
     for (const std::string& name : names)
         if (name.find_first_of(" \t") != std::string::npos)
             throw InputError(what + " '" + name + "' is not a topic name");
@@ -65,11 +67,12 @@ std::vector<std::string> topicNames(const std::string& text, const std::string& 
 }  // namespace
 
 RosTopics parseRosTopics(const std::string& text, const std::string& what) {
-    const std::vector<std::string> names = topicNames(text, what);
+    const std::vector<std::string> names = topicNames(text, what, true);
     RosTopics topics;
     if (!names[0].empty()) topics.color = names[0];
     if (!names[1].empty()) topics.depth = names[1];
     if (!names[2].empty()) topics.info = names[2];
+    if (names.size() == 4 && !names[3].empty()) topics.joint_states = names[3];
     return topics;
 }
 

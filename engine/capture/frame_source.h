@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 
 #include "rgbd/recording.h"
+#include "robot/head_camera.h"
 
 namespace grasp::capture {
 
@@ -25,6 +26,8 @@ struct TimedFrame {
 struct SourceInfo {
     rgbd::RecordingInfo recording;
     int frame_count = -1;  ///< frames in the stream; -1 for a live sensor
+    /// Where recording.X_WC came from when the source knows it ("/joint_states: HEAD_JOINT0 ..."), or "".
+    std::string camera_pose_from;
 };
 
 /// What a source could not deliver, counted, never hidden.
@@ -32,6 +35,9 @@ struct SourceStats {
     int delivered = 0;
     int dropped = 0;   ///< frames the sensor sent that were lost (a queue overflow, a gap in sequence numbers)
     int unpaired = 0;  ///< colour or depth images with no partner within the pairing tolerance
+    /// ros: how far the camera turned on the neck after X_WC was taken from /joint_states (degrees);
+    /// a recording keeps one X_WC, so a neck that moves spoils it.
+    double head_moved_deg = 0.0;
 };
 
 class FrameSource {
@@ -81,8 +87,9 @@ struct RosTopics {
     std::string color = "/camera/rgb/image_rect_color";        ///< sensor_msgs/Image: bgr8, rgb8 or mono8
     std::string depth = "/camera/depth_registered/image_raw";  ///< sensor_msgs/Image: 16UC1 mm or 32FC1 m
     std::string info = "/camera/rgb/camera_info";              ///< sensor_msgs/CameraInfo: the intrinsics
+    std::string joint_states = "/joint_states";                ///< sensor_msgs/JointState: HIRO's neck, for X_WC
 };
-/// "COLOR,DEPTH,INFO" (an empty name keeps the default). Throws InputError naming `what`.
+/// "COLOR,DEPTH,INFO[,JOINTS]" (an empty name keeps the default). Throws InputError naming `what`.
 RosTopics parseRosTopics(const std::string& text, const std::string& what);
 
 struct RosSourceOptions {
@@ -93,6 +100,10 @@ struct RosSourceOptions {
     double pair_tolerance_s = -1.0;
     double first_message_timeout_s = 10.0;  ///< camera_info and the first images must come within this
     double end_after_silence_s = 2.0;       ///< the stream has ended when nothing came for this long
+    /// After camera_info, wait this long for HIRO's neck on topics.joint_states (HEAD_JOINT0 and
+    /// HEAD_JOINT1, CHEST_JOINT0 where given); where it comes, X_WC is the head camera's pose.
+    double joint_states_wait_s = 1.0;
+    robot::CameraMount mount;  ///< where the camera sits on the head
 };
 
 /// Subscribes to the camera topics on the ROS master. Throws UnavailableError when the master does

@@ -8,9 +8,11 @@ RecordReport recordFromSource(FrameSource& source, const std::filesystem::path& 
                               const rgbd::ProgressFn& progress) {
     RecordReport report;
     report.info = source.info().recording;
-    if (options.X_WC) {
+    if (options.X_WC) {  // given by the operator: it wins over what the source says
         report.info.X_WC = *options.X_WC;
         report.info.camera_pose_known = true;
+    } else if (report.info.camera_pose_known) {
+        report.camera_pose_from = source.info().camera_pose_from;
     }
     const int expected = options.max_frames > 0 && source.info().frame_count > 0
                              ? std::min(options.max_frames, source.info().frame_count)

@@ -29,6 +29,7 @@ struct RecordReport {
     SourceStats stats;
     double source_seconds = 0.0;  ///< first to last frame on the source's clock
     rgbd::RecordingInfo info;
+    std::string camera_pose_from;  ///< the source's account of X_WC ("" where given or not known)
 };
 
 /// Writes the source's frames to `out`. Progress is (frames, expected or 0 for a live source);

@@ -6,11 +6,13 @@
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
+#include <sensor_msgs/JointState.h>
 
 #include <opencv2/imgproc.hpp>
 
 #include "core/errors.h"
 #include "core/format.h"
+#include "robot/head_camera.h"
 #include "rosgraph/ros_master.h"
 
 namespace grasp::capture {
@@ -43,6 +45,12 @@ sensor_msgs::CameraInfo cameraInfo(const rgbd::PinholeIntrinsics& k, const std_m
     return info;
 }
 
+// HIRO's chest and neck holding the camera at the recording's X_WC, or why no neck pose does.
+Outcome<robot::HeadJoints> neckForRecording(const rgbd::RecordingInfo& info, const robot::CameraMount& mount) {
+    if (!info.camera_pose_known) return Outcome<robot::HeadJoints>::none("the recording's X_WC is not known");
+    return robot::headJointsForCamera(robot::HiroModel::load(), info.X_WC, mount);
+}
+
 }  // namespace
 
 PublishReport publishRecording(const rgbd::RecordingReader& recording, const PublishOptions& o,
@@ -55,6 +63,18 @@ PublishReport publishRecording(const rgbd::RecordingReader& recording, const Pub
     ros::Publisher color = nh.advertise<sensor_msgs::Image>(o.topics.color, 300);
     ros::Publisher depth = nh.advertise<sensor_msgs::Image>(o.topics.depth, 300);
     ros::Publisher info = nh.advertise<sensor_msgs::CameraInfo>(o.topics.info, 300);
+    const Outcome<robot::HeadJoints> neck = neckForRecording(recording.info(), o.mount);
+    ros::Publisher joints;
+    sensor_msgs::JointState neck_state;
+    if (neck) {
+        joints = nh.advertise<sensor_msgs::JointState>(o.topics.joint_states, 300);
+        neck_state.name = {"CHEST_JOINT0", "HEAD_JOINT0", "HEAD_JOINT1"};
+        neck_state.position = {0.0, neck->yaw_rad, neck->pitch_rad};
+        report.head = "HEAD_JOINT0 " + formatFigure(neck->yaw_rad, "%.4f") + ", HEAD_JOINT1 " +
+                      formatFigure(neck->pitch_rad, "%.4f") + " rad on " + o.topics.joint_states;
+    } else {
+        report.head = "no " + o.topics.joint_states + ": " + neck.reason();
+    }
     if (o.wait_for_subscribers_s > 0) {
         const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(o.wait_for_subscribers_s);
         while (color.getNumSubscribers() == 0 || depth.getNumSubscribers() == 0 || info.getNumSubscribers() == 0) {
@@ -81,6 +101,10 @@ PublishReport publishRecording(const rgbd::RecordingReader& recording, const Pub
         cv::cvtColor(f.color, rgb, cv::COLOR_BGR2RGB);
         const ros::WallDuration wait = start + ros::WallDuration(i * period_s) - ros::WallTime::now();
         if (wait > ros::WallDuration(0)) wait.sleep();
+        if (neck) {
+            neck_state.header.stamp = header.stamp;
+            joints.publish(neck_state);
+        }
         info.publish(cameraInfo(k.intrinsics, header));
         depth.publish(imageMessage(f.depth_mm, "16UC1", header));
         color.publish(imageMessage(rgb, "rgb8", header));

@@ -17,12 +17,17 @@ struct PublishOptions {
     double wait_for_subscribers_s = 0.0;
     double linger_s = 1.0;  ///< stays up this long after the last frame, so it is delivered
     int repeat = 1;         ///< plays the recording this many times, the stamps running on (a long stream)
+    /// HIRO's neck on topics.joint_states (CHEST_JOINT0, HEAD_JOINT0, HEAD_JOINT1) at each frame, the
+    /// joints that put the camera at the recording's X_WC through this mount; none where no neck pose does.
+    robot::CameraMount mount;
 };
 
 struct PublishReport {
     std::string master_uri;
     int frames = 0;
     int subscribers = 0;  ///< on the colour topic when the first frame went out
+    /// "HEAD_JOINT0 0.0000, HEAD_JOINT1 1.2000 rad on /joint_states", or why no neck was published.
+    std::string head;
 };
 
 /// Publishes every frame of `recording`. Progress is (frames, total); returning false stops. Throws

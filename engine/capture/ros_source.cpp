@@ -1,6 +1,7 @@
 // Frames from the camera topics on a ROS master (openni_launch, openni2_launch, freenect_launch, or
 // `grasp-studio publish`). Colour and depth are paired by header stamp (stamp_pairing.h). A gap in a
 // colour stream's header.seq (roscpp numbers each publisher's messages) is counted as dropped frames.
+// Where HIRO publishes its neck on /joint_states, X_WC is the head camera's pose (robot/head_camera.h).
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -11,12 +12,14 @@
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
+#include <sensor_msgs/JointState.h>
 
 #include "capture/frame_source.h"
 #include "capture/ros_images.h"
 #include "capture/stamp_pairing.h"
 #include "core/errors.h"
 #include "core/format.h"
+#include "robot/head_camera.h"
 #include "rosgraph/ros_master.h"
 
 namespace grasp::capture {
@@ -32,6 +35,24 @@ std::string imageTopicsOnMaster() {
         if (t.datatype == "sensor_msgs/Image" || t.datatype == "sensor_msgs/CameraInfo")
             list += (list.empty() ? "" : ", ") + t.name;
     return list.empty() ? "it has no image topics" : "its image topics: " + list;
+}
+
+// HIRO's chest and neck in a joint state: nullopt unless both neck joints are in it (an arm
+// controller's state names only its arm). CHEST_JOINT0 is 0 where it is not named.
+struct NeckState {
+    double chest = 0.0;
+    robot::HeadJoints head;
+};
+std::optional<NeckState> neckState(const sensor_msgs::JointState& m) {
+    NeckState s;
+    int found = 0;
+    for (size_t i = 0; i < m.name.size() && i < m.position.size(); ++i) {
+        if (m.name[i] == "CHEST_JOINT0") s.chest = m.position[i];
+        if (m.name[i] == "HEAD_JOINT0") s.head.yaw_rad = m.position[i], ++found;
+        if (m.name[i] == "HEAD_JOINT1") s.head.pitch_rad = m.position[i], ++found;
+    }
+    if (found < 2) return std::nullopt;
+    return s;
 }
 
 class RosSource : public FrameSource {
@@ -52,6 +73,9 @@ public:
         info_sub_ = nh_->subscribe<sensor_msgs::CameraInfo>(
             o.topics.info, 5, [this](const sensor_msgs::CameraInfoConstPtr& m) { camera_info_ = m; },
             ros::VoidConstPtr(), hints);
+        joints_sub_ = nh_->subscribe<sensor_msgs::JointState>(
+            o.topics.joint_states, 50, [this](const sensor_msgs::JointStateConstPtr& m) { onJoints(*m); },
+            ros::VoidConstPtr(), hints);
         const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(o.first_message_timeout_s);
         while (!camera_info_ && ros::WallTime::now() < deadline && ros::ok())
             queue_.callAvailable(ros::WallDuration(0.02));
@@ -65,12 +89,23 @@ public:
         info.camera_pose_known = false;
         info.source = "ros:" + uri_ + o.topics.color;
         requireFittingIntrinsics(info.intrinsics, "ros: " + o.topics.info);
+        const ros::WallTime joints_deadline = ros::WallTime::now() + ros::WallDuration(o.joint_states_wait_s);
+        while (!neck_ && ros::WallTime::now() < joints_deadline && ros::ok())
+            queue_.callAvailable(ros::WallDuration(0.02));
+        if (neck_) {
+            info.X_WC = X_WC_;
+            info.camera_pose_known = true;
+            info_.camera_pose_from = o.topics.joint_states + ": HEAD_JOINT0 " +
+                                     formatFigure(neck_->head.yaw_rad, "%.4f") + ", HEAD_JOINT1 " +
+                                     formatFigure(neck_->head.pitch_rad, "%.4f") + " rad";
+        }
         last_message_ = ros::WallTime::now();
     }
     ~RosSource() override {
         color_sub_.shutdown();
         depth_sub_.shutdown();
         info_sub_.shutdown();
+        joints_sub_.shutdown();
     }
     const SourceInfo& info() const override { return info_; }
     SourceStats stats() const override { return stats_; }
@@ -94,6 +129,30 @@ public:
     }
 
 private:
+    // The first neck state gives X_WC; later ones only measure how far the camera turned since.
+    void onJoints(const sensor_msgs::JointState& m) {
+        const std::optional<NeckState> s = neckState(m);
+        if (!s) return;
+        if (!model_ || model_->options().chest_rad != s->chest) {
+            robot::HiroModelOptions options;
+            options.chest_rad = s->chest;
+            model_ = robot::HiroModel::load(options);
+        }
+        Eigen::Isometry3d X_WC;
+        try {
+            X_WC = robot::headCameraPose(*model_, s->head, options_.mount);
+        } catch (const InputError& e) {
+            throw InputError("ros: " + options_.topics.joint_states + ": " + e.what());
+        }
+        if (!neck_) {
+            neck_ = s;
+            X_WC_ = X_WC;
+            return;
+        }
+        const double turned_deg = Eigen::AngleAxisd(X_WC.linear() * X_WC_.linear().transpose()).angle() * 180 / M_PI;
+        stats_.head_moved_deg = std::max(stats_.head_moved_deg, turned_deg);
+    }
+
     void onColor(const sensor_msgs::ImageConstPtr& m) {
         if (last_color_seq_ >= 0 && m->header.seq > static_cast<std::uint32_t>(last_color_seq_) + 1)
             stats_.dropped += static_cast<int>(m->header.seq - static_cast<std::uint32_t>(last_color_seq_) - 1);
@@ -121,7 +180,10 @@ private:
     double tolerance_s_ = 0.0;
     ros::CallbackQueue queue_;
     std::unique_ptr<ros::NodeHandle> nh_;
-    ros::Subscriber color_sub_, depth_sub_, info_sub_;
+    ros::Subscriber color_sub_, depth_sub_, info_sub_, joints_sub_;
+    std::optional<robot::HiroModel> model_;
+    std::optional<NeckState> neck_;
+    Eigen::Isometry3d X_WC_ = Eigen::Isometry3d::Identity();
     sensor_msgs::CameraInfoConstPtr camera_info_;
     std::deque<sensor_msgs::ImageConstPtr> color_, depth_;
     long long last_color_seq_ = -1;

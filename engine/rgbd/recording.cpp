@@ -120,8 +120,9 @@ void requireCameraPose(const RecordingInfo& info, const fs::path& recording) {
     if (info.camera_pose_known) return;
     throw InputError((recording / "recording.json").string() +
                      ": the camera's pose in the world (X_WC) is not known, so nothing seen can be placed on the "
-                     "table; give it when importing or recording (--camera-pose x,y,z,qw,qx,qy,qz) or write it "
-                     "into recording.json's X_WC (docs/capture.md)");
+                     "table; give it when importing or recording (--camera-pose x,y,z,qw,qx,qy,qz), calibrate it "
+                     "from a board in view (grasp-studio calibrate REC --board FILE), or write it into "
+                     "recording.json's X_WC (docs/capture.md)");
 }
 
 struct RecordingReader::FrameCache {

@@ -305,6 +305,7 @@ struct DemonstrationJob::State {
     std::unique_ptr<render::Renderer> renderer;
     Eigen::Isometry3d X_WTable = Eigen::Isometry3d::Identity();
     std::unique_ptr<render::GpuMesh> table_gpu, object_gpu, marker_gpu;
+    std::vector<std::unique_ptr<render::GpuMesh>> board_gpu;  // in W
     KinectNoiseOptions noise;
     double lighting_gain = 1.0;
     std::unique_ptr<NoiseRng> sensor_rng;
@@ -319,6 +320,16 @@ struct DemonstrationJob::State {
     cv::Mat final_clean_depth;
     cv::Mat final_labels;
     double final_distance = 1e9;
+
+    // The table and the calibration board lying on it, in colour or flat in the table's label.
+    void drawTable(render::Renderer& r, bool labelled) const {
+        if (labelled) r.drawMeshFlat(*table_gpu, X_WTable, labelColor(kTable));
+        else r.drawMesh(*table_gpu, X_WTable);
+        for (const auto& marker : board_gpu) {
+            if (labelled) r.drawMeshFlat(*marker, Eigen::Isometry3d::Identity(), labelColor(kTable));
+            else r.drawMesh(*marker, Eigen::Isometry3d::Identity());
+        }
+    }
 
     // The hand's pose in frame i, or none before it enters.
     std::optional<HandPose> handPose(int i) const {
@@ -402,6 +413,8 @@ DemonstrationJob::DemonstrationJob(const DemoOptions& options, const fs::path& o
     // The object is loaded like any user mesh, through assimp.
     st.object_gpu = std::make_unique<render::GpuMesh>(geometry::loadMesh(objectAssetsDir() / (o.object + ".ply")));
     st.marker_gpu = std::make_unique<render::GpuMesh>(markerQuad(st.object.marker), markerTexture(st.object.marker));
+    for (const MarkerSpec& m : o.board)
+        st.board_gpu.push_back(std::make_unique<render::GpuMesh>(markerQuad(m), markerTexture(m)));
     st.noise.depth_noise = st.noise.color_noise = o.noise;
     st.lighting_gain = o.noise && o.with_hand ? 0.92 + 0.16 * uniform(rng) : 1.0;
     st.sensor_rng = std::make_unique<NoiseRng>(o.seed * 7919 + 17);
@@ -426,7 +439,7 @@ void renderFrameImages(DemonstrationJob::State& st, int i, std::optional<PosedHa
     const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
     // Colour and ideal depth.
     r.begin(st.view, st.o.scene.background);
-    r.drawMesh(*st.table_gpu, st.X_WTable);
+    st.drawTable(r, false);
     r.drawMesh(*st.object_gpu, st.X_WO);
     r.drawMesh(*st.marker_gpu, st.X_WO);
     if (hand) {
@@ -439,7 +452,7 @@ void renderFrameImages(DemonstrationJob::State& st, int i, std::optional<PosedHa
     if (!hand) return;
     // Labels: which surface each pixel sees.
     r.begin(st.view, {0, 0, 0});
-    r.drawMeshFlat(*st.table_gpu, st.X_WTable, labelColor(kTable));
+    st.drawTable(r, true);
     r.drawMeshFlat(*st.object_gpu, st.X_WO, labelColor(kObject));
     r.drawMeshFlat(*st.marker_gpu, st.X_WO, labelColor(kObject));
     r.drawMeshFlat(*skin_gpu, I, labelColor(kSkin));
@@ -459,7 +472,7 @@ SceneView DemonstrationJob::sceneView(int frame) {
     if (labels.empty()) {  // no hand in view: the label pass of the table and the object alone
         render::Renderer& r = *st.renderer;
         r.begin(st.view, {0, 0, 0});
-        r.drawMeshFlat(*st.table_gpu, st.X_WTable, labelColor(kTable));
+        st.drawTable(r, true);
         r.drawMeshFlat(*st.object_gpu, st.X_WO, labelColor(kObject));
         r.finish();
         labels = labelImage(r.readColor());
@@ -468,7 +481,7 @@ SceneView DemonstrationJob::sceneView(int frame) {
     // table (no real table scene has one).
     render::Renderer& r = *st.renderer;
     r.begin(st.view, {0, 0, 0});
-    r.drawMeshFlat(*st.table_gpu, st.X_WTable, labelColor(kTable));
+    st.drawTable(r, true);
     r.drawMeshFlat(render::GpuMesh(st.object.mesh(1.0, false)), st.X_WO, labelColor(kObject));
     r.finish();
     const cv::Mat item = labelImage(r.readColor()) == kObject;
@@ -615,7 +628,7 @@ nlohmann::json DemonstrationJob::finish() {
         r.finish();
         const cv::Mat object_depth = r.readDepth();
         r.begin(st.view, {0, 0, 0});  // the reference: the scene without the hand
-        r.drawMesh(*st.table_gpu, st.X_WTable);
+        st.drawTable(r, false);
         r.drawMesh(*st.object_gpu, st.X_WO);
         r.drawMesh(*st.marker_gpu, st.X_WO);
         r.finish();

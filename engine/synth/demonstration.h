@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
@@ -48,6 +49,9 @@ struct DemoOptions {
     bool with_hand = true;  ///< false: the object alone on the table (a scene for reproduction)
     HeadCamera camera;
     TableScene scene;
+    /// Calibration markers lying in the scene (perception/camera_calibration.h's boards), their
+    /// X_OM read as the pose in W; drawn with the table's label, as a printed sheet is part of it.
+    std::vector<MarkerSpec> board;
 };
 
 /// One frame of a demonstration, for seeding the hand-pose database: the sensor's images, the true

@@ -126,30 +126,61 @@ TEST_F(RosCapture, EveryPublishedFrameArrivesBitForBit) {
     EXPECT_FALSE(captured.info().camera_pose_known) << "a camera topic does not say where the camera is";
 }
 
-TEST_F(RosCapture, RecordCommandCapturesADemonstrationThatObservesTheSame) {
+// The same document without the recordings' paths (at any depth): two projects name their own.
+void eraseRecordingPaths(nlohmann::json& doc) {
+    if (doc.is_object()) {
+        doc.erase("recording");
+        for (auto& [key, value] : doc.items()) eraseRecordingPaths(value);
+    } else if (doc.is_array()) {
+        for (auto& value : doc) eraseRecordingPaths(value);
+    }
+}
+
+// A project of one demonstration and a scene of its object moved, for teach; `demonstration` is
+// copied in, so that teach reads the same scene beside either version of it.
+fs::path teachProject(const fs::path& folder, const fs::path& demonstration, const fs::path& scene,
+                      const fs::path& database) {
+    fs::create_directories(folder / "recordings");
+    fs::copy(demonstration, folder / "recordings" / "box_7", fs::copy_options::recursive);
+    fs::copy(scene, folder / "recordings" / "box_moved", fs::copy_options::recursive);
+    fs::copy_file(database, folder / "hands.sqlite");
+    const nlohmann::json doc = {{"format", "grasp-studio-project"},
+                                {"version", 1},
+                                {"name", folder.filename().string()},
+                                {"database", "hands.sqlite"},
+                                {"recordings",
+                                 {{{"name", "box_7"}, {"path", "recordings/box_7"}, {"generator", nullptr}},
+                                  {{"name", "box_moved"}, {"path", "recordings/box_moved"}, {"generator", nullptr}}}}};
+    std::ofstream(folder / "project.json") << doc.dump(2);
+    return folder;
+}
+
+// `grasp-studio record --source ros` in its own process captures a demonstration that `publish`
+// plays with HIRO's neck on /joint_states: the camera pose comes from the neck, and observe and teach
+// give on the capture what they give on the original.
+TEST_F(RosCapture, RecordCommandCapturesADemonstrationThatObservesAndTeachesTheSame) {
     test::TempDir tmp;
     const fs::path demo = tmp / "demo";
     const test::CliResult synth = test::runCli("synth --object box --grasp 7 --seed 5 --frames 40 --out " +
                                                quoted(demo));
     ASSERT_EQ(synth.exit_code, 0) << synth.output;
-    const nlohmann::json X_WC = readJson(demo / "recording.json").at("X_WC");
-    const auto& p = X_WC.at("position");
-    const auto& q = X_WC.at("rotation");
-    char pose[256];
-    std::snprintf(pose, sizeof pose, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", p[0].get<double>(),
-                  p[1].get<double>(), p[2].get<double>(), q[0].get<double>(), q[1].get<double>(), q[2].get<double>(),
-                  q[3].get<double>());
 
     auto recorder = std::async(std::launch::async, [&] {
-        return test::runCli("record --source ros --frames 40 --camera-pose " + std::string(pose) + " --out " +
-                            quoted(tmp / "captured"));
+        return test::runCli("record --source ros --frames 40 --out " + quoted(tmp / "captured"));
     });
     const test::CliResult published = test::runCli("publish " + quoted(demo) + " --wait-for-subscribers 30");
     const test::CliResult recorded = recorder.get();
     ASSERT_EQ(published.exit_code, 0) << published.output;
     ASSERT_EQ(recorded.exit_code, 0) << recorded.output;
+    EXPECT_NE(published.output.find("HEAD_JOINT1 1.2000 rad on /joint_states"), std::string::npos)
+        << "the virtual Kinect's neck pitch: " << published.output;
     EXPECT_NE(recorded.output.find("40 frames"), std::string::npos) << recorded.output;
     EXPECT_NE(recorded.output.find("0 dropped, 0 unpaired"), std::string::npos) << recorded.output;
+    EXPECT_NE(recorded.output.find("X_WC from /joint_states"), std::string::npos) << recorded.output;
+    const Eigen::Isometry3d rendered = rgbd::RecordingReader(demo).info().X_WC,
+                            captured = rgbd::RecordingReader(tmp / "captured").info().X_WC;
+    EXPECT_LT((captured.matrix() - rendered.matrix()).cwiseAbs().maxCoeff(), 1e-9)
+        << "the camera pose through HIRO's neck and the mount is the one the demonstration was rendered from";
 
     for (const fs::path& rec : {demo, tmp / "captured"}) {
         const test::CliResult observed = test::runCli("observe " + quoted(rec));
@@ -159,4 +190,25 @@ TEST_F(RosCapture, RecordCommandCapturesADemonstrationThatObservesTheSame) {
     a.erase("recording");
     b.erase("recording");
     EXPECT_EQ(jsonDifference(a, b), "") << "the observation of the captured recording differs from the original's";
+
+    // teach on each, beside the same scene of the box moved, with the same small database.
+    const fs::path scene = tmp / "box_moved", db = tmp / "hands.sqlite";
+    ASSERT_EQ(test::runCli("synth --object box --no-hand --frames 6 --object-pose 0.40,0.10,20 --out " + quoted(scene))
+                  .exit_code,
+              0);
+    ASSERT_EQ(test::runCli("db init " + quoted(db)).exit_code, 0);
+    const test::CliResult seeded = test::runCli("db seed " + quoted(db) + " --per-type 4");
+    ASSERT_EQ(seeded.exit_code, 0) << seeded.output;
+    for (const char* version : {"original", "captured"}) {
+        const fs::path project = teachProject(tmp / ("teach_" + std::string(version)),
+                                              std::string(version) == "original" ? demo : tmp / "captured", scene, db);
+        const test::CliResult taught = test::runCli("teach " + quoted(project) + " --out " + quoted(project / "out"));
+        ASSERT_EQ(taught.exit_code, 0) << version << ": " << taught.output;
+    }
+    for (const char* file : {"observation.json", "grasp.json", "plan.json", "sim.json"}) {
+        nlohmann::json x = readJson(tmp / "teach_original" / "out" / "box_7" / file),
+                       y = readJson(tmp / "teach_captured" / "out" / "box_7" / file);
+        for (nlohmann::json* doc : {&x, &y}) eraseRecordingPaths(*doc);
+        EXPECT_EQ(jsonDifference(x, y), "") << file << " of teach differs between the original and the capture";
+    }
 }

@@ -42,7 +42,8 @@ TEST(HeadCamera, TheNeckJointsAreFoundBackFromTheCameraPose) {
     for (const CameraMount& mount : {CameraMount{}, tilted})
         for (double yaw : {-1.0, 0.0, 0.45})
             for (double pitch : {0.2, 1.1}) {
-                const Outcome<HeadJoints> q = headJointsForCamera(model, headCameraPose(model, {yaw, pitch}, mount), mount);
+                const Outcome<HeadJoints> q = headJointsForCamera(model, headCameraPose(model, {yaw, pitch}, mount),
+                                                                  mount);
                 ASSERT_TRUE(q) << q.reason();
                 EXPECT_NEAR(q->yaw_rad, yaw, 1e-6);
                 EXPECT_NEAR(q->pitch_rad, pitch, 1e-6);
