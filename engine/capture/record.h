@@ -30,7 +30,18 @@ struct RecordReport {
     double source_seconds = 0.0;  ///< first to last frame on the source's clock
     rgbd::RecordingInfo info;
     std::string camera_pose_from;  ///< the source's account of X_WC ("" where given or not known)
+    /// The still start (perception::StillStartWatch over the first second): frames from the start
+    /// with nothing moving and no hand, of `start_frames_watched`; where it ended before that, the
+    /// frame and why.
+    int still_start_frames = 0;
+    int start_frames_watched = 0;
+    int start_end_frame = -1;
+    std::string start_end_reason;
+    int reference_frames_needed = 0;  ///< what observe's reference takes (SceneModelOptions)
 };
+
+/// One line on the still start for the operator: fine, short, or too short for observe's reference.
+std::string stillStartAccount(const RecordReport& report);
 
 /// Writes the source's frames to `out`. Progress is (frames, expected or 0 for a live source);
 /// returning false stops the recording early, keeping what was written. Throws InputError for a

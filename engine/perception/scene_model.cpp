@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/errors.h"
+#include "core/format.h"
 #include "perception/kinect_noise.h"
 #include "rgbd/organized_cloud.h"
 
@@ -146,6 +147,32 @@ void checkRecordingGeometry(const rgbd::RecordingInfo& info, const std::string& 
     const auto& K = info.intrinsics;
     if (!(K.fx > 0 && K.fy > 0 && std::isfinite(K.cx) && std::isfinite(K.cy)))
         throw InputError(where + ": intrinsics must have positive, finite focal lengths");
+}
+
+StillStartWatch::StillStartWatch(const rgbd::RecordingInfo& info, const SceneModelOptions& options)
+    : info_(info), options_(options) {}
+
+bool StillStartWatch::add(const rgbd::RgbdFrame& f) {
+    if (end_frame_ >= 0) return false;
+    const int index = still_;
+    if (info_.camera_pose_known) {
+        const int skin = skinPixelsInWorkArea(f, info_, options_);
+        if (skin > options_.max_skin_pixels) {
+            end_frame_ = index;
+            end_reason_ = std::to_string(skin) + " skin-coloured pixels in the work area: a hand";
+            return false;
+        }
+    }
+    if (first_depth_.empty()) {
+        first_depth_ = f.depth_mm.clone();
+    } else if (const double changed = changedFraction(first_depth_, f.depth_mm);
+               changed > options_.max_changed_fraction) {
+        end_frame_ = index;
+        end_reason_ = formatFigure(100.0 * changed, "%.1f") + " % of the depth changed from frame 0";
+        return false;
+    }
+    ++still_;
+    return true;
 }
 
 int chooseReferenceFrame(const rgbd::RecordingReader& reader, const SceneModelOptions& o) {

@@ -69,6 +69,28 @@ struct SceneModel {
     Eigen::Vector3d object_min_W = Eigen::Vector3d::Zero(), object_max_W = Eigen::Vector3d::Zero();
 };
 
+/// Watches a recording's first frames while it is recorded, frame by frame (nothing kept but the
+/// first frame's depth): how many stay still from the start, each within max_changed_fraction of the
+/// first frame's depth and, where the camera's pose is known, without a hand's skin in the work area.
+/// observe takes its reference from such frames; the operator keeps the hand out for the first second.
+class StillStartWatch {
+public:
+    StillStartWatch(const rgbd::RecordingInfo& info, const SceneModelOptions& options = {});
+    /// Takes the next frame; false once the still start has ended (later frames change nothing).
+    bool add(const rgbd::RgbdFrame& frame);
+    int stillFrames() const { return still_; }
+    /// The frame that ended the still start, and why; -1 while none has.
+    int endFrame() const { return end_frame_; }
+    const std::string& endReason() const { return end_reason_; }
+
+private:
+    rgbd::RecordingInfo info_;
+    SceneModelOptions options_;
+    cv::Mat first_depth_;
+    int still_ = 0, end_frame_ = -1;
+    std::string end_reason_;
+};
+
 /// The first frame that starts `reference_frames` consecutive stable frames with no skin in the
 /// work area. Throws InputError naming the recording when there is none within search_frames.
 int chooseReferenceFrame(const rgbd::RecordingReader& reader, const SceneModelOptions& options);

@@ -58,6 +58,7 @@ void printReport(const capture::RecordReport& r) {
     std::printf("%s: %d frames, %dx%d at %s fps, %s; %d dropped, %d unpaired%s\n", r.recording.string().c_str(),
                 r.frames, k.width, k.height, formatFigure(r.info.fps, "%.2f").c_str(), r.info.source.c_str(),
                 r.stats.dropped, r.stats.unpaired, pose.c_str());
+    message(capture::stillStartAccount(r));
     if (r.stats.head_moved_deg > 0.1)
         message("warning: the camera turned " + formatFigure(r.stats.head_moved_deg, "%.1f") +
                 " deg on HIRO's neck during the recording; it keeps the pose of the start (hold the head still)");

@@ -41,6 +41,8 @@ run object-pose "$REC" --out "$W/object-pose.json"
 run assets --out "$W/assets"
 run db export "$P/hand_poses.sqlite" "$W/export"
 run reach "$T/grasp.json" --x 0.30 0.40 --y 0 0 --step 0.10 --yaw 0 --out "$W/reach"
+run synth --object box --no-hand --frames 3 --board "$SRC/assets/boards/hiro_table.json" --out "$W/boarded"
+run calibrate "$W/boarded" --board "$SRC/assets/boards/hiro_table.json"
 files=(
   recording.json="$REC/recording.json" recording.json="$P/recordings/box_moved/recording.json"
   truth.json="$REC/truth.json" truth.json="$P/recordings/box_moved/truth.json"
@@ -50,6 +52,8 @@ files=(
   report.json="$P/teach/report.json" project.json="$P/project.json" project.json="$SRC/projects/demo/project.json"
   screenshots.json="$SRC/projects/demo/screenshots.json" OBJECT.json="$W/assets/box.json"
   object-pose.json="$W/object-pose.json" samples.csv="$W/export/samples.csv" reach.json="$W/reach/reach.json"
+  BOARD.json="$SRC/assets/boards/hiro_table.json" calibration.json="$W/boarded/calibration.json"
+  recording.json="$W/boarded/recording.json"
 )
 # segment needs a real cloud: the shared data's, where it is there.
 CLOUD=$SHARED/pcl/table_scene_mug_stereo_textured.pcd

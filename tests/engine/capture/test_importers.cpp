@@ -259,6 +259,52 @@ TEST(Replay, PlaysARecordingAtItsFrameRateFrameForFrame) {
     EXPECT_TRUE(recorded.info().camera_pose_known) << "our recordings carry X_WC";
 }
 
+// A recording whose scene is still for `still` frames, then a block 30 cm nearer the camera covers a
+// twentieth of the image: what a hand entering does to the depth. X_WC is not known, as from a sensor.
+fs::path stillThenMoving(const fs::path& dir, int still, int frames) {
+    rgbd::RecordingInfo info;
+    info.intrinsics = {160, 120, 140.0, 140.0, 79.5, 59.5};
+    info.camera_pose_known = false;
+    rgbd::RecordingWriter writer(dir, info);
+    for (int i = 0; i < frames; ++i) {
+        rgbd::RgbdFrame f;
+        f.index = i;
+        f.color = cv::Mat(120, 160, CV_8UC3, cv::Scalar(90, 120, 160));
+        f.depth_mm = cv::Mat(120, 160, CV_16UC1, cv::Scalar(1000));
+        if (i >= still) f.depth_mm(cv::Rect(10, 10, 40, 24)).setTo(700);
+        writer.writeFrame(f);
+    }
+    return writer.commit();
+}
+
+TEST(Record, TheStillStartIsCheckedForObservesReference) {
+    test::TempDir tmp;
+    auto record = [&](int still, int frames) {
+        const fs::path source = stillThenMoving(tmp / ("source_" + std::to_string(still)), still, frames);
+        const auto replay = capture::openFrameSource("replay:" + source.string(), {}, false);
+        return capture::recordFromSource(*replay, tmp / ("recorded_" + std::to_string(still)), {});
+    };
+    const capture::RecordReport whole = record(40, 40);
+    EXPECT_EQ(whole.still_start_frames, 30) << "a second at 30 fps is watched";
+    EXPECT_EQ(whole.start_end_frame, -1);
+    EXPECT_EQ(capture::stillStartAccount(whole).rfind("reference: the first 30 frames (1.00 s) are still", 0), 0u)
+        << capture::stillStartAccount(whole);
+
+    const capture::RecordReport short_start = record(12, 40);
+    EXPECT_EQ(short_start.still_start_frames, 12);
+    EXPECT_EQ(short_start.start_end_frame, 12);
+    EXPECT_NE(short_start.start_end_reason.find("of the depth changed from frame 0"), std::string::npos)
+        << short_start.start_end_reason;
+    EXPECT_EQ(capture::stillStartAccount(short_start).rfind("note: only the first 12 frames (0.40 s) are still", 0), 0u)
+        << capture::stillStartAccount(short_start);
+
+    const capture::RecordReport too_short = record(3, 40);
+    EXPECT_EQ(too_short.start_end_frame, 3);
+    EXPECT_EQ(capture::stillStartAccount(too_short).rfind("warning: frame 3 moved", 0), 0u)
+        << capture::stillStartAccount(too_short);
+    EXPECT_EQ(too_short.frames, 40) << "the check warns; the recording is kept whole";
+}
+
 TEST(CaptureOptions, CameraPoseAndIntrinsicsAreParsedOrRefusedWithTheField) {
     const Eigen::Isometry3d X = capture::parseCameraPose("0.1,0.2,1.5,0,1,0,0", "--camera-pose");
     EXPECT_NEAR((X.translation() - Eigen::Vector3d(0.1, 0.2, 1.5)).norm(), 0.0, 1e-12);
