@@ -50,7 +50,7 @@ void BM_RecordRosVga60s(benchmark::State& state) {
         const auto source = grasp::capture::openRosSource(options);
         double rss_at_100 = 0.0, cpu_at_start = cpuSeconds();
         grasp::capture::RecordOptions record;
-        record.on_frame = [&](const grasp::capture::TimedFrame& f, const grasp::capture::SourceStats&) {
+        record.on_frame = [&](const grasp::capture::TimedFrame& f, const grasp::capture::SourceStats&, std::uint64_t) {
             if (f.frame.index == 100) rss_at_100 = peakRssMb();
         };
         const auto start = std::chrono::steady_clock::now();

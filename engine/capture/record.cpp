@@ -40,7 +40,7 @@ RecordReport recordFromSource(FrameSource& source, const std::filesystem::path& 
         }
         writer.writeFrame(f->frame);
         ++report.frames;
-        if (options.on_frame) options.on_frame(*f, source.stats());
+        if (options.on_frame) options.on_frame(*f, source.stats(), writer.bytesWritten());
         report.source_seconds = f->time_s - first_time;
         if (progress && !progress(report.frames, std::max(expected, 0))) break;
     }
@@ -50,6 +50,7 @@ RecordReport recordFromSource(FrameSource& source, const std::filesystem::path& 
     report.start_end_reason = watch.endReason();
     if (report.frames == 0) throw InputError(out.string() + ": the source gave no frame; nothing was written");
     report.recording = writer.commit();
+    report.bytes = writer.bytesWritten();
     report.info.frame_count = report.frames;
     return report;
 }

@@ -3,6 +3,7 @@
 // the last frame is written), with what the source could not deliver counted in the report.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -19,8 +20,9 @@ struct RecordOptions {
     double max_seconds = -1.0;  ///< stop after this much of the source's time; -1: no limit
     /// The camera's pose in W where the source does not know it (written into recording.json).
     std::optional<Eigen::Isometry3d> X_WC;
-    /// Called with each frame once it is queued for writing (a live preview); on the recording's thread.
-    std::function<void(const TimedFrame&, const SourceStats&)> on_frame;
+    /// Called with each frame once it is queued for writing (a live preview), with the PNG bytes on
+    /// disk so far; on the recording's thread.
+    std::function<void(const TimedFrame&, const SourceStats&, std::uint64_t bytes_written)> on_frame;
 };
 
 struct RecordReport {
@@ -29,6 +31,7 @@ struct RecordReport {
     SourceStats stats;
     double source_seconds = 0.0;  ///< first to last frame on the source's clock
     rgbd::RecordingInfo info;
+    std::uint64_t bytes = 0;       ///< PNG bytes written
     std::string camera_pose_from;  ///< the source's account of X_WC ("" where given or not known)
     /// The still start (perception::StillStartWatch over the first second): frames from the start
     /// with nothing moving and no hand, of `start_frames_watched`; where it ended before that, the

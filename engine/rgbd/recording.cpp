@@ -267,6 +267,8 @@ void RecordingWriter::encodeLoop() {
                 failure = std::make_exception_ptr(InputError(file.string() + ": cannot write PNG"));
                 break;
             }
+            std::error_code ec;
+            if (const auto size = fs::file_size(file, ec); !ec) bytes_written_ += size;
         }
         lock.lock();
         --busy_;

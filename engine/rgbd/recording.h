@@ -4,6 +4,7 @@
 // is asked to keep what it decodes (one run of the pipeline's stages over a recording).
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <cstddef>
 #include <deque>
@@ -115,6 +116,8 @@ public:
     /// Writes an extra JSON file into the recording (e.g. truth.json) before commit.
     void writeSideFile(const std::string& name, const std::string& contents);
     int framesWritten() const { return frames_written_; }
+    /// Bytes of PNG on disk so far (the disk rate a recording needs).
+    std::uint64_t bytesWritten() const { return bytes_written_.load(); }
     /// Writes recording.json and moves the recording into place. Returns the final path.
     std::filesystem::path commit();
 
@@ -131,6 +134,7 @@ private:
     std::deque<RgbdFrame> queue_;
     bool stopping_ = false;
     int busy_ = 0;  ///< encoders working on a frame
+    std::atomic<std::uint64_t> bytes_written_{0};
     std::exception_ptr error_;
     std::vector<std::thread> encoders_;
 };

@@ -1,5 +1,7 @@
 #include "app/document.h"
 
+#include "core/assets.h"
+
 #include "core/errors.h"
 #include "synth/demonstration.h"
 
@@ -18,6 +20,7 @@ void Document::openProject(const fs::path& dir) {
     observation.clear();
     observation.setWorkArea(project_->work_area);
     grasp.reset(false);
+    capture.forget();
     playback.close();
     updateDispatchDir();
     if (fs::exists(project_->database)) {
@@ -82,6 +85,13 @@ void Document::pollTasks() {
             log.info(recorded->recording.string() + " is not in the open project; open it from there");
         }
     }
+    if (const auto calibrated = capture.takeCalibration()) {
+        // Its recording.json has the new X_WC: the open recording is read again to use it.
+        if (playback.recording() && fs::equivalent(playback.recording()->path(), calibrated->recording)) {
+            const std::string name = playback.recordingName();
+            openRecording(project_ && project_->find(name) ? name : calibrated->recording.string());
+        }
+    }
     grasp.pollDispatch();
     grasp.pollSweep();
     database.pollEvaluation();
@@ -89,6 +99,7 @@ void Document::pollTasks() {
 
 void Document::waitForTasks() {
     capture.wait();
+    capture.waitForCalibration();
     observation.wait();
     grasp.waitForDispatch();
     grasp.waitForSweep();
@@ -127,6 +138,28 @@ std::string Document::freeRecordingName(const std::string& name) const {
 void Document::startRecording(const std::string& source, const std::string& name, int max_frames) {
     if (!project_) throw InputError("open a project first: a recording is made into it");
     capture.start(source, project_->dir / "recordings" / freeRecordingName(name), max_frames, false);
+}
+
+void Document::startCalibration(const std::string& board) {
+    if (!playback.recording()) throw InputError("open a recording first: its camera is calibrated");
+    capture.startCalibration(playback.recording()->path(), findBoard(board));
+}
+
+fs::path Document::findBoard(const std::string& board) const {
+    const fs::path given(board);
+    if (board.empty()) throw InputError("name a board file (grasp-studio-board), e.g. boards/hiro_table.json");
+    if (given.is_absolute()) return given;
+    for (const auto& part : given)
+        if (part == "..")
+            throw InputError("board file '" + board + "': give it inside the project or assets/, without '..'");
+    std::vector<fs::path> tried;
+    if (project_) tried.push_back(project_->dir / given);
+    tried.push_back(assetsDir("") / given);
+    for (const fs::path& p : tried)
+        if (fs::is_regular_file(p)) return p;
+    std::string where;
+    for (const fs::path& p : tried) where += (where.empty() ? "" : " nor ") + p.string();
+    throw InputError("board file '" + board + "' is neither " + where);
 }
 
 void Document::startImport(const std::string& path, const std::string& name) {

@@ -69,6 +69,10 @@ public:
     void startRecording(const std::string& source, const std::string& name, int max_frames);
     /// The same for a recording made elsewhere (a bag, a TUM folder, a PCD sequence), read as fast as it goes.
     void startImport(const std::string& path, const std::string& name);
+    /// Calibrates the open recording's camera pose from a board file, off the UI thread; the
+    /// recording is read again once its recording.json has the pose.
+    /// A relative `board` is looked for in the project's folder, then under assets/ (boards/...).
+    void startCalibration(const std::string& board);
 
     /// Starts rendering a virtual Kinect demonstration (`generator` as in project.json) into the
     /// open project under a free name based on `name`. Throws InputError for bad options.
@@ -94,6 +98,7 @@ private:
     /// `name`, or name_2, name_3 ... where the project has it already. Throws InputError for a name
     /// that is not one plain folder name.
     std::string freeRecordingName(const std::string& name) const;
+    std::filesystem::path findBoard(const std::string& board) const;
 
     void updateDispatchDir();
 

@@ -55,9 +55,9 @@ void printReport(const capture::RecordReport& r) {
                                  ? "; the camera's pose in W is not known yet (see docs/capture.md)"
                              : r.camera_pose_from.empty() ? ""
                                                           : "; X_WC from " + r.camera_pose_from;
-    std::printf("%s: %d frames, %dx%d at %s fps, %s; %d dropped, %d unpaired%s\n", r.recording.string().c_str(),
+    std::printf("%s: %d frames, %dx%d at %s fps, %s; %d dropped, %d unpaired; %s MB%s\n", r.recording.string().c_str(),
                 r.frames, k.width, k.height, formatFigure(r.info.fps, "%.2f").c_str(), r.info.source.c_str(),
-                r.stats.dropped, r.stats.unpaired, pose.c_str());
+                r.stats.dropped, r.stats.unpaired, formatFigure(r.bytes / 1e6, "%.1f").c_str(), pose.c_str());
     message(capture::stillStartAccount(r));
     if (r.stats.head_moved_deg > 0.1)
         message("warning: the camera turned " + formatFigure(r.stats.head_moved_deg, "%.1f") +

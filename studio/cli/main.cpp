@@ -52,5 +52,12 @@ int main(int argc, char** argv) {
     } catch (const RenderError& e) {
         cli::message(std::string("error: ") + e.what());
         return 1;
+    } catch (const std::filesystem::filesystem_error& e) {
+        // The disk's answer (permission denied, no space): one line naming the path, as for our own errors.
+        std::string what = e.what();
+        if (what.rfind("filesystem error: ", 0) == 0) what = what.substr(18);
+        if (const size_t bracket = what.find(" ["); bracket != std::string::npos) what = what.substr(0, bracket);
+        cli::message("error: " + e.path1().string() + ": " + what);
+        return 1;
     }
 }

@@ -106,7 +106,21 @@ struct BadInput {
     std::vector<std::string> expect;
     /// The file-size limit the command runs under (a disk that fills), bytes; -1 for none.
     long max_file_bytes = -1;
+    /// The case's folder and everything in it made read-only before the command runs (as root, the
+    /// command runs as nobody: root writes whatever the permissions say).
+    bool read_only = false;
 };
+
+// Makes `root` and everything under it read-only (writable = false) or gives the owner write again.
+void setWritable(const fs::path& root, bool writable) {
+    const auto change = [&](const fs::path& p) {
+        fs::permissions(p, fs::perms::owner_write | fs::perms::group_write | fs::perms::others_write,
+                        writable ? fs::perm_options::add : fs::perm_options::remove);
+        if (writable) fs::permissions(p, fs::perms::group_write | fs::perms::others_write, fs::perm_options::remove);
+    };
+    change(root);
+    for (const auto& e : fs::recursive_directory_iterator(root)) change(e.path());
+}
 
 std::string validateOf(const fs::path& rec) { return "validate " + quoted(rec); }
 
@@ -502,6 +516,29 @@ std::vector<BadInput> catalogue() {
                  {"grasp.json"},
                  0});
 
+    // A read-only project folder: whatever would write there says which file it could not write.
+    c.push_back({"assets_into_a_read_only_folder",
+                 [](const fs::path& dir) { return "assets --out " + quoted(dir / "assets"); },
+                 {"assets: cannot create directories"},
+                 -1,
+                 true});
+    c.push_back({"map_into_a_read_only_folder",
+                 [](const fs::path& dir) {
+                     writeBytes(dir / "observation.json", readBytes(kFixtures / "observation.json"));
+                     return "map " + quoted(dir / "observation.json") + " --out " + quoted(dir / "grasp.json");
+                 },
+                 {"grasp.json"},
+                 -1,
+                 true});
+    c.push_back({"db_init_in_a_read_only_folder",
+                 [](const fs::path& dir) {
+                     fs::create_directories(dir / "project");
+                     return "db init " + quoted(dir / "project" / "hand_poses.sqlite");
+                 },
+                 {"hand_poses.sqlite"},
+                 -1,
+                 true});
+
     // Importing and recording: the target is written only when whole, and never replaced unasked.
     c.push_back({"import_a_folder_of_something_else",
                  [](const fs::path& dir) {
@@ -559,9 +596,14 @@ TEST_P(BadInputTest, OneLineNamingTheFaultAndNothingChanged) {
     const std::string args = bad.setup(tmp.path());
     const auto before = snapshot(tmp.path());
 
-    const CliResult r = bad.max_file_bytes < 0
-                            ? runCli(args)
-                            : runCli(args, "prlimit --fsize=" + std::to_string(bad.max_file_bytes) + " ");
+    std::string prefix;
+    if (bad.max_file_bytes >= 0) prefix = "prlimit --fsize=" + std::to_string(bad.max_file_bytes) + " ";
+    if (bad.read_only) {
+        setWritable(tmp.path(), false);
+        if (geteuid() == 0) prefix += "setpriv --reuid=65534 --regid=65534 --clear-groups ";
+    }
+    const CliResult r = runCli(args, prefix);
+    if (bad.read_only) setWritable(tmp.path(), true);
     EXPECT_EQ(r.exit_code, 1) << args << "\n" << r.output;
     std::vector<std::string> errors;
     std::istringstream lines(r.output);

@@ -14,6 +14,7 @@
 #include "headless/headless_script.h"
 #include "headless/headless_studio.h"
 #include "db/database.h"
+#include "perception/camera_calibration.h"
 #include "pipeline/seed_database.h"
 #include "project/project.h"
 #include "rgbd/recording.h"
@@ -842,4 +843,45 @@ TEST_F(HeadlessStudioTest, RecordTabRecordsAReplayedSourceAndImportsAFolder) {
     const auto imported = test::compareWithGolden(studio_->screenshotWindow(), "studio", "record_panel_import");
     EXPECT_TRUE(imported.passed) << imported.report;
     fs::remove_all(incoming.parent_path());
+}
+
+// The Record tab's Calibrate: a scene with the board of assets/boards lying on the table, its camera
+// pose not known (as a sensor writes it), calibrated from the board; the recording is read again
+// with the pose, which is the rendered one within the issue's 5 mm and 0.3 degrees.
+TEST_F(HeadlessStudioTest, RecordTabCalibratesTheOpenRecordingFromABoard) {
+    test::TempDir project;
+    std::ofstream(project / "project.json") << R"({"format": "grasp-studio-project", "version": 1, "name": "lab",
+        "recordings": [{"name": "board_scene", "path": "recordings/board_scene", "generator": null}]})";
+    synth::DemoOptions scene;
+    scene.object = "box";
+    scene.with_hand = false;
+    scene.frames = 4;
+    scene.seed = 41;
+    for (const perception::BoardMarker& m :
+         perception::loadCalibrationBoard(fs::path(GRASP_SOURCE_DIR) / "assets" / "boards" / "hiro_table.json").markers)
+        scene.board.push_back({m.id, m.size_m, m.X_WM});
+    synth::generateDemonstration(scene, project / "recordings" / "board_scene");
+    const Eigen::Isometry3d truth = scene.camera.X_WC();
+    nlohmann::json info = readJsonFile(project / "recordings" / "board_scene" / "recording.json");
+    info["X_WC"] = nullptr;
+    writeJsonFileAtomic(project / "recordings" / "board_scene" / "recording.json", info);
+
+    Document& doc = studio_->document();
+    doc.openProject(project.path());
+    ASSERT_EQ(doc.playback.recordingName(), "board_scene");
+    EXPECT_FALSE(doc.playback.recording()->info().camera_pose_known);
+    EXPECT_THROW(doc.startCalibration("boards/../../etc/passwd"), InputError) << "no way out of the two folders";
+    doc.startCalibration("boards/hiro_table.json");
+    int guard = 0;
+    while (doc.capture.calibrating() && guard++ < 2000) studio_->renderFrames(1);
+    ASSERT_TRUE(doc.capture.lastCalibration()) << doc.log.lines().back().text;
+    const rgbd::RecordingInfo& calibrated = doc.playback.recording()->info();
+    ASSERT_TRUE(calibrated.camera_pose_known) << "the recording was read again with its new X_WC";
+    EXPECT_LE((calibrated.X_WC.translation() - truth.translation()).norm(), 0.005);
+    EXPECT_LE(Eigen::AngleAxisd(calibrated.X_WC.linear() * truth.linear().transpose()).angle() * 180 / M_PI, 0.3);
+    doc.focus_request = "record";
+    doc.log.clear();  // its lines name this run's temporary folders
+    studio_->renderFrames(3);
+    const auto shot = test::compareWithGolden(studio_->screenshotWindow(), "studio", "record_panel_calibrated");
+    EXPECT_TRUE(shot.passed) << shot.report;
 }
