@@ -1,9 +1,10 @@
 // The file readers that take one file: recording.json (a recording folder's header), project.json,
-// PCD clouds, the database's CSV import, and PNG frames as our reader takes them. GRASP_FUZZ_READER
+// PCD clouds, the database's CSV import, PNG frames as our reader takes them, and calibration boards. GRASP_FUZZ_READER
 // picks the reader at build time.
 #include "core/image_file.h"
 #include "db/csv.h"
 #include "fuzz_input.h"
+#include "perception/camera_calibration.h"
 #include "perception/pcd_io.h"
 #include "project/project.h"
 #include "rgbd/recording.h"
@@ -19,6 +20,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         (void)grasp::perception::readPcd(path);
 #elif GRASP_FUZZ_READER == 4
         (void)grasp::db::readCsv(path);
+#elif GRASP_FUZZ_READER == 6
+        (void)grasp::perception::loadCalibrationBoard(path);
 #else
         (void)grasp::readImageFile(path);
 #endif

@@ -10,6 +10,7 @@ set(GRASP_FUZZ_HARNESSES
   pcd              fuzz_files.cpp        3 cloud.pcd
   csv              fuzz_files.cpp        4 import.csv
   png              fuzz_files.cpp        5 frame.png
+  board_json       fuzz_files.cpp        6 board.json
   tum              fuzz_importers.cpp    1 tum
   pcd_sequence     fuzz_importers.cpp    2 pcd
   rosbag           fuzz_importers.cpp    3 input.bag)

@@ -113,6 +113,8 @@ std::unique_ptr<capture::FrameSource> liveSource(const CaptureArgs& a) {
 int runRecord(const CaptureArgs& a) {
     refuseToReplace(a);
     const std::unique_ptr<capture::FrameSource> source = liveSource(a);
+    message("recording from " + a.source + ": keep the hand out of view for the first second (the scene observe "
+            "finds the hand against), then demonstrate");
     const capture::RecordReport r = capture::recordFromSource(*source, a.out, recordOptions(a),
                                                               progressLine("recording"));
     endProgressLine();
