@@ -10,7 +10,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-HARNESSES=(observation_json grasp_json plan_json recording_json project_json pcd csv png tum pcd_sequence rosbag)
+HARNESSES=(observation_json grasp_json plan_json recording_json project_json pcd csv png board_json tum pcd_sequence rosbag)
 if [[ "${1:-}" == "--list" ]]; then printf '%s\n' "${HARNESSES[@]}"; exit 0; fi
 if [[ $# -ne 2 ]] || ! [[ "$2" =~ ^[0-9]+$ ]]; then
   echo "usage: tools/fuzz.sh NAME MINUTES   (tools/fuzz.sh --list names the harnesses)" >&2
