@@ -15,6 +15,7 @@ add_library(grasp_studio_ui STATIC
   panels/generate_panel.cpp
   panels/database_panel.cpp
   panels/observation_panel.cpp
+  panels/distance_plot.cpp
   panels/mapping_panel.cpp
   panels/dispatch_panel.cpp
   panels/record_panel.cpp

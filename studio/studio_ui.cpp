@@ -20,8 +20,8 @@ namespace {
 // sit to its right with the mapping and dispatch as tabs of the same window, the generator below
 // them, the timeline and the log run along the bottom.
 constexpr float kSideWidth = 330.0f;
-constexpr float kTimelineHeight = 78.0f;
-constexpr float kLogHeight = 150.0f;
+constexpr float kTimelineHeight = 118.0f;
+constexpr float kLogHeight = 110.0f;
 constexpr float kGenerateHeight = 170.0f;
 bool isWorkspaceTab(const std::string& id) {
     return id == "3d" || id == "observation" || id == "database" || id == "record";
@@ -70,6 +70,11 @@ void StudioUi::handleShortcuts() {
     if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Home), false)) doc_.playback.goToFrame(0);
     if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_End), false))
         doc_.playback.goToFrame(doc_.playback.frameCount() - 1);
+    // [ and ]: the previous and next stage mark (none further that way: the frame stays).
+    for (const auto& [key, mark] : {std::pair<int, const char*>{'[', "previous"}, {']', "next"}})
+        if (ImGui::IsKeyPressed(key, false))
+            if (const auto to = markFrame(doc_.observation.observation(), mark, doc_.playback.frameIndex()))
+                doc_.playback.goToFrame(*to);
 }
 
 void StudioUi::drawTabs(const std::string& layout_id, const char* window_name, bool (*member)(const std::string&),

@@ -1,5 +1,7 @@
 #include "app/document.h"
 
+#include <algorithm>
+
 #include "core/assets.h"
 
 #include "core/errors.h"
@@ -143,6 +145,17 @@ void Document::startRecording(const std::string& source, const std::string& name
 void Document::startCalibration(const std::string& board) {
     if (!playback.recording()) throw InputError("open a recording first: its camera is calibrated");
     capture.startCalibration(playback.recording()->path(), findBoard(board));
+}
+
+void Document::jumpToMark(const std::string& mark) {
+    const perception::Observation* o = observation.observation();
+    const std::optional<int> to = markFrame(o, mark, playback.frameIndex());
+    if (!to)
+        throw InputError(stageMarks(o).empty() ? "no stage marks: observe the recording first"
+                         : mark == "next" || mark == "previous"
+                             ? "no " + mark + " mark from frame " + std::to_string(playback.frameIndex())
+                             : "no " + mark + " mark in this observation");
+    playback.goToFrame(*to);
 }
 
 fs::path Document::findBoard(const std::string& board) const {

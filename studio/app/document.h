@@ -12,6 +12,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 #include <utility>
 
 #include <nlohmann/json.hpp>
@@ -71,6 +72,8 @@ public:
     void startImport(const std::string& path, const std::string& name);
     /// Calibrates the open recording's camera pose from a board file, off the UI thread; the
     /// recording is read again once its recording.json has the pose.
+    /// Goes to a stage mark of the observation (markFrame). Throws InputError.
+    void jumpToMark(const std::string& mark);
     /// A relative `board` is looked for in the project's folder, then under assets/ (boards/...).
     void startCalibration(const std::string& board);
 

@@ -1,5 +1,7 @@
 #include "app/observation_session.h"
 
+#include <algorithm>
+
 #include "core/errors.h"
 #include "pipeline/recognise_pre_grasp.h"
 
@@ -106,6 +108,38 @@ void ObservationSession::addRoiTo(DatabaseSession& database, const std::string& 
     const std::int64_t id = database.add(sample);
     log_.info("added the ROI of frame " + std::to_string(recognised->frame) + " as sample " + std::to_string(id) +
               " with label " + label);
+}
+
+std::vector<int> stageMarks(const perception::Observation* o) {
+    if (!o || o->status != perception::ObservationStatus::Ok) return {};
+    std::vector<int> marks;
+    for (int f : {o->reference_frame, o->approach_end_frame, o->final_begin, o->final_end})
+        if (f >= 0) marks.push_back(f);
+    std::sort(marks.begin(), marks.end());
+    marks.erase(std::unique(marks.begin(), marks.end()), marks.end());
+    return marks;
+}
+
+std::optional<int> markFrame(const perception::Observation* o, const std::string& mark, int here) {
+    const std::vector<int> marks = stageMarks(o);
+    int to = -1;
+    if (mark == "reference") {
+        to = marks.empty() ? -1 : o->reference_frame;
+    } else if (mark == "approach_end") {
+        to = marks.empty() ? -1 : o->approach_end_frame;
+    } else if (mark == "final_grasp") {
+        to = marks.empty() ? -1 : o->final_begin;
+    } else if (mark == "next") {
+        const auto it = std::upper_bound(marks.begin(), marks.end(), here);
+        to = it == marks.end() ? -1 : *it;
+    } else if (mark == "previous") {
+        const auto it = std::lower_bound(marks.begin(), marks.end(), here);
+        to = it == marks.begin() ? -1 : *(it - 1);
+    } else {
+        throw InputError("mark '" + mark + "' is not one of reference, approach_end, final_grasp, next, previous");
+    }
+    if (to < 0) return std::nullopt;
+    return to;
 }
 
 }  // namespace grasp::studio

@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 #include <utility>
 
 #include "app/background_task.h"
@@ -81,5 +82,13 @@ private:
     std::optional<pipeline::DemonstrationObservation> result_;
     std::filesystem::path result_recording_;
 };
+
+/// An observation's stage marks on the timeline, ascending and once each: the reference frame, the
+/// approach end, the final grasp stage's first and last frames. Empty without a whole observation.
+std::vector<int> stageMarks(const perception::Observation* o);
+/// The frame of the mark named "reference", "approach_end", "final_grasp" (its first frame), or the
+/// "next" or "previous" one from frame `here`; none where the observation has no such mark (or none
+/// further that way). Throws InputError for a name that is none of these.
+std::optional<int> markFrame(const perception::Observation* o, const std::string& mark, int here);
 
 }  // namespace grasp::studio

@@ -103,6 +103,8 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                 if (what == "record") d.startRecording(source, name, a.has("frames") ? a.integer("frames") : -1);
                 else d.startImport(source, name);
                 while (d.capture.running()) studio.renderFrames(1);
+            } else if (what == "jump_to_mark") {
+                d.jumpToMark(a.string("mark"));
             } else if (what == "calibrate") {
                 // As the Record panel's Calibrate: off the UI thread, the window drawing meanwhile.
                 d.startCalibration(a.string("board"));
@@ -196,7 +198,7 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                     "'" + what +
                         "' is not an action (open_project, open_recording, go_to_frame, "
                         "set_orbit_camera, select_panel, press_key, click, open_database, observe, map, nudge_target, plan, "
-                        "plan_time, play_plan, dispatch, sweep, wait_frames, generate, record, import, calibrate, screenshot)");
+                        "plan_time, play_plan, dispatch, sweep, wait_frames, generate, record, import, calibrate, jump_to_mark, screenshot)");
             }
         } catch (const InputError& e) {
             const std::string msg = e.what();

@@ -66,7 +66,10 @@ void HeadlessStudio::pressKey(const std::string& key_in) {
     else if (key == "right") k = ImGuiKey_RightArrow;
     else if (key == "home") k = ImGuiKey_Home;
     else if (key == "end") k = ImGuiKey_End;
-    else throw InputError("unknown key '" + key_in + "' (known: space, left, right, home, end, 0-9, a-z, ctrl+KEY)");
+    else if (key == "[" || key == "]") k = key[0];
+    else
+        throw InputError("unknown key '" + key_in +
+                         "' (known: space, left, right, home, end, [, ], 0-9, a-z, ctrl+KEY)");
     ImGuiIO& io = ImGui::GetIO();
     io.KeyCtrl = ctrl;
     io.KeysDown[k] = true;

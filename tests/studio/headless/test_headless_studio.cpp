@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "app/observation_session.h"
 #include "core/errors.h"
 #include "core/json_fields.h"
 #include "headless/headless_script.h"
@@ -741,6 +742,45 @@ TEST_F(GraspReviewTest, RosDispatchRunsOffTheUiThread) {
     EXPECT_NE(doc.grasp.dispatchLog().back().message.find("127.0.0.1:9"), std::string::npos)
         << doc.grasp.dispatchLog().back().message;
     doc.grasp.setHumanTypeOverride(0);
+}
+
+// The timeline's stage marks: [ and ] step through the reference frame, the approach end and the
+// final grasp stage's ends; the buttons and the headless action jump to the named ones; the
+// hand-object distance runs under the slider (golden timeline_marks).
+TEST_F(GraspReviewTest, TimelineJumpsBetweenTheStageMarks) {
+    Document& doc = studio_->document();
+    const perception::Observation& o = *doc.observation.observation();
+    const std::vector<int> marks = stageMarks(&o);
+    ASSERT_GE(marks.size(), 3u);
+    const int frame_before = doc.playback.frameIndex();  // the tests after this one start where it was
+    EXPECT_TRUE(std::is_sorted(marks.begin(), marks.end()));
+    doc.playback.goToFrame(0);
+    std::vector<int> visited;
+    for (size_t i = 0; i <= marks.size(); ++i) {
+        studio_->pressKey("]");
+        visited.push_back(doc.playback.frameIndex());
+    }
+    std::vector<int> expected(marks.begin() + (marks.front() == 0 ? 1 : 0), marks.end());
+    expected.push_back(marks.back());  // past the last mark the frame stays
+    if (marks.front() == 0) expected.push_back(marks.back());
+    visited.resize(expected.size());
+    EXPECT_EQ(visited, expected);
+    studio_->pressKey("[");
+    EXPECT_EQ(doc.playback.frameIndex(), marks[marks.size() - 2]);
+    doc.jumpToMark("approach_end");
+    EXPECT_EQ(doc.playback.frameIndex(), o.approach_end_frame);
+    doc.jumpToMark("final_grasp");
+    EXPECT_EQ(doc.playback.frameIndex(), o.final_begin);
+    doc.jumpToMark("reference");
+    EXPECT_EQ(doc.playback.frameIndex(), o.reference_frame);
+    EXPECT_THROW(doc.jumpToMark("previous"), InputError) << "nothing before the reference frame";
+    EXPECT_THROW(doc.jumpToMark("the end"), InputError);
+    doc.jumpToMark("approach_end");
+    doc.focus_request = "observation";
+    studio_->renderFrames(3);
+    const auto shot = test::compareWithGolden(studio_->screenshotWindow(), "studio", "timeline_marks");
+    EXPECT_TRUE(shot.passed) << shot.report;
+    doc.playback.goToFrame(frame_before);
 }
 
 TEST(HeadlessScript, MapsPlansPosesAndDispatches) {
