@@ -60,8 +60,14 @@ PanelRect StudioUi::layoutOf(const std::string& id) const {
     return {};
 }
 
+// GLFW's key code for F1: the GLFW backend (and the headless one) index io.KeysDown by GLFW codes,
+// and ImGui 1.86 names no function keys.
+constexpr int kKeyF1 = 290;
+
 void StudioUi::handleShortcuts() {
     const ImGuiIO& io = ImGui::GetIO();
+    if (ImGui::IsKeyPressed(kKeyF1, false)) doc_.show_help = !doc_.show_help;
+    if (doc_.show_help && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape), false)) doc_.show_help = false;
     if (io.WantTextInput) return;
     if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space), false))
         doc_.playback.setPlaying(!doc_.playback.playing());
@@ -148,6 +154,51 @@ void StudioUi::drawFrame() {
         }
         ImGui::End();
     }
+    if (doc_.show_help) drawHelp();
+}
+
+void StudioUi::drawHelp() {
+    struct Shortcut {
+        const char* keys;
+        const char* does;
+    };
+    static const Shortcut kShortcuts[] = {
+        {"F1 / Esc", "this help, on and off"},
+        {"Space", "play or pause the recording at its frame rate"},
+        {"Left / Right", "one frame back or on"},
+        {"Home / End", "the first or the last frame"},
+        {"[ / ]", "the previous or next stage mark (reference, approach end, final grasp)"},
+        {"1 .. 9", "Database tab: relabel the selected sample; Mapping tab: override the type"},
+        {"R", "Database tab: reject or restore the selected sample"},
+        {"Ctrl+Z / Ctrl+Y", "undo or redo, in the focused Database or Mapping tab"},
+        {"Esc", "Dispatch tab: cancel the confirmation"},
+        {"3D view: left drag", "orbit"},
+        {"3D view: right or middle drag", "pan"},
+        {"3D view: wheel", "zoom"},
+        {"Distance plot: click", "go to that frame"},
+    };
+    const ImVec2 display = ImGui::GetIO().DisplaySize;
+    const ImVec2 size(620, 390);
+    ImGui::SetNextWindowPos(ImVec2((display.x - size.x) / 2, (display.y - size.y) / 2));
+    ImGui::SetNextWindowSize(size);
+    ImGui::SetNextWindowFocus();
+    const ImGuiWindowFlags flags = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+                                   ImGuiWindowFlags_NoSavedSettings;
+    if (ImGui::Begin("Shortcuts (F1 or Esc to close)###help", &doc_.show_help, flags)) {
+        if (ImGui::BeginTable("shortcuts", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV)) {
+            ImGui::TableSetupColumn("keys", ImGuiTableColumnFlags_WidthFixed, 210);
+            ImGui::TableSetupColumn("does");
+            for (const Shortcut& s : kShortcuts) {
+                ImGui::TableNextRow();
+                ImGui::TableSetColumnIndex(0);
+                ImGui::TextUnformatted(s.keys);
+                ImGui::TableSetColumnIndex(1);
+                ImGui::TextWrapped("%s", s.does);
+            }
+            ImGui::EndTable();
+        }
+    }
+    ImGui::End();
 }
 
 }  // namespace grasp::studio

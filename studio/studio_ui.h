@@ -32,6 +32,8 @@ public:
 
 private:
     void handleShortcuts();
+    /// Every shortcut and mouse gesture, over the window until F1 or Esc closes it.
+    void drawHelp();
     /// One window at panel `layout_id`'s place holding the panels `member` accepts as tabs.
     void drawTabs(const std::string& layout_id, const char* window_name, bool (*member)(const std::string&),
                   std::string& active, bool compact);

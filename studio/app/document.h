@@ -46,6 +46,7 @@ public:
     render::OrbitCamera camera;
     /// The panel the next frame focuses ("3d", "timeline", "info", "log"); cleared once done.
     std::string focus_request;
+    bool show_help = false;  ///< the shortcut overlay (F1)
 
     /// Opens DIR/project.json, its database where it exists and, if it lists any, its first recording
     /// that exists. Throws InputError naming the file and field.

@@ -103,6 +103,10 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                 if (what == "record") d.startRecording(source, name, a.has("frames") ? a.integer("frames") : -1);
                 else d.startImport(source, name);
                 while (d.capture.running()) studio.renderFrames(1);
+            } else if (what == "show_help") {
+                // As F1: the shortcut overlay; "visible": false closes it.
+                if (a.has("visible") && !a.field("visible").is_boolean()) a.fail("visible", "must be true or false");
+                d.show_help = !a.has("visible") || a.field("visible").get<bool>();
             } else if (what == "jump_to_mark") {
                 d.jumpToMark(a.string("mark"));
             } else if (what == "calibrate") {
@@ -198,7 +202,7 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                     "'" + what +
                         "' is not an action (open_project, open_recording, go_to_frame, "
                         "set_orbit_camera, select_panel, press_key, click, open_database, observe, map, nudge_target, plan, "
-                        "plan_time, play_plan, dispatch, sweep, wait_frames, generate, record, import, calibrate, jump_to_mark, screenshot)");
+                        "plan_time, play_plan, dispatch, sweep, wait_frames, generate, record, import, calibrate, jump_to_mark, show_help, screenshot)");
             }
         } catch (const InputError& e) {
             const std::string msg = e.what();

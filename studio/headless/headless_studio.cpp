@@ -67,9 +67,11 @@ void HeadlessStudio::pressKey(const std::string& key_in) {
     else if (key == "home") k = ImGuiKey_Home;
     else if (key == "end") k = ImGuiKey_End;
     else if (key == "[" || key == "]") k = key[0];
+    else if (key == "f1") k = 290;  // GLFW_KEY_F1, as the GLFW backend indexes io.KeysDown
+    else if (key == "escape") k = ImGuiKey_Escape;
     else
         throw InputError("unknown key '" + key_in +
-                         "' (known: space, left, right, home, end, [, ], 0-9, a-z, ctrl+KEY)");
+                         "' (known: space, left, right, home, end, [, ], f1, escape, 0-9, a-z, ctrl+KEY)");
     ImGuiIO& io = ImGui::GetIO();
     io.KeyCtrl = ctrl;
     io.KeysDown[k] = true;

@@ -114,6 +114,23 @@ TEST_F(HeadlessStudioTest, TimelineKeys) {
     EXPECT_THROW(studio_->pressKey("f13"), InputError);
 }
 
+// F1 opens the shortcut overlay over the window and F1 or Esc closes it (golden help_overlay).
+TEST_F(HeadlessStudioTest, F1ShowsTheShortcutsAndEscClosesThem) {
+    Document& doc = studio_->document();
+    ASSERT_FALSE(doc.show_help);
+    studio_->pressKey("f1");
+    EXPECT_TRUE(doc.show_help);
+    doc.log.clear();
+    studio_->renderFrames(2);
+    const auto shot = test::compareWithGolden(studio_->screenshotWindow(), "studio", "help_overlay");
+    EXPECT_TRUE(shot.passed) << shot.report;
+    studio_->pressKey("escape");
+    EXPECT_FALSE(doc.show_help);
+    studio_->pressKey("f1");
+    studio_->pressKey("f1");
+    EXPECT_FALSE(doc.show_help) << "F1 toggles";
+}
+
 TEST_F(HeadlessStudioTest, SpacePlaysAtTheRecordingsFrameRate) {
     Document& doc = studio_->document();
     studio_->pressKey("space");  // two UI frames of 1/30 s each: the press and the release
