@@ -167,3 +167,33 @@ TEST_F(KillWriters, TeachLeavesEveryReportFileWhole) {
     EXPECT_TRUE(fs::exists(out / "box_7" / "plan.json"))
         << "the case plans, so its plan and simulation are written too";
 }
+
+// calibrate writes calibration.json and then X_WC into recording.json, each atomically: killed at any
+// moment, both files are whole, and a recording.json with the new pose always has its account.
+TEST_F(KillWriters, CalibrateLeavesTheOldPoseOrTheNewOneWithItsAccount) {
+    test::TempDir tmp;
+    const fs::path rec = tmp / "scene", board = fs::path(GRASP_SOURCE_DIR) / "assets" / "boards" / "hiro_table.json";
+    ASSERT_FALSE(test::runAndKill(
+        {"synth", "--object", "box", "--no-hand", "--frames", "10", "--board", board.string(), "--out", rec.string()},
+        10 * 60 * 1000));
+    nlohmann::json unknown = readJsonFile(rec / "recording.json");
+    unknown["X_WC"] = nullptr;
+    const auto reset = [&] {
+        writeJsonFileAtomic(rec / "recording.json", unknown);
+        fs::remove(rec / "calibration.json");
+    };
+    const std::vector<std::string> args = {"calibrate", rec.string(), "--board", board.string()};
+    reset();
+    const int clean_ms = test::cleanRunMs(args);
+    int calibrated = 0;
+    const KillRuns k = killRuns(50, args, rec, clean_ms, [&] {
+        if (fs::exists(rec / "recording.json") && !readJsonFile(rec / "recording.json").at("X_WC").is_null()) {
+            ++calibrated;
+            EXPECT_TRUE(fs::exists(rec / "calibration.json")) << "a calibrated recording.json without its account";
+        }
+        reset();
+    });
+    std::printf("calibrate (%d ms clean): %d of 50 killed, %d files checked, %d runs left the new pose\n", clean_ms,
+                k.killed, k.files_checked, calibrated);
+    EXPECT_GE(k.killed, 25) << "most runs are killed before they end";
+}
