@@ -55,10 +55,6 @@ RecordReport recordFromSource(FrameSource& source, const std::filesystem::path& 
     return report;
 }
 
-}  // namespace grasp::capture
-
-namespace grasp::capture {
-
 std::string stillStartAccount(const RecordReport& r) {
     const double fps = r.info.fps > 0 ? r.info.fps : 30.0;
     const std::string span = "the first " + std::to_string(r.still_start_frames) + " frames (" +
@@ -69,12 +65,13 @@ std::string stillStartAccount(const RecordReport& r) {
                " frames, fewer than observe's " + std::to_string(r.reference_frames_needed) + " reference frames";
     if (r.start_end_frame < 0)
         return "reference: " + span + " are still" + hand + "; observe takes its reference from them";
-    const std::string ended = "frame " + std::to_string(r.start_end_frame) + " moved (" + r.start_end_reason + ")";
+    const std::string why = " (frame " + std::to_string(r.start_end_frame) + ": " + r.start_end_reason + ")";
     if (r.still_start_frames >= r.reference_frames_needed)
-        return "note: only " + span + " are still, then " + ended + "; enough for observe's " +
+        return "note: only " + span + " are still" + why + "; enough for observe's " +
                std::to_string(r.reference_frames_needed) +
                "-frame reference, but keep the hand out for the whole first second";
-    return "warning: " + ended + " after " + span + ", before observe's " + std::to_string(r.reference_frames_needed) +
+    return "warning: only " + span + " are still" + why + ", fewer than observe's " +
+           std::to_string(r.reference_frames_needed) +
            " reference frames: observe will look for a later still stretch (or needs --reference); record again "
            "with the hand out of view for the first second";
 }

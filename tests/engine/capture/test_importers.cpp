@@ -300,7 +300,9 @@ TEST(Record, TheStillStartIsCheckedForObservesReference) {
 
     const capture::RecordReport too_short = record(3, 40);
     EXPECT_EQ(too_short.start_end_frame, 3);
-    EXPECT_EQ(capture::stillStartAccount(too_short).rfind("warning: frame 3 moved", 0), 0u)
+    EXPECT_EQ(capture::stillStartAccount(too_short).rfind(
+                  "warning: only the first 3 frames (0.10 s) are still (frame 3: ", 0),
+              0u)
         << capture::stillStartAccount(too_short);
     EXPECT_EQ(too_short.frames, 40) << "the check warns; the recording is kept whole";
 }

@@ -177,8 +177,7 @@ TEST_F(RosCapture, RecordCommandCapturesADemonstrationThatObservesAndTeachesTheS
     EXPECT_NE(recorded.output.find("40 frames"), std::string::npos) << recorded.output;
     EXPECT_NE(recorded.output.find("0 dropped, 0 unpaired"), std::string::npos) << recorded.output;
     EXPECT_NE(recorded.output.find("X_WC from /joint_states"), std::string::npos) << recorded.output;
-    EXPECT_NE(recorded.output.find("note: only the first 10 frames (0.33 s) are still, then frame 10 moved"),
-              std::string::npos)
+    EXPECT_NE(recorded.output.find("note: only the first 10 frames (0.33 s) are still (frame 10: "), std::string::npos)
         << "the demonstration's hand enters after 10 frames: " << recorded.output;
     const Eigen::Isometry3d rendered = rgbd::RecordingReader(demo).info().X_WC,
                             captured = rgbd::RecordingReader(tmp / "captured").info().X_WC;
