@@ -133,7 +133,8 @@ private:
     void onJoints(const sensor_msgs::JointState& m) {
         const std::optional<NeckState> s = neckState(m);
         if (!s) return;
-        if (!model_ || model_->options().chest_rad != s->chest) {
+        // A real robot's encoders jitter: the model is loaded again only for a chest that really turned.
+        if (!model_ || std::abs(model_->options().chest_rad - s->chest) > 1e-4) {
             robot::HiroModelOptions options;
             options.chest_rad = s->chest;
             model_ = robot::HiroModel::load(options);
