@@ -79,6 +79,7 @@ std::optional<capture::RecordReport> CaptureSession::takeFinished() {
 void CaptureSession::startCalibration(const std::filesystem::path& recording, const std::filesystem::path& board) {
     if (calibration_task_) throw InputError("a calibration is running already");
     if (task_) throw InputError("a recording is running: calibrate once it is whole");
+    calibration_error_.clear();
     calibration_task_ = std::make_unique<BackgroundTask<Calibrated>>(
         "calibrating " + recording.filename().string(), [recording, board](const auto&) {
             const perception::CalibrationBoard b = perception::loadCalibrationBoard(board);
@@ -102,6 +103,7 @@ std::optional<CaptureSession::Calibrated> CaptureSession::takeCalibration() {
         last_calibration_ = c;
         return c;
     } catch (const InputError& e) {
+        calibration_error_ = e.what();
         log_.error(e.what());
     }
     return std::nullopt;

@@ -84,6 +84,8 @@ public:
     /// The calibration finished since the last call (its recording.json written); errors go to the log.
     std::optional<Calibrated> takeCalibration();
     const std::optional<Calibrated>& lastCalibration() const { return last_calibration_; }
+    /// Why the last calibration failed ("" when it did not).
+    const std::string& calibrationError() const { return calibration_error_; }
 
 private:
     LogBuffer& log_;
@@ -93,6 +95,7 @@ private:
     std::optional<capture::RecordReport> last_;
     std::unique_ptr<BackgroundTask<Calibrated>> calibration_task_;
     std::optional<Calibrated> last_calibration_;
+    std::string calibration_error_;
     mutable std::mutex mutex_;  // guards live_ and first_time_s_ (written on the recording's thread)
     Live live_;
     double first_time_s_ = 0.0;

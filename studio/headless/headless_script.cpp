@@ -113,6 +113,7 @@ ScriptResult runHeadlessScript(const fs::path& script, const fs::path& out_dir) 
                 // As the Record panel's Calibrate: off the UI thread, the window drawing meanwhile.
                 d.startCalibration(a.string("board"));
                 while (d.capture.calibrating()) studio.renderFrames(1);
+                if (!d.capture.calibrationError().empty()) throw InputError(d.capture.calibrationError());
             } else if (what == "click") {
                 studio.click(static_cast<float>(a.number("x")), static_cast<float>(a.number("y")));
             } else if (what == "observe") {

@@ -22,6 +22,7 @@
 #include "robot/gripper.h"
 #include "studio_ui.h"
 #include "support/golden_image.h"
+#include "support/random_recording.h"
 #include "support/temp_dir.h"
 #include "synth/demonstration.h"
 #include "synth/tabletop_demo.h"
@@ -212,6 +213,17 @@ TEST(HeadlessScript, BadActionsNameTheirIndexAndField) {
     } catch (const InputError& e) {
         EXPECT_NE(std::string(e.what()).find("actions[0] (open_recording)"), std::string::npos) << e.what();
         EXPECT_NE(std::string(e.what()).find("not a recording folder"), std::string::npos) << e.what();
+    }
+    // A calibration that finds no board fails its action, as the Record tab's Calibrate logs it.
+    test::writeRandomRecording(tmp / "rec", 3, 160, 120);
+    std::ofstream(tmp / "script3.json") << R"({"format": "grasp-studio-script", "version": 1,
+      "actions": [{"do": "open_recording", "path": "rec"}, {"do": "calibrate", "board": "boards/hiro_table.json"}]})";
+    try {
+        runHeadlessScript(tmp / "script3.json", tmp / "out");
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("actions[1] (calibrate)"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("no marker of the board 'hiro_table'"), std::string::npos) << e.what();
     }
 }
 
