@@ -805,6 +805,9 @@ TEST_F(GraspReviewTest, TimelineJumpsBetweenTheStageMarks) {
     EXPECT_THROW(doc.jumpToMark("previous"), InputError) << "nothing before the reference frame";
     EXPECT_THROW(doc.jumpToMark("the end"), InputError);
     doc.jumpToMark("approach_end");
+    // The same tabs in front however the tests before it left them (ctest runs it alone).
+    doc.focus_request = "info";
+    studio_->renderFrames(2);
     doc.focus_request = "observation";
     studio_->renderFrames(3);
     const auto shot = test::compareWithGolden(studio_->screenshotWindow(), "studio", "timeline_marks");
